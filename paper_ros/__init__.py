@@ -1,0 +1,9 @@
+"""paper_ros: virtual paper that bends, crumples, tears and sounds, over ROS 2.
+
+Layers (see README and ../shared/design.md):
+  sheet/  ROS-free simulation core
+  sound/  ROS-free sound core
+  io/     file formats: scenarios, MCAP bags, rerun, WAV, sound banks
+  nodes/  thin rclpy nodes that convert messages and call the core
+"""
+__version__ = "0.1.0"

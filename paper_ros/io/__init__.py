@@ -1,0 +1,1 @@
+"""File formats: scenario YAML, MCAP bags, rerun recordings, WAV, sound banks."""

@@ -1,0 +1,1 @@
+"""Thin rclpy nodes: they translate messages, call the core and publish."""

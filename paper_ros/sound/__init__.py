@@ -1,0 +1,4 @@
+"""ROS-free sound core: events, resonators, bank, synthesis, spatialization.
+
+Nothing in this package imports rclpy.
+"""

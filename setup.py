@@ -1,0 +1,36 @@
+"""ament_python package paper_ros (pip-installable and colcon-buildable)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "paper_ros"
+
+NODES = {
+    "script": "paper_ros.nodes.script_node:main",
+    "teleop": "paper_ros.nodes.teleop_node:main",
+    "recorder": "paper_ros.nodes.recorder_node:main",
+    "replay": "paper_ros.nodes.replay_node:main",
+}
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["tests", "tests.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+        ("share/" + PACKAGE + "/config/scenarios", glob("config/scenarios/*.yaml")),
+        ("share/" + PACKAGE + "/bags", glob("bags/*.mcap")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="paper_ros maintainers",
+    maintainer_email="maintainers@paper-ros.dev",
+    description="Virtual paper for ROS 2: crumpling, tearing and sound in real time.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": ["paper-ros = paper_ros.cli:main"]
+        + [f"paper-ros-{name} = {target}" for name, target in NODES.items()],
+    },
+)
