@@ -5,6 +5,7 @@
     paper-ros replay BAG.mcap [--topics T ...] [--rate X] [--lockstep] [--loop]
     paper-ros render BAG.mcap -o OUT.rrd
     paper-ros info BAG.mcap
+    paper-ros recover BAG.mcap -o OUT.mcap
     paper-ros check SCENARIO ...
     paper-ros teleop [--scenario SCENARIO]
     paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay)
@@ -64,6 +65,10 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("info", help="summarise a bag: topics, types, counts, duration, integrity")
     s.add_argument("bag")
+
+    s = sub.add_parser("recover", help="rewrite the readable part of a damaged bag as a complete one")
+    s.add_argument("bag")
+    s.add_argument("-o", "--output", required=True, metavar="OUT.mcap")
 
     s = sub.add_parser("check", help="validate scenario files")
     s.add_argument("scenarios", nargs="+")
@@ -168,6 +173,18 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_recover(args) -> int:
+    from paper_ros.io.bag import recover
+
+    if Path(args.output).resolve() == Path(args.bag).resolve():
+        raise ValueError("recover: the output must be a new file, not the damaged bag itself")
+    n, errors = recover(args.bag, args.output)
+    for e in errors:
+        print(f"skipped: {e}", file=sys.stderr)
+    print(f"recovered {n} messages into {args.output}")
+    return 0
+
+
 def cmd_check(args) -> int:
     from paper_ros.io.scenario import ScenarioError, load_scenario
     from paper_ros.paths import scenario_path
@@ -207,7 +224,7 @@ def cmd_demo(args) -> int:
 
 COMMANDS = {
     "play": cmd_play, "record": cmd_record, "replay": cmd_replay, "render": cmd_render,
-    "info": cmd_info, "check": cmd_check, "teleop": cmd_teleop, "node": cmd_node, "demo": cmd_demo,
+    "info": cmd_info, "recover": cmd_recover, "check": cmd_check, "teleop": cmd_teleop, "node": cmd_node, "demo": cmd_demo,
 }
 
 if __name__ == "__main__":

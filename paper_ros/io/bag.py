@@ -273,6 +273,26 @@ class BagReader:
                                         "file ends before the MCAP footer (recording was interrupted)"))
 
 
+def recover(src: str | os.PathLike, dst: str | os.PathLike) -> tuple[int, list[BagError]]:
+    """Rewrite the readable part of ``src`` as a complete bag ``dst``.
+
+    For files of interrupted recordings (no summary or footer) or with corrupt
+    chunks. Returns the number of messages kept and the problems found in src.
+    """
+    reader = BagReader(src)
+    topics = reader.topics()
+    n = 0
+    with BagWriter(dst) as w:
+        for t in topics.values():
+            if t.type:
+                w.add_topic(t.topic, t.type, t.offered_qos_profiles, t.type_hash)
+        for m in reader.messages():
+            if m.topic in w.topics:
+                w.write(m.topic, m.data, m.log_time, m.publish_time)
+                n += 1
+    return n, reader.errors
+
+
 def _reason(exc: BaseException) -> str:
     text = str(exc) or type(exc).__name__
     return f"{type(exc).__name__}: {text}" if text != type(exc).__name__ else text

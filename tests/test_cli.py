@@ -1,0 +1,72 @@
+"""The paper-ros command: each subcommand does what its help says, errors are clear."""
+from __future__ import annotations
+
+import subprocess
+
+from conftest import REPO, bin_path
+
+
+def run(*args, timeout=120):
+    return subprocess.run([bin_path("paper-ros"), *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, cwd=REPO)
+
+
+def test_help_lists_every_subcommand():
+    out = run("-h").stdout
+    for cmd in ("play", "record", "replay", "render", "info", "recover", "check", "teleop", "node", "demo"):
+        assert cmd in out
+
+
+def test_check_accepts_good_and_names_the_bad_field(tmp_path):
+    assert run("check", "two_corner_lift", "regrip").returncode == 0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rate: 60\nhandles:\n  - id: a\n    pattern_point: [0.5, 0.5]\n"
+                   "    keyframes: [{t: 0, position: [0, 0, 0]}]\n")
+    r = run("check", bad)
+    assert r.returncode == 1
+    assert f"{bad}: handles[0].pattern_point: expected a point inside the sheet outline" in r.stderr
+
+
+def test_play_record_info_render_replay(tmp_path):
+    bag, rrd = tmp_path / "p.mcap", tmp_path / "p.rrd"
+    r = run("play", "regrip", "--record", bag)
+    assert r.returncode == 0, r.stderr
+    assert "played 61 frames of regrip" in r.stdout
+    info = run("info", bag)
+    assert info.returncode == 0
+    assert "Topic: /paper/handles | Type: paper_msgs/msg/Handles | Count: 61" in info.stdout
+    assert "Complete:     yes" in info.stdout
+    r = run("render", bag, "-o", rrd)
+    assert r.returncode == 0, r.stderr
+    assert "/paper/handles x61" in r.stdout and "render p.mcap" in r.stderr  # progress bar on stderr
+    v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert v.returncode == 0, v.stderr
+    r = run("replay", bag, "--rate", "0")
+    assert r.returncode == 0 and "replay finished: 61 messages" in r.stderr
+
+
+def test_errors_are_one_clear_line(tmp_path):
+    r = run("play", tmp_path / "nope.yaml")
+    assert r.returncode == 2 and "No such file" in r.stderr and "Traceback" not in r.stderr
+    r = run("info", tmp_path / "nope.mcap")
+    assert r.returncode == 2 and "no such bag" in r.stderr
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 5)
+    r = run("info", junk)
+    assert r.returncode == 0 and "Problem:" in r.stdout and "byte offset" in r.stdout
+
+
+def test_node_subcommand_passes_ros_args(tmp_path):
+    bag = tmp_path / "n.mcap"
+    run("play", "regrip", "--record", bag)
+    r = run("node", "replay", "--ros-args", "-p", f"bag:={bag}", "-p", "rate:=0.0")
+    assert r.returncode == 0, r.stderr
+    assert "replay finished: 61 messages" in r.stderr
+
+
+def test_demo_writes_its_outputs(tmp_path):
+    r = run("demo", "--out", tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    for f in ("demo.mcap", "demo_replay.mcap", "demo.rrd"):
+        assert (tmp_path / "out" / f).stat().st_size > 0
+    assert "byte-identical: yes" in r.stdout
