@@ -70,3 +70,12 @@ def test_demo_writes_its_outputs(tmp_path):
     for f in ("demo.mcap", "demo_replay.mcap", "demo.rrd"):
         assert (tmp_path / "out" / f).stat().st_size > 0
     assert "byte-identical: yes" in r.stdout
+
+
+def test_params_file_configures_a_node(tmp_path):
+    bag = tmp_path / "pf.mcap"
+    run("play", "regrip", "--record", bag)
+    r = run("node", "replay", "--ros-args", "--params-file", REPO / "config" / "paper_ros.yaml",
+            "-p", f"bag:={bag}", "-p", "rate:=0.0")
+    assert r.returncode == 0, r.stderr
+    assert "replay finished: 61 messages" in r.stderr and "at x0" in r.stderr
