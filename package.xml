@@ -25,11 +25,10 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- Not in rosdep's keys everywhere: installed from requirements.txt (pip). -->
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-pyfftw</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
-  <exec_depend>python3-rerun-sdk-pip</exec_depend>
+  <!-- mcap, mcap-ros2-support, rerun-sdk and triangle have no rosdep keys:
+       they come from requirements.txt (pip). -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

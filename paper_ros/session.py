@@ -24,7 +24,8 @@ def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0,
     with Harness() as h:
         script = h.add(ScriptNode, scenario=str(scenario), rate=float(rate), lockstep=lockstep,
                        wait_for_subscribers=1)
-        rec = h.add(RecorderNode, output=str(output), topics=[HANDLES])
+        rec = h.add(RecorderNode, output=str(output), topics=[HANDLES],
+                    log_time="header" if lockstep else "receive")
         if lockstep:
             frames = h.lockstep(script, [(rec, HANDLES)])
         else:
@@ -41,7 +42,7 @@ def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = 
     played = [t for t in info if not topics or t in topics]
     with Harness() as h:
         replay = h.add(ReplayNode, bag=str(bag), topics=played, lockstep=True)
-        rec = h.add(RecorderNode, output=str(output), topics=played)
+        rec = h.add(RecorderNode, output=str(output), topics=played, log_time="header")
         return h.lockstep(replay, [(rec, t) for t in played])
 
 

@@ -60,4 +60,9 @@ if ! fresh paper_ros "$pkg_hash"; then
     [ "${PIPESTATUS[0]}" -eq 0 ] || { echo "setup: pip install -e . failed" >&2; exit 1; }
     stamp paper_ros "$pkg_hash"
 fi
+# setup.cfg puts the executables in lib/paper_ros (where `ros2 run` looks in a
+# ROS prefix, which the venv is); link them into .venv/bin for the user's PATH.
+for exe in "$VENV"/lib/paper_ros/paper-ros*; do
+    [ -e "$exe" ] && ln -sf "../lib/paper_ros/$(basename "$exe")" "$VENV/bin/$(basename "$exe")"
+done
 say "ready: $VENV"

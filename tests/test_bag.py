@@ -199,3 +199,22 @@ def test_scenario_bag_replays_identically(tmp_path, scenarios_dir):
     assert replay_into(bag, again) == 61
     assert same_messages(bag, again)
     assert shutil.which(bin_path("paper-ros"))
+
+
+def test_lockstep_recording_carries_scenario_time(tmp_path, scenarios_dir):
+    bag = tmp_path / "timed.mcap"
+    record_scenario(scenarios_dir / "regrip.yaml", bag)
+    times = [m.log_time for m in BagReader(bag).messages()]
+    assert times == [round(k / 30 * 1e9) for k in range(61)]  # so replay at x1 is scenario pace
+
+
+def test_header_stamp_from_cdr():
+    from rclpy.serialization import serialize_message
+
+    from paper_ros.io.msgdef import header_stamp_ns, starts_with_header
+
+    m = Handles()
+    m.header.stamp.sec, m.header.stamp.nanosec = 12, 345
+    assert header_stamp_ns(serialize_message(m)) == 12_000_000_345
+    assert starts_with_header("paper_msgs/msg/Handles") and starts_with_header("paper_msgs/msg/SoundEvents")
+    assert not starts_with_header("paper_msgs/msg/Handle")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import re
+import struct
 from functools import lru_cache
 from pathlib import Path
 
@@ -91,3 +92,31 @@ def full_definition(type_name: str) -> str:
         parts.append(f"{SEPARATOR}\nMSG: {dep[0]}/{dep[1]}\n{text.rstrip(chr(10))}")
         stack.extend(reversed(field_types(dep[0], text)))
     return "\n".join(parts) + "\n"
+
+
+def starts_with_header(type_name: str) -> bool:
+    """True when the type's first field is a std_msgs/Header (its stamp is then
+    the first 8 bytes of the CDR payload)."""
+    pkg, name = split_type(type_name)
+    for raw in msg_text(pkg, name).splitlines():
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        words = line.split()
+        if len(words) >= 2 and "=" in " ".join(words[1:3]):
+            continue  # a constant comes before any field
+        return words[0] in ("std_msgs/Header", "Header")
+    return False
+
+
+def header_stamp_ns(cdr: bytes) -> int | None:
+    """builtin_interfaces/Time of a leading Header in a CDR payload, in ns.
+
+    The payload starts with a 4-byte encapsulation header (byte 1: 0 big-,
+    1 little-endian) followed by int32 sec and uint32 nanosec.
+    """
+    if len(cdr) < 12:
+        return None
+    order = "<" if cdr[1] & 1 else ">"
+    sec, nanosec = struct.unpack_from(order + "iI", cdr, 4)
+    return sec * 1_000_000_000 + nanosec

@@ -8,7 +8,10 @@ Parameters: ``output`` (bag path, required), ``topics`` (explicit list; empty
 = every topic under ``prefix``), ``prefix`` ('/paper/'), ``flush_interval``
 (s; the open chunk is written out at least this often, which bounds what a
 SIGKILL can lose), ``compression`` ('zstd', 'lz4', 'none'), ``chunk_size``
-(bytes), ``discovery_period`` (s).
+(bytes), ``discovery_period`` (s), ``log_time`` ('receive': when the
+message arrived, as rosbag2 does; 'header': the message's header stamp for
+types that start with a std_msgs/Header, so a bag recorded in lockstep plays
+back at simulated pace).
 
 SIGINT / SIGTERM close the bag cleanly (summary, footer, rosbag2 metadata).
 """
@@ -19,7 +22,7 @@ import importlib
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from paper_ros.io.bag import BagWriter
-from paper_ros.io.msgdef import MessageDefinitionError
+from paper_ros.io.msgdef import MessageDefinitionError, header_stamp_ns, starts_with_header
 from paper_ros.nodes.base import PaperNode, run_node
 from paper_ros.nodes.qos_yaml import profiles_to_yaml
 from paper_ros.nodes.topics import DEFAULT_RECORD_PREFIX, STATE_QOS
@@ -42,6 +45,10 @@ class RecorderNode(PaperNode):
         compression = self.param("compression", "zstd", "zstd, lz4 or none")
         chunk_size = int(self.param("chunk_size", 1 << 20, "bytes per chunk"))
         discovery = float(self.param("discovery_period", 0.1, "seconds between graph polls"))
+        self.log_time = self.param("log_time", "receive", "'receive' or 'header'")
+        if self.log_time not in ("receive", "header"):
+            raise ValueError(f"recorder node: log_time must be 'receive' or 'header', got {self.log_time!r}")
+        self._stamped: dict[str, bool] = {}
         if not output:
             raise ValueError("recorder node: parameter 'output' (an .mcap path) is required")
         if flush <= 0 or discovery <= 0:
@@ -85,13 +92,16 @@ class RecorderNode(PaperNode):
         sub_qos = QoSProfile(depth=max(STATE_QOS.depth, 1000),
                              reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT)
         self.counts[topic] = 0
+        self._stamped[topic] = self.log_time == "header" and starts_with_header(type_name)
         self._subs[topic] = self.create_subscription(
             cls, topic, lambda data, info, t=topic: self._on_message(t, data, info), sub_qos, raw=True)
         self.get_logger().info(f"recording {topic} [{type_name}]")
 
     def _on_message(self, topic: str, data: bytes, info) -> None:
         now = self.get_clock().now().nanoseconds
-        self.bag.write(topic, data, log_time=now, publish_time=int(info.get("source_timestamp") or now))
+        stamp = header_stamp_ns(data) if self._stamped[topic] else None
+        log_time = now if stamp is None else stamp
+        self.bag.write(topic, data, log_time=log_time, publish_time=int(info.get("source_timestamp") or now))
         self.counts[topic] += 1
 
     def finish(self) -> None:
