@@ -1,0 +1,124 @@
+"""Energy, gradient and Hessian of the whole sheet (numba), and the sparse
+pattern they are scattered into.
+
+Terms: stretching of every triangle (stretching.py), bending of every hinge
+(bending.py), gravity, and the table: a smooth log barrier on the height
+d = z − z_table of each vertex (Li et al. 2020, IPC),
+
+    b(d) = −κ (d − d̂)² log(d / d̂)  for 0 < d < d̂,  0 above,
+
+C² and infinite at contact, so Newton never chatters between touching and
+not touching, and the line search keeps every vertex above the table
+(d̂ = contact thickness, κ = contact stiffness). The Hessian is produced as the values
+of a fixed COO list (9×9 per triangle, 12×12 per hinge, 1 per vertex
+diagonal entry), summed into the band of banded.py through a precomputed
+map, so a Newton iteration costs no sparse-structure work.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from paper_ros.sheet.bending import dihedral_gradient_into, hinge_hessian
+from paper_ros.sheet.stretching import triangle_energy_gradient_into, triangle_hessian_into
+
+
+def coo_pattern(F: np.ndarray, hinges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column of every COO value assemble() writes, in its order."""
+    rows, cols = [], []
+    for blocks, size in ((F, 3), (hinges, 4)):
+        if not len(blocks):
+            continue
+        dof = (3 * blocks[:, :, None] + np.arange(3)[None, None, :]).reshape(len(blocks), 3 * size)
+        rows.append(np.repeat(dof, 3 * size, axis=1).ravel())
+        cols.append(np.tile(dof, (1, 3 * size)).ravel())
+    d = np.arange(3 * n)
+    rows.append(d)
+    cols.append(d)
+    return np.concatenate(rows), np.concatenate(cols)
+
+
+@njit(cache=True)
+def table_barrier(d, dhat, kappa):
+    """(b, b', b'') of the IPC barrier at distance d (inf inside the table)."""
+    if d >= dhat:
+        return 0.0, 0.0, 0.0
+    if d <= 0.0:
+        return np.inf, 0.0, 0.0
+    r = d - dhat
+    lg = np.log(d / dhat)
+    return (-kappa * r * r * lg, -kappa * (2.0 * r * lg + r * r / d),
+            -kappa * (2.0 * lg + 4.0 * r / d - r * r / (d * d)))
+
+
+@njit(cache=True)
+def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, ztable, dhat, kc, psd,
+             want_hessian, vals):
+    """Total energy, gradient (n, 3) and (if want_hessian) COO values into vals.
+
+    The hot path of the solver: no temporaries per element. With psd False
+    the exact bending Hessian (hyper-dual, slow) is used instead of
+    Gauss–Newton.
+    """
+    n = X.shape[0]
+    grad = np.zeros((n, 3))
+    energy = 0.0
+    pos = 0
+    x3 = np.empty((3, 3))
+    g3 = np.empty((3, 3))
+    H9 = np.empty((9, 9))
+    for t in range(F.shape[0]):
+        for a in range(3):
+            for i in range(3):
+                x3[a, i] = X[F[t, a], i]
+        energy += triangle_energy_gradient_into(x3, G[t], area[t], mu, lam, g3)
+        for a in range(3):
+            for i in range(3):
+                grad[F[t, a], i] += g3[a, i]
+        if want_hessian:
+            triangle_hessian_into(x3, G[t], area[t], mu, lam, psd, H9)
+            for i in range(9):
+                for j in range(9):
+                    vals[pos] = H9[i, j]
+                    pos += 1
+    x4 = np.empty((4, 3))
+    g12 = np.empty(12)
+    for h in range(hinges.shape[0]):
+        for a in range(4):
+            for i in range(3):
+                x4[a, i] = X[hinges[h, a], i]
+        theta = dihedral_gradient_into(x4, g12)
+        d = theta - rest[h]
+        k = kh[h]
+        energy += k * d * d
+        for a in range(4):
+            for i in range(3):
+                grad[hinges[h, a], i] += 2.0 * k * d * g12[3 * a + i]
+        if want_hessian:
+            if psd:
+                for i in range(12):
+                    gi = 2.0 * k * g12[i]
+                    for j in range(12):
+                        vals[pos] = gi * g12[j]
+                        pos += 1
+            else:
+                H = hinge_hessian(x4, k, rest[h], False)
+                for i in range(12):
+                    for j in range(12):
+                        vals[pos] = H[i, j]
+                        pos += 1
+    for i in range(n):
+        energy -= mass[i] * gravity * X[i, 2]
+        grad[i, 2] -= mass[i] * gravity
+        hess = 0.0
+        if table_on:
+            b, db, ddb = table_barrier(X[i, 2] - ztable, dhat, kc)
+            energy += b
+            grad[i, 2] += db
+            hess = ddb
+        if want_hessian:
+            vals[pos] = 0.0
+            vals[pos + 1] = 0.0
+            vals[pos + 2] = hess
+            pos += 3
+    return energy, grad

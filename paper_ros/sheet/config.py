@@ -1,0 +1,100 @@
+"""Parameters of the sheet core, in SI units, with the thesis' defaults.
+
+Every field is also a ROS parameter of the simulation node (same name).
+Geometric defaults come from Table 2.6 and the text of Ch. 2; physics
+defaults are ours (the thesis used ArcSim's solver [NSO12] with its own).
+
+Note on ``rho_int``: Table 2.6 lists 6 vertices/cm², but the thesis' meshes
+(Table 2.5: 87–156 triangles for sheets of L_paper = 10 cm) imply about a
+tenth of that; 6/cm² would give ~1100 triangles on a 10 cm sheet. The default
+here is 0.6/cm² (≈ 60 000 /m²), which reproduces the thesis' mesh sizes; set
+it to 60 000 for the table's literal value.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+
+@dataclass
+class SheetConfig:
+    # Sampling of S_P (Sec. 2.3.2)
+    rho_bound: float = 120.0          # boundary vertices per metre (1.2 /cm)
+    rho_int: float = 6000.0           # interior vertices per m² (0.6 /cm², see module note)
+    # Geometric thresholds (Table 2.6)
+    theta0: float = 0.01              # rad, planar-region limit
+    theta_low: float = 0.001          # rad, junction hysteresis low (theta0 / 10)
+    theta_high: float = 0.01          # rad, junction hysteresis high (theta0)
+    l_paper: float = 0.10             # m, largest length on the sheet
+    eps_blaschke_frac: float = 0.005  # ε_Blaschke as a fraction of l_paper
+    eps_c: float = 0.001              # limit compression (0.1 %)
+    sigma: float = 0.001              # m, spread of new singular points (0.1 cm)
+    theta_rest: float = math.pi / 8   # Θ_rest, Eq. 2.1
+    damage: float = 10.0              # D, Eq. 2.2
+    # Physics (Sec. 2.3.1)
+    paper: str = "printer"
+    stretch_scale: float = 0.1        # multiplies the material's k_s (medium stiffness is enough)
+    bend_scale: float = 1.0           # multiplies the material's k_b
+    gravity: float = -9.81            # m/s², along world z
+    damping: float = 2.0              # 1/s, mass-proportional velocity damping
+    frame_dt: float = 1.0 / 60.0      # s per frame
+    substeps: int = 1                 # implicit Euler steps per frame
+    newton_iterations: int = 6        # at most, per step
+    newton_tolerance: float = 1e-6    # m, largest vertex update to stop
+    max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
+    energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
+    # Contact
+    table: bool = True
+    table_height: float = 0.0         # m
+    friction: float = 0.4             # Coulomb μ against the table
+    contact_thickness: float = 5e-4   # m, proximity kept from the table and between layers
+    contact_stiffness: float = 2e3    # N/m per vertex, penalty of the table barrier
+    self_collision: bool = True
+    # Randomness
+    seed: int = 0
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> "SheetConfig":
+        """Build from a mapping; unknown keys, wrong types and bad ranges raise ValueError naming the key."""
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ValueError(f"unknown sheet parameter {unknown[0]!r}; known: {', '.join(sorted(known))}")
+        cfg = cls()
+        for k, v in values.items():
+            default = getattr(cfg, k)
+            if isinstance(default, bool):
+                if not isinstance(v, bool):
+                    raise ValueError(f"sheet parameter {k!r}: expected true or false, got {v!r}")
+            elif isinstance(default, int):
+                if isinstance(v, bool) or not isinstance(v, int):
+                    raise ValueError(f"sheet parameter {k!r}: expected an integer, got {v!r}")
+            elif isinstance(default, float):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise ValueError(f"sheet parameter {k!r}: expected a finite number, got {v!r}")
+                v = float(v)
+            elif isinstance(default, str) and not isinstance(v, str):
+                raise ValueError(f"sheet parameter {k!r}: expected a string, got {v!r}")
+            setattr(cfg, k, v)
+        cfg.validate()
+        return cfg
+
+    def validate(self) -> None:
+        from paper_ros.sheet.material import PRESETS
+
+        positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
+                    "bend_scale", "contact_thickness", "contact_stiffness", "theta0")
+        for k in positive:
+            if not getattr(self, k) > 0:
+                raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
+        for k in ("damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high"):
+            if getattr(self, k) < 0:
+                raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
+        if self.substeps < 1 or self.newton_iterations < 1 or self.max_substep_halvings < 0:
+            raise ValueError("sheet parameters substeps and newton_iterations must be >= 1, "
+                             "max_substep_halvings >= 0")
+        if self.paper not in PRESETS:
+            raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
+        if self.theta_low > self.theta_high:
+            raise ValueError("sheet parameters: theta_low must not exceed theta_high")

@@ -1,0 +1,132 @@
+"""Implicit (backward) Euler with Newton iterations on S_P (Sec. 2.3.1).
+
+One step of length h minimises the incremental potential
+
+    Φ(x) = (1 + c h) / (2h²) ‖x − x̃‖²_M + E(x),   x̃ = xₙ + h vₙ / (1 + c h)
+
+(c: mass-proportional damping), then vₙ₊₁ = (x − xₙ)/h. Handles are hard
+constraints: their DOFs are set to the targets and removed from the Newton
+system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
+(assembly.py) and a banded Cholesky (banded.py); a backtracking line search on Φ
+keeps every iteration a descent step. At most ``iterations`` Newton steps
+are taken (an inexact implicit Euler: a step that has not met ``tolerance``
+by then is kept, as it still lowered Φ, and reported unconverged). Coulomb friction against the table is
+applied to the tangential velocity of touching vertices after the solve.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from paper_ros.sheet.assembly import assemble, coo_pattern
+from paper_ros.sheet.banded import BandedSystem
+
+
+@dataclass
+class StepResult:
+    ok: bool
+    X: np.ndarray
+    V: np.ndarray
+    iterations: int
+    energy: float
+    reason: str = ""
+    converged: bool = True
+
+
+class ImplicitEuler:
+    """Newton solver for one mesh topology.
+
+    mesh: object with F, G, area, hinges, kh, rest_angle, mass (see physics.py);
+    params: mu, lam (N/m), gravity (m/s²), damping (1/s), table (bool), z0 (m),
+    kc (N/m), friction μ, iterations, tolerance (m).
+    """
+
+    def __init__(self, mesh, params: dict):
+        self.mesh = mesh
+        self.p = params
+        n = len(mesh.mass)
+        rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
+        self.vals = np.zeros(len(rows))
+        self.system = BandedSystem(rows, cols, n, mesh.P)
+        self.mass3 = np.repeat(mesh.mass, 3)
+
+    def _energy(self, X, want_hessian):
+        m, p = self.mesh, self.p
+        return assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
+                        p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian, self.vals)
+
+    def potential(self, X, Xt, w):
+        e, _ = self._energy(X, False)
+        d = (X - Xt).ravel()
+        return 0.5 * w * float(np.dot(self.mass3 * d, d)) + e
+
+    def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float) -> StepResult:
+        """fixed: (n,) bool vertices held by handles; targets: (n, 3) their positions at the step's end."""
+        p = self.p
+        c = p["damping"]
+        w = (1.0 + c * h) / (h * h)
+        Xt = X0 + h * V0 / (1.0 + c * h)
+        X = np.where(fixed[:, None], targets, Xt)
+        # Keep the initial guess strictly above the table (the barrier is infinite at it).
+        if p["table"]:
+            floor = p["ztable"] + 0.5 * np.minimum(X0[:, 2] - p["ztable"], p["dhat"])
+            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
+        fixed3 = np.repeat(fixed, 3)
+        diag = w * self.mass3
+        it = 0
+        converged = True
+        phi = self.potential(X, Xt, w)
+        for it in range(1, p["iterations"] + 1):
+            e, grad = self._energy(X, True)
+            g = (w * self.mass3 * (X - Xt).ravel() + grad.ravel())
+            g[fixed3] = 0.0
+            try:
+                dx = self.system.solve(self.vals, diag, fixed3, -g)
+            except np.linalg.LinAlgError as exc:  # not positive definite
+                return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
+            if not np.all(np.isfinite(dx)):
+                return StepResult(False, X0, V0, it, e, "non-finite Newton step")
+            dx = dx.reshape(-1, 3)
+            alpha, slope = 1.0, float(np.dot(g, dx.ravel()))
+            if slope >= 0.0:
+                break  # no descent left: converged as far as the PSD model allows
+            while True:
+                Xn = X + alpha * dx
+                phin = self.potential(Xn, Xt, w)
+                if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
+                    break
+                alpha *= 0.5
+                if alpha < 1e-8:
+                    return StepResult(False, X0, V0, it, phi, "line search found no decrease")
+            X, phi = Xn, phin
+            if alpha * np.max(np.abs(dx)) < p["tolerance"]:
+                break
+        else:
+            converged = False
+        if not np.all(np.isfinite(X)):
+            return StepResult(False, X0, V0, it, phi, "non-finite positions")
+        V = (X - X0) / h
+        if p["table"] and p["friction"] > 0:
+            X, V = self._table_friction(X0, X, V, fixed, h)
+        e, _ = self._energy(X, False)
+        return StepResult(True, X, V, it, e, "", converged)
+
+    def _table_friction(self, X0, X, V, fixed, h):
+        """Coulomb friction: the barrier's normal force bounds the tangential impulse."""
+        p = self.p
+        d = X[:, 2] - p["ztable"]
+        touch = (d < p["dhat"]) & ~fixed
+        if not np.any(touch):
+            return X, V
+        dd, dh, k = d[touch], p["dhat"], p["kc"]
+        r = dd - dh
+        fn = k * (2.0 * r * np.log(dd / dh) + r * r / dd)  # −b'(d) ≥ 0
+        vt = V[touch, :2]
+        speed = np.linalg.norm(vt, axis=1)
+        dv = p["friction"] * fn * h / self.mesh.mass[touch]
+        scale = np.where(speed > dv, 1.0 - dv / np.maximum(speed, 1e-300), 0.0)
+        V = V.copy()
+        V[touch, :2] = vt * scale[:, None]
+        X = X.copy()
+        X[touch, :2] = X0[touch, :2] + h * V[touch, :2]
+        return X, V

@@ -1,0 +1,67 @@
+"""S_P with everything the solver needs precomputed from the pattern.
+
+Arrays (V vertices, T triangles, H hinges): P (V, 2) pattern positions (m);
+F (T, 3); G (T, 3, 2) shape-function gradients; area (T,) rest areas (m²);
+hinges (H, 4); kh (H,) bending stiffness per hinge (N·m); rest_angle (H,)
+θ̄ (rad); damage (H,) d; mass (V,) lumped masses (kg); edges (E, 2) and
+rest_length (E,) for the isometry measures.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from paper_ros.sheet.bending import hinge_stiffness
+from paper_ros.sheet.stretching import rest_data
+from paper_ros.sheet.topology import Topology, build_topology
+
+
+@dataclass
+class PhysicalMesh:
+    P: np.ndarray
+    F: np.ndarray
+    topo: Topology
+    G: np.ndarray
+    area: np.ndarray
+    hinges: np.ndarray
+    kh: np.ndarray
+    rest_angle: np.ndarray
+    damage: np.ndarray
+    mass: np.ndarray
+    edges: np.ndarray
+    rest_length: np.ndarray
+    bending_stiffness: float
+
+    @classmethod
+    def build(cls, P: np.ndarray, F: np.ndarray, grammage: float, bending_stiffness: float) -> "PhysicalMesh":
+        P = np.ascontiguousarray(P, float)
+        F = np.ascontiguousarray(F, np.int64)
+        topo = build_topology(F, len(P))
+        G = np.zeros((len(F), 3, 2))
+        area = np.zeros(len(F))
+        for t, (i, j, k) in enumerate(F):
+            G[t], area[t] = rest_data(P[i], P[j], P[k])
+        if np.any(area <= 0):
+            raise ValueError("degenerate triangle in the pattern mesh")
+        mass = np.zeros(len(P))
+        np.add.at(mass, F.ravel(), np.repeat(area * grammage / 3.0, 3))
+        hinges = np.ascontiguousarray(topo.hinges)
+        mesh = cls(P, F, topo, G, area, hinges, np.zeros(len(hinges)), np.zeros(len(hinges)),
+                   np.zeros(len(hinges)), mass, topo.edges,
+                   np.linalg.norm(P[topo.edges[:, 1]] - P[topo.edges[:, 0]], axis=1), bending_stiffness)
+        mesh.set_plasticity(np.zeros(len(hinges)), np.zeros(len(hinges)))
+        return mesh
+
+    def set_plasticity(self, rest_angle: np.ndarray, damage: np.ndarray) -> None:
+        """Per-hinge θ̄ and damage d; stiffness becomes k_b/(1+d) (Sec. 2.3.3)."""
+        self.rest_angle = np.ascontiguousarray(rest_angle, float)
+        self.damage = np.ascontiguousarray(damage, float)
+        P = self.P
+        self.kh = np.array([hinge_stiffness(P[a], P[b], P[c], P[d], self.bending_stiffness) / (1.0 + dmg)
+                            for (a, b, c, d), dmg in zip(self.hinges, self.damage)])
+
+    def edge_strain(self, X: np.ndarray) -> np.ndarray:
+        """(l − l̄)/l̄ per edge: negative under compression."""
+        e = self.edges
+        return np.linalg.norm(X[e[:, 1]] - X[e[:, 0]], axis=1) / self.rest_length - 1.0

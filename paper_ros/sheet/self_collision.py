@@ -1,0 +1,145 @@
+"""Self-collision between non-adjacent parts of the sheet: vertex–triangle
+proximity on a uniform spatial hash, resolved by position projection with
+velocity filtering (after Bridson, Fedkiw & Anderson 2002), in numba.
+
+A vertex closer than δ to a triangle it does not belong to, on the side it
+was on at the start of the step, is pushed out to δ along the triangle's
+normal; the correction is shared between the vertex and the triangle's
+vertices by inverse mass and barycentric weight (handle-held vertices do not
+move). Velocities of moved vertices are then (x − xₙ)/h, which removes the
+approaching normal velocity. Edge–edge proximity is not handled: with
+vertex spacing near a centimetre and δ of half a millimetre, sheets folded
+onto themselves are kept apart by their vertices.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def closest_on_triangle(p, a, b, c):
+    """Barycentric (u, v, w) of the point of triangle abc closest to p (Ericson 2005)."""
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = ab @ ap, ac @ ap
+    if d1 <= 0 and d2 <= 0:
+        return 1.0, 0.0, 0.0
+    bp = p - b
+    d3, d4 = ab @ bp, ac @ bp
+    if d3 >= 0 and d4 <= d3:
+        return 0.0, 1.0, 0.0
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0 and d1 >= 0 and d3 <= 0:
+        v = d1 / (d1 - d3)
+        return 1.0 - v, v, 0.0
+    cp = p - c
+    d5, d6 = ab @ cp, ac @ cp
+    if d6 >= 0 and d5 <= d6:
+        return 0.0, 0.0, 1.0
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0 and d2 >= 0 and d6 <= 0:
+        w = d2 / (d2 - d6)
+        return 1.0 - w, 0.0, w
+    va = d3 * d6 - d5 * d4
+    if va <= 0 and (d4 - d3) >= 0 and (d5 - d6) >= 0:
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return 0.0, 1.0 - w, w
+    denom = 1.0 / (va + vb + vc)
+    v = vb * denom
+    w = vc * denom
+    return 1.0 - v - w, v, w
+
+
+@njit(cache=True)
+def _cell_keys(X, size):
+    keys = np.empty(X.shape[0], np.int64)
+    for i in range(X.shape[0]):
+        ix = np.int64(np.floor(X[i, 0] / size)) & 0x1FFFFF
+        iy = np.int64(np.floor(X[i, 1] / size)) & 0x1FFFFF
+        iz = np.int64(np.floor(X[i, 2] / size)) & 0x1FFFFF
+        keys[i] = (ix << 42) | (iy << 21) | iz
+    return keys
+
+
+@njit(cache=True)
+def find_contacts(X, X0, F, delta, cell):
+    """Pairs (vertex, triangle) closer than delta, with barycentrics and the
+    side sign the vertex had at X0. Returns (pairs (k, 2), bary (k, 3), side (k,))."""
+    keys = _cell_keys(X, cell)
+    order = np.argsort(keys)
+    sk = keys[order]
+    pairs = []
+    barys = []
+    sides = []
+    for t in range(F.shape[0]):
+        a, b, c = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
+        lo = np.minimum(np.minimum(a, b), c) - delta
+        hi = np.maximum(np.maximum(a, b), c) + delta
+        n = np.cross(b - a, c - a)
+        nn = np.sqrt(n @ n)
+        if nn < 1e-300:
+            continue
+        n = n / nn
+        a0, b0, c0 = X0[F[t, 0]], X0[F[t, 1]], X0[F[t, 2]]
+        n0 = np.cross(b0 - a0, c0 - a0)
+        n0 = n0 / max(np.sqrt(n0 @ n0), 1e-300)
+        i0, i1 = np.int64(np.floor(lo[0] / cell)), np.int64(np.floor(hi[0] / cell))
+        j0, j1 = np.int64(np.floor(lo[1] / cell)), np.int64(np.floor(hi[1] / cell))
+        k0, k1 = np.int64(np.floor(lo[2] / cell)), np.int64(np.floor(hi[2] / cell))
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    key = ((i & 0x1FFFFF) << 42) | ((j & 0x1FFFFF) << 21) | (k & 0x1FFFFF)
+                    s = np.searchsorted(sk, key)
+                    while s < sk.shape[0] and sk[s] == key:
+                        v = order[s]
+                        s += 1
+                        if v == F[t, 0] or v == F[t, 1] or v == F[t, 2]:
+                            continue
+                        p = X[v]
+                        u, vv, w = closest_on_triangle(p, a, b, c)
+                        q = u * a + vv * b + w * c
+                        d = p - q
+                        if d @ d < delta * delta or (p - a) @ n * ((X0[v] - a0) @ n0) < 0.0 and u > 0 and vv > 0 and w > 0:
+                            pairs.append((v, t))
+                            barys.append((u, vv, w))
+                            side = 1.0 if (X0[v] - a0) @ n0 >= 0.0 else -1.0
+                            sides.append(side)
+    out_p = np.empty((len(pairs), 2), np.int64)
+    out_b = np.empty((len(pairs), 3))
+    out_s = np.empty(len(pairs))
+    for i in range(len(pairs)):
+        out_p[i, 0], out_p[i, 1] = pairs[i]
+        out_b[i, 0], out_b[i, 1], out_b[i, 2] = barys[i]
+        out_s[i] = sides[i]
+    return out_p, out_b, out_s
+
+
+@njit(cache=True)
+def resolve(X, F, pairs, bary, side, inv_mass, delta, iterations):
+    """Push each pair apart to delta along the triangle normal, on its side."""
+    for _ in range(iterations):
+        for k in range(pairs.shape[0]):
+            v, t = pairs[k, 0], pairs[k, 1]
+            ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
+            a, b, c = X[ia], X[ib], X[ic]
+            n = np.cross(b - a, c - a)
+            nn = np.sqrt(n @ n)
+            if nn < 1e-300:
+                continue
+            n = n / nn * side[k]
+            u, w1, w2 = bary[k, 0], bary[k, 1], bary[k, 2]
+            q = u * a + w1 * b + w2 * c
+            gap = (X[v] - q) @ n
+            if gap >= delta:
+                continue
+            wv = inv_mass[v]
+            wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
+            if wv + wt <= 0.0:
+                continue
+            lam = (delta - gap) / (wv + wt)
+            X[v] += wv * lam * n
+            X[ia] -= u * inv_mass[ia] * lam * n
+            X[ib] -= w1 * inv_mass[ib] * lam * n
+            X[ic] -= w2 * inv_mass[ic] * lam * n
+    return X

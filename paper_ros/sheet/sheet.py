@@ -1,0 +1,253 @@
+"""The simulated sheet: S_P state, handles, and the per-frame step.
+
+    sheet = Sheet.rectangle(0.1, 0.1, SheetConfig())
+    sheet.set_handles([HandleState("left", [0, 0], [0, 0, 0.02]), ...])
+    report = sheet.step()            # one frame (cfg.frame_dt)
+
+The step is stage 1 of the design's frame (physics on S_P, handles hard,
+table and self-contact); the geometric stages build on it. Guards: a step
+that fails (non-finite values, a failed Newton solve, an energy jump) is
+retried with twice, four times, ... the substeps; if every retry fails the
+last good state is kept and the report says why.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paper_ros.sheet import outline as outline_mod
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.integrator import ImplicitEuler
+from paper_ros.sheet.material import material
+from paper_ros.sheet.mesh import build_mesh
+from paper_ros.sheet.physical_mesh import PhysicalMesh
+from paper_ros.sheet.self_collision import find_contacts, resolve
+
+
+def _rotation_matrix(q: np.ndarray) -> np.ndarray:
+    """3×3 rotation of the quaternion (x, y, z, w), normalised."""
+    x, y, z, w = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class HandleError(ValueError):
+    """A handle that cannot be applied (non-finite pose, grip outside the sheet)."""
+
+
+@dataclass
+class Grip:
+    """Where a gripping handle holds S_P: its vertex and the tangent-plane
+    control vertices with their pattern offsets from it (Sec. 2.3.1)."""
+
+    vertex: int
+    controls: np.ndarray   # (k,) vertex indices
+    offsets: np.ndarray    # (k, 2) pattern offsets from the handle vertex
+
+
+@dataclass
+class StepReport:
+    frame: int
+    ok: bool
+    substeps: int
+    newton_iterations: int
+    energy: float
+    c_mean: float
+    n_comp: float
+    table_contacts: np.ndarray
+    self_contacts: np.ndarray
+    stages_ms: dict = field(default_factory=dict)
+    reason: str = ""
+
+
+class Sheet:
+    def __init__(self, outline: np.ndarray, cfg: SheetConfig | None = None, X: np.ndarray | None = None):
+        self.cfg = cfg or SheetConfig()
+        self.cfg.validate()
+        self.outline = np.asarray(outline, float)
+        self.material = material(self.cfg.paper)
+        P, F = build_mesh(self.outline, self.cfg.rho_bound, self.cfg.rho_int)
+        self.mesh = PhysicalMesh.build(P, F, self.material.grammage,
+                                       self.material.bending_stiffness * self.cfg.bend_scale)
+        self.X = np.c_[P, np.full(len(P), self.cfg.table_height + self.cfg.contact_thickness)] if X is None else X
+        self.V = np.zeros_like(self.X)
+        self.handles: dict[str, HandleState] = {}
+        self.grips: dict[str, Grip] = {}
+        self._prev_targets: dict[str, np.ndarray] = {}
+        self.frame = 0
+        self.rng = np.random.default_rng(self.cfg.seed)
+        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+
+    @classmethod
+    def rectangle(cls, width: float, height: float, cfg: SheetConfig | None = None) -> "Sheet":
+        return cls(outline_mod.rectangle(width, height), cfg)
+
+    def _solver_params(self) -> dict:
+        c, m = self.cfg, self.material
+        ks = m.stretch_stiffness * c.stretch_scale
+        return {"mu": ks / (2 * (1 + m.poisson)), "lam": ks * m.poisson / (1 - m.poisson ** 2),
+                "gravity": c.gravity, "damping": c.damping, "table": c.table,
+                "ztable": c.table_height, "dhat": c.contact_thickness, "kc": c.contact_stiffness,
+                "friction": c.friction,
+                "iterations": c.newton_iterations, "tolerance": c.newton_tolerance}
+
+    # ------------------------------------------------------------------ handles
+    def set_handles(self, handles: list[HandleState]) -> None:
+        """Apply a handle message: new ids appear, known ids move, grip=false releases.
+
+        Raises HandleError (and changes nothing) for non-finite values, a grip
+        outside the outline, or duplicate ids.
+        """
+        ids = [h.id for h in handles]
+        if len(set(ids)) != len(ids):
+            raise HandleError(f"duplicate handle ids in {ids}")
+        for h in handles:
+            if not (np.all(np.isfinite(h.position)) and np.all(np.isfinite(h.orientation))
+                    and np.all(np.isfinite(h.pattern_point))):
+                raise HandleError(f"handle {h.id!r}: non-finite pose or pattern point")
+            if np.linalg.norm(h.orientation) < 1e-9:
+                raise HandleError(f"handle {h.id!r}: zero quaternion")
+            if h.grip and not outline_mod.contains(self.outline, h.pattern_point, tol=1e-6):
+                raise HandleError(f"handle {h.id!r}: pattern point {np.round(h.pattern_point, 4).tolist()} "
+                                  "is outside the sheet")
+        for h in handles:
+            prev = self.handles.get(h.id)
+            self.handles[h.id] = h.copy()
+            if not h.grip:
+                self.grips.pop(h.id, None)
+                self._prev_targets.pop(h.id, None)
+            elif prev is None or not prev.grip or h.id not in self.grips:
+                self.grips[h.id] = self._grip_at(h.pattern_point)
+
+    def _grip_at(self, uv: np.ndarray) -> Grip:
+        P, topo = self.mesh.P, self.mesh.topo
+        v = int(np.argmin(np.linalg.norm(P - uv, axis=1)))
+        nb = topo.neighbours[v]
+        if topo.is_boundary[v]:
+            bnb = [u for u in nb if topo.is_boundary[u] and self._boundary_edge(v, u)]
+            corner = self._is_corner(v, bnb)
+            controls = list(bnb)
+            if not corner:
+                inner = [u for u in nb if not topo.is_boundary[u]]
+                if inner:
+                    controls.append(min(inner, key=lambda u: np.linalg.norm(P[u] - P[v])))
+        else:
+            # Four ring neighbours nearest the ±u, ±v directions.
+            d = P[nb] - P[v]
+            ang = np.arctan2(d[:, 1], d[:, 0])
+            controls = []
+            for target in (0.0, 0.5 * np.pi, np.pi, -0.5 * np.pi):
+                diff = np.abs(np.angle(np.exp(1j * (ang - target))))
+                for i in np.argsort(diff):
+                    if nb[i] not in controls:
+                        controls.append(int(nb[i]))
+                        break
+        controls = np.array(controls, np.int64)
+        return Grip(v, controls, P[controls] - P[v])
+
+    def _boundary_edge(self, a: int, b: int) -> bool:
+        e = self.mesh.topo.boundary_edges
+        return bool(np.any((e[:, 0] == a) & (e[:, 1] == b)) or np.any((e[:, 0] == b) & (e[:, 1] == a)))
+
+    def _is_corner(self, v: int, bnb: list) -> bool:
+        if len(bnb) != 2:
+            return True
+        P = self.mesh.P
+        d1, d2 = P[bnb[0]] - P[v], P[bnb[1]] - P[v]
+        cos = d1 @ d2 / (np.linalg.norm(d1) * np.linalg.norm(d2))
+        return cos > -0.99  # not a straight continuation of the border
+
+    def _targets(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Fixed mask and targets at fraction s of the frame (handle positions
+        interpolated; each finger's tangent plane carries its control vertices
+        at their pattern offsets, rotated by the finger's orientation)."""
+        n = len(self.X)
+        fixed = np.zeros(n, bool)
+        targets = self.X.copy()
+        for hid, grip in self.grips.items():
+            h = self.handles[hid]
+            prev = self._prev_targets.get(hid)
+            pos = h.position if prev is None else prev + s * (h.position - prev)
+            R = _rotation_matrix(h.orientation)
+            verts = np.r_[grip.vertex, grip.controls]
+            offs = np.vstack([np.zeros((1, 2)), grip.offsets])
+            free = ~fixed[verts]  # a vertex already held by another handle stays with it
+            targets[verts[free]] = pos + offs[free] @ R[:, :2].T
+            fixed[verts[free]] = True
+        return fixed, targets
+
+    # --------------------------------------------------------------------- step
+    def step(self, dt: float | None = None) -> StepReport:
+        dt = self.cfg.frame_dt if dt is None else dt
+        t0 = time.perf_counter()
+        X0, V0 = self.X.copy(), self.V.copy()
+        reason, iters, energy, ok = "", 0, 0.0, False
+        n_sub = self.cfg.substeps
+        for attempt in range(self.cfg.max_substep_halvings + 1):
+            ok, X, V, iters, energy, reason = self._integrate(X0, V0, dt, n_sub)
+            if ok:
+                break
+            n_sub *= 2
+        t1 = time.perf_counter()
+        self_contacts = np.zeros(0, np.int64)
+        if ok:
+            self.X, self.V = X, V
+            if self.cfg.self_collision:
+                self_contacts = self._self_collide(X0, dt)
+        t2 = time.perf_counter()
+        for hid in self.grips:
+            self._prev_targets[hid] = self.handles[hid].position.copy()
+        z0 = self.cfg.table_height + self.cfg.contact_thickness
+        table = np.nonzero(self.X[:, 2] < z0)[0] if self.cfg.table else np.zeros(0, np.int64)
+        strain = self.mesh.edge_strain(self.X)
+        report = StepReport(self.frame, ok, n_sub, iters, energy, float(np.mean(np.abs(strain))),
+                            float(np.mean(strain < -0.01)), table, self_contacts,
+                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3}, reason)
+        self.frame += 1
+        return report
+
+    def _integrate(self, X0, V0, dt, n_sub):
+        h = dt / n_sub
+        X, V = X0, V0
+        e_start = self._solver.potential(X0, X0, 0.0) + 0.5 * float(np.sum(self.mesh.mass[:, None] * V0 ** 2))
+        iters = 0
+        for k in range(n_sub):
+            fixed, targets = self._targets((k + 1) / n_sub)
+            r = self._solver.step(X, V, fixed, targets, h)
+            iters += r.iterations
+            if not r.ok:
+                return False, X0, V0, iters, r.energy, r.reason
+            X, V = r.X, r.V
+        kinetic = 0.5 * float(np.sum(self.mesh.mass[:, None] * V ** 2))
+        e_end = r.energy + kinetic
+        work = self._handle_work_bound(X0, X)
+        if e_end - e_start > self.cfg.energy_jump * (abs(e_start) + 1e-6) + work:
+            return False, X0, V0, iters, e_end, f"energy jump {e_start:.3g} → {e_end:.3g} J"
+        return True, X, V, iters, r.energy, ""
+
+    def _handle_work_bound(self, X0, X) -> float:
+        """Generous bound on the energy handles may inject in a step (stiff stretch times displacement²)."""
+        fixed, _ = self._targets(1.0)
+        if not np.any(fixed):
+            return 0.0
+        disp = float(np.max(np.linalg.norm(X[fixed] - X0[fixed], axis=1)))
+        return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
+
+    def _self_collide(self, X0, dt) -> np.ndarray:
+        delta = self.cfg.contact_thickness
+        cell = float(np.max(self.mesh.rest_length))
+        pairs, bary, side = find_contacts(self.X, X0, self.mesh.F, delta, cell)
+        if not len(pairs):
+            return np.zeros(0, np.int64)
+        fixed, _ = self._targets(1.0)
+        inv_mass = np.where(fixed, 0.0, 1.0 / self.mesh.mass)
+        X = resolve(self.X.copy(), self.mesh.F, pairs, bary, side, inv_mass, delta, 4)
+        moved = np.any(X != self.X, axis=1)
+        self.V[moved] = (X[moved] - X0[moved]) / dt
+        self.X = X
+        involved = np.unique(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])
+        return involved

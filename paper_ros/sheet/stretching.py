@@ -1,0 +1,166 @@
+"""Membrane stretching: St. Venant–Kirchhoff on each triangle against its
+pattern (Green strain, Sec. 1.2.1 / 2.3.1), in numba.
+
+For a triangle with pattern edge matrix D_m (2×2) and rest area A₀, world
+edge matrix D_s = [x₁−x₀, x₂−x₀] (3×2): F = D_s D_m⁻¹, E = ½(FᵀF − I),
+
+    W = A₀ (μ tr(E²) + ½ λ tr(E)²),   P = ∂ψ/∂F = F S,  S = 2μE + λ tr(E) I,
+
+with plane-stress membrane constants μ = k_s / (2(1+ν)), λ = k_s ν / (1−ν²)
+(k_s = E t, N/m). ∂W/∂x_a = A₀ Σ_j P_{:,j} G_{a,j} where G = [−1 −1; 1 0; 0 1] D_m⁻¹.
+The Hessian is exact; with ``psd`` the geometric-stiffness term uses the
+positive part of S, which makes it positive semi-definite (the material part
+2μ‖dE‖² + λ tr(dE)² always is) — what the Newton solver uses under
+compression, where the exact StVK Hessian is indefinite.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def rest_data(p0, p1, p2):
+    """(G (3, 2), A₀) from pattern positions."""
+    Dm = np.empty((2, 2))
+    Dm[:, 0] = p1 - p0
+    Dm[:, 1] = p2 - p0
+    area = 0.5 * abs(Dm[0, 0] * Dm[1, 1] - Dm[0, 1] * Dm[1, 0])
+    inv = np.linalg.inv(Dm)
+    B = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
+    return B @ inv, area
+
+
+@njit(cache=True)
+def _deformation(x3, G):
+    F = np.zeros((3, 2))
+    for a in range(3):
+        for i in range(3):
+            for j in range(2):
+                F[i, j] += x3[a, i] * G[a, j]
+    return F
+
+
+@njit(cache=True)
+def _green(F):
+    E = 0.5 * (F.T @ F)
+    E[0, 0] -= 0.5
+    E[1, 1] -= 0.5
+    return E
+
+
+@njit(cache=True)
+def triangle_energy(x3, G, area, mu, lam):
+    E = _green(_deformation(x3, G))
+    tr = E[0, 0] + E[1, 1]
+    return area * (mu * (E[0, 0] ** 2 + E[1, 1] ** 2 + 2.0 * E[0, 1] ** 2) + 0.5 * lam * tr * tr)
+
+
+@njit(cache=True)
+def triangle_energy_gradient_into(x3, G, area, mu, lam, g):
+    """W, and ∂W/∂x written into g (3, 3), without temporaries."""
+    f00 = f01 = f02 = f10 = f11 = f12 = 0.0
+    for a in range(3):
+        f00 += x3[a, 0] * G[a, 0]
+        f01 += x3[a, 1] * G[a, 0]
+        f02 += x3[a, 2] * G[a, 0]
+        f10 += x3[a, 0] * G[a, 1]
+        f11 += x3[a, 1] * G[a, 1]
+        f12 += x3[a, 2] * G[a, 1]
+    e00 = 0.5 * (f00 * f00 + f01 * f01 + f02 * f02 - 1.0)
+    e11 = 0.5 * (f10 * f10 + f11 * f11 + f12 * f12 - 1.0)
+    e01 = 0.5 * (f00 * f10 + f01 * f11 + f02 * f12)
+    tr = e00 + e11
+    s00 = 2.0 * mu * e00 + lam * tr
+    s11 = 2.0 * mu * e11 + lam * tr
+    s01 = 2.0 * mu * e01
+    p0 = (f00 * s00 + f10 * s01, f01 * s00 + f11 * s01, f02 * s00 + f12 * s01)
+    p1 = (f00 * s01 + f10 * s11, f01 * s01 + f11 * s11, f02 * s01 + f12 * s11)
+    for a in range(3):
+        for i in range(3):
+            g[a, i] = area * (p0[i] * G[a, 0] + p1[i] * G[a, 1])
+    return area * (mu * (e00 * e00 + e11 * e11 + 2.0 * e01 * e01) + 0.5 * lam * tr * tr)
+
+
+@njit(cache=True)
+def triangle_gradient(x3, G, area, mu, lam):
+    """∂W/∂x as (3, 3): rows for the three vertices."""
+    F = _deformation(x3, G)
+    E = _green(F)
+    tr = E[0, 0] + E[1, 1]
+    S = 2.0 * mu * E
+    S[0, 0] += lam * tr
+    S[1, 1] += lam * tr
+    P = F @ S
+    return area * (G @ P.T)
+
+
+@njit(cache=True)
+def _positive_part_2x2(s00, s01, s11):
+    """Entries of the positive part of the symmetric 2×2 [[s00, s01], [s01, s11]]."""
+    m = 0.5 * (s00 + s11)
+    r = np.sqrt(0.25 * (s00 - s11) ** 2 + s01 * s01)
+    l1, l2 = m + r, m - r
+    if l2 >= 0.0:
+        return s00, s01, s11
+    if l1 <= 0.0:
+        return 0.0, 0.0, 0.0
+    if abs(s01) > 1e-300:
+        v0, v1 = l1 - s11, s01
+    elif s00 >= s11:
+        v0, v1 = 1.0, 0.0
+    else:
+        v0, v1 = 0.0, 1.0
+    nv = v0 * v0 + v1 * v1
+    return l1 * v0 * v0 / nv, l1 * v0 * v1 / nv, l1 * v1 * v1 / nv
+
+
+@njit(cache=True)
+def triangle_hessian_into(x3, G, area, mu, lam, psd, H):
+    """Write ∂²W/∂x² (9, 9) into H, vertex-major (x₀x, x₀y, x₀z, x₁x, ...).
+
+    With f_j the columns of F, d²ψ/dF_j dF_l = M_jl + S_jl I, where
+    M_00 = (2μ+λ) f₀f₀ᵀ + μ f₁f₁ᵀ,  M_01 = λ f₀f₁ᵀ + μ f₁f₀ᵀ,  M_10 = M_01ᵀ,
+    M_11 = μ f₀f₀ᵀ + (2μ+λ) f₁f₁ᵀ (material part, always PSD) and S_jl I the
+    geometric part (S replaced by its positive part when psd).
+    """
+    f0 = np.zeros(3)
+    f1 = np.zeros(3)
+    for a in range(3):
+        for i in range(3):
+            f0[i] += x3[a, i] * G[a, 0]
+            f1[i] += x3[a, i] * G[a, 1]
+    e00 = 0.5 * (f0 @ f0 - 1.0)
+    e11 = 0.5 * (f1 @ f1 - 1.0)
+    e01 = 0.5 * (f0 @ f1)
+    tr = e00 + e11
+    s00 = 2.0 * mu * e00 + lam * tr
+    s11 = 2.0 * mu * e11 + lam * tr
+    s01 = 2.0 * mu * e01
+    if psd:
+        s00, s01, s11 = _positive_part_2x2(s00, s01, s11)
+    c = 2.0 * mu + lam
+    for a in range(3):
+        ga0, ga1 = G[a, 0], G[a, 1]
+        for b in range(3):
+            gb0, gb1 = G[b, 0], G[b, 1]
+            w00, w01, w10, w11 = ga0 * gb0, ga0 * gb1, ga1 * gb0, ga1 * gb1
+            geo = area * (w00 * s00 + (w01 + w10) * s01 + w11 * s11)
+            for i in range(3):
+                for k in range(3):
+                    m00 = c * f0[i] * f0[k] + mu * f1[i] * f1[k]
+                    m01 = lam * f0[i] * f1[k] + mu * f1[i] * f0[k]
+                    m10 = mu * f0[i] * f1[k] + lam * f1[i] * f0[k]
+                    m11 = mu * f0[i] * f0[k] + c * f1[i] * f1[k]
+                    v = area * (w00 * m00 + w01 * m01 + w10 * m10 + w11 * m11)
+                    if i == k:
+                        v += geo
+                    H[3 * a + i, 3 * b + k] = v
+
+
+@njit(cache=True)
+def triangle_hessian(x3, G, area, mu, lam, psd):
+    """∂²W/∂x² as (9, 9), vertex-major (x₀x, x₀y, x₀z, x₁x, ...)."""
+    H = np.empty((9, 9))
+    triangle_hessian_into(x3, G, area, mu, lam, psd, H)
+    return H
