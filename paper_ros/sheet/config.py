@@ -40,7 +40,7 @@ class SheetConfig:
     damping: float = 2.0              # 1/s, mass-proportional velocity damping
     frame_dt: float = 1.0 / 60.0      # s per frame
     substeps: int = 1                 # implicit Euler steps per frame
-    newton_iterations: int = 6        # at most, per step
+    newton_iterations: int = 40       # at most, per step
     newton_tolerance: float = 1e-6    # m, largest vertex update to stop
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)

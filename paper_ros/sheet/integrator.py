@@ -69,7 +69,7 @@ class ImplicitEuler:
         X = np.where(fixed[:, None], targets, Xt)
         # Keep the initial guess strictly above the table (the barrier is infinite at it).
         if p["table"]:
-            floor = p["ztable"] + 0.5 * np.minimum(X0[:, 2] - p["ztable"], p["dhat"])
+            floor = p["ztable"] + 0.5 * np.clip(X0[:, 2] - p["ztable"], 1e-3 * p["dhat"], p["dhat"])
             X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
         fixed3 = np.repeat(fixed, 3)
         diag = w * self.mass3

@@ -82,7 +82,8 @@ def build_mesh(outline: np.ndarray, rho_bound: float, rho_int: float,
     if len(P) != len(verts):
         raise ValueError("triangulation added vertices: the outline may self-intersect")
     # Counter-clockwise orientation in the pattern.
-    d = np.cross(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
+    e1, e2 = P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]]
+    d = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     F[d < 0] = F[d < 0][:, [0, 2, 1]]
     return P, F
 

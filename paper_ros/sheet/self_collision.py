@@ -1,15 +1,23 @@
 """Self-collision between non-adjacent parts of the sheet: vertex–triangle
 proximity on a uniform spatial hash, resolved by position projection with
-velocity filtering (after Bridson, Fedkiw & Anderson 2002), in numba.
+velocity filtering (after Bridson, Fedkiw & Anderson 2002), in numba, plus
+edge–triangle crossings.
 
 A vertex closer than δ to a triangle it does not belong to, on the side it
 was on at the start of the step, is pushed out to δ along the triangle's
 normal; the correction is shared between the vertex and the triangle's
 vertices by inverse mass and barycentric weight (handle-held vertices do not
-move). Velocities of moved vertices are then (x − xₙ)/h, which removes the
-approaching normal velocity. Edge–edge proximity is not handled: with
-vertex spacing near a centimetre and δ of half a millimetre, sheets folded
-onto themselves are kept apart by their vertices.
+move). On a coarse mesh a layer can also pass through another between
+vertices, so every edge that pierces a non-adjacent triangle at the end of
+the step has the endpoint that changed side (relative to the triangle's
+plane at the step start) projected back to δ on its side; both passes repeat
+until nothing crosses or an iteration budget is spent. Velocities of moved
+vertices are then (x − xₙ)/h, which removes the approaching normal velocity.
+
+Known limitation: being applied after the implicit solve, these corrections
+fight it when layers are pressed together (a sheet folded flat onto itself),
+and crossings remain; contact has to move into the solve as a barrier, like
+the table's (tests/test_physics.py keeps the case as a strict xfail).
 """
 from __future__ import annotations
 
@@ -137,9 +145,103 @@ def resolve(X, F, pairs, bary, side, inv_mass, delta, iterations):
             wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
             if wv + wt <= 0.0:
                 continue
-            lam = (delta - gap) / (wv + wt)
+            lam = min(delta - gap, 2.0 * delta) / (wv + wt)  # bounded: a deep overlap heals over frames
             X[v] += wv * lam * n
             X[ia] -= u * inv_mass[ia] * lam * n
             X[ib] -= w1 * inv_mass[ib] * lam * n
             X[ic] -= w2 * inv_mass[ic] * lam * n
+    return X
+
+
+@njit(cache=True)
+def _segment_triangle(p, q, a, b, c):
+    """Parameter t in (0, 1) where segment pq crosses the interior of abc, or −1."""
+    d = q - p
+    e1 = b - a
+    e2 = c - a
+    h = np.cross(d, e2)
+    det = e1 @ h
+    if abs(det) < 1e-24:
+        return -1.0
+    f = 1.0 / det
+    s = p - a
+    u = f * (s @ h)
+    if u <= 0.0 or u >= 1.0:
+        return -1.0
+    qv = np.cross(s, e1)
+    v = f * (d @ qv)
+    if v <= 0.0 or u + v >= 1.0:
+        return -1.0
+    t = f * (e2 @ qv)
+    if t <= 0.0 or t >= 1.0:
+        return -1.0
+    return t
+
+
+@njit(cache=True)
+def find_crossings(X, F, edges, cell):
+    """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle."""
+    keys = _cell_keys(X, cell)
+    out = []
+    # Hash edge midpoints; an edge reaches at most one cell beyond its midpoint's.
+    mids = 0.5 * (X[edges[:, 0]] + X[edges[:, 1]])
+    mkeys = _cell_keys(mids, cell)
+    order = np.argsort(mkeys)
+    sk = mkeys[order]
+    for t in range(F.shape[0]):
+        ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
+        a, b, c = X[ia], X[ib], X[ic]
+        lo = np.minimum(np.minimum(a, b), c) - cell
+        hi = np.maximum(np.maximum(a, b), c) + cell
+        for i in range(np.int64(np.floor(lo[0] / cell)), np.int64(np.floor(hi[0] / cell)) + 1):
+            for j in range(np.int64(np.floor(lo[1] / cell)), np.int64(np.floor(hi[1] / cell)) + 1):
+                for k in range(np.int64(np.floor(lo[2] / cell)), np.int64(np.floor(hi[2] / cell)) + 1):
+                    key = ((i & 0x1FFFFF) << 42) | ((j & 0x1FFFFF) << 21) | (k & 0x1FFFFF)
+                    s = np.searchsorted(sk, key)
+                    while s < sk.shape[0] and sk[s] == key:
+                        e = order[s]
+                        s += 1
+                        p0, p1 = edges[e, 0], edges[e, 1]
+                        if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
+                            continue
+                        if _segment_triangle(X[p0], X[p1], a, b, c) > 0.0:
+                            out.append((e, t))
+    res = np.empty((len(out), 2), np.int64)
+    for i in range(len(out)):
+        res[i, 0], res[i, 1] = out[i]
+    return res
+
+
+@njit(cache=True)
+def uncross(X, X0, F, edges, crossings, inv_mass, delta):
+    """Project the endpoint of each crossing edge that changed side back to δ on its side."""
+    for k in range(crossings.shape[0]):
+        e, t = crossings[k, 0], crossings[k, 1]
+        ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
+        a, b, c = X[ia], X[ib], X[ic]
+        n = np.cross(b - a, c - a)
+        nn = np.sqrt(n @ n)
+        if nn < 1e-300:
+            continue
+        n = n / nn
+        n0 = np.cross(X0[ib] - X0[ia], X0[ic] - X0[ia])
+        n0 = n0 / max(np.sqrt(n0 @ n0), 1e-300)
+        for end in range(2):
+            v = edges[e, end]
+            side0 = (X0[v] - X0[ia]) @ n0
+            side = (X[v] - a) @ n
+            if side0 * side >= 0.0:
+                continue  # this endpoint did not change side
+            sgn = 1.0 if side0 > 0.0 else -1.0
+            u, w1, w2 = closest_on_triangle(X[v], a, b, c)
+            gap = sgn * ((X[v] - (u * a + w1 * b + w2 * c)) @ n)
+            wv = inv_mass[v]
+            wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
+            if wv + wt <= 0.0:
+                continue
+            lam = min(delta - gap, 4.0 * delta) / (wv + wt)
+            X[v] += wv * lam * sgn * n
+            X[ia] -= u * inv_mass[ia] * lam * sgn * n
+            X[ib] -= w1 * inv_mass[ib] * lam * sgn * n
+            X[ic] -= w2 * inv_mass[ic] * lam * sgn * n
     return X

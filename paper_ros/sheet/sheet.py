@@ -24,7 +24,7 @@ from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.mesh import build_mesh
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_collision import find_contacts, resolve
+from paper_ros.sheet.self_collision import find_contacts, find_crossings, resolve, uncross
 
 
 def _rotation_matrix(q: np.ndarray) -> np.ndarray:
@@ -238,16 +238,31 @@ class Sheet:
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
 
     def _self_collide(self, X0, dt) -> np.ndarray:
+        """Proximity and crossing passes (self_collision.py); returns the vertices involved."""
         delta = self.cfg.contact_thickness
         cell = float(np.max(self.mesh.rest_length))
-        pairs, bary, side = find_contacts(self.X, X0, self.mesh.F, delta, cell)
-        if not len(pairs):
-            return np.zeros(0, np.int64)
         fixed, _ = self._targets(1.0)
         inv_mass = np.where(fixed, 0.0, 1.0 / self.mesh.mass)
-        X = resolve(self.X.copy(), self.mesh.F, pairs, bary, side, inv_mass, delta, 4)
+        X = self.X.copy()
+        involved = []
+        for _ in range(3):
+            pairs, bary, side = find_contacts(X, X0, self.mesh.F, delta, cell)
+            if len(pairs):
+                X = resolve(X, self.mesh.F, pairs, bary, side, inv_mass, delta, 2)
+                involved.append(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])
+            crossings = find_crossings(X, self.mesh.F, self.mesh.edges, cell)
+            if len(crossings):
+                X = uncross(X, X0, self.mesh.F, self.mesh.edges, crossings, inv_mass, delta)
+                involved.append(np.r_[self.mesh.edges[crossings[:, 0]].ravel(),
+                                      self.mesh.F[crossings[:, 1]].ravel()])
+            if not len(pairs) and not len(crossings):
+                break
+        if not involved:
+            return np.zeros(0, np.int64)
+        if self.cfg.table:  # projection must not push a layer into the table
+            floor = self.cfg.table_height + 0.5 * delta
+            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], np.minimum(floor, self.X[:, 2])))
         moved = np.any(X != self.X, axis=1)
         self.V[moved] = (X[moved] - X0[moved]) / dt
         self.X = X
-        involved = np.unique(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])
-        return involved
+        return np.unique(np.concatenate(involved))

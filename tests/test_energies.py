@@ -1,0 +1,126 @@
+"""Every energy's analytic gradient and Hessian against finite differences."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from paper_ros.sheet.assembly import assemble, coo_pattern, table_barrier
+from paper_ros.sheet.bending import dihedral, dihedral_gradient, hinge_energy, hinge_gradient, hinge_hessian
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.sheet import Sheet
+from paper_ros.sheet.stretching import rest_data, triangle_energy, triangle_gradient, triangle_hessian
+
+RNG = np.random.default_rng(7)
+MU, LAM = 1.5e4, 0.6e4
+
+
+def _fd_grad(f, x, h):
+    g = np.zeros_like(x)
+    for i in np.ndindex(x.shape):
+        xp, xm = x.copy(), x.copy()
+        xp[i] += h
+        xm[i] -= h
+        g[i] = (f(xp) - f(xm)) / (2 * h)
+    return g
+
+
+def _fd_jac(f, x, h):
+    """Columns d f / d x_i of a vector function of a flat x."""
+    cols = []
+    for i in range(x.size):
+        xp, xm = x.copy(), x.copy()
+        xp[i] += h
+        xm[i] -= h
+        cols.append((f(xp) - f(xm)) / (2 * h))
+    return np.array(cols).T
+
+
+def _rel(a, b):
+    return np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)
+
+
+@pytest.mark.parametrize("stretch", [0.9, 1.0, 1.15])
+def test_stretching_gradient_and_hessian(stretch):
+    p = np.array([[0.0, 0.0], [0.012, 0.001], [0.004, 0.01]])
+    G, A = rest_data(p[0], p[1], p[2])
+    x = np.c_[p * stretch, np.zeros(3)] + 1e-3 * RNG.standard_normal((3, 3))
+    g = triangle_gradient(x, G, A, MU, LAM)
+    assert _rel(g, _fd_grad(lambda y: triangle_energy(y, G, A, MU, LAM), x, 1e-8)) < 1e-6
+    H = triangle_hessian(x, G, A, MU, LAM, False)
+    fdH = _fd_jac(lambda y: triangle_gradient(y.reshape(3, 3), G, A, MU, LAM).ravel(), x.ravel(), 1e-8)
+    assert _rel(H, fdH) < 1e-6 and np.allclose(H, H.T)
+    assert np.min(np.linalg.eigvalsh(triangle_hessian(x, G, A, MU, LAM, True))) > -1e-9 * np.max(np.abs(H))
+
+
+def test_stretching_is_zero_and_flat_at_rest():
+    p = np.array([[0.0, 0.0], [0.01, 0.0], [0.0, 0.01]])
+    G, A = rest_data(p[0], p[1], p[2])
+    R = np.linalg.qr(RNG.standard_normal((3, 3)))[0]
+    x = np.c_[p, np.zeros(3)] @ R.T + 0.3  # rigid motion
+    assert abs(triangle_energy(x, G, A, MU, LAM)) < 1e-18
+    assert np.max(np.abs(triangle_gradient(x, G, A, MU, LAM))) < 1e-12
+
+
+@pytest.mark.parametrize("fold", [0.0, 0.4, -1.2, 2.5])
+def test_bending_gradient_and_exact_hessian(fold):
+    c, s = np.cos(fold), np.sin(fold)
+    x4 = np.array([[0, 0, 0], [0.01, 0, 0], [0.004, 0.009, 0], [0.006, -0.008 * c, -0.008 * s]], float)
+    x4 = x4 + 2e-4 * RNG.standard_normal((4, 3))
+    t, g = dihedral_gradient(*x4)
+    assert _rel(g, _fd_grad(lambda y: dihedral(*y), x4, 1e-8)) < 1e-6
+    k, rest = 2e-3, 0.3
+    assert _rel(hinge_gradient(x4, k, rest), _fd_grad(lambda y: hinge_energy(y, k, rest), x4, 1e-8)) < 1e-6
+    H = hinge_hessian(x4, k, rest, False)
+    fdH = _fd_jac(lambda y: hinge_gradient(y.reshape(4, 3), k, rest).ravel(), x4.ravel(), 1e-8)
+    assert _rel(H, fdH) < 1e-5 and np.allclose(H, H.T)
+
+
+def test_dihedral_sign_and_flat():
+    x4 = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0]], float)
+    assert abs(dihedral(*x4)) < 1e-15
+    up, down = x4.copy(), x4.copy()
+    up[3, 2], down[3, 2] = 0.5, -0.5
+    assert dihedral(*up) == pytest.approx(-dihedral(*down))
+    assert abs(dihedral(*up)) == pytest.approx(np.arctan2(0.5, 1.0))
+
+
+@pytest.mark.parametrize("d", [1e-5, 1e-4, 3e-4, 4.9e-4])
+def test_table_barrier_derivatives(d):
+    dhat, k = 5e-4, 2e3
+    b, db, ddb = table_barrier(d, dhat, k)
+    h = 1e-9
+    assert db == pytest.approx((table_barrier(d + h, dhat, k)[0] - table_barrier(d - h, dhat, k)[0]) / (2 * h),
+                               rel=1e-5)
+    assert ddb == pytest.approx((table_barrier(d + h, dhat, k)[1] - table_barrier(d - h, dhat, k)[1]) / (2 * h),
+                                rel=1e-5)
+    assert db < 0 and b > 0  # pushes up
+    assert table_barrier(dhat * 1.01, dhat, k) == (0.0, 0.0, 0.0) and table_barrier(0.0, dhat, k)[0] == np.inf
+
+
+def test_assembled_sheet_gradient_and_hessian():
+    sheet = Sheet.rectangle(0.05, 0.04, SheetConfig(rho_int=8000.0))
+    m = sheet.mesh
+    X = sheet.X + 1e-3 * RNG.standard_normal(sheet.X.shape)
+    X[:, 2] = np.abs(X[:, 2]) + 1e-4  # above the table, some inside the barrier band
+    p = sheet._solver.p
+    rows, cols = coo_pattern(m.F, m.hinges, len(X))
+    vals = np.zeros(len(rows))
+
+    def total(y, hess=False, psd=False):
+        return assemble(y.reshape(-1, 3), m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle + 0.1,
+                        m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals)
+
+    e, grad = total(X)
+    fd = _fd_grad(lambda y: total(y)[0], X.ravel(), 1e-8)
+    assert _rel(grad.ravel(), fd) < 1e-5
+    total(X, hess=True, psd=False)
+    n = 3 * len(X)
+    H = np.zeros((n, n))
+    np.add.at(H, (rows, cols), vals)
+    cols_fd = RNG.choice(n, 12, replace=False)
+    for c in cols_fd:
+        xp, xm = X.ravel().copy(), X.ravel().copy()
+        xp[c] += 1e-8
+        xm[c] -= 1e-8
+        col = (total(xp)[1].ravel() - total(xm)[1].ravel()) / 2e-8
+        assert np.max(np.abs(H[:, c] - col)) < 1e-4 * max(np.max(np.abs(H)), 1.0)

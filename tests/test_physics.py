@@ -1,0 +1,199 @@
+"""The physical layer behaves like a sheet: it settles, buckles, meets its
+handles, rests on the table, does not pass through itself, survives bad steps,
+and is deterministic."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.sheet import HandleError, Sheet
+
+W = 0.10
+
+
+def H(hid, uv, pos, grip=True, q=(0.0, 0.0, 0.0, 1.0)):
+    return HandleState(hid, np.array(uv, float), np.array(pos, float), np.array(q, float), grip)
+
+
+def kinetic(sheet):
+    return 0.5 * float(np.sum(sheet.mesh.mass[:, None] * sheet.V ** 2))
+
+
+def test_two_corners_settle_to_rest_and_handles_are_met():
+    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False))
+    s.X[:, 2] = 0.05
+    handles = [H("a", (0, 0), (0, 0, 0.05)), H("b", (W, 0), (W, 0, 0.05))]
+    s.set_handles(handles)
+    ke = []
+    for _ in range(240):
+        r = s.step()
+        assert r.ok, r.reason
+        ke.append(kinetic(s))
+    assert max(ke[:30]) > 1e-7          # it moved (sagged) ...
+    assert ke[-1] < 1e-12               # ... and came to rest
+    for h in handles:
+        v = s.grips[h.id].vertex
+        assert np.array_equal(s.X[v], h.position)  # hard constraints are met exactly
+    far = np.abs(s.mesh.P[:, 1] - W) < 1e-9
+    assert np.all(s.X[far, 2] < 0.05 - 0.005)      # the free edge hangs down
+
+
+def _edge_handles(s, closer):
+    """Handles on every boundary vertex of the left and right edges, moved `closer` each."""
+    P = s.mesh.P
+    out = []
+    for v in np.nonzero((P[:, 0] < 1e-9) | (P[:, 0] > W - 1e-9))[0]:
+        side = 1.0 if P[v, 0] < W / 2 else -1.0
+        out.append(H(f"e{v}", P[v], (P[v, 0] + side * closer, P[v, 1], 0.05)))
+    return out
+
+
+def test_compressed_sheet_buckles_out_of_plane_instead_of_compressing():
+    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False, gravity=0.0))
+    s.X[:, 2] = 0.05
+    s.X[:, 2] += 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)  # the imperfection every real sheet has
+    frames = 90
+    for k in range(frames + 60):
+        f = min(k / frames, 1.0)
+        s.set_handles(_edge_handles(s, 0.05 * W * f))  # each edge 5 %: 10 % closer in all
+        r = s.step()
+        assert r.ok, r.reason
+    mid = np.abs(s.mesh.P[:, 0] - W / 2) < 0.2 * W
+    rise = float(np.max(np.abs(s.X[mid, 2] - 0.05)))
+    # Arc height of an inextensible strip of length W whose ends are 0.9 W apart
+    # (circular arc): sin(a)/a = 0.9, h = W/(2a) (1 - cos a).
+    a = brentq(lambda t: np.sin(t) / t - 0.9, 1e-3, np.pi - 1e-3)
+    arc = W / (2 * a) * (1 - np.cos(a))
+    strain = s.mesh.edge_strain(s.X)
+    compression = float(np.mean(np.maximum(-strain, 0.0)))
+    print(f"buckle rise {rise * 1000:.2f} mm = {rise / arc:.2f} of the inextensible arc {arc * 1000:.2f} mm; "
+          f"mean in-plane edge compression {compression * 100:.3f} %")
+    assert rise >= 0.25 * arc
+    assert compression <= 0.02
+
+
+def test_sheet_dropped_on_the_table_rests_without_penetration():
+    cfg = SheetConfig(table_height=0.0)
+    s = Sheet.rectangle(W, W, cfg)
+    s.X[:, 2] = 0.02 + 0.005 * s.mesh.P[:, 0] / W  # tilted, 2 cm up
+    lowest = []
+    for _ in range(150):
+        r = s.step()
+        assert r.ok, r.reason
+        lowest.append(float(np.min(s.X[:, 2])))
+    assert min(lowest) > 0.0                          # never through the table
+    assert np.max(s.X[:, 2]) < cfg.contact_thickness  # lying on it
+    assert kinetic(s) < 1e-10
+    assert len(r.table_contacts) == len(s.X)
+
+
+def _segment_hits_triangle(p, q, a, b, c):
+    """Segment pq crosses triangle abc (Möller–Trumbore, strict interior)."""
+    d = q - p
+    e1, e2 = b - a, c - a
+    h = np.cross(d, e2)
+    det = e1 @ h
+    if abs(det) < 1e-20:
+        return False
+    f = 1.0 / det
+    s = p - a
+    u = f * (s @ h)
+    qv = np.cross(s, e1)
+    v = f * (d @ qv)
+    t = f * (e2 @ qv)
+    return 1e-9 < u and 1e-9 < v and u + v < 1 - 1e-9 and 1e-9 < t < 1 - 1e-9
+
+
+def self_intersections(X, F, edges):
+    count = 0
+    for a, b in edges:
+        for t in F:
+            if a in t or b in t:
+                continue
+            if _segment_hits_triangle(X[a], X[b], *X[t]):
+                count += 1
+    return count
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: post-step vertex-triangle and crossing projection fights "
+                   "the implicit solve on coarse meshes and layers still cross; the fix is self-contact as a "
+                   "barrier inside the Newton solve (NOTES.md)")
+def test_folding_onto_itself_does_not_self_intersect():
+    s = Sheet.rectangle(W, 0.04, SheetConfig(rho_int=8000.0))
+    # Hold the left edge on the table; carry the right edge over onto the left half.
+    frames = 150
+    contacts = 0
+    for k in range(frames + 60):
+        f = min(k / frames, 1.0)
+        ang = np.pi * f
+        x = 0.55 * W + 0.45 * W * np.cos(ang)
+        z = 0.0009 + (W / 2) * np.sin(ang) * 0.6  # ends 0.9 mm up: on the lower layer
+        s.set_handles([H("p", (W, 0.0), (x, 0.0, z)), H("q", (W, 0.04), (x, 0.04, z)),
+                       H("a", (0, 0), (0, 0, 0.0003)), H("b", (0, 0.04), (0, 0.04, 0.0003))])
+        r = s.step()
+        assert r.ok, r.reason
+        contacts = max(contacts, len(r.self_contacts))
+    top = s.mesh.P[:, 0] > 0.6 * W
+    assert np.max(s.X[top, 0]) < 0.5 * W                 # the right part is over the left half
+    assert np.min(s.X[:, 2]) > 0.0
+    assert self_intersections(s.X, s.mesh.F, s.mesh.edges) == 0
+    assert contacts > 0                                  # and the layers touched
+
+
+def test_bad_handles_are_rejected_and_change_nothing():
+    s = Sheet.rectangle(W, W)
+    with pytest.raises(HandleError, match="non-finite"):
+        s.set_handles([H("a", (0, 0), (np.nan, 0, 0))])
+    with pytest.raises(HandleError, match="outside the sheet"):
+        s.set_handles([H("a", (0.2, 0.0), (0, 0, 0))])
+    with pytest.raises(HandleError, match="duplicate"):
+        s.set_handles([H("a", (0, 0), (0, 0, 0)), H("a", (W, 0), (0, 0, 0))])
+    assert not s.handles and not s.grips
+
+
+def test_a_failing_step_is_rolled_back():
+    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False, max_substep_halvings=1,
+                                          newton_iterations=2))
+    s.set_handles([H("a", (0, 0), (0, 0, 0))])
+    s.step()
+    before = s.X.copy()
+    s.X[5, 0] = np.nan  # a corrupted state: every attempt yields non-finite values
+    s.V[5, 0] = np.nan
+    corrupt = s.X.copy()
+    r = s.step()
+    assert not r.ok and r.reason
+    assert np.array_equal(s.X, corrupt, equal_nan=True)  # nothing new was accepted
+    s.X, s.V = before, np.zeros_like(before)             # the caller restores, stepping goes on
+    assert s.step().ok
+
+
+def test_release_and_regrip():
+    s = Sheet.rectangle(W, W, SheetConfig(self_collision=False))
+    s.set_handles([H("a", (0, 0), (0, 0, 0.03))])
+    for _ in range(30):
+        s.step()
+    assert "a" in s.grips
+    s.set_handles([H("a", (0, 0), (0, 0, 0.03), grip=False)])
+    for _ in range(60):
+        assert s.step().ok
+    assert "a" not in s.grips and np.max(s.X[:, 2]) < 0.03  # it fell
+    s.set_handles([H("a", (W, W), (W, W, 0.02))])
+    for _ in range(20):
+        s.step()
+    assert np.array_equal(s.X[s.grips["a"].vertex], [W, W, 0.02])
+
+
+def test_same_inputs_same_frames():
+    def run():
+        s = Sheet.rectangle(W, W, SheetConfig(seed=3))
+        out = []
+        for k in range(40):
+            s.set_handles([H("a", (0, 0), (0.001 * k, 0, 0.0005 + 0.001 * k)), H("b", (W, 0), (W, 0, 0.0005))])
+            s.step()
+            out.append(s.X.copy())
+        return np.array(out)
+
+    assert np.array_equal(run(), run())
