@@ -10,6 +10,7 @@ NODES = {
     "teleop": "paper_ros.nodes.teleop_node:main",
     "recorder": "paper_ros.nodes.recorder_node:main",
     "replay": "paper_ros.nodes.replay_node:main",
+    "simulation": "paper_ros.nodes.simulation_node:main",
 }
 
 setup(

@@ -8,7 +8,7 @@
     paper-ros recover BAG.mcap -o OUT.mcap
     paper-ros check SCENARIO ...
     paper-ros teleop [--scenario SCENARIO]
-    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay)
+    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation)
     paper-ros demo [--out DIR]
 
 Every node also has its own entry point (paper-ros-script, ...) taking
@@ -27,6 +27,7 @@ NODE_MAINS = {
     "teleop": "paper_ros.nodes.teleop_node",
     "recorder": "paper_ros.nodes.recorder_node",
     "replay": "paper_ros.nodes.replay_node",
+    "simulation": "paper_ros.nodes.simulation_node",
 }
 
 

@@ -81,23 +81,30 @@ class Harness:
         self.spin_until(lambda: all(p.get_subscription_count() >= subscriptions for p in pubs),
                         timeout, f"{subscriptions} subscriber(s) on {[p.topic_name for p in pubs]}")
 
-    def lockstep(self, producer, consumers: Iterable[tuple[object, str]], frames: int | None = None,
+    def lockstep(self, producer, consumers: Iterable[tuple], frames: int | None = None,
                  timeout: float = 10.0, on_frame: Callable[[int], None] | None = None) -> int:
         """Run ``producer.step()`` until it ends (or ``frames`` steps), each step
-        followed by spinning until every (consumer, topic) has processed all
-        messages published on that topic. Returns the number of steps."""
-        consumers = list(consumers)
-        topics = {t for _, t in consumers}
-        self.spin_until(lambda: all(
-            any(p.topic_name == t and p.get_subscription_count() >= sum(1 for _, ct in consumers if ct == t)
-                for p in producer.publishers) for t in topics), timeout,
-            f"consumers of {sorted(topics)} to match")
+        followed by spinning until every consumer has processed everything
+        published so far. Consumers are (node, topic) — fed by the producer —
+        or (node, topic, source) for a chain (e.g. the recorder of /paper/mesh
+        fed by the simulation, itself fed by the script). Returns the steps run."""
+        chain = [(c[0], c[1], c[2] if len(c) > 2 else producer) for c in consumers]
+
+        def matched() -> bool:
+            for src in {id(s): s for _, _, s in chain}.values():
+                for topic in {t for _, t, s in chain if s is src}:
+                    need = sum(1 for _, t, s in chain if s is src and t == topic)
+                    if not any(p.topic_name == topic and p.get_subscription_count() >= need for p in src.publishers):
+                        return False
+            return True
+
+        self.spin_until(matched, timeout, f"consumers of {sorted({t for _, t, _ in chain})} to match")
         n = 0
         while frames is None or n < frames:
             if not producer.step():
                 break
             n += 1
-            self.spin_until(lambda: all(c.message_count(t) >= producer.published_count(t) for c, t in consumers),
+            self.spin_until(lambda: all(c.message_count(t) >= s.published_count(t) for c, t, s in chain),
                             timeout, f"consumers to process step {n}")
             if on_frame is not None:
                 on_frame(n)

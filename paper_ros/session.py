@@ -16,7 +16,8 @@ from paper_ros.io.bag import BagReader
 from paper_ros.nodes.recorder_node import RecorderNode
 from paper_ros.nodes.replay_node import ReplayNode
 from paper_ros.nodes.script_node import ScriptNode
-from paper_ros.nodes.topics import HANDLES
+from paper_ros.nodes.simulation_node import SimulationNode
+from paper_ros.nodes.topics import HANDLES, MARKERS, MESH
 
 
 def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0, lockstep: bool = True) -> dict:
@@ -34,6 +35,36 @@ def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0,
             frames = script.published
         name = script.scenario.name
     return {"frames": frames, "scenario": name}
+
+
+def simulate_scenario(scenario: str | Path, output: str | Path, **sim_params) -> dict:
+    """Script → simulation → recorder, in lockstep; returns frames and step timings (ms)."""
+    import numpy as np
+
+    with Harness() as h:
+        script = h.add(ScriptNode, scenario=str(scenario), lockstep=True)
+        sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True, **sim_params)
+        rec = h.add(RecorderNode, output=str(output), topics=[HANDLES, MESH, MARKERS], log_time="header")
+        times = []
+        h.lockstep(script, [(sim, HANDLES), (rec, HANDLES), (rec, MESH, sim), (rec, MARKERS, sim)],
+                   on_frame=lambda n: times.append(sum(sim.last_report.stages_ms.values())))
+        return {"frames": len(times), "scenario": script.scenario.name, "step_ms": np.array(times),
+                "triangles": len(sim.sheet.mesh.F), "vertices": len(sim.sheet.X),
+                "rejected": dict(sim.rejected), "dt": sim.cfg.frame_dt}
+
+
+def resimulate(bag: str | Path, scenario: str | Path, output: str | Path) -> int:
+    """Replay a bag's handle stream through a fresh simulation into ``output``."""
+    with Harness() as h:
+        replay = h.add(ReplayNode, bag=str(bag), topics=[HANDLES], lockstep=True)
+        sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True)
+        rec = h.add(RecorderNode, output=str(output), topics=[MESH], log_time="header")
+        return h.lockstep(replay, [(sim, HANDLES), (rec, MESH, sim)])
+
+
+def same_topic(a: str | Path, b: str | Path, topic: str) -> bool:
+    """True when two bags hold the same bytes, in order, on ``topic``."""
+    return [m.data for m in BagReader(a).messages([topic])] == [m.data for m in BagReader(b).messages([topic])]
 
 
 def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = None) -> int:
@@ -54,36 +85,44 @@ def same_messages(a: str | Path, b: str | Path) -> bool:
 
 
 def demo(out: Path, scenario: str = "two_corner_lift") -> dict:
-    """The main job. Writes out/demo.mcap, out/demo_replay.mcap, out/demo.rrd."""
+    """The main job. Writes out/demo.mcap (handles, mesh, markers), out/demo_resim.mcap
+    (the bag's handles simulated again) and out/demo.rrd."""
+    import numpy as np
+
     from paper_ros.io.rerun_render import render_bag
     from paper_ros.paths import scenario_path
 
     out.mkdir(parents=True, exist_ok=True)
-    bag, replayed, rrd = out / "demo.mcap", out / "demo_replay.mcap", out / "demo.rrd"
+    path = scenario_path(scenario)
+    bag, resim, rrd = out / "demo.mcap", out / "demo_resim.mcap", out / "demo.rrd"
     t0 = time.perf_counter()
-    rec = record_scenario(scenario_path(scenario), bag)
+    run = simulate_scenario(path, bag)
     t1 = time.perf_counter()
-    n_replayed = replay_into(bag, replayed)
-    identical = same_messages(bag, replayed)
+    n_resim = resimulate(bag, path, resim)
+    identical = same_topic(bag, resim, MESH)
     t2 = time.perf_counter()
     rendered = render_bag(bag, rrd)
     t3 = time.perf_counter()
     topics = BagReader(bag).topics()
+    ms = run["step_ms"]
     summary = {
-        "scenario": rec["scenario"], "frames": rec["frames"],
+        "scenario": run["scenario"], "frames": run["frames"], "sim_seconds": run["frames"] * run["dt"],
+        "triangles": run["triangles"], "step_ms_median": float(np.median(ms)), "step_ms_p95": float(np.percentile(ms, 95)),
         "topics": {t: i.message_count for t, i in topics.items()},
-        "replayed_messages": n_replayed, "replay_identical": identical,
-        "files": {"mcap": str(bag), "replay_mcap": str(replayed), "rrd": str(rrd)},
-        "seconds": {"record": round(t1 - t0, 3), "replay": round(t2 - t1, 3), "render": round(t3 - t2, 3)},
+        "resimulated_frames": n_resim, "resimulation_identical": identical,
+        "files": {"mcap": str(bag), "resim_mcap": str(resim), "rrd": str(rrd)},
         "render_errors": rendered["errors"],
     }
     print(f"paper_ros demo — scenario {summary['scenario']}")
-    print(f"  script → recorder : {rec['frames']} handle frames in {t1 - t0:.2f} s  ({bag})")
-    print(f"  replay → recorder : {n_replayed} messages in {t2 - t1:.2f} s, "
-          f"byte-identical: {'yes' if identical else 'NO'}  ({replayed})")
-    print(f"  render            : {rrd} in {t3 - t2:.2f} s")
+    print(f"  script → simulation → recorder : {run['frames']} frames = {summary['sim_seconds']:.2f} s simulated "
+          f"in {t1 - t0:.2f} s; sheet {run['vertices']} vertices / {run['triangles']} triangles; "
+          f"step {summary['step_ms_median']:.2f} ms median, {summary['step_ms_p95']:.2f} ms p95")
+    print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh byte-identical: "
+          f"{'yes' if identical else 'NO'} ({t2 - t1:.2f} s)")
+    print(f"  render                         : {rrd} ({t3 - t2:.2f} s)")
     for t, n in summary["topics"].items():
-        print(f"  {t}: {n} messages")
+        print(f"  {bag}: {t} x{n}")
+    print(f"  view: .venv/bin/rerun {rrd}")
     if not identical:
-        raise RuntimeError("demo: the replayed bag differs from the recording")
+        raise RuntimeError("demo: re-simulating the bag's handles did not reproduce its mesh stream")
     return summary

@@ -67,9 +67,12 @@ def test_node_subcommand_passes_ros_args(tmp_path):
 def test_demo_writes_its_outputs(tmp_path):
     r = run("demo", "--out", tmp_path / "out")
     assert r.returncode == 0, r.stderr
-    for f in ("demo.mcap", "demo_replay.mcap", "demo.rrd"):
+    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd"):
         assert (tmp_path / "out" / f).stat().st_size > 0
-    assert "byte-identical: yes" in r.stdout
+    assert "/paper/mesh byte-identical: yes" in r.stdout and "181 frames" in r.stdout
+    v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(tmp_path / "out" / "demo.rrd")],
+                       capture_output=True, text=True)
+    assert v.returncode == 0, v.stderr
 
 
 def test_params_file_configures_a_node(tmp_path):

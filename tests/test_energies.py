@@ -108,7 +108,8 @@ def test_assembled_sheet_gradient_and_hessian():
 
     def total(y, hess=False, psd=False):
         return assemble(y.reshape(-1, 3), m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle + 0.1,
-                        m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals)
+                        m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals,
+                        np.zeros(len(m.mass), np.bool_))
 
     e, grad = total(X)
     fd = _fd_grad(lambda y: total(y)[0], X.ravel(), 1e-8)

@@ -3,7 +3,10 @@
 Each topic's messages are logged on the ``sim_time`` timeline (message
 header stamps when present, else the recording time). What is drawn grows
 with the simulation: for now the finger handles (3D points, tangent-plane
-normals, grip state) and a per-frame handle count.
+normals, grip state) and a per-frame handle count; the sheet (PaperMesh) as
+a Mesh3D coloured by region kind, its table and self contacts, and the 2D
+pattern view of every thesis figure (triangle edges, outline); the isometry
+measures as scalars.
 """
 from __future__ import annotations
 
@@ -12,12 +15,15 @@ from typing import Callable
 
 import numpy as np
 import rerun as rr
-from paper_msgs.msg import Handles
+from paper_msgs.msg import Handles, PaperMesh
 from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
 
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.topics import HANDLES
+from paper_ros.nodes.topics import HANDLES, MESH
+
+FLAT = np.array([140, 204, 115], np.uint8)     # thesis figures: flat regions green
+CURVED = np.array([178, 115, 204], np.uint8)   # curved regions purple
 
 
 def log_handles(msg: Handles, rec: rr.RecordingStream) -> None:
@@ -38,6 +44,33 @@ def log_handles(msg: Handles, rec: rr.RecordingStream) -> None:
     rec.log("stats/handles", rr.Scalars(float(len(msg.handles))))
 
 
+def log_mesh(msg: PaperMesh, rec: rr.RecordingStream) -> None:
+    """Log one PaperMesh: the 3D sheet, its contacts, the pattern view, the isometry measures."""
+    X = np.asarray(msg.vertices, float).reshape(-1, 3)
+    P = np.asarray(msg.pattern_vertices, float).reshape(-1, 2)
+    F = np.asarray(msg.triangles, np.uint32).reshape(-1, 3)
+    kinds = np.asarray(msg.region_kinds, np.uint8)
+    # Per-vertex colour: curved if any triangle around it is curved.
+    curved = np.zeros(len(X), bool)
+    if len(kinds):
+        curved[F[kinds == PaperMesh.KIND_CURVED].ravel()] = True
+    colors = np.where(curved[:, None], CURVED, FLAT)
+    rec.log("world/sheet", rr.Mesh3D(vertex_positions=X, triangle_indices=F, vertex_colors=colors))
+    for name, idx in (("table_contacts", msg.table_contacts), ("self_contacts", msg.self_contacts)):
+        idx = np.asarray(idx, np.int64)
+        rec.log(f"world/{name}", rr.Points3D(X[idx] if len(idx) else np.zeros((0, 3)), radii=0.0008,
+                                             colors=[80, 80, 220] if name == "table_contacts" else [220, 60, 60]))
+    edges = np.sort(np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1)
+    edges = np.unique(edges, axis=0)
+    rec.log("pattern/triangles", rr.LineStrips2D(P[edges], radii=0.0002, colors=[120, 120, 120]))
+    offs = np.asarray(msg.boundary_offsets, np.int64)
+    bv = np.asarray(msg.boundary_vertices, np.int64)
+    loops = [np.r_[bv[a:b], bv[a]] for a, b in zip(offs[:-1], offs[1:]) if b > a]
+    rec.log("pattern/outline", rr.LineStrips2D([P[lp] for lp in loops], radii=0.0005, colors=[20, 20, 20]))
+    rec.log("stats/c_mean_pct", rr.Scalars(100.0 * msg.c_mean))
+    rec.log("stats/n_comp_pct", rr.Scalars(100.0 * msg.n_comp))
+
+
 def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None] | None = None) -> dict:
     """Write ``out`` (.rrd) from ``bag``; returns counts per topic drawn.
 
@@ -55,6 +88,13 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
             rec.set_time("sim_time", duration=stamp)
             rec.set_time("frame", sequence=int(msg.sequence))
             log_handles(msg, rec)
+            drawn[m.topic] = drawn.get(m.topic, 0) + 1
+        elif m.topic == MESH:
+            msg = deserialize_message(m.data, PaperMesh)
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            rec.set_time("sim_time", duration=stamp)
+            rec.set_time("frame", sequence=int(msg.frame))
+            log_mesh(msg, rec)
             drawn[m.topic] = drawn.get(m.topic, 0) + 1
         if progress is not None:
             progress(i + 1)

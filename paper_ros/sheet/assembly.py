@@ -53,12 +53,13 @@ def table_barrier(d, dhat, kappa):
 
 @njit(cache=True)
 def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, ztable, dhat, kc, psd,
-             want_hessian, vals):
+             want_hessian, vals, held):
     """Total energy, gradient (n, 3) and (if want_hessian) COO values into vals.
 
     The hot path of the solver: no temporaries per element. With psd False
     the exact bending Hessian (hyper-dual, slow) is used instead of
-    Gauss–Newton.
+    Gauss–Newton. held (V,) bool: vertices a handle places; the table
+    barrier ignores them (a finger may press the sheet onto the table).
     """
     n = X.shape[0]
     grad = np.zeros((n, 3))
@@ -111,7 +112,7 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, 
         energy -= mass[i] * gravity * X[i, 2]
         grad[i, 2] -= mass[i] * gravity
         hess = 0.0
-        if table_on:
+        if table_on and not held[i]:
             b, db, ddb = table_barrier(X[i, 2] - ztable, dhat, kc)
             energy += b
             grad[i, 2] += db

@@ -49,11 +49,13 @@ class ImplicitEuler:
         self.vals = np.zeros(len(rows))
         self.system = BandedSystem(rows, cols, n, mesh.P)
         self.mass3 = np.repeat(mesh.mass, 3)
+        self.held = np.zeros(n, np.bool_)
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
         return assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
-                        p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian, self.vals)
+                        p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian, self.vals,
+                        self.held)
 
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
@@ -65,6 +67,7 @@ class ImplicitEuler:
         p = self.p
         c = p["damping"]
         w = (1.0 + c * h) / (h * h)
+        self.held = fixed
         Xt = X0 + h * V0 / (1.0 + c * h)
         X = np.where(fixed[:, None], targets, Xt)
         # Keep the initial guess strictly above the table (the barrier is infinite at it).

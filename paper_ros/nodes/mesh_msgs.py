@@ -1,0 +1,62 @@
+"""Sheet state → PaperMesh and MarkerArray (RViz / Foxglove)."""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import Point
+from paper_msgs.msg import PaperMesh
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from paper_ros.sheet.sheet import Sheet, StepReport
+
+FLAT_RGBA = (0.55, 0.80, 0.45, 1.0)     # green like the thesis' flat regions
+CURVED_RGBA = (0.70, 0.45, 0.80, 1.0)   # purple like its curved regions
+
+
+def mesh_message(sheet: Sheet, report: StepReport, stamp, frame_id: str) -> PaperMesh:
+    m = PaperMesh()
+    m.header.stamp = stamp
+    m.header.frame_id = frame_id
+    m.frame = int(report.frame)
+    mesh = sheet.mesh
+    m.vertices = sheet.X.ravel().tolist()
+    m.pattern_vertices = mesh.P.ravel().tolist()
+    m.triangles = mesh.F.astype(np.uint32).ravel().tolist()
+    T = len(mesh.F)
+    # Until the geometric layer (S_G) exists, the whole sheet is one flat region.
+    m.region_ids = [0] * T
+    m.region_kinds = [PaperMesh.KIND_FLAT] * T
+    m.piece_ids = [0] * T
+    loops = mesh.topo.boundary_loops
+    m.boundary_offsets = np.cumsum([0] + [len(lp) for lp in loops]).astype(np.uint32).tolist()
+    m.boundary_vertices = (np.concatenate(loops) if loops else np.zeros(0)).astype(np.uint32).tolist()
+    m.table_contacts = report.table_contacts.astype(np.uint32).tolist()
+    m.self_contacts = report.self_contacts.astype(np.uint32).tolist()
+    m.c_mean = float(report.c_mean)
+    m.n_comp = float(report.n_comp)
+    return m
+
+
+def _pt(x) -> Point:
+    return Point(x=float(x[0]), y=float(x[1]), z=float(x[2]))
+
+
+def markers_message(sheet: Sheet, stamp, frame_id: str) -> MarkerArray:
+    out = MarkerArray()
+    tri = Marker(ns="paper/sheet", id=0, type=Marker.TRIANGLE_LIST, action=Marker.ADD)
+    tri.header.stamp, tri.header.frame_id = stamp, frame_id
+    tri.scale.x = tri.scale.y = tri.scale.z = 1.0
+    tri.pose.orientation.w = 1.0
+    tri.color = ColorRGBA(r=FLAT_RGBA[0], g=FLAT_RGBA[1], b=FLAT_RGBA[2], a=1.0)
+    tri.points = [_pt(sheet.X[v]) for v in sheet.mesh.F.ravel()]
+    out.markers.append(tri)
+    hm = Marker(ns="paper/handles", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD)
+    hm.header.stamp, hm.header.frame_id = stamp, frame_id
+    hm.scale.x = hm.scale.y = hm.scale.z = 0.004
+    hm.pose.orientation.w = 1.0
+    hm.color = ColorRGBA(r=0.9, g=0.3, b=0.15, a=1.0)
+    hm.points = [_pt(sheet.X[g.vertex]) for g in sheet.grips.values()]
+    if not hm.points:
+        hm.action = Marker.DELETE
+    out.markers.append(hm)
+    return out

@@ -1,0 +1,157 @@
+"""Simulation node: /paper/handles in; /paper/mesh and /paper/markers out.
+
+Steps the sheet core (paper_ros.sheet) once per frame: at ``rate`` Hz with
+the newest handle poses (timer mode; skipped handle messages are counted),
+or exactly once per handle message (``lockstep``, for the harness and
+deterministic replays). Every field of SheetConfig is a ROS parameter of the
+same name (SI units); see paper_ros/sheet/config.py for meanings and
+defaults. The sheet: ``width`` × ``height`` (m) rectangle, or a scenario
+file's sheet (``scenario``).
+
+Input checks (each rejection logged with its reason, throttled): non-finite
+values, positions beyond ``workspace_bound`` (m) of the origin, handle jumps
+faster than ``max_handle_speed`` (m/s), duplicate ids, grips outside the
+sheet, a frame_id other than ``frame_id``, stamps older than the last
+accepted. A rejected message changes nothing; the node keeps stepping.
+"""
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from paper_msgs.msg import Handles, PaperMesh
+from visualization_msgs.msg import MarkerArray
+
+from paper_ros.nodes.base import PaperNode, run_node
+from paper_ros.nodes.conversions import handles_from_msg
+from paper_ros.nodes.mesh_msgs import markers_message, mesh_message
+from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, STATE_QOS
+from paper_ros.sheet import outline as outline_mod
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.sheet import HandleError, Sheet
+
+
+class SimulationNode(PaperNode):
+    def __init__(self, context=None, **params):
+        super().__init__("paper_simulation", context=context, **params)
+        values = {}
+        for f in fields(SheetConfig):
+            values[f.name] = self.param(f.name, getattr(SheetConfig, f.name), "sheet core parameter")
+        scenario = self.param("scenario", "", "take the sheet (outline, paper) from this scenario")
+        width = float(self.param("width", 0.10, "sheet width (m) when no scenario"))
+        height = float(self.param("height", 0.10, "sheet height (m) when no scenario"))
+        self.lockstep = self.param("lockstep", False, "one step per handle message")
+        rate = float(self.param("rate", 0.0, "steps per second in timer mode (0: 1/frame_dt)"))
+        self.frame_id = self.param("frame_id", "world", "world frame")
+        self.workspace = float(self.param("workspace_bound", 2.0, "largest |position| accepted (m)"))
+        self.max_speed = float(self.param("max_handle_speed", 20.0, "largest handle speed accepted (m/s)"))
+        if scenario:
+            from paper_ros.io.scenario import load_scenario
+
+            sc = load_scenario(scenario)
+            outline = sc.sheet.outline
+            values["paper"] = sc.sheet.paper
+            values["seed"] = sc.seed
+        else:
+            outline = outline_mod.rectangle(width, height)
+        self.cfg = SheetConfig.from_dict(values)
+        self.sheet = Sheet(outline, self.cfg)
+        self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)
+        self.create_subscription(Handles, HANDLES, self._on_handles, STATE_QOS)
+        self.processed = 0        # handle messages taken (accepted or rejected)
+        self.rejected: dict[str, int] = {}
+        self.skipped = 0          # timer mode: handle messages superseded before a step
+        self.published = 0
+        self._pending: Handles | None = None
+        self._last_stamp_ns = -1
+        self._last_pos: dict[str, np.ndarray] = {}
+        self.last_report = None
+        self.done = False
+        self.get_logger().info(f"sheet: {len(self.sheet.X)} vertices, {len(self.sheet.mesh.F)} triangles, "
+                               f"paper {self.cfg.paper}" + (" (lockstep)" if self.lockstep else ""))
+        if not self.lockstep:
+            self.create_timer(1.0 / (rate or 1.0 / self.cfg.frame_dt), self._tick)
+
+    # consumer / producer counters for the harness
+    def message_count(self, topic: str) -> int:
+        return self.processed if topic == HANDLES else 0
+
+    def published_count(self, topic: str) -> int:
+        return self.published if topic in (MESH, MARKERS) else 0
+
+    def _reject(self, reason: str, detail: str) -> None:
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+        self.get_logger().warning(f"rejected handle message ({reason}): {detail}", throttle_duration_sec=1.0)
+
+    def _check(self, msg: Handles) -> bool:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if msg.header.frame_id and msg.header.frame_id != self.frame_id:
+            self._reject("frame", f"frame_id {msg.header.frame_id!r}, expected {self.frame_id!r}")
+            return False
+        if stamp < self._last_stamp_ns:
+            self._reject("stale", f"stamp {stamp} ns older than the last accepted {self._last_stamp_ns} ns")
+            return False
+        dt = max((stamp - self._last_stamp_ns) * 1e-9, self.cfg.frame_dt) if self._last_stamp_ns >= 0 else None
+        for h in msg.handles:
+            p = h.target.position
+            pos = np.array([p.x, p.y, p.z])
+            if not np.all(np.isfinite(pos)):
+                self._reject("non-finite", f"handle {h.id!r}")
+                return False
+            if np.max(np.abs(pos)) > self.workspace:
+                self._reject("workspace", f"handle {h.id!r} at {np.round(pos, 3).tolist()} m")
+                return False
+            last = self._last_pos.get(h.id)
+            if dt is not None and last is not None and h.grip and \
+                    np.linalg.norm(pos - last) / dt > self.max_speed:
+                self._reject("speed", f"handle {h.id!r} jumped {np.linalg.norm(pos - last):.3f} m in {dt:.4f} s")
+                return False
+        return True
+
+    def _apply(self, msg: Handles) -> bool:
+        self.processed += 1
+        if not self._check(msg):
+            return False
+        try:
+            handles = handles_from_msg(msg)
+            self.sheet.set_handles(handles)
+        except HandleError as exc:
+            self._reject("handle", str(exc))
+            return False
+        self._last_stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        for h in handles:
+            self._last_pos[h.id] = h.position.copy()
+        return True
+
+    def _on_handles(self, msg: Handles) -> None:
+        if self.lockstep:
+            self._apply(msg)
+            self._step()
+        else:
+            if self._pending is not None:
+                self.skipped += 1
+            self._pending = msg
+
+    def _tick(self) -> None:
+        if self._pending is not None:
+            msg, self._pending = self._pending, None
+            self._apply(msg)
+        self._step()
+
+    def _step(self) -> None:
+        report = self.sheet.step()
+        if not report.ok:
+            self.get_logger().error(f"frame {report.frame}: step rejected, kept the last good state: "
+                                    f"{report.reason}", throttle_duration_sec=1.0)
+        self.last_report = report
+        ns = round(report.frame * self.cfg.frame_dt * 1e9)
+        stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+        self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id))
+        self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id))
+        self.published += 1
+
+
+def main(args=None) -> int:
+    return run_node(SimulationNode, args)

@@ -1,0 +1,99 @@
+"""The simulation node over real DDS: handles in, mesh and markers out, bad
+input rejected with its reason while the node keeps publishing, and a bag's
+handle stream re-simulated byte for byte."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from paper_msgs.msg import Handle, Handles, PaperMesh
+from rclpy.node import Node
+from visualization_msgs.msg import MarkerArray
+
+from paper_ros.io.bag import BagReader
+from paper_ros.nodes.simulation_node import SimulationNode
+from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, STATE_QOS
+from paper_ros.session import resimulate, same_topic, simulate_scenario
+
+
+class Collector:
+    def __init__(self, harness):
+        self.node = Node("collector", context=harness.context)
+        harness.executor.add_node(self.node)
+        self.mesh, self.markers = [], []
+        self.node.create_subscription(PaperMesh, MESH, self.mesh.append, STATE_QOS)
+        self.node.create_subscription(MarkerArray, MARKERS, self.markers.append, STATE_QOS)
+        self.pub = self.node.create_publisher(Handles, HANDLES, STATE_QOS)
+        self.publishers = [self.pub]
+        self.queue = []
+        self.sent = 0
+
+    def message_count(self, topic):
+        return {MESH: len(self.mesh), MARKERS: len(self.markers)}.get(topic, 0)
+
+    def published_count(self, topic):
+        return self.sent if topic == HANDLES else 0
+
+    def step(self):
+        if not self.queue:
+            return False
+        self.pub.publish(self.queue.pop(0))
+        self.sent += 1
+        return True
+
+
+def handles_msg(t, items, frame_id="world"):
+    m = Handles()
+    ns = round(t * 1e9)
+    m.header.stamp.sec, m.header.stamp.nanosec = ns // 10**9, ns % 10**9
+    m.header.frame_id = frame_id
+    for hid, uv, pos in items:
+        h = Handle(id=hid, pattern_u=float(uv[0]), pattern_v=float(uv[1]), grip=True)
+        h.target.position.x, h.target.position.y, h.target.position.z = map(float, pos)
+        h.target.orientation.w = 1.0
+        m.handles.append(h)
+    return m
+
+
+def test_handles_in_mesh_out_and_bad_input_rejected(harness):
+    sim = harness.add(SimulationNode, lockstep=True, self_collision=False)
+    c = Collector(harness)
+    good = lambda t, z: handles_msg(t, [("a", (0, 0), (0, 0, z)), ("b", (0.1, 0), (0.1, 0, z))])  # noqa: E731
+    c.queue = [good(k / 60, 0.0005 + 0.0003 * k) for k in range(10)]
+    bad = [
+        handles_msg(0.16, [("a", (0, 0), (1.0, 0, 0.01))]),                     # a 1 m jump in one frame
+        handles_msg(0.2, [("a", (0, 0), (float("nan"), 0, 0))]),                # non-finite
+        handles_msg(0.21, [("a", (0, 0), (50.0, 0, 0))]),                       # beyond the workspace
+        handles_msg(0.23, [("a", (0, 0), (0, 0, 0.01)), ("a", (0.1, 0), (0, 0, 0.01))]),  # duplicate id
+        handles_msg(0.24, [("c", (0.5, 0.5), (0, 0, 0.01))]),                   # grip outside the sheet
+        handles_msg(0.25, [("a", (0, 0), (0, 0, 0.01))], frame_id="map"),       # unknown frame
+        handles_msg(0.01, [("a", (0, 0), (0, 0, 0.01))]),                       # stale stamp
+    ]
+    c.queue += bad + [good(0.3, 0.004)]
+    n = harness.lockstep(c, [(sim, HANDLES), (c, MESH, sim), (c, MARKERS, sim)])
+    assert n == 18 and len(c.mesh) == 18 and len(c.markers) == 18  # one frame per message, bad ones too
+    assert sim.rejected == {"non-finite": 1, "workspace": 1, "speed": 1, "handle": 2, "frame": 1, "stale": 1}
+    last = c.mesh[-1]
+    X = np.asarray(last.vertices).reshape(-1, 3)
+    P = np.asarray(last.pattern_vertices).reshape(-1, 2)
+    a = int(np.argmin(np.linalg.norm(P - [0, 0], axis=1)))
+    assert np.array_equal(X[a], [0, 0, 0.004])  # the last good message is the one applied
+    assert len(last.triangles) == 3 * len(last.region_ids) and last.frame == 17
+    assert last.boundary_offsets[-1] == len(last.boundary_vertices) > 0
+    assert c.markers[-1].markers[0].type == c.markers[-1].markers[0].TRIANGLE_LIST
+
+
+def test_scenario_session_resimulates_identically(tmp_path, scenarios_dir):
+    bag, again = tmp_path / "s.mcap", tmp_path / "again.mcap"
+    run = simulate_scenario(scenarios_dir / "regrip.yaml", bag)
+    assert run["frames"] == 61 and not run["rejected"]
+    counts = {t: i.message_count for t, i in BagReader(bag).topics().items()}
+    assert counts == {HANDLES: 61, MESH: 61, MARKERS: 61}
+    assert resimulate(bag, scenarios_dir / "regrip.yaml", again) == 61
+    assert same_topic(bag, again, MESH)
+
+
+def test_bad_parameters_refuse_to_start(harness):
+    with pytest.raises(ValueError, match="rho_bound"):
+        harness.add(SimulationNode, rho_bound=-1.0)
+    with pytest.raises(ValueError, match="paper"):
+        harness.add(SimulationNode, paper="papyrus")
