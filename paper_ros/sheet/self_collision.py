@@ -105,14 +105,21 @@ def find_contacts(X, X0, F, delta, cell):
                         if v == F[t, 0] or v == F[t, 1] or v == F[t, 2]:
                             continue
                         p = X[v]
+                        dpl = (p[0] - a[0]) * n[0] + (p[1] - a[1]) * n[1] + (p[2] - a[2]) * n[2]
+                        p0 = X0[v]
+                        d0 = (p0[0] - a0[0]) * n0[0] + (p0[1] - a0[1]) * n0[1] + (p0[2] - a0[2]) * n0[2]
+                        if abs(dpl) >= delta and dpl * d0 >= 0.0:
+                            continue  # far from the plane and did not cross it
+                        if p[0] < lo[0] or p[0] > hi[0] or p[1] < lo[1] or p[1] > hi[1] or \
+                                p[2] < lo[2] or p[2] > hi[2]:
+                            continue
                         u, vv, w = closest_on_triangle(p, a, b, c)
                         q = u * a + vv * b + w * c
                         d = p - q
-                        if d @ d < delta * delta or (p - a) @ n * ((X0[v] - a0) @ n0) < 0.0 and u > 0 and vv > 0 and w > 0:
+                        if d @ d < delta * delta or (dpl * d0 < 0.0 and u > 0 and vv > 0 and w > 0):
                             pairs.append((v, t))
                             barys.append((u, vv, w))
-                            side = 1.0 if (X0[v] - a0) @ n0 >= 0.0 else -1.0
-                            sides.append(side)
+                            sides.append(1.0 if d0 >= 0.0 else -1.0)
     out_p = np.empty((len(pairs), 2), np.int64)
     out_b = np.empty((len(pairs), 3))
     out_s = np.empty(len(pairs))
@@ -191,11 +198,17 @@ def find_crossings(X, F, edges, cell):
     for t in range(F.shape[0]):
         ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
         a, b, c = X[ia], X[ib], X[ic]
-        lo = np.minimum(np.minimum(a, b), c) - cell
-        hi = np.maximum(np.maximum(a, b), c) + cell
-        for i in range(np.int64(np.floor(lo[0] / cell)), np.int64(np.floor(hi[0] / cell)) + 1):
-            for j in range(np.int64(np.floor(lo[1] / cell)), np.int64(np.floor(hi[1] / cell)) + 1):
-                for k in range(np.int64(np.floor(lo[2] / cell)), np.int64(np.floor(hi[2] / cell)) + 1):
+        # An edge no longer than `cell` that reaches the triangle has its midpoint within cell/2 of its box.
+        lo = np.minimum(np.minimum(a, b), c)
+        hi = np.maximum(np.maximum(a, b), c)
+        nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
+        ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
+        nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        half = 0.5 * cell
+        for i in range(np.int64(np.floor((lo[0] - half) / cell)), np.int64(np.floor((hi[0] + half) / cell)) + 1):
+            for j in range(np.int64(np.floor((lo[1] - half) / cell)), np.int64(np.floor((hi[1] + half) / cell)) + 1):
+                for k in range(np.int64(np.floor((lo[2] - half) / cell)),
+                               np.int64(np.floor((hi[2] + half) / cell)) + 1):
                     key = ((i & 0x1FFFFF) << 42) | ((j & 0x1FFFFF) << 21) | (k & 0x1FFFFF)
                     s = np.searchsorted(sk, key)
                     while s < sk.shape[0] and sk[s] == key:
@@ -204,7 +217,15 @@ def find_crossings(X, F, edges, cell):
                         p0, p1 = edges[e, 0], edges[e, 1]
                         if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
                             continue
-                        if _segment_triangle(X[p0], X[p1], a, b, c) > 0.0:
+                        q0, q1 = X[p0], X[p1]
+                        s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
+                        s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
+                        if s0 * s1 >= 0.0:
+                            continue  # both ends on one side of the plane: no crossing
+                        if max(q0[0], q1[0]) < lo[0] or min(q0[0], q1[0]) > hi[0] or \
+                                max(q0[1], q1[1]) < lo[1] or min(q0[1], q1[1]) > hi[1]:
+                            continue
+                        if _segment_triangle(q0, q1, a, b, c) > 0.0:
                             out.append((e, t))
     res = np.empty((len(out), 2), np.int64)
     for i in range(len(out)):

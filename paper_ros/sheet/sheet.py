@@ -27,12 +27,13 @@ from paper_ros.sheet.physical_mesh import PhysicalMesh
 from paper_ros.sheet.self_collision import find_contacts, find_crossings, resolve, uncross
 
 
-def _rotation_matrix(q: np.ndarray) -> np.ndarray:
-    """3×3 rotation of the quaternion (x, y, z, w), normalised."""
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+def _rotation_matrices(q: np.ndarray) -> np.ndarray:
+    """(k, 3, 3) rotations of (k, 4) quaternions (x, y, z, w), normalised."""
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    x, y, z, w = q.T
+    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], 1)
 
 
 class HandleError(ValueError):
@@ -161,23 +162,35 @@ class Sheet:
         cos = d1 @ d2 / (np.linalg.norm(d1) * np.linalg.norm(d2))
         return cos > -0.99  # not a straight continuation of the border
 
-    def _targets(self, s: float) -> tuple[np.ndarray, np.ndarray]:
-        """Fixed mask and targets at fraction s of the frame (handle positions
-        interpolated; each finger's tangent plane carries its control vertices
-        at their pattern offsets, rotated by the finger's orientation)."""
-        n = len(self.X)
-        fixed = np.zeros(n, bool)
+    def _held(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vertices the handles hold this frame, their targets at its start and end.
+
+        Each finger's tangent plane carries its control vertices at their
+        pattern offsets, rotated by the finger's orientation; positions move
+        linearly over the frame. A vertex claimed by two handles stays with the
+        first. Returns (vertex indices, start targets, end targets).
+        """
+        if not self.grips:
+            return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3))
+        ids = list(self.grips)
+        verts = np.concatenate([np.r_[self.grips[i].vertex, self.grips[i].controls] for i in ids])
+        offs = np.concatenate([np.vstack([np.zeros((1, 2)), self.grips[i].offsets]) for i in ids])
+        owner = np.repeat(np.arange(len(ids)), [1 + len(self.grips[i].controls) for i in ids])
+        end = np.array([self.handles[i].position for i in ids])
+        start = np.array([self._prev_targets.get(i, self.handles[i].position) for i in ids])
+        R = _rotation_matrices(np.array([self.handles[i].orientation for i in ids]))
+        local = np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
+        _, first = np.unique(verts, return_index=True)
+        keep = np.sort(first)
+        return verts[keep], (start[owner] + local)[keep], (end[owner] + local)[keep]
+
+    def _targets(self, s: float, held=None) -> tuple[np.ndarray, np.ndarray]:
+        """Fixed mask and targets at fraction s of the frame."""
+        verts, t0, t1 = self._held() if held is None else held
+        fixed = np.zeros(len(self.X), bool)
+        fixed[verts] = True
         targets = self.X.copy()
-        for hid, grip in self.grips.items():
-            h = self.handles[hid]
-            prev = self._prev_targets.get(hid)
-            pos = h.position if prev is None else prev + s * (h.position - prev)
-            R = _rotation_matrix(h.orientation)
-            verts = np.r_[grip.vertex, grip.controls]
-            offs = np.vstack([np.zeros((1, 2)), grip.offsets])
-            free = ~fixed[verts]  # a vertex already held by another handle stays with it
-            targets[verts[free]] = pos + offs[free] @ R[:, :2].T
-            fixed[verts[free]] = True
+        targets[verts] = t0 + s * (t1 - t0)
         return fixed, targets
 
     # --------------------------------------------------------------------- step
@@ -185,10 +198,11 @@ class Sheet:
         dt = self.cfg.frame_dt if dt is None else dt
         t0 = time.perf_counter()
         X0, V0 = self.X.copy(), self.V.copy()
+        held = self._held()
         reason, iters, energy, ok = "", 0, 0.0, False
         n_sub = self.cfg.substeps
         for attempt in range(self.cfg.max_substep_halvings + 1):
-            ok, X, V, iters, energy, reason = self._integrate(X0, V0, dt, n_sub)
+            ok, X, V, iters, energy, reason = self._integrate(X0, V0, dt, n_sub, held)
             if ok:
                 break
             n_sub *= 2
@@ -197,7 +211,7 @@ class Sheet:
         if ok:
             self.X, self.V = X, V
             if self.cfg.self_collision:
-                self_contacts = self._self_collide(X0, dt)
+                self_contacts = self._self_collide(X0, dt, held)
         t2 = time.perf_counter()
         for hid in self.grips:
             self._prev_targets[hid] = self.handles[hid].position.copy()
@@ -210,13 +224,13 @@ class Sheet:
         self.frame += 1
         return report
 
-    def _integrate(self, X0, V0, dt, n_sub):
+    def _integrate(self, X0, V0, dt, n_sub, held):
         h = dt / n_sub
         X, V = X0, V0
         e_start = self._solver.potential(X0, X0, 0.0) + 0.5 * float(np.sum(self.mesh.mass[:, None] * V0 ** 2))
         iters = 0
         for k in range(n_sub):
-            fixed, targets = self._targets((k + 1) / n_sub)
+            fixed, targets = self._targets((k + 1) / n_sub, held)
             r = self._solver.step(X, V, fixed, targets, h)
             iters += r.iterations
             if not r.ok:
@@ -224,24 +238,24 @@ class Sheet:
             X, V = r.X, r.V
         kinetic = 0.5 * float(np.sum(self.mesh.mass[:, None] * V ** 2))
         e_end = r.energy + kinetic
-        work = self._handle_work_bound(X0, X)
+        work = self._handle_work_bound(X0, X, held[0])
         if e_end - e_start > self.cfg.energy_jump * (abs(e_start) + 1e-6) + work:
             return False, X0, V0, iters, e_end, f"energy jump {e_start:.3g} → {e_end:.3g} J"
         return True, X, V, iters, r.energy, ""
 
-    def _handle_work_bound(self, X0, X) -> float:
+    def _handle_work_bound(self, X0, X, held_vertices) -> float:
         """Generous bound on the energy handles may inject in a step (stiff stretch times displacement²)."""
-        fixed, _ = self._targets(1.0)
-        if not np.any(fixed):
+        if not len(held_vertices):
             return 0.0
-        disp = float(np.max(np.linalg.norm(X[fixed] - X0[fixed], axis=1)))
+        disp = float(np.max(np.linalg.norm(X[held_vertices] - X0[held_vertices], axis=1)))
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
 
-    def _self_collide(self, X0, dt) -> np.ndarray:
+    def _self_collide(self, X0, dt, held) -> np.ndarray:
         """Proximity and crossing passes (self_collision.py); returns the vertices involved."""
         delta = self.cfg.contact_thickness
         cell = float(np.max(self.mesh.rest_length))
-        fixed, _ = self._targets(1.0)
+        fixed = np.zeros(len(self.X), bool)
+        fixed[held[0]] = True
         inv_mass = np.where(fixed, 0.0, 1.0 / self.mesh.mass)
         X = self.X.copy()
         involved = []
