@@ -33,3 +33,45 @@ paper_replay:
     lockstep: false
     loop: false
     wait_for_subscribers: 0
+
+paper_simulation:
+  ros__parameters:
+    # The sheet: a width x height rectangle, or a scenario's sheet.
+    scenario: ""
+    width: 0.10                # m
+    height: 0.10               # m
+    lockstep: false            # one step per handle message (harness, replays)
+    rate: 0.0                  # steps per second in timer mode; 0 = 1/frame_dt
+    frame_id: world
+    workspace_bound: 2.0       # m: handle positions farther from the origin are rejected
+    max_handle_speed: 20.0     # m/s: faster handle jumps are rejected
+    # Sheet core (paper_ros/sheet/config.py; SI units, thesis defaults)
+    rho_bound: 120.0
+    rho_int: 6000.0
+    theta0: 0.01
+    theta_low: 0.001
+    theta_high: 0.01
+    l_paper: 0.1
+    eps_blaschke_frac: 0.005
+    eps_c: 0.001
+    sigma: 0.001
+    theta_rest: 0.39269908169872414
+    damage: 10.0
+    paper: printer
+    stretch_scale: 0.1
+    bend_scale: 1.0
+    gravity: -9.81
+    damping: 2.0
+    frame_dt: 0.016666666666666666
+    substeps: 1
+    newton_iterations: 40
+    newton_tolerance: 1.0e-06
+    max_substep_halvings: 3
+    energy_jump: 1000.0
+    table: true
+    table_height: 0.0
+    friction: 0.4
+    contact_thickness: 0.0005
+    contact_stiffness: 2000.0
+    self_collision: true
+    seed: 0

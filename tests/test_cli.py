@@ -82,3 +82,14 @@ def test_params_file_configures_a_node(tmp_path):
             "-p", f"bag:={bag}", "-p", "rate:=0.0")
     assert r.returncode == 0, r.stderr
     assert "replay finished: 61 messages" in r.stderr and "at x0" in r.stderr
+
+
+def test_params_file_lists_every_simulation_parameter():
+    import yaml
+    from dataclasses import fields
+
+    from paper_ros.sheet.config import SheetConfig
+
+    params = yaml.safe_load((REPO / "config" / "paper_ros.yaml").read_text())["paper_simulation"]["ros__parameters"]
+    for f in fields(SheetConfig):
+        assert params[f.name] == getattr(SheetConfig, f.name), f.name
