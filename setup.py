@@ -11,6 +11,7 @@ NODES = {
     "recorder": "paper_ros.nodes.recorder_node:main",
     "replay": "paper_ros.nodes.replay_node:main",
     "simulation": "paper_ros.nodes.simulation_node:main",
+    "viewer": "paper_ros.nodes.viewer_node:main",
 }
 
 setup(

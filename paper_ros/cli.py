@@ -8,7 +8,7 @@
     paper-ros recover BAG.mcap -o OUT.mcap
     paper-ros check SCENARIO ...
     paper-ros teleop [--scenario SCENARIO]
-    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation)
+    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation, viewer)
     paper-ros demo [--out DIR]
 
 Every node also has its own entry point (paper-ros-script, ...) taking
@@ -28,6 +28,7 @@ NODE_MAINS = {
     "recorder": "paper_ros.nodes.recorder_node",
     "replay": "paper_ros.nodes.replay_node",
     "simulation": "paper_ros.nodes.simulation_node",
+    "viewer": "paper_ros.nodes.viewer_node",
 }
 
 

@@ -82,7 +82,7 @@ class Harness:
                         timeout, f"{subscriptions} subscriber(s) on {[p.topic_name for p in pubs]}")
 
     def lockstep(self, producer, consumers: Iterable[tuple], frames: int | None = None,
-                 timeout: float = 10.0, on_frame: Callable[[int], None] | None = None) -> int:
+                 timeout: float = 30.0, on_frame: Callable[[int], None] | None = None) -> int:
         """Run ``producer.step()`` until it ends (or ``frames`` steps), each step
         followed by spinning until every consumer has processed everything
         published so far. Consumers are (node, topic) — fed by the producer —

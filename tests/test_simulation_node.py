@@ -97,3 +97,23 @@ def test_bad_parameters_refuse_to_start(harness):
         harness.add(SimulationNode, rho_bound=-1.0)
     with pytest.raises(ValueError, match="paper"):
         harness.add(SimulationNode, paper="papyrus")
+
+
+def test_viewer_node_writes_a_live_recording(harness, tmp_path, scenarios_dir):
+    import subprocess
+
+    from conftest import bin_path
+    from paper_ros.nodes.script_node import ScriptNode
+    from paper_ros.nodes.viewer_node import ViewerNode
+
+    rrd = tmp_path / "live.rrd"
+    script = harness.add(ScriptNode, scenario=str(scenarios_dir / "regrip.yaml"), lockstep=True)
+    sim = harness.add(SimulationNode, scenario=str(scenarios_dir / "regrip.yaml"), lockstep=True)
+    viewer = harness.add(ViewerNode, output=str(rrd))
+    assert harness.lockstep(script, [(sim, HANDLES), (viewer, HANDLES), (viewer, MESH, sim)]) == 61
+    harness.remove(viewer)
+    v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert v.returncode == 0, v.stderr
+    printed = subprocess.run([bin_path("rerun"), "rrd", "print", str(rrd)], capture_output=True, text=True).stdout
+    for entity in ("/world/sheet", "/world/handles", "/pattern/triangles", "/pattern/outline"):
+        assert entity in printed

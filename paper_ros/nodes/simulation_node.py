@@ -56,6 +56,7 @@ class SimulationNode(PaperNode):
         else:
             outline = outline_mod.rectangle(width, height)
         self.cfg = SheetConfig.from_dict(values)
+        Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
         self.sheet = Sheet(outline, self.cfg)
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)

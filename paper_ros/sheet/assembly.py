@@ -56,10 +56,11 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, 
              want_hessian, vals, held):
     """Total energy, gradient (n, 3) and (if want_hessian) COO values into vals.
 
-    The hot path of the solver: no temporaries per element. With psd False
-    the exact bending Hessian (hyper-dual, slow) is used instead of
-    Gauss–Newton. held (V,) bool: vertices a handle places; the table
-    barrier ignores them (a finger may press the sheet onto the table).
+    The hot path of the solver: no temporaries per element. Bending uses the
+    Gauss–Newton Hessian; psd selects the projected or exact stretching
+    Hessian (exact_hinge_hessians() gives the exact bending part). held (V,)
+    bool: vertices a handle places; the table barrier ignores them (a finger
+    may press the sheet onto the table).
     """
     n = X.shape[0]
     grad = np.zeros((n, 3))
@@ -96,18 +97,11 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, 
             for i in range(3):
                 grad[hinges[h, a], i] += 2.0 * k * d * g12[3 * a + i]
         if want_hessian:
-            if psd:
-                for i in range(12):
-                    gi = 2.0 * k * g12[i]
-                    for j in range(12):
-                        vals[pos] = gi * g12[j]
-                        pos += 1
-            else:
-                H = hinge_hessian(x4, k, rest[h], False)
-                for i in range(12):
-                    for j in range(12):
-                        vals[pos] = H[i, j]
-                        pos += 1
+            for i in range(12):
+                gi = 2.0 * k * g12[i]
+                for j in range(12):
+                    vals[pos] = gi * g12[j]
+                    pos += 1
     for i in range(n):
         energy -= mass[i] * gravity * X[i, 2]
         grad[i, 2] -= mass[i] * gravity
@@ -123,3 +117,16 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, 
             vals[pos + 2] = hess
             pos += 3
     return energy, grad
+
+
+@njit(cache=True)
+def exact_hinge_hessians(X, hinges, kh, rest):
+    """(H, 12, 12) exact bending Hessians (hyper-dual), for checks; slow to compile."""
+    out = np.empty((hinges.shape[0], 12, 12))
+    x4 = np.empty((4, 3))
+    for h in range(hinges.shape[0]):
+        for a in range(4):
+            for i in range(3):
+                x4[a, i] = X[hinges[h, a], i]
+        out[h] = hinge_hessian(x4, kh[h], rest[h], False)
+    return out

@@ -83,6 +83,16 @@ class Sheet:
         self.rng = np.random.default_rng(self.cfg.seed)
         self._solver = ImplicitEuler(self.mesh, self._solver_params())
 
+    @staticmethod
+    def warm_up() -> None:
+        """Compile (or load from numba's cache) every kernel a step uses, on a
+        tiny sheet, so the first real frame is not minutes late on a fresh install."""
+        s = Sheet.rectangle(0.02, 0.02, SheetConfig(rho_bound=200.0, rho_int=20000.0))
+        s.set_handles([HandleState("warm", np.zeros(2), np.array([0.0, 0.0, 0.002]))])
+        s.X[-1, 2] = -1e-4  # exercise the collision and table paths too
+        s.step()
+        s.step()
+
     @classmethod
     def rectangle(cls, width: float, height: float, cfg: SheetConfig | None = None) -> "Sheet":
         return cls(outline_mod.rectangle(width, height), cfg)
