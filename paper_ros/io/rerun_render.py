@@ -99,5 +99,5 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
         if progress is not None:
             progress(i + 1)
     rec.flush()
-    rr.disconnect(rec) if hasattr(rr, "disconnect") else None
+    rec.disconnect()  # writes the .rrd footer
     return {"drawn": drawn, "errors": [str(e) for e in reader.errors]}

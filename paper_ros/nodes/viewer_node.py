@@ -60,7 +60,9 @@ class ViewerNode(PaperNode):
         self.counts[MESH] += 1
 
     def finish(self) -> None:
+        """Flush and close the sinks: an .rrd gets its footer only on disconnect."""
         self.rec.flush()
+        self.rec.disconnect()
 
 
 def main(args=None) -> int:
