@@ -120,9 +120,11 @@ class Sheet:
             if not (np.all(np.isfinite(h.position)) and np.all(np.isfinite(h.orientation))
                     and np.all(np.isfinite(h.pattern_point))):
                 raise HandleError(f"handle {h.id!r}: non-finite pose or pattern point")
-            if np.linalg.norm(h.orientation) < 1e-9:
+            if float(h.orientation @ h.orientation) < 1e-18:
                 raise HandleError(f"handle {h.id!r}: zero quaternion")
-            if h.grip and not outline_mod.contains(self.outline, h.pattern_point, tol=1e-6):
+            # The pattern point is read only when the handle (re-)grips.
+            regrip = h.grip and (h.id not in self.grips or not self.handles[h.id].grip)
+            if regrip and not outline_mod.contains(self.outline, h.pattern_point, tol=1e-6):
                 raise HandleError(f"handle {h.id!r}: pattern point {np.round(h.pattern_point, 4).tolist()} "
                                   "is outside the sheet")
         for h in handles:
