@@ -71,6 +71,13 @@ def log_mesh(msg: PaperMesh, rec: rr.RecordingStream) -> None:
     rec.log("stats/n_comp_pct", rr.Scalars(100.0 * msg.n_comp))
 
 
+# topic -> (message type, its frame counter, how it is drawn)
+_DRAWN = {
+    HANDLES: (Handles, lambda m: m.sequence, log_handles),
+    MESH: (PaperMesh, lambda m: m.frame, log_mesh),
+}
+
+
 def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None] | None = None) -> dict:
     """Write ``out`` (.rrd) from ``bag``; returns counts per topic drawn.
 
@@ -82,19 +89,12 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     drawn: dict[str, int] = {}
     for i, m in enumerate(reader.messages()):
-        if m.topic == HANDLES:
-            msg = deserialize_message(m.data, Handles)
-            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-            rec.set_time("sim_time", duration=stamp)
-            rec.set_time("frame", sequence=int(msg.sequence))
-            log_handles(msg, rec)
-            drawn[m.topic] = drawn.get(m.topic, 0) + 1
-        elif m.topic == MESH:
-            msg = deserialize_message(m.data, PaperMesh)
-            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-            rec.set_time("sim_time", duration=stamp)
-            rec.set_time("frame", sequence=int(msg.frame))
-            log_mesh(msg, rec)
+        if m.topic in _DRAWN:
+            msg_type, sequence, log = _DRAWN[m.topic]
+            msg = deserialize_message(m.data, msg_type)
+            rec.set_time("sim_time", duration=msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+            rec.set_time("frame", sequence=int(sequence(msg)))
+            log(msg, rec)
             drawn[m.topic] = drawn.get(m.topic, 0) + 1
         if progress is not None:
             progress(i + 1)

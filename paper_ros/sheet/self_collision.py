@@ -138,26 +138,42 @@ def resolve(X, F, pairs, bary, side, inv_mass, delta, iterations):
             v, t = pairs[k, 0], pairs[k, 1]
             ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
             a, b, c = X[ia], X[ib], X[ic]
-            n = np.cross(b - a, c - a)
-            nn = np.sqrt(n @ n)
-            if nn < 1e-300:
+            n = _unit_normal(X, F, t)
+            if n[0] == 0.0 and n[1] == 0.0 and n[2] == 0.0:
                 continue
-            n = n / nn * side[k]
+            n = n * side[k]
             u, w1, w2 = bary[k, 0], bary[k, 1], bary[k, 2]
             q = u * a + w1 * b + w2 * c
             gap = (X[v] - q) @ n
             if gap >= delta:
                 continue
-            wv = inv_mass[v]
-            wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
-            if wv + wt <= 0.0:
-                continue
-            lam = min(delta - gap, 2.0 * delta) / (wv + wt)  # bounded: a deep overlap heals over frames
-            X[v] += wv * lam * n
-            X[ia] -= u * inv_mass[ia] * lam * n
-            X[ib] -= w1 * inv_mass[ib] * lam * n
-            X[ic] -= w2 * inv_mass[ic] * lam * n
+            # Bounded: a deep overlap heals over a few frames instead of one violent jump.
+            _push_apart(X, v, ia, ib, ic, u, w1, w2, n, min(delta - gap, 2.0 * delta), inv_mass)
     return X
+
+
+@njit(cache=True)
+def _unit_normal(X, F, t):
+    """Unit normal of triangle t at positions X (zero vector when degenerate)."""
+    a, b, c = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
+    n = np.cross(b - a, c - a)
+    nn = np.sqrt(n @ n)
+    return n / nn if nn > 1e-300 else np.zeros(3)
+
+
+@njit(cache=True)
+def _push_apart(X, v, ia, ib, ic, u, w1, w2, n, dist, inv_mass):
+    """Move vertex v by +dist along n relative to the triangle's point (u, w1, w2),
+    shared by inverse mass and barycentric weight."""
+    wv = inv_mass[v]
+    wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
+    if wv + wt <= 0.0:
+        return
+    lam = dist / (wv + wt)
+    X[v] += wv * lam * n
+    X[ia] -= u * inv_mass[ia] * lam * n
+    X[ib] -= w1 * inv_mass[ib] * lam * n
+    X[ic] -= w2 * inv_mass[ic] * lam * n
 
 
 @njit(cache=True)
@@ -240,13 +256,10 @@ def uncross(X, X0, F, edges, crossings, inv_mass, delta):
         e, t = crossings[k, 0], crossings[k, 1]
         ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
         a, b, c = X[ia], X[ib], X[ic]
-        n = np.cross(b - a, c - a)
-        nn = np.sqrt(n @ n)
-        if nn < 1e-300:
+        n = _unit_normal(X, F, t)
+        if n[0] == 0.0 and n[1] == 0.0 and n[2] == 0.0:
             continue
-        n = n / nn
-        n0 = np.cross(X0[ib] - X0[ia], X0[ic] - X0[ia])
-        n0 = n0 / max(np.sqrt(n0 @ n0), 1e-300)
+        n0 = _unit_normal(X0, F, t)
         for end in range(2):
             v = edges[e, end]
             side0 = (X0[v] - X0[ia]) @ n0
@@ -256,13 +269,5 @@ def uncross(X, X0, F, edges, crossings, inv_mass, delta):
             sgn = 1.0 if side0 > 0.0 else -1.0
             u, w1, w2 = closest_on_triangle(X[v], a, b, c)
             gap = sgn * ((X[v] - (u * a + w1 * b + w2 * c)) @ n)
-            wv = inv_mass[v]
-            wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
-            if wv + wt <= 0.0:
-                continue
-            lam = min(delta - gap, 4.0 * delta) / (wv + wt)
-            X[v] += wv * lam * sgn * n
-            X[ia] -= u * inv_mass[ia] * lam * sgn * n
-            X[ib] -= w1 * inv_mass[ib] * lam * sgn * n
-            X[ic] -= w2 * inv_mass[ic] * lam * sgn * n
+            _push_apart(X, v, ia, ib, ic, u, w1, w2, sgn * n, min(delta - gap, 4.0 * delta), inv_mass)
     return X
