@@ -118,12 +118,10 @@ def self_intersections(X, F, edges):
     return count
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: post-step vertex-triangle and crossing projection fights "
-                   "the implicit solve on coarse meshes and layers still cross; the fix is self-contact as a "
-                   "barrier inside the Newton solve (NOTES.md)")
 def test_folding_onto_itself_does_not_self_intersect():
     s = Sheet.rectangle(W, 0.04, SheetConfig(rho_int=8000.0))
-    # Hold the left edge on the table; carry the right edge over onto the left half.
+    # Hold the left edge on the table; carry the right edge over onto the left half,
+    # the fingers turning it over (about y) as a hand would.
     frames = 150
     contacts = 0
     for k in range(frames + 60):
@@ -131,14 +129,18 @@ def test_folding_onto_itself_does_not_self_intersect():
         ang = np.pi * f
         x = 0.55 * W + 0.45 * W * np.cos(ang)
         z = 0.0009 + (W / 2) * np.sin(ang) * 0.6  # ends 0.9 mm up: on the lower layer
-        s.set_handles([H("p", (W, 0.0), (x, 0.0, z)), H("q", (W, 0.04), (x, 0.04, z)),
+        turn = (0.0, np.sin(-ang / 2), 0.0, np.cos(-ang / 2))
+        s.set_handles([H("p", (W, 0.0), (x, 0.0, z), q=turn), H("q", (W, 0.04), (x, 0.04, z), q=turn),
                        H("a", (0, 0), (0, 0, 0.0003)), H("b", (0, 0.04), (0, 0.04, 0.0003))])
         r = s.step()
         assert r.ok, r.reason
         contacts = max(contacts, len(r.self_contacts))
+        if k % 10 == 0:
+            assert self_intersections(s.X, s.mesh.F, s.mesh.edges) == 0, f"frame {k}"
     top = s.mesh.P[:, 0] > 0.6 * W
     assert np.max(s.X[top, 0]) < 0.5 * W                 # the right part is over the left half
     assert np.min(s.X[:, 2]) > 0.0
+    assert r.newton_iterations < 10  # at rest, folded, the solve is quiet
     assert self_intersections(s.X, s.mesh.F, s.mesh.edges) == 0
     assert contacts > 0                                  # and the layers touched
 

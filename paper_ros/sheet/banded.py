@@ -36,12 +36,20 @@ class BandedSystem:
         self.where = np.where(keep, (self.u + qr - qc) * self.n + qc, -1).astype(np.int64)
         self.ab = np.zeros((self.u + 1, self.n))
         self.diag_pos = self.u * self.n + self.dof_perm  # band flat index of each DOF's diagonal
+        # Band flat index of entry (i, j) of each vertex's own 3×3 block (upper part), -1 below.
+        q = self.dof_perm.reshape(-1, 3)
+        qi, qj = q[:, :, None], q[:, None, :]
+        self.block_pos = np.where(qi <= qj, (self.u + qi - qj) * self.n + qj, -1).reshape(-1)
 
-    def solve(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        """Solve (H + diag(diag_add)) x = rhs with fixed DOFs held at 0 (all in original order)."""
+    def solve(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray, rhs: np.ndarray,
+              blocks: np.ndarray | None = None) -> np.ndarray:
+        """Solve (H + diag(diag_add) + blockdiag(blocks)) x = rhs with fixed DOFs held at 0
+        (all in original order; blocks (n_vertices, 3, 3) symmetric)."""
         flat = self.ab.reshape(-1)
         _fill(vals, self.where, flat)
         flat[self.diag_pos] += diag_add
+        if blocks is not None:
+            _fill(blocks.reshape(-1), self.block_pos, flat, False)
         fixed_q = np.zeros(self.n, np.bool_)
         fixed_q[self.dof_perm[fixed]] = True
         _fix(self.ab, self.u, fixed_q)
@@ -60,8 +68,9 @@ def _rank(order: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _fill(vals, where, flat):
-    flat[:] = 0.0
+def _fill(vals, where, flat, clear=True):
+    if clear:
+        flat[:] = 0.0
     for k in range(vals.shape[0]):
         w = where[k]
         if w >= 0:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
+from paper_ros.sheet.self_contact import contact_terms
 
 
 @dataclass
@@ -50,20 +51,39 @@ class ImplicitEuler:
         self.system = BandedSystem(rows, cols, n, mesh.P)
         self.mass3 = np.repeat(mesh.mass, 3)
         self.held = np.zeros(n, np.bool_)
+        self.pairs = np.zeros((0, 2), np.int64)   # self-contact pairs tracked this step (self_contact.py)
+        self.sides = np.zeros(0)
+        self.blocks = np.zeros((n, 3, 3))
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
-        return assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
-                        p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian, self.vals,
-                        self.held)
+        e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
+                           p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian,
+                           self.vals, self.held)
+        if len(self.pairs):
+            self.blocks[:] = 0.0
+            e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
+                               grad, self.blocks)
+        return e, grad
+
+    def _pair_energy(self, X, k):
+        grad = np.zeros_like(X)
+        return contact_terms(X, self.mesh.F, self.pairs[k:k + 1], self.sides[k:k + 1], self.p["dhat"], self.p["kc"],
+                             self.held, False, grad, self.blocks)
 
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
         d = (X - Xt).ravel()
         return 0.5 * w * float(np.dot(self.mass3 * d, d)) + e
 
-    def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float) -> StepResult:
-        """fixed: (n,) bool vertices held by handles; targets: (n, 3) their positions at the step's end."""
+    def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
+             contacts: tuple[np.ndarray, np.ndarray] | None = None) -> StepResult:
+        """fixed: (n,) bool vertices held by handles; targets: (n, 3) their positions at the step's end;
+        contacts: (pairs, sides) of self_contact.contact_pairs to keep apart during the solve."""
+        if contacts is None:
+            self.pairs, self.sides = np.zeros((0, 2), np.int64), np.zeros(0)
+        else:
+            self.pairs, self.sides = contacts
         p = self.p
         c = p["damping"]
         w = (1.0 + c * h) / (h * h)
@@ -79,12 +99,17 @@ class ImplicitEuler:
         it = 0
         converged = True
         phi = self.potential(X, Xt, w)
+        if not np.isfinite(phi) and len(self.pairs):
+            # Handles placed a vertex through a tracked face: the finger wins, drop those pairs.
+            keep = np.array([np.isfinite(self._pair_energy(X, k)) for k in range(len(self.pairs))], bool)
+            self.pairs, self.sides = self.pairs[keep], self.sides[keep]
+            phi = self.potential(X, Xt, w)
         for it in range(1, p["iterations"] + 1):
             e, grad = self._energy(X, True)
             g = (w * self.mass3 * (X - Xt).ravel() + grad.ravel())
             g[fixed3] = 0.0
             try:
-                dx = self.system.solve(self.vals, diag, fixed3, -g)
+                dx = self.system.solve(self.vals, diag, fixed3, -g, self.blocks if len(self.pairs) else None)
             except np.linalg.LinAlgError as exc:  # not positive definite
                 return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
             if not np.all(np.isfinite(dx)):

@@ -1,23 +1,7 @@
-"""Self-collision between non-adjacent parts of the sheet: vertex–triangle
-proximity on a uniform spatial hash, resolved by position projection with
-velocity filtering (after Bridson, Fedkiw & Anderson 2002), in numba, plus
-edge–triangle crossings.
-
-A vertex closer than δ to a triangle it does not belong to, on the side it
-was on at the start of the step, is pushed out to δ along the triangle's
-normal; the correction is shared between the vertex and the triangle's
-vertices by inverse mass and barycentric weight (handle-held vertices do not
-move). On a coarse mesh a layer can also pass through another between
-vertices, so every edge that pierces a non-adjacent triangle at the end of
-the step has the endpoint that changed side (relative to the triangle's
-plane at the step start) projected back to δ on its side; both passes repeat
-until nothing crosses or an iteration budget is spent. Velocities of moved
-vertices are then (x − xₙ)/h, which removes the approaching normal velocity.
-
-Known limitation: being applied after the implicit solve, these corrections
-fight it when layers are pressed together (a sheet folded flat onto itself),
-and crossings remain; contact has to move into the solve as a barrier, like
-the table's (tests/test_physics.py keeps the case as a strict xfail).
+"""Proximity queries between non-adjacent parts of the sheet, on a uniform
+spatial hash (numba): vertex–triangle pairs closer than a distance, and
+edge–triangle crossings. self_contact.py turns the first into a barrier of
+the implicit solve; the second is an invariant check (a crossing is a bug).
 """
 from __future__ import annotations
 
@@ -131,52 +115,6 @@ def find_contacts(X, X0, F, delta, cell):
 
 
 @njit(cache=True)
-def resolve(X, F, pairs, bary, side, inv_mass, delta, iterations):
-    """Push each pair apart to delta along the triangle normal, on its side."""
-    for _ in range(iterations):
-        for k in range(pairs.shape[0]):
-            v, t = pairs[k, 0], pairs[k, 1]
-            ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
-            a, b, c = X[ia], X[ib], X[ic]
-            n = _unit_normal(X, F, t)
-            if n[0] == 0.0 and n[1] == 0.0 and n[2] == 0.0:
-                continue
-            n = n * side[k]
-            u, w1, w2 = bary[k, 0], bary[k, 1], bary[k, 2]
-            q = u * a + w1 * b + w2 * c
-            gap = (X[v] - q) @ n
-            if gap >= delta:
-                continue
-            # Bounded: a deep overlap heals over a few frames instead of one violent jump.
-            _push_apart(X, v, ia, ib, ic, u, w1, w2, n, min(delta - gap, 2.0 * delta), inv_mass)
-    return X
-
-
-@njit(cache=True)
-def _unit_normal(X, F, t):
-    """Unit normal of triangle t at positions X (zero vector when degenerate)."""
-    a, b, c = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
-    n = np.cross(b - a, c - a)
-    nn = np.sqrt(n @ n)
-    return n / nn if nn > 1e-300 else np.zeros(3)
-
-
-@njit(cache=True)
-def _push_apart(X, v, ia, ib, ic, u, w1, w2, n, dist, inv_mass):
-    """Move vertex v by +dist along n relative to the triangle's point (u, w1, w2),
-    shared by inverse mass and barycentric weight."""
-    wv = inv_mass[v]
-    wt = u * u * inv_mass[ia] + w1 * w1 * inv_mass[ib] + w2 * w2 * inv_mass[ic]
-    if wv + wt <= 0.0:
-        return
-    lam = dist / (wv + wt)
-    X[v] += wv * lam * n
-    X[ia] -= u * inv_mass[ia] * lam * n
-    X[ib] -= w1 * inv_mass[ib] * lam * n
-    X[ic] -= w2 * inv_mass[ic] * lam * n
-
-
-@njit(cache=True)
 def _segment_triangle(p, q, a, b, c):
     """Parameter t in (0, 1) where segment pq crosses the interior of abc, or −1."""
     d = q - p
@@ -247,27 +185,3 @@ def find_crossings(X, F, edges, cell):
     for i in range(len(out)):
         res[i, 0], res[i, 1] = out[i]
     return res
-
-
-@njit(cache=True)
-def uncross(X, X0, F, edges, crossings, inv_mass, delta):
-    """Project the endpoint of each crossing edge that changed side back to δ on its side."""
-    for k in range(crossings.shape[0]):
-        e, t = crossings[k, 0], crossings[k, 1]
-        ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
-        a, b, c = X[ia], X[ib], X[ic]
-        n = _unit_normal(X, F, t)
-        if n[0] == 0.0 and n[1] == 0.0 and n[2] == 0.0:
-            continue
-        n0 = _unit_normal(X0, F, t)
-        for end in range(2):
-            v = edges[e, end]
-            side0 = (X0[v] - X0[ia]) @ n0
-            side = (X[v] - a) @ n
-            if side0 * side >= 0.0:
-                continue  # this endpoint did not change side
-            sgn = 1.0 if side0 > 0.0 else -1.0
-            u, w1, w2 = closest_on_triangle(X[v], a, b, c)
-            gap = sgn * ((X[v] - (u * a + w1 * b + w2 * c)) @ n)
-            _push_apart(X, v, ia, ib, ic, u, w1, w2, sgn * n, min(delta - gap, 4.0 * delta), inv_mass)
-    return X

@@ -24,7 +24,8 @@ from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.mesh import build_mesh
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_collision import find_contacts, find_crossings, resolve, uncross
+from paper_ros.sheet.self_collision import find_contacts
+from paper_ros.sheet.self_contact import contact_pairs
 
 
 def _rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -223,7 +224,7 @@ class Sheet:
         if ok:
             self.X, self.V = X, V
             if self.cfg.self_collision:
-                self_contacts = self._self_collide(X0, dt, held)
+                self_contacts = self._self_contacts()
         t2 = time.perf_counter()
         for hid in self.grips:
             self._prev_targets[hid] = self.handles[hid].position.copy()
@@ -243,7 +244,13 @@ class Sheet:
         iters = 0
         for k in range(n_sub):
             fixed, targets = self._targets((k + 1) / n_sub, held)
-            r = self._solver.step(X, V, fixed, targets, h)
+            contacts = None
+            if self.cfg.self_collision:
+                # Track every face a vertex could reach this step (twice its last displacement).
+                reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
+                cell = float(np.max(self.mesh.rest_length))
+                contacts = contact_pairs(X, self.mesh.F, min(reach, cell), cell)
+            r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
                 return False, X0, V0, iters, r.energy, r.reason
@@ -262,33 +269,10 @@ class Sheet:
         disp = float(np.max(np.linalg.norm(X[held_vertices] - X0[held_vertices], axis=1)))
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
 
-    def _self_collide(self, X0, dt, held) -> np.ndarray:
-        """Proximity and crossing passes (self_collision.py); returns the vertices involved."""
-        delta = self.cfg.contact_thickness
-        cell = float(np.max(self.mesh.rest_length))
-        fixed = np.zeros(len(self.X), bool)
-        fixed[held[0]] = True
-        inv_mass = np.where(fixed, 0.0, 1.0 / self.mesh.mass)
-        X = self.X.copy()
-        involved = []
-        for _ in range(3):
-            pairs, bary, side = find_contacts(X, X0, self.mesh.F, delta, cell)
-            if len(pairs):
-                X = resolve(X, self.mesh.F, pairs, bary, side, inv_mass, delta, 2)
-                involved.append(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])
-            crossings = find_crossings(X, self.mesh.F, self.mesh.edges, cell)
-            if len(crossings):
-                X = uncross(X, X0, self.mesh.F, self.mesh.edges, crossings, inv_mass, delta)
-                involved.append(np.r_[self.mesh.edges[crossings[:, 0]].ravel(),
-                                      self.mesh.F[crossings[:, 1]].ravel()])
-            if not len(pairs) and not len(crossings):
-                break
-        if not involved:
+    def _self_contacts(self) -> np.ndarray:
+        """Vertices within contact thickness of a non-adjacent face (reported for the friction sound)."""
+        pairs, _, _ = find_contacts(self.X, self.X, self.mesh.F, self.cfg.contact_thickness,
+                                    float(np.max(self.mesh.rest_length)))
+        if not len(pairs):
             return np.zeros(0, np.int64)
-        if self.cfg.table:  # projection must not push a layer into the table
-            floor = self.cfg.table_height + 0.5 * delta
-            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], np.minimum(floor, self.X[:, 2])))
-        moved = np.any(X != self.X, axis=1)
-        self.V[moved] = (X[moved] - X0[moved]) / dt
-        self.X = X
-        return np.unique(np.concatenate(involved))
+        return np.unique(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])

@@ -1,0 +1,83 @@
+"""Self-contact inside the implicit solve: a vertex–face plane barrier (numba).
+
+At the start of a step every vertex whose projection falls inside a
+non-adjacent triangle, within ``radius`` of its plane, is paired with it; the
+pair's signed plane distance d = s · N·(p − a)/|N| (N = (b−a)×(c−a), s the
+side at the step start) enters the incremental potential through the same
+log barrier as the table (assembly.table_barrier), so the line search can
+never take the vertex through that triangle. Gradient exact; Hessian
+Gauss–Newton b''(d) ∇d ∇dᵀ, of which only the 3×3 block of each vertex is
+kept (a diagonal block of a PSD matrix is PSD) so it fits the banded solve.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from paper_ros.sheet.assembly import table_barrier
+from paper_ros.sheet.self_collision import find_contacts
+
+
+def contact_pairs(X0: np.ndarray, F: np.ndarray, radius: float, cell: float) -> tuple[np.ndarray, np.ndarray]:
+    """(pairs (k, 2) [vertex, triangle], side (k,)) tracked for this step."""
+    pairs, bary, side = find_contacts(X0, X0, F, radius, cell)
+    inside = np.all(bary > 1e-6, axis=1)
+    # Not already (nearly) in the face's plane: the barrier is infinite there.
+    if len(pairs):
+        a, b, c = X0[F[pairs[:, 1], 0]], X0[F[pairs[:, 1], 1]], X0[F[pairs[:, 1], 2]]
+        n = np.cross(b - a, c - a)
+        d = np.abs(np.einsum("ij,ij->i", n, X0[pairs[:, 0]] - a)) / np.maximum(np.linalg.norm(n, axis=1), 1e-300)
+        inside &= d > 1e-3 * radius
+    return np.ascontiguousarray(pairs[inside]), np.ascontiguousarray(side[inside])
+
+
+@njit(cache=True)
+def _plane_distance_gradient(p, a, b, c, s, g):
+    """d and ∂d/∂(a, b, c, p) into g (4, 3)."""
+    ba, ca, pa = b - a, c - a, p - a
+    N = np.cross(ba, ca)
+    nN = np.sqrt(N @ N)
+    D = N @ pa
+    dD_p = N
+    dD_b = np.cross(ca, pa)
+    dD_c = np.cross(pa, ba)
+    Nh = N / nN
+    dn_b = np.cross(ca, Nh)
+    dn_c = np.cross(Nh, ba)
+    for i in range(3):
+        gb = s * (dD_b[i] / nN - D * dn_b[i] / (nN * nN))
+        gc = s * (dD_c[i] / nN - D * dn_c[i] / (nN * nN))
+        gp = s * dD_p[i] / nN
+        g[1, i] = gb
+        g[2, i] = gc
+        g[3, i] = gp
+        g[0, i] = -(gb + gc + gp)
+    return s * D / nN
+
+
+@njit(cache=True)
+def contact_terms(X, F, pairs, side, dhat, kappa, held, want_hessian, grad, blocks):
+    """Add the barrier's energy (returned), gradient (into grad (n, 3)) and
+    per-vertex 3×3 Hessian blocks (into blocks (n, 3, 3))."""
+    energy = 0.0
+    g = np.empty((4, 3))
+    for k in range(pairs.shape[0]):
+        v, t = pairs[k, 0], pairs[k, 1]
+        ids = (F[t, 0], F[t, 1], F[t, 2], v)
+        d = _plane_distance_gradient(X[v], X[ids[0]], X[ids[1]], X[ids[2]], side[k], g)
+        b, db, ddb = table_barrier(d, dhat, kappa)
+        if b == 0.0:
+            continue
+        if not np.isfinite(b):
+            return np.inf
+        energy += b
+        for a in range(4):
+            if held[ids[a]]:
+                continue
+            for i in range(3):
+                grad[ids[a], i] += db * g[a, i]
+            if want_hessian:
+                for i in range(3):
+                    for j in range(3):
+                        blocks[ids[a], i, j] += ddb * g[a, i] * g[a, j]
+    return energy
