@@ -108,6 +108,10 @@ class ImplicitEuler:
             e, grad = self._energy(X, True)
             g = (w * self.mass3 * (X - Xt).ravel() + grad.ravel())
             g[fixed3] = 0.0
+            # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
+            if np.max(np.abs(g) / diag) < p["tolerance"]:
+                it -= 1
+                break
             try:
                 dx = self.system.solve(self.vals, diag, fixed3, -g, self.blocks if len(self.pairs) else None)
             except np.linalg.LinAlgError as exc:  # not positive definite

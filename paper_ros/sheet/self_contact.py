@@ -81,3 +81,14 @@ def contact_terms(X, F, pairs, side, dhat, kappa, held, want_hessian, grad, bloc
                     for j in range(3):
                         blocks[ids[a], i, j] += ddb * g[a, i] * g[a, j]
     return energy
+
+
+@njit(cache=True)
+def pair_distances(X, F, pairs, side):
+    """Signed plane distance of every tracked pair at positions X."""
+    out = np.empty(pairs.shape[0])
+    g = np.empty((4, 3))
+    for k in range(pairs.shape[0]):
+        v, t = pairs[k, 0], pairs[k, 1]
+        out[k] = _plane_distance_gradient(X[v], X[F[t, 0]], X[F[t, 1]], X[F[t, 2]], side[k], g)
+    return out

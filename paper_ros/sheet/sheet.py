@@ -24,8 +24,7 @@ from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.mesh import build_mesh
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_collision import find_contacts
-from paper_ros.sheet.self_contact import contact_pairs
+from paper_ros.sheet.self_contact import contact_pairs, pair_distances
 
 
 def _rotation_matrices(q: np.ndarray) -> np.ndarray:
@@ -80,6 +79,7 @@ class Sheet:
         self.handles: dict[str, HandleState] = {}
         self.grips: dict[str, Grip] = {}
         self._prev_targets: dict[str, np.ndarray] = {}
+        self._grip_layout = None
         self.frame = 0
         self.rng = np.random.default_rng(self.cfg.seed)
         self._solver = ImplicitEuler(self.mesh, self._solver_params())
@@ -132,10 +132,12 @@ class Sheet:
             prev = self.handles.get(h.id)
             self.handles[h.id] = h.copy()
             if not h.grip:
-                self.grips.pop(h.id, None)
+                if self.grips.pop(h.id, None) is not None:
+                    self._grip_layout = None
                 self._prev_targets.pop(h.id, None)
             elif prev is None or not prev.grip or h.id not in self.grips:
                 self.grips[h.id] = self._grip_at(h.pattern_point)
+                self._grip_layout = None
 
     def _grip_at(self, uv: np.ndarray) -> Grip:
         P, topo = self.mesh.P, self.mesh.topo
@@ -185,17 +187,20 @@ class Sheet:
         """
         if not self.grips:
             return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3))
-        ids = list(self.grips)
-        verts = np.concatenate([np.r_[self.grips[i].vertex, self.grips[i].controls] for i in ids])
-        offs = np.concatenate([np.vstack([np.zeros((1, 2)), self.grips[i].offsets]) for i in ids])
-        owner = np.repeat(np.arange(len(ids)), [1 + len(self.grips[i].controls) for i in ids])
+        if self._grip_layout is None:  # rebuilt only when grips change
+            ids = list(self.grips)
+            verts = np.concatenate([np.r_[self.grips[i].vertex, self.grips[i].controls] for i in ids])
+            offs = np.concatenate([np.vstack([np.zeros((1, 2)), self.grips[i].offsets]) for i in ids])
+            owner = np.repeat(np.arange(len(ids)), [1 + len(self.grips[i].controls) for i in ids])
+            _, first = np.unique(verts, return_index=True)
+            keep = np.sort(first)
+            self._grip_layout = (ids, verts[keep], offs[keep], owner[keep])
+        ids, verts, offs, owner = self._grip_layout
         end = np.array([self.handles[i].position for i in ids])
         start = np.array([self._prev_targets.get(i, self.handles[i].position) for i in ids])
         R = _rotation_matrices(np.array([self.handles[i].orientation for i in ids]))
         local = np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
-        _, first = np.unique(verts, return_index=True)
-        keep = np.sort(first)
-        return verts[keep], (start[owner] + local)[keep], (end[owner] + local)[keep]
+        return verts, start[owner] + local, end[owner] + local
 
     def _targets(self, s: float, held=None) -> tuple[np.ndarray, np.ndarray]:
         """Fixed mask and targets at fraction s of the frame."""
@@ -270,9 +275,11 @@ class Sheet:
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
 
     def _self_contacts(self) -> np.ndarray:
-        """Vertices within contact thickness of a non-adjacent face (reported for the friction sound)."""
-        pairs, _, _ = find_contacts(self.X, self.X, self.mesh.F, self.cfg.contact_thickness,
-                                    float(np.max(self.mesh.rest_length)))
+        """Vertices of the tracked self-contact pairs now closer than the contact
+        thickness (reported for the friction sound)."""
+        pairs = self._solver.pairs
         if not len(pairs):
             return np.zeros(0, np.int64)
-        return np.unique(np.r_[pairs[:, 0], self.mesh.F[pairs[:, 1]].ravel()])
+        d = pair_distances(self.X, self.mesh.F, pairs, self._solver.sides)
+        touching = pairs[d < self.cfg.contact_thickness]
+        return np.unique(np.r_[touching[:, 0], self.mesh.F[touching[:, 1]].ravel()])
