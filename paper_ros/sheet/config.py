@@ -48,8 +48,8 @@ class SheetConfig:
     table: bool = True
     table_height: float = 0.0         # m
     friction: float = 0.4             # Coulomb μ against the table
-    contact_thickness: float = 5e-4   # m, proximity kept from the table and between layers
-    contact_stiffness: float = 2e3    # N/m per vertex, penalty of the table barrier
+    contact_thickness: float = 5e-4   # m, d̂ of the barriers: gap kept from the table and between layers
+    contact_stiffness: float = 2e3    # N/m, κ of the table and self-contact barriers
     self_collision: bool = True
     # Randomness
     seed: int = 0

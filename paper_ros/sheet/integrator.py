@@ -8,7 +8,9 @@ One step of length h minimises the incremental potential
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
 (assembly.py) and a banded Cholesky (banded.py); a backtracking line search on Φ
-keeps every iteration a descent step. At most ``iterations`` Newton steps
+keeps every iteration a descent step. Self-contact pairs tracked for the
+step (self_contact.py) add their barrier to Φ, so no iterate takes a vertex
+through a face. At most ``iterations`` Newton steps
 are taken (an inexact implicit Euler: a step that has not met ``tolerance``
 by then is kept, as it still lowered Φ, and reported unconverged). Coulomb friction against the table is
 applied to the tangential velocity of touching vertices after the solve.
