@@ -9,6 +9,7 @@ from scipy.optimize import brentq
 
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.self_collision import find_crossings
 from paper_ros.sheet.sheet import HandleError, Sheet
 
 W = 0.10
@@ -137,6 +138,7 @@ def test_folding_onto_itself_does_not_self_intersect():
         contacts = max(contacts, len(r.self_contacts))
         if k % 10 == 0:
             assert self_intersections(s.X, s.mesh.F, s.mesh.edges) == 0, f"frame {k}"
+            assert len(find_crossings(s.X, s.mesh.F, s.mesh.edges, float(np.max(s.mesh.rest_length)))) == 0
     top = s.mesh.P[:, 0] > 0.6 * W
     assert np.max(s.X[top, 0]) < 0.5 * W                 # the right part is over the left half
     assert np.min(s.X[:, 2]) > 0.0
@@ -170,6 +172,24 @@ def test_a_failing_step_is_rolled_back():
     assert np.array_equal(s.X, corrupt, equal_nan=True)  # nothing new was accepted
     s.X, s.V = before, np.zeros_like(before)             # the caller restores, stepping goes on
     assert s.step().ok
+
+
+def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
+    # The same fold, but the fingers keep their tangent planes horizontal while
+    # turning the edge over: their control vertices are dragged through the
+    # lower layer. Handles are hard constraints, so they win; the crossing
+    # query (numba) must see what the brute-force check sees.
+    s = Sheet.rectangle(W, 0.04, SheetConfig(rho_int=8000.0))
+    for k in range(150):
+        ang = np.pi * min(k / 120, 1.0)
+        x = 0.55 * W + 0.45 * W * np.cos(ang)
+        z = 0.0009 + (W / 2) * np.sin(ang) * 0.6
+        s.set_handles([H("p", (W, 0.0), (x, 0.0, z)), H("q", (W, 0.04), (x, 0.04, z)),
+                       H("a", (0, 0), (0, 0, 0.0003)), H("b", (0, 0.04), (0, 0.04, 0.0003))])
+        assert s.step().ok
+    brute = self_intersections(s.X, s.mesh.F, s.mesh.edges)
+    fast = find_crossings(s.X, s.mesh.F, s.mesh.edges, float(np.max(s.mesh.rest_length)))
+    assert brute > 0 and len(fast) == brute
 
 
 def test_release_and_regrip():

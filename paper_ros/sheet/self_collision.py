@@ -141,8 +141,12 @@ def _segment_triangle(p, q, a, b, c):
 
 @njit(cache=True)
 def find_crossings(X, F, edges, cell):
-    """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle."""
-    keys = _cell_keys(X, cell)
+    """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle.
+
+    The cell grows to the longest current edge, so stretched edges are not missed."""
+    for e in range(edges.shape[0]):
+        d = X[edges[e, 1]] - X[edges[e, 0]]
+        cell = max(cell, np.sqrt(d @ d))
     out = []
     # Hash edge midpoints; an edge reaches at most one cell beyond its midpoint's.
     mids = 0.5 * (X[edges[:, 0]] + X[edges[:, 1]])

@@ -63,6 +63,7 @@ class StepReport:
     self_contacts: np.ndarray
     stages_ms: dict = field(default_factory=dict)
     reason: str = ""
+    converged: bool = True   # False: Newton hit its iteration cap on some substep (step still accepted)
 
 
 class Sheet:
@@ -220,7 +221,7 @@ class Sheet:
         reason, iters, energy, ok = "", 0, 0.0, False
         n_sub = self.cfg.substeps
         for attempt in range(self.cfg.max_substep_halvings + 1):
-            ok, X, V, iters, energy, reason = self._integrate(X0, V0, dt, n_sub, held)
+            ok, X, V, iters, energy, reason, converged = self._integrate(X0, V0, dt, n_sub, held)
             if ok:
                 break
             n_sub *= 2
@@ -238,7 +239,8 @@ class Sheet:
         strain = self.mesh.edge_strain(self.X)
         report = StepReport(self.frame, ok, n_sub, iters, energy, float(np.mean(np.abs(strain))),
                             float(np.mean(strain < -0.01)), table, self_contacts,
-                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3}, reason)
+                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3}, reason,
+                            ok and converged)
         self.frame += 1
         return report
 
@@ -247,6 +249,7 @@ class Sheet:
         X, V = X0, V0
         e_start = self._solver.potential(X0, X0, 0.0) + 0.5 * float(np.sum(self.mesh.mass[:, None] * V0 ** 2))
         iters = 0
+        converged = True
         for k in range(n_sub):
             fixed, targets = self._targets((k + 1) / n_sub, held)
             contacts = None
@@ -258,14 +261,15 @@ class Sheet:
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
-                return False, X0, V0, iters, r.energy, r.reason
+                return False, X0, V0, iters, r.energy, r.reason, False
+            converged &= r.converged
             X, V = r.X, r.V
         kinetic = 0.5 * float(np.sum(self.mesh.mass[:, None] * V ** 2))
         e_end = r.energy + kinetic
         work = self._handle_work_bound(X0, X, held[0])
         if e_end - e_start > self.cfg.energy_jump * (abs(e_start) + 1e-6) + work:
-            return False, X0, V0, iters, e_end, f"energy jump {e_start:.3g} → {e_end:.3g} J"
-        return True, X, V, iters, r.energy, ""
+            return False, X0, V0, iters, e_end, f"energy jump {e_start:.3g} → {e_end:.3g} J", False
+        return True, X, V, iters, r.energy, "", converged
 
     def _handle_work_bound(self, X0, X, held_vertices) -> float:
         """Generous bound on the energy handles may inject in a step (stiff stretch times displacement²)."""
