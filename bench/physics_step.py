@@ -10,6 +10,8 @@ edge strain |l−l̄|/l̄ (c_mean_pct) and share of edges compressed > 1 %
 (n_comp_pct) at the end, out-of-plane rise of the middle.
 
     .venv/bin/python bench/physics_step.py [--frames N]
+
+The process pins itself to one core (the last one it may use).
 """
 from __future__ import annotations
 
@@ -70,10 +72,18 @@ def run(name: str, cfg: SheetConfig, frames: int) -> dict:
     }
 
 
+def pin_to_one_core() -> int:
+    """Run on one core, as the target states (the figure is per core)."""
+    core = max(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {core})
+    return core
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=120)
     args = ap.parse_args()
+    core = pin_to_one_core()
     results = [
         run("two_edge_compression_thesis_scale", SheetConfig(), args.frames),
         run("two_edge_compression_dense", SheetConfig(rho_bound=300.0, rho_int=85000.0), args.frames),
@@ -83,7 +93,7 @@ def main() -> None:
               f"p95 {r['p95_ms']:8.3f} ms  physics {r['stages']['physics_ms']:.3f} ms  "
               f"Newton {r['newton_iterations_mean']}  c_mean {r['c_mean_pct']} %")
     machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-               "python": platform.python_version(), "threads": 1}
+               "python": platform.python_version(), "threads": 1, "pinned_core": core}
     print(json.dumps({"bench": "physics_step", "machine": machine, "results": results}))
 
 
