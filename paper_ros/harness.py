@@ -75,12 +75,6 @@ class Harness:
                 raise HarnessTimeout(f"harness: timed out after {timeout:g} s waiting for {what}")
             self.spin_once(0.005)
 
-    def wait_matched(self, node, subscriptions: int = 1, timeout: float = 10.0) -> None:
-        """Wait until each publisher of ``node`` has ``subscriptions`` matched readers."""
-        pubs = list(node.publishers)
-        self.spin_until(lambda: all(p.get_subscription_count() >= subscriptions for p in pubs),
-                        timeout, f"{subscriptions} subscriber(s) on {[p.topic_name for p in pubs]}")
-
     def lockstep(self, producer, consumers: Iterable[tuple], frames: int | None = None,
                  timeout: float = 30.0, on_frame: Callable[[int], None] | None = None) -> int:
         """Run ``producer.step()`` until it ends (or ``frames`` steps), each step

@@ -62,11 +62,6 @@ def resimulate(bag: str | Path, scenario: str | Path, output: str | Path) -> int
         return h.lockstep(replay, [(sim, HANDLES), (rec, MESH, sim)])
 
 
-def same_topic(a: str | Path, b: str | Path, topic: str) -> bool:
-    """True when two bags hold the same bytes, in order, on ``topic``."""
-    return [m.data for m in BagReader(a).messages([topic])] == [m.data for m in BagReader(b).messages([topic])]
-
-
 def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = None) -> int:
     """Replay ``bag`` (lockstep) into a new recording ``output``; returns messages played."""
     info = BagReader(bag).topics()
@@ -77,10 +72,10 @@ def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = 
         return h.lockstep(replay, [(rec, t) for t in played])
 
 
-def same_messages(a: str | Path, b: str | Path) -> bool:
-    """True when two bags hold the same (topic, bytes) sequence."""
-    ma = [(m.topic, m.data) for m in BagReader(a).messages()]
-    mb = [(m.topic, m.data) for m in BagReader(b).messages()]
+def same_messages(a: str | Path, b: str | Path, topics: list[str] | None = None) -> bool:
+    """True when two bags hold the same (topic, bytes) sequence (on ``topics`` if given)."""
+    ma = [(m.topic, m.data) for m in BagReader(a).messages(topics)]
+    mb = [(m.topic, m.data) for m in BagReader(b).messages(topics)]
     return ma == mb
 
 
@@ -99,7 +94,7 @@ def demo(out: Path, scenario: str = "two_corner_lift") -> dict:
     run = simulate_scenario(path, bag)
     t1 = time.perf_counter()
     n_resim = resimulate(bag, path, resim)
-    identical = same_topic(bag, resim, MESH)
+    identical = same_messages(bag, resim, [MESH])
     t2 = time.perf_counter()
     rendered = render_bag(bag, rrd)
     t3 = time.perf_counter()

@@ -70,13 +70,3 @@ class Timeline:
     def at(self, t: float) -> list[HandleState]:
         """Handles present at time t (s), in scenario order."""
         return [s for s in (tr.at(t) for tr in self.tracks) if s is not None]
-
-    def frame_time(self, k: int) -> float:
-        return k / self.scenario.rate
-
-    def frame(self, k: int) -> list[HandleState]:
-        """Handles of frame k (t = k / rate)."""
-        return self.at(self.frame_time(k))
-
-    def __len__(self) -> int:
-        return self.scenario.frame_count

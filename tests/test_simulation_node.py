@@ -12,7 +12,7 @@ from visualization_msgs.msg import MarkerArray
 from paper_ros.io.bag import BagReader
 from paper_ros.nodes.simulation_node import SimulationNode
 from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, STATE_QOS
-from paper_ros.session import resimulate, same_topic, simulate_scenario
+from paper_ros.session import resimulate, same_messages, simulate_scenario
 
 
 class Collector:
@@ -89,7 +89,7 @@ def test_scenario_session_resimulates_identically(tmp_path, scenarios_dir):
     counts = {t: i.message_count for t, i in BagReader(bag).topics().items()}
     assert counts == {HANDLES: 61, MESH: 61, MARKERS: 61}
     assert resimulate(bag, scenarios_dir / "regrip.yaml", again) == 61
-    assert same_topic(bag, again, MESH)
+    assert same_messages(bag, again, [MESH])
 
 
 def test_bad_parameters_refuse_to_start(harness):

@@ -18,8 +18,7 @@ having yielded everything readable before it.
 from __future__ import annotations
 
 import os
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Iterable, Iterator
 
@@ -206,18 +205,18 @@ class BagReader:
     def topics(self) -> dict[str, TopicInfo]:
         """Every topic of the bag with its message count (reads the whole file)."""
         out: dict[str, TopicInfo] = {}
-        for m in self._records(want_messages=True, topic_sink=out):
+        for m in self._records(out):
             out[m.topic].message_count += 1
         return out
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[BagMessage]:
         """Messages in file order, optionally only of ``topics``."""
         wanted = set(topics) if topics is not None else None
-        for m in self._records(want_messages=True, topic_sink={}):
+        for m in self._records({}):
             if wanted is None or m.topic in wanted:
                 yield m
 
-    def _records(self, want_messages: bool, topic_sink: dict[str, TopicInfo]) -> Iterator[BagMessage]:
+    def _records(self, topic_sink: dict[str, TopicInfo]) -> Iterator[BagMessage]:
         self.errors, self.complete = [], False
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
@@ -296,7 +295,3 @@ def recover(src: str | os.PathLike, dst: str | os.PathLike) -> tuple[int, list[B
 def _reason(exc: BaseException) -> str:
     text = str(exc) or type(exc).__name__
     return f"{type(exc).__name__}: {text}" if text != type(exc).__name__ else text
-
-
-def now_ns() -> int:
-    return time.time_ns()

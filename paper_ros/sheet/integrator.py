@@ -40,8 +40,8 @@ class ImplicitEuler:
     """Newton solver for one mesh topology.
 
     mesh: object with F, G, area, hinges, kh, rest_angle, mass (see physics.py);
-    params: mu, lam (N/m), gravity (m/s²), damping (1/s), table (bool), z0 (m),
-    kc (N/m), friction μ, iterations, tolerance (m).
+    params: mu, lam (N/m), gravity (m/s²), damping (1/s), table (bool), ztable (m),
+    dhat (m), kc (N/m), friction μ, iterations, tolerance (m).
     """
 
     def __init__(self, mesh, params: dict):
