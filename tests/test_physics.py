@@ -1,6 +1,7 @@
 """The physical layer behaves like a sheet: it settles, buckles, meets its
 handles, rests on the table, does not pass through itself, survives bad steps,
-and is deterministic."""
+and is deterministic — physics alone (geometric=False): the geometric layer
+is tested in test_crumpling.py."""
 from __future__ import annotations
 
 import numpy as np
@@ -24,7 +25,7 @@ def kinetic(sheet):
 
 
 def test_two_corners_settle_to_rest_and_handles_are_met():
-    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False))
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False, table=False, self_collision=False))
     s.X[:, 2] = 0.05
     handles = [H("a", (0, 0), (0, 0, 0.05)), H("b", (W, 0), (W, 0, 0.05))]
     s.set_handles(handles)
@@ -53,7 +54,7 @@ def _edge_handles(s, closer):
 
 
 def test_compressed_sheet_buckles_out_of_plane_instead_of_compressing():
-    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False, gravity=0.0))
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0))
     s.X[:, 2] = 0.05
     s.X[:, 2] += 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)  # the imperfection every real sheet has
     frames = 90
@@ -77,7 +78,7 @@ def test_compressed_sheet_buckles_out_of_plane_instead_of_compressing():
 
 
 def test_sheet_dropped_on_the_table_rests_without_penetration():
-    cfg = SheetConfig(table_height=0.0)
+    cfg = SheetConfig(geometric=False, table_height=0.0)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.02 + 0.005 * s.mesh.P[:, 0] / W  # tilted, 2 cm up
     lowest = []
@@ -120,7 +121,7 @@ def self_intersections(X, F, edges):
 
 
 def test_folding_onto_itself_does_not_self_intersect():
-    s = Sheet.rectangle(W, 0.04, SheetConfig(rho_int=8000.0))
+    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0))
     # Hold the left edge on the table; carry the right edge over onto the left half,
     # the fingers turning it over (about y) as a hand would.
     frames = 150
@@ -159,7 +160,7 @@ def test_bad_handles_are_rejected_and_change_nothing():
 
 
 def test_a_failing_step_is_rolled_back():
-    s = Sheet.rectangle(W, W, SheetConfig(table=False, self_collision=False, max_substep_halvings=1,
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False, table=False, self_collision=False, max_substep_halvings=1,
                                           newton_iterations=2))
     s.set_handles([H("a", (0, 0), (0, 0, 0))])
     s.step()
@@ -179,7 +180,7 @@ def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
     # turning the edge over: their control vertices are dragged through the
     # lower layer. Handles are hard constraints, so they win; the crossing
     # query (numba) must see what the brute-force check sees.
-    s = Sheet.rectangle(W, 0.04, SheetConfig(rho_int=8000.0))
+    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0))
     for k in range(150):
         ang = np.pi * min(k / 120, 1.0)
         x = 0.55 * W + 0.45 * W * np.cos(ang)
@@ -193,7 +194,7 @@ def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
 
 
 def test_release_and_regrip():
-    s = Sheet.rectangle(W, W, SheetConfig(self_collision=False))
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False, self_collision=False))
     s.set_handles([H("a", (0, 0), (0, 0, 0.03))])
     for _ in range(30):
         s.step()
@@ -210,7 +211,7 @@ def test_release_and_regrip():
 
 def test_same_inputs_same_frames():
     def run():
-        s = Sheet.rectangle(W, W, SheetConfig(seed=3))
+        s = Sheet.rectangle(W, W, SheetConfig(geometric=False, seed=3))
         out = []
         for k in range(40):
             s.set_handles([H("a", (0, 0), (0.001 * k, 0, 0.0005 + 0.001 * k)), H("b", (W, 0), (W, 0, 0.0005))])

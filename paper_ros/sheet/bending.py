@@ -42,6 +42,15 @@ def dihedral(xa, xb, xc, xd):
 
 
 @njit(cache=True)
+def dihedrals(X, hinges):
+    """Signed dihedral angle of every hinge (H,)."""
+    out = np.empty(len(hinges))
+    for k in range(len(hinges)):
+        out[k] = dihedral(X[hinges[k, 0]], X[hinges[k, 1]], X[hinges[k, 2]], X[hinges[k, 3]])
+    return out
+
+
+@njit(cache=True)
 def dihedral_gradient(xa, xb, xc, xd):
     """(θ, ∇θ) with ∇θ as (4, 3): rows for a, b, c, d (BMF03 closed form)."""
     e = xb - xa

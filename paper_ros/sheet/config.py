@@ -32,6 +32,14 @@ class SheetConfig:
     sigma: float = 0.001              # m, spread of new singular points (0.1 cm)
     theta_rest: float = math.pi / 8   # Θ_rest, Eq. 2.1
     damage: float = 10.0              # D, Eq. 2.2
+    # Geometric layer S_G (Ch. 2); off: physics alone on a fixed mesh
+    geometric: bool = True
+    rho_coarse: float = 30.0          # S_G boundary vertices per metre at start (12 on a 10 cm square, Sec. 2.6.1)
+    max_remesh: int = 4               # new regions per frame at most (treat_compression loop)
+    align_tolerance: float = 0.2      # ruling endpoints move when off by more than this × 1/rho_bound
+    isometry_iterations: int = 4      # two-phase projection rounds per frame (0: off)
+    isometry_weight: float = 1e-2     # μ, pull towards the input positions (minimal displacement)
+    debug_invariants: bool = False    # check every S_G invariant each frame (raises on violation)
     # Physics (Sec. 2.3.1)
     paper: str = "printer"
     stretch_scale: float = 0.1        # multiplies the material's k_s (medium stiffness is enough)
@@ -88,9 +96,12 @@ class SheetConfig:
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high"):
+        for k in ("damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high",
+                  "rho_coarse", "align_tolerance", "isometry_weight"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
+        if self.max_remesh < 0 or self.isometry_iterations < 0:
+            raise ValueError("sheet parameters max_remesh and isometry_iterations must be >= 0")
         if self.substeps < 1 or self.newton_iterations < 1 or self.max_substep_halvings < 0:
             raise ValueError("sheet parameters substeps and newton_iterations must be >= 1, "
                              "max_substep_halvings >= 0")

@@ -19,6 +19,7 @@ import numpy as np
 
 from paper_ros.sheet import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.geometric_layer import GeometricLayer
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
@@ -64,6 +65,7 @@ class StepReport:
     stages_ms: dict = field(default_factory=dict)
     reason: str = ""
     converged: bool = True   # False: Newton hit its iteration cap on some substep (step still accepted)
+    geometry: object = None  # GeometryReport of the S_G step (None with the geometric layer off)
 
 
 class Sheet:
@@ -72,10 +74,15 @@ class Sheet:
         self.cfg.validate()
         self.outline = np.asarray(outline, float)
         self.material = material(self.cfg.paper)
-        P, F = build_mesh(self.outline, self.cfg.rho_bound, self.cfg.rho_int)
+        z0 = self.cfg.table_height + self.cfg.contact_thickness
+        self.layer = GeometricLayer(self.outline, self.cfg, z0) if self.cfg.geometric else None
+        if self.layer is not None:
+            P, F = self.layer.layout.P, self.layer.layout.F
+        else:
+            P, F = build_mesh(self.outline, self.cfg.rho_bound, self.cfg.rho_int)
         self.mesh = PhysicalMesh.build(P, F, self.material.grammage,
                                        self.material.bending_stiffness * self.cfg.bend_scale)
-        self.X = np.c_[P, np.full(len(P), self.cfg.table_height + self.cfg.contact_thickness)] if X is None else X
+        self.X = np.c_[P, np.full(len(P), z0)] if X is None else X
         self.V = np.zeros_like(self.X)
         self.handles: dict[str, HandleState] = {}
         self.grips: dict[str, Grip] = {}
@@ -135,10 +142,42 @@ class Sheet:
             if not h.grip:
                 if self.grips.pop(h.id, None) is not None:
                     self._grip_layout = None
+                    if self.layer is not None:
+                        self.layer.release_grip(h.id)
                 self._prev_targets.pop(h.id, None)
             elif prev is None or not prev.grip or h.id not in self.grips:
+                if self.layer is not None and self.layer.add_grip(h.id, h.pattern_point, self._x_at(h.pattern_point)):
+                    self.apply_layout(self.layer.rebuild())
                 self.grips[h.id] = self._grip_at(h.pattern_point)
                 self._grip_layout = None
+
+    def _x_at(self, uv: np.ndarray) -> np.ndarray:
+        from paper_ros.sheet.pattern2d import locate
+        tri, w = locate(np.asarray(uv, float)[None], self.mesh.P, self.mesh.F)
+        return w[0] @ self.X[self.mesh.F[tri[0]]]
+
+    def apply_layout(self, layout) -> None:
+        """Replace S_P by the one rebuilt from S_G: state carried over
+        (physical_builder.transfer), solver and grips rebuilt, plasticity
+        around singular vertices (Eq. 2.1–2.2)."""
+        from paper_ros.sheet.physical_builder import transfer
+        from paper_ros.sheet.plasticity import plastic_hinges
+        old = self.mesh
+        sg = self.layer.sg
+        X, V = transfer(old.P, old.F, self.X, self.V, layout.P, sg.loop, old.topo.boundary_loops[0])
+        X[:sg.n] = sg.x
+        self.mesh = PhysicalMesh.build(layout.P, layout.F, self.material.grammage,
+                                       self.material.bending_stiffness * self.cfg.bend_scale)
+        self.X, self.V = X, V
+        sing = sg.singular()
+        if len(sing):
+            rest, dmg = plastic_hinges(self.mesh.hinges, self.mesh.edges, len(layout.P), sing, X,
+                                       self.cfg.theta_rest, self.cfg.damage)
+            self.mesh.set_plasticity(rest, dmg)
+        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        for hid in list(self.grips):
+            self.grips[hid] = self._grip_at(self.handles[hid].pattern_point)
+        self._grip_layout = None
 
     def _grip_at(self, uv: np.ndarray) -> Grip:
         P, topo = self.mesh.P, self.mesh.topo
@@ -234,13 +273,22 @@ class Sheet:
         t2 = time.perf_counter()
         for hid in self.grips:
             self._prev_targets[hid] = self.handles[hid].position.copy()
+        geo = None
+        if ok and self.layer is not None:
+            geo = self.layer.step(self, self.rng)
+            if geo.remeshed and self.cfg.self_collision:
+                self_contacts = self._contacts_now()
+            if self.cfg.debug_invariants:
+                from paper_ros.sheet.invariants import check_invariants
+                check_invariants(self)
         z0 = self.cfg.table_height + self.cfg.contact_thickness
         table = np.nonzero(self.X[:, 2] < z0)[0] if self.cfg.table else np.zeros(0, np.int64)
         strain = self.mesh.edge_strain(self.X)
         report = StepReport(self.frame, ok, n_sub, iters, energy, float(np.mean(np.abs(strain))),
                             float(np.mean(strain < -0.01)), table, self_contacts,
-                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3}, reason,
-                            ok and converged)
+                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3,
+                             **(geo.stages_ms if geo else {})}, reason, ok and converged)
+        report.geometry = geo
         self.frame += 1
         return report
 
@@ -277,6 +325,16 @@ class Sheet:
             return 0.0
         disp = float(np.max(np.linalg.norm(X[held_vertices] - X0[held_vertices], axis=1)))
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
+
+    def _contacts_now(self) -> np.ndarray:
+        """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
+        th = self.cfg.contact_thickness
+        pairs, sides = contact_pairs(self.X, self.mesh.F, th, float(np.max(self.mesh.rest_length)))
+        if not len(pairs):
+            return np.zeros(0, np.int64)
+        d = pair_distances(self.X, self.mesh.F, pairs, sides)
+        touching = pairs[d < th]
+        return np.unique(np.r_[touching[:, 0], self.mesh.F[touching[:, 1]].ravel()])
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact

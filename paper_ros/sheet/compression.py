@@ -1,0 +1,96 @@
+"""Compression of the coarse flat triangles of S_G (Sec. 2.4.1–2.4.2).
+
+* Edge compression c_e = (l̄ − l)/l̄ and the flip rule: an edge between two
+  triangles of one flat region is flipped when it is compressed (c_e > ε_c)
+  and the other diagonal is not.
+* Stretch tensor U = (FᵀF)^½ of each triangle, F = [e0 e1][ē0 ē1]⁻¹ mapping
+  pattern edge vectors to 3D ones ([RPC*10]): FᵀF = Ē⁻ᵀ (EᵀE) Ē⁻¹ is the
+  pattern-space metric, so its eigenvectors are pattern directions. The
+  smallest eigenvalue λ < 1 gives the compression ratio 1 − λ; its
+  eigenvector v is the direction of maximal compression and v⊥ the
+  direction of minimal compression, along which rulings are laid.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.structure import Structure, edge_key
+
+
+def edge_compression(uv: np.ndarray, x: np.ndarray, a, b) -> np.ndarray:
+    rest = np.linalg.norm(uv[b] - uv[a], axis=-1)
+    return (rest - np.linalg.norm(x[b] - x[a], axis=-1)) / rest
+
+
+def metric_tensors(uv: np.ndarray, x: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """(m, 2, 2) FᵀF of each triangle, in pattern coordinates."""
+    Eb = np.stack([uv[T[:, 1]] - uv[T[:, 0]], uv[T[:, 2]] - uv[T[:, 0]]], axis=2)    # (m, 2, 2)
+    E3 = np.stack([x[T[:, 1]] - x[T[:, 0]], x[T[:, 2]] - x[T[:, 0]]], axis=2)       # (m, 3, 2)
+    gram = np.einsum("mki,mkj->mij", E3, E3)
+    inv = np.linalg.inv(Eb)
+    return np.einsum("mki,mkl,mlj->mij", inv, gram, inv)
+
+
+def min_compression_direction(C: np.ndarray) -> np.ndarray:
+    """Unit pattern direction v⊥ of minimal compression of a (2, 2) metric tensor."""
+    w, vec = np.linalg.eigh(C)
+    v = vec[:, 0]
+    return np.array([-v[1], v[0]])
+
+
+def stretch_analysis(uv: np.ndarray, x: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per triangle: compression ratio 1 − λ_min(U) (≤ 0 when not compressed)
+    and the unit pattern direction v⊥ of minimal compression. (m,), (m, 2)."""
+    C = metric_tensors(uv, x, T)                                                     # FᵀF
+    w, vec = np.linalg.eigh(C)                                                       # ascending
+    lam = np.sqrt(np.clip(w[:, 0], 0.0, None))
+    v = vec[:, :, 0]                                                                 # max compression
+    vperp = np.stack([-v[:, 1], v[:, 0]], axis=1)
+    return 1.0 - lam, vperp
+
+
+def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int = 64) -> int:
+    """Flip compressed edges inside flat regions whose other diagonal is not
+    compressed (Fig. 2.5). Returns the number of flips; sg.flat_tris is edited."""
+    flips = 0
+    locked = sg.sharp | sg.creases
+    for _ in range(max_flips):
+        E, _ = sg.flat_edge_dihedrals()
+        T = sg.flat_tris
+        done = False
+        for a, b, t0, t1 in E:
+            if labels[t0] != labels[t1] or edge_key(a, b) in locked:
+                continue
+            if edge_compression(sg.uv, sg.x, a, b) <= eps_c:
+                continue
+            c = int(next(v for v in T[t0] if v not in (a, b)))
+            d = int(next(v for v in T[t1] if v not in (a, b)))
+            if edge_compression(sg.uv, sg.x, c, d) > eps_c:
+                continue
+            if _orient(sg.uv, c, d, a) * _orient(sg.uv, c, d, b) >= 0:
+                continue  # not a convex quad in the pattern
+            n0, n1 = _tri_ccw(sg.uv, (c, d, a)), _tri_ccw(sg.uv, (d, c, b))
+            if n0 is None or n1 is None:
+                continue
+            T[t0], T[t1] = n0, n1
+            flips += 1
+            done = True
+            break
+        if not done:
+            break
+    if flips:
+        sg.touch()
+    return flips
+
+
+def _orient(uv, a, b, c) -> float:
+    u, v = uv[b] - uv[a], uv[c] - uv[a]
+    return float(np.sign(u[0] * v[1] - u[1] * v[0]))
+
+
+def _tri_ccw(uv, tri, min_area=1e-12):
+    a, b, c = (uv[i] for i in tri)
+    d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    if abs(d) < min_area:
+        return None
+    return tri if d > 0 else (tri[0], tri[2], tri[1])

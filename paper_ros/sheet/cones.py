@@ -1,0 +1,110 @@
+"""Generalised cones fitted to the rulings of a curved region (Sec. 2.5.2).
+
+Blaschke model: an oriented plane n·x + w = 0 is the point (n, w) of the
+cylinder u₁²+u₂²+u₃² = 1 in R⁴; the tangent planes of a cone with apex a lie
+in the hyperplane n·a + w = 0. The apex best fitting N tangent planes
+(one per ruling, n constant along it) minimises Eq. 2.3,
+
+    e(a) = Σ (n_i·a + w_i)²,
+
+a linear least-squares problem. A cylinder has its apex at infinity; it is
+recognised on the homogeneous form of the same problem (blaschke_apex).
+
+Segmentation (Algorithms 2–3): fit all rulings; while the error exceeds
+ε_Blaschke drop the end ruling (first or last) whose plane is farther from
+the apex; recurse on the dropped runs at either end. The error compared with
+ε_Blaschke (a length, 0.5 % of L_paper) is the RMS plane–apex distance.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+FAR = 10.0   # an apex farther than FAR × the rulings' extent is at infinity (a cylinder)
+
+
+@dataclass
+class ConeFit:
+    apex: np.ndarray | None      # (3,) or None at infinity (a cylinder)
+    axis: np.ndarray | None      # (3,) direction of the rulings of a cylinder
+    error: float                 # RMS distance of the tangent planes to the apex (m)
+    contributions: np.ndarray    # (N,) squared distances (n_i·a + w_i)²
+
+
+def blaschke_apex(normals: np.ndarray, w: np.ndarray, extent: float | None = None,
+                  centre: np.ndarray | None = None) -> ConeFit:
+    """Apex of the tangent planes n_i·x + w_i = 0 (Eq. 2.3), possibly at infinity.
+
+    A cylinder's planes share no finite point (all contain the axis direction),
+    so first the homogeneous problem min Σ (n_i·a + w_i a₀)² over unit (a, a₀)
+    — planes taken about ``centre``, offsets scaled by ``extent`` — decides
+    where the apex is: a₀ ≈ 0 (apex farther than FAR × extent) means a
+    cylinder with axis a. A finite apex is then the least-squares solution of
+    Eq. 2.3 proper. The error is the RMS plane–apex distance (for a cylinder,
+    the planes' tilt from the axis times extent)."""
+    N = np.asarray(normals, float)
+    w = np.asarray(w, float)
+    c = np.zeros(3) if centre is None else np.asarray(centre, float)
+    L = 1.0 if extent is None else float(extent)
+    M = np.c_[N, (w + N @ c) / L]
+    _, _, Vt = np.linalg.svd(M, full_matrices=True)
+    a, a0 = Vt[-1, :3], Vt[-1, 3]
+    if abs(a0) * FAR <= np.linalg.norm(a) and len(w) >= 2:
+        axis = a / np.linalg.norm(a)
+        res = (N @ axis * L) ** 2
+        return ConeFit(None, axis, float(np.sqrt(res.mean())), res)
+    apex, *_ = np.linalg.lstsq(N, -w, rcond=None)
+    res = (N @ apex + w) ** 2
+    return ConeFit(apex, None, float(np.sqrt(res.mean())), res)
+
+
+def planes_of(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """w_i so that the plane through points[i] with normal normals[i] is n·x + w = 0."""
+    return -np.einsum("ij,ij->i", normals, points)
+
+
+def segment(normals: np.ndarray, w: np.ndarray, eps: float, points: np.ndarray | None = None,
+            extent: float | None = None) -> list:
+    """Algorithms 2–3: [(i_first, i_last, ConeFit), ...] covering 0 … N−1 in
+    order (ConeFit None for a lone ruling). ``points`` (N, 3) on the rulings and
+    ``extent`` let far apices count as cylinders (blaschke_apex)."""
+    out: list = []
+    ctx = (points, extent)
+    _segment_rec(normals, w, 0, len(w) - 1, eps, out, ctx)
+    return out
+
+
+def _fit(normals, w, i0, i1, ctx):
+    points, extent = ctx
+    centre = None if points is None else points[i0:i1 + 1].mean(axis=0)
+    return blaschke_apex(normals[i0:i1 + 1], w[i0:i1 + 1], extent, centre)
+
+
+def _segment_rec(normals, w, i0, i1, eps, out, ctx):
+    i_f, i_b = i0, i1
+    fit = _fit(normals, w, i_f, i_b, ctx)
+    while fit.error > eps and i_b - i_f >= 2:
+        c = fit.contributions
+        if c[0] > c[-1]:
+            i_f += 1
+        else:
+            i_b -= 1
+        fit = _fit(normals, w, i_f, i_b, ctx)
+    if i_f > i0:
+        _segment_rec(normals, w, i0, i_f - 1, eps, out, ctx) if i_f - 1 > i0 else out.append((i0, i0, None))
+    out.append((i_f, i_b, fit))
+    if i_b < i1:
+        _segment_rec(normals, w, i_b + 1, i1, eps, out, ctx) if i1 > i_b + 1 else out.append((i1, i1, None))
+
+
+def pattern_apex(fit: ConeFit, xa: np.ndarray, xb: np.ndarray, ua: np.ndarray, ub: np.ndarray):
+    """Image in the pattern of the apex projected on the ruling (xa, xb) ↔ (ua, ub):
+    the point at the same ruling coordinate (isometry keeps it). Returns
+    ('point', ā) or ('direction', pattern direction of the ruling) for a cylinder."""
+    if fit.apex is None:
+        d = ub - ua
+        return "direction", d / np.linalg.norm(d)
+    e = xb - xa
+    t = float((fit.apex - xa) @ e / (e @ e))
+    return "point", ua + t * (ub - ua)

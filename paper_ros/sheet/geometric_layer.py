@@ -1,0 +1,200 @@
+"""The geometric step (Algorithm 1, Fig. 2.3 c–h) interleaved with the physics.
+
+After each physics step on S_P:
+
+  (c) S_G vertices take their S_P positions;
+  (f) junction points move (junctions.py), a relaxed curved region turns flat;
+  (g) each curved region is segmented into cones and its rulings aligned
+      (ruling_update.py);
+  (d) compressed edges of flat regions are flipped (compression.py);
+  (e) compressed flat regions become curved, with singular points where the
+      new rulings meet creases or curved regions (crumpling.py);
+  (h) S_P is rebuilt from S_G if its topology changed (physical_builder.py),
+      with plasticity around singular points (plasticity.py);
+  and S_P is projected to isometry with its pattern (isometry.py).
+
+Flat regions split at an S_G edge where the sheet is folded: its dihedral
+angle exceeds θ_high while the sheet is planar on both sides (the S_P
+normals inside either triangle stay within min(θ_high, angle/3) of it) and
+neither side is compressed; it rejoins under θ_low. A smooth bend seen
+through coarse triangles is not a fold: it is compression, and becomes a
+curved region.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paper_ros.sheet.compression import flip_edges, stretch_analysis
+from paper_ros.sheet.crumpling import CrumpleParams, treat_compression
+from paper_ros.sheet.isometry import IsometricProjection
+from paper_ros.sheet.junctions import update_junctions
+from paper_ros.sheet.pattern2d import locate, point_in_polygon
+from paper_ros.sheet.physical_builder import PhysicalLayout, build_physical
+from paper_ros.sheet.ruling_update import update_rulings
+from paper_ros.sheet.structure import BOUNDARY, HANDLE, Structure, edge_key
+from paper_ros.sheet.surface_map import SurfaceMap
+
+
+@dataclass
+class GeometryReport:
+    stages_ms: dict = field(default_factory=dict)
+    new_singular: list = field(default_factory=list)
+    remeshed: bool = False
+    events: dict = field(default_factory=dict)
+
+
+class GeometricLayer:
+    def __init__(self, outline: np.ndarray, cfg, z0: float):
+        self.cfg = cfg
+        self.sg = Structure.initial(outline, cfg.rho_coarse, z0)
+        self.failed: dict = {}
+        self.grip_vertex: dict = {}
+        self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
+        self.built_version = self.sg.version
+        self.iso: IsometricProjection | None = None
+        self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh)
+
+    # ---------------------------------------------------------------- grips
+    def add_grip(self, hid: str, uv: np.ndarray, x: np.ndarray) -> bool:
+        """Make a handle's grip point an S_G vertex (unless it falls in a curved
+        face: then the nearest S_P vertex is gripped). True if S_G changed."""
+        sg = self.sg
+        if any(point_in_polygon(uv, sg.uv[f]) for _, f in sg.curved_faces()):
+            return False
+        s, d = sg.loop.param(uv)
+        on_b = d < 1e-6
+        p = sg.loop.point(s) if on_b else uv
+        before = sg.version
+        v = sg.add_vertex(p, x, HANDLE | (BOUNDARY if on_b else 0), tol=1e-6)
+        self.grip_vertex[hid] = v
+        if sg.version != before:
+            sg.retriangulate()
+            return True
+        return False
+
+    def release_grip(self, hid: str) -> None:
+        v = self.grip_vertex.pop(hid, None)
+        if v is not None and v not in self.grip_vertex.values():
+            self.sg.flags[v] &= ~HANDLE
+
+    # ----------------------------------------------------------------- step
+    def step(self, sheet, rng: np.random.Generator) -> GeometryReport:
+        cfg, sg = self.cfg, self.sg
+        rep = GeometryReport()
+        t0 = time.perf_counter()
+        mesh = sheet.mesh
+        sg.x = sheet.X[:sg.n].copy()
+        surf = SurfaceMap(mesh.P, mesh.F, sheet.X, sheet.V, mesh.hinges,
+                          mesh.topo.boundary_loops[0], sg.loop)
+        self._update_folds(sheet, surf)
+        rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound)
+        t1 = time.perf_counter()
+        eps_b = cfg.eps_blaschke_frac * cfg.l_paper
+        rep.events["cones"] = update_rulings(sg, surf, eps_b, cfg.rho_bound, cfg.align_tolerance / cfg.rho_bound)
+        t2 = time.perf_counter()
+        if sg.version != self.built_version:
+            sg.retriangulate()
+        labels = sg.flat_regions()
+        rep.events["flips"] = flip_edges(sg, labels, cfg.eps_c)
+        log = treat_compression(sg, surf, rng, self.prm, self.failed)
+        rep.new_singular = list(log.singular)
+        rep.events["crumple"] = {"regions": log.regions, "cases": [c[0] for c in log.cases], "skipped": log.skipped}
+        remap = sg.compact(keep_extra=set(self.grip_vertex.values()))
+        if remap is not None:
+            self.grip_vertex = {h: int(remap[v]) for h, v in self.grip_vertex.items() if remap[v] >= 0}
+            rep.new_singular = [int(remap[v]) for v in rep.new_singular if remap[v] >= 0]
+        t3 = time.perf_counter()
+        if sg.version != self.built_version:
+            sheet.apply_layout(self.rebuild())
+            rep.remeshed = True
+        t4 = time.perf_counter()
+        if cfg.isometry_iterations > 0:
+            # A rebuilt S_P carries interpolation error: relax it longer.
+            self._project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
+        t5 = time.perf_counter()
+        rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
+                         "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
+        return rep
+
+    def rebuild(self) -> PhysicalLayout:
+        self.layout = build_physical(self.sg, self.cfg.rho_bound, self.cfg.rho_int)
+        self.built_version = self.sg.version
+        self.iso = None
+        return self.layout
+
+    def _project(self, sheet, iterations: int) -> None:
+        m = sheet.mesh
+        if self.iso is None:
+            self.iso = IsometricProjection(m.edges, m.rest_length, len(m.P), self.cfg.isometry_weight)
+        fixed, _ = sheet._targets(1.0)
+        X = self.iso.project(sheet.X, fixed, iterations)
+        if self.cfg.table:
+            floor = self.cfg.table_height + 0.5 * self.cfg.contact_thickness
+            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], np.minimum(sheet.X[:, 2], floor)))
+        sheet.X = X
+
+    def _update_folds(self, sheet, surf: SurfaceMap) -> None:
+        """Hysteresis on the edges that split flat regions (module docstring)."""
+        sg, cfg = self.sg, self.cfg
+        E, ang = sg.flat_edge_dihedrals()
+        present = {edge_key(a, b): k for k, (a, b, _, _) in enumerate(E)}
+        changed = False
+        for e in list(sg.sharp):
+            k = present.get(e)
+            if k is None or ang[k] < cfg.theta_low:
+                sg.sharp.discard(e)
+                changed = True
+        cand = np.nonzero(ang > cfg.theta_high)[0]
+        if len(cand):
+            spread = self._planarity(sheet)
+            ratio, _ = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
+            for k in cand:
+                a, b, t0, t1 = E[k]
+                key = edge_key(a, b)
+                if key in sg.sharp or key in sg.creases:
+                    continue
+                lim = min(cfg.theta_high, ang[k] / 3.0)
+                if spread[t0] < lim and spread[t1] < lim and ratio[t0] <= cfg.eps_c and ratio[t1] <= cfg.eps_c:
+                    sg.sharp.add(key)
+                    changed = True
+        if changed:
+            sg.touch()
+
+    def _planarity(self, sheet) -> np.ndarray:
+        """Per flat S_G triangle: the largest angle between an S_P triangle
+        normal inside it and the coarse triangle's normal."""
+        sg, m = self.sg, sheet.mesh
+        T = sg.flat_tris
+        X = sheet.X
+        cen = m.P[m.F].mean(axis=1)
+        tri, w = locate(cen, sg.uv, T)
+        inside = w.min(axis=1) > 1e-9
+        nc = np.cross(sg.x[T[:, 1]] - sg.x[T[:, 0]], sg.x[T[:, 2]] - sg.x[T[:, 0]])
+        nc /= np.linalg.norm(nc, axis=1, keepdims=True)
+        ns = np.cross(X[m.F[:, 1]] - X[m.F[:, 0]], X[m.F[:, 2]] - X[m.F[:, 0]])
+        ns /= np.linalg.norm(ns, axis=1, keepdims=True)
+        ang = np.arccos(np.clip(np.einsum("ij,ij->i", ns, nc[tri]), -1.0, 1.0))
+        spread = np.zeros(len(T))
+        np.maximum.at(spread, tri[inside], ang[inside])
+        return spread
+
+    # ------------------------------------------------------------- queries
+    def triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per S_P triangle: region id and kind (0 flat, 1 curved). Flat regions
+        are numbered first, then curved ones."""
+        L, sg = self.layout, self.sg
+        labels = sg.flat_regions()
+        nf = int(labels.max()) + 1 if len(labels) else 0
+        rid = np.zeros(len(L.F), np.int64)
+        kind = (L.face >= 0).astype(np.uint8)
+        flat = L.face < 0
+        if flat.any() and len(sg.flat_tris):
+            cen = L.P[L.F[flat]].mean(axis=1)
+            tri, _ = locate(cen, sg.uv, sg.flat_tris)
+            rid[flat] = labels[tri]
+        if (~flat).any():
+            rid[~flat] = nf + L.face_region[L.face[~flat]]
+        return rid, kind

@@ -1,0 +1,128 @@
+"""Junction points between flat and curved regions (Sec. 2.5.1, Fig. 2.15–2.16).
+
+For each curved region C and each of its two border rulings, θ_CF is the
+dihedral angle there (S_P's angle at the ruling edge):
+
+* θ_CF < θ_low  → the flat region grows: the border ruling is dropped (its
+  junction points slide to the next ruling), while the angle stays < θ_low;
+* θ_CF > θ_high → C grows by one ruling spacing into the flat region, so the
+  simulation can smooth the angle out — only if the new ruling is admissible
+  (it never sweeps a singular point or grip into C) and, when the junction
+  point is shared with another region beyond, only if θ_CF > θ_opp.
+
+If every ruling of C is under θ_low, C becomes flat.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.pattern2d import locate
+from paper_ros.sheet.remesh import RulingTest, boundary_vertex
+from paper_ros.sheet.structure import BOUNDARY, Structure, edge_key
+from paper_ros.sheet.surface_map import SurfaceMap
+
+
+def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_high: float,
+                     rho_bound: float, settle_frames: int = 10) -> dict:
+    """Returns counts {'flattened', 'shrunk', 'grown'}; sg is edited.
+
+    An end that has just grown is left ``settle_frames`` frames before it may
+    shrink again: the new border ruling lies where S_P was flat, so its angle
+    starts under θ_low and the simulation needs a few steps to spread the
+    bend onto it ("enabling subsequent simulation steps to smooth out this
+    angle"); without the wait the junction oscillates grow/shrink."""
+    out = {"flattened": 0, "shrunk": 0, "grown": 0}
+    spacing = 1.0 / rho_bound
+    for c in list(sg.curved):
+        ang = [surf.edge_angle(*r) for r in c.rulings]
+        if max(ang) < theta_low:
+            sg.curved.remove(c)
+            sg.touch()
+            out["flattened"] += 1
+            continue
+        for side, end in enumerate((0, -1)):
+            changed = False
+            if c.settle[side] > 0:
+                c.settle[side] -= 1
+            while c.settle[side] == 0 and len(c.rulings) > 2 and surf.edge_angle(*c.rulings[end]) < theta_low:
+                c.rulings.pop(end)
+                changed = True
+            if changed:
+                out["shrunk"] += 1
+                sg.touch()
+                continue
+            theta_cf = surf.edge_angle(*c.rulings[end])
+            if theta_cf > theta_high and _grow(sg, surf, c, end, theta_cf, spacing):
+                c.settle[side] = settle_frames
+                out["grown"] += 1
+    return out
+
+
+def _outward(sg: Structure, v_border: int, v_next: int, step: float) -> float | None:
+    """Parameter of the point one step beyond v_border, away from v_next."""
+    if v_border == v_next or not (sg.flags[v_border] & BOUNDARY):
+        return None
+    fwd = sg.loop.arc(sg.s[v_border], sg.s[v_next])
+    back = sg.loop.perimeter - fwd
+    return float(sg.s[v_border] - step if fwd < back else sg.s[v_border] + step)
+
+
+def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing: float) -> bool:
+    r0, r1 = c.rulings[end], c.rulings[end + 1 if end == 0 else end - 1]
+    if c.apex >= 0:
+        sb = _outward(sg, r0[1], r1[1], spacing)
+        if sb is None:
+            return False
+        pa, pb = sg.uv[c.apex], sg.loop.point(sb)
+    else:
+        sa, sb = _outward(sg, r0[0], r1[0], spacing), _outward(sg, r0[1], r1[1], spacing)
+        if sa is None or sb is None:
+            return False
+        pa, pb = sg.loop.point(sa), sg.loop.point(sb)
+    # The flat region beyond the border: the one holding the point just outside it.
+    mid_out = 0.5 * (pa + pb)
+    labels = sg.flat_regions()
+    if not len(sg.flat_tris):
+        return False
+    tri, w = locate(mid_out[None], sg.uv, sg.flat_tris)
+    if w.min() <= 0.0:
+        return False
+    test = RulingTest(sg, labels, int(labels[tri[0]]), spacing)
+    allowed = (c.apex,) if c.apex >= 0 else ()
+    if not test(pa, pb, allowed):
+        return False
+    # Opposite-region rule (Fig. 2.16): a junction point shared with another region beyond F.
+    theta_opp = _opposite_angle(sg, surf, c, r0)
+    if theta_opp is not None and theta_cf <= theta_opp:
+        return False
+    snap = 0.2 * spacing
+    a = c.apex if c.apex >= 0 else boundary_vertex(sg, pa, surf, snap)
+    b = boundary_vertex(sg, pb, surf, snap)
+    new = (a, b)
+    if a == b or edge_key(*new) == edge_key(*r0):
+        return False
+    if end == 0:
+        c.rulings.insert(0, new)
+    else:
+        c.rulings.append(new)
+    sg.touch()
+    return True
+
+
+def _opposite_angle(sg: Structure, surf: SurfaceMap, c, r0) -> float | None:
+    """Largest angle of another region's border (curved border ruling or crease)
+    that shares a junction point of r0, if any."""
+    best = None
+    ends = {v for v in r0 if sg.flags[v] & BOUNDARY}
+    for o in sg.curved:
+        if o is c:
+            continue
+        for r in (o.rulings[0], o.rulings[-1]):
+            if ends & set(r):
+                a = surf.edge_angle(*r)
+                best = a if best is None else max(best, a)
+    for e in sg.creases | sg.sharp:
+        if ends & set(e):
+            a = surf.edge_angle(*e)
+            best = a if best is None else max(best, a)
+    return best

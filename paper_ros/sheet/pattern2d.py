@@ -1,0 +1,126 @@
+"""Planar geometry in the pattern (u, v): the outline as a parametrised
+loop, chords of lines across it, segment crossings and point location.
+
+Every geometric decision of S_G (Sec. 2.4–2.5) is taken in the pattern,
+where the sheet is flat and lengths are exact; these are its tools.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class OutlineLoop:
+    """A closed ccw polygon with an arc-length parameter s ∈ [0, perimeter)."""
+
+    def __init__(self, outline: np.ndarray):
+        self.poly = np.asarray(outline, float)
+        self.a = self.poly
+        self.b = np.roll(self.poly, -1, axis=0)
+        self.seg_len = np.linalg.norm(self.b - self.a, axis=1)
+        self.cum = np.r_[0.0, np.cumsum(self.seg_len)]
+        self.perimeter = float(self.cum[-1])
+
+    def point(self, s) -> np.ndarray:
+        """(…, 2) pattern points at parameters s (wrapped)."""
+        s = np.mod(np.asarray(s, float), self.perimeter)
+        i = np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.a) - 1)
+        t = (s - self.cum[i]) / self.seg_len[i]
+        return self.a[i] + t[..., None] * (self.b[i] - self.a[i])
+
+    def param(self, p: np.ndarray) -> tuple[float, float]:
+        """(s, distance) of the closest point of the outline to p (2,)."""
+        ab = self.b - self.a
+        t = np.clip(np.einsum("ij,ij->i", p - self.a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+        d = np.linalg.norm(self.a + t[:, None] * ab - p, axis=1)
+        i = int(np.argmin(d))
+        return float(np.mod(self.cum[i] + t[i] * self.seg_len[i], self.perimeter)), float(d[i])
+
+    def corner_params(self) -> np.ndarray:
+        return self.cum[:-1].copy()
+
+    def arc(self, s0: float, s1: float) -> float:
+        """Length of the ccw arc from s0 to s1."""
+        return float(np.mod(s1 - s0, self.perimeter))
+
+    def between(self, s: np.ndarray, s0: float, s1: float) -> np.ndarray:
+        """Mask of parameters strictly inside the ccw arc s0 → s1."""
+        d = np.mod(np.asarray(s) - s0, self.perimeter)
+        return (d > 1e-12) & (d < self.arc(s0, s1) - 1e-12)
+
+    def chord(self, c: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """Endpoints (p_minus, p_plus) of the line c + t d (c inside) clipped to the
+        piece of the sheet that contains c; None when c is outside."""
+        ab = self.b - self.a
+        den = d[0] * ab[:, 1] - d[1] * ab[:, 0]
+        ok = np.abs(den) > 1e-15
+        ac = self.a - c
+        t = np.where(ok, (ac[:, 0] * ab[:, 1] - ac[:, 1] * ab[:, 0]) / np.where(ok, den, 1.0), np.nan)
+        u = np.where(ok, (ac[:, 0] * d[1] - ac[:, 1] * d[0]) / np.where(ok, den, 1.0), np.nan)
+        hit = ok & (u >= -1e-12) & (u <= 1 + 1e-12)
+        ts = t[hit]
+        neg, pos = ts[ts < 0], ts[ts > 0]
+        if not len(neg) or not len(pos):
+            return None
+        return c + neg.max() * d, c + pos.min() * d
+
+
+def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def segments_cross(p: np.ndarray, q: np.ndarray, A: np.ndarray, B: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """(k,) mask: does segment p–q properly cross A[i]–B[i] (touching at an
+    endpoint does not count)?"""
+    if not len(A):
+        return np.zeros(0, bool)
+    r, s = q - p, B - A
+    den = cross2(r, s)
+    ok = np.abs(den) > 1e-18
+    pa = A - p
+    t = np.where(ok, cross2(pa, s) / np.where(ok, den, 1.0), -1.0)
+    u = np.where(ok, cross2(pa, r) / np.where(ok, den, 1.0), -1.0)
+    lt = tol / max(np.linalg.norm(r), 1e-300)
+    lu = tol / np.maximum(np.linalg.norm(s, axis=1), 1e-300)
+    return ok & (t > lt) & (t < 1 - lt) & (u > lu) & (u < 1 - lu)
+
+
+def point_segment_distance(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point of P (k, 2) to the segment a–b."""
+    ab = b - a
+    t = np.clip((P - a) @ ab / max(ab @ ab, 1e-300), 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * ab - P, axis=1)
+
+
+def locate(points: np.ndarray, V: np.ndarray, F: np.ndarray, tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle index and barycentric weights of each point in the mesh (V, F).
+
+    Points outside every triangle get the triangle of largest minimum weight
+    (the closest in barycentric terms), weights clipped and renormalised.
+    Returns (tri (k,), w (k, 3)).
+    """
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    det = cross2(b - a, c - a)                           # (T,)
+    d = points[:, None, :] - a[None]                     # (k, T, 2)
+    w1 = cross2(d, (c - a)[None]) / det[None]
+    w2 = cross2((b - a)[None], d) / det[None]
+    w0 = 1.0 - w1 - w2
+    worst = np.minimum(np.minimum(w0, w1), w2)
+    tri = np.argmax(worst, axis=1)
+    k = np.arange(len(points))
+    w = np.stack([w0[k, tri], w1[k, tri], w2[k, tri]], axis=1)
+    w = np.clip(w, 0.0, None)
+    w /= w.sum(axis=1, keepdims=True)
+    return tri, w
+
+
+def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
+    """Even-odd test, strict interior (points on the border may go either way)."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    crosses = (a[:, 1] > p[1]) != (b[:, 1] > p[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = a[:, 0] + (p[1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return bool(np.count_nonzero(crosses & (p[0] < x_at)) % 2 == 1)
+
+
+def polygon_area(poly: np.ndarray) -> float:
+    return 0.5 * float(np.sum(cross2(poly, np.roll(poly, -1, axis=0))))

@@ -1,0 +1,192 @@
+"""S_P from S_G (Sec. 2.3.2, Fig. 2.4) and the transfer of state between
+successive S_P.
+
+* Flat domain: boundary edges sampled at ρ_bound, interior points of a fixed
+  hexagonal lattice of density ρ_int (the same points frame after frame, so a
+  flat area keeps its vertices), Delaunay triangulated between the S_G edges.
+* Curved faces: a quad (or the polygon of a face whose boundary side has more
+  S_G vertices) gets one vertex at its barycentre joined to its corners; a
+  cone's triangle stays a triangle. Rulings are not subdivided.
+* Edges between flat regions and creases are S_P edges, not subdivided.
+
+S_P lists the S_G vertices first, in order: S_G vertex i is S_P vertex i.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import triangle
+
+from paper_ros.sheet.mesh import hex_lattice
+from paper_ros.sheet.pattern2d import OutlineLoop, locate, point_segment_distance
+from paper_ros.sheet.structure import Structure, _ccw
+
+
+@dataclass
+class PhysicalLayout:
+    P: np.ndarray           # (V, 2) pattern positions, S_G vertices first
+    F: np.ndarray           # (T, 3)
+    face: np.ndarray        # (T,) curved face index into sg.curved_faces(), −1 in the flat domain
+    face_region: np.ndarray  # (nfaces,) curved region index of each curved face
+
+
+@lru_cache(maxsize=8)
+def _lattice(outline_key: bytes, n: int, rho_int: float) -> np.ndarray:
+    outline = np.frombuffer(outline_key).reshape(n, 2)
+    return hex_lattice(outline, rho_int)
+
+
+def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
+    poly = np.ascontiguousarray(loop.poly)
+    return _lattice(poly.tobytes(), len(poly), rho_int)
+
+
+def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalLayout:
+    n = sg.n
+    pts = [sg.uv]
+    segs = []
+    nxt = n
+
+    # Boundary: flat edges sampled at ρ_bound, curved ones kept whole.
+    curved_b = sg.curved_boundary_edges()
+    from paper_ros.sheet.structure import edge_key
+    for a, b in sg.boundary_edges():
+        length = sg.loop.arc(sg.s[a], sg.s[b])
+        k = 1 if edge_key(a, b) in curved_b else max(1, int(math.ceil(length * rho_bound - 1e-9)))
+        chain = [a]
+        if k > 1:
+            ss = sg.s[a] + length * np.arange(1, k) / k
+            pts.append(sg.loop.point(ss))
+            chain += list(range(nxt, nxt + k - 1))
+            nxt += k - 1
+        chain.append(b)
+        segs += list(zip(chain[:-1], chain[1:]))
+
+    # Curved faces: barycentres and their edges.
+    faces = sg.curved_faces()
+    seeds = []
+    for fi, (_, f) in enumerate(faces):
+        for i in range(len(f)):
+            segs.append((f[i - 1], f[i]))
+        c = np.mean(sg.uv[f], axis=0)
+        if len(f) > 3:
+            pts.append(c[None])
+            nxt += 1
+        seeds.append([c[0], c[1], float(fi + 1), 0.0])
+    for a, b in sg.creases | sg.sharp:
+        segs.append((a, b))
+
+    # Lattice points in the flat domain, away from every S_G edge and vertex.
+    lat = lattice_for(sg.loop, rho_int)
+    if len(lat) and len(sg.flat_tris):
+        spacing_ = math.sqrt(2.0 / (math.sqrt(3.0) * rho_int))
+        tri, w = locate(lat, sg.uv, sg.flat_tris)
+        inside = _strictly_inside(lat, sg.uv, sg.flat_tris[tri], 1e-9)
+        keep = inside.copy()
+        edge_pts = np.vstack(pts)
+        for a, b in set(map(tuple, segs)):
+            near = point_segment_distance(lat[keep], edge_pts[a], edge_pts[b]) < 0.45 * spacing_
+            idx = np.nonzero(keep)[0]
+            keep[idx[near]] = False
+        if keep.any():
+            d = np.min(np.linalg.norm(lat[keep][:, None] - edge_pts[None], axis=2), axis=1)
+            idx = np.nonzero(keep)[0]
+            keep[idx[d < 0.45 * spacing_]] = False
+        pts.append(lat[keep])
+    P = np.vstack(pts)
+    seg = np.unique(np.sort(np.array(segs, np.int64), axis=1), axis=0)
+    data = {"vertices": P, "segments": seg}
+    opts = "pYYQ"
+    if seeds:
+        data["regions"] = np.array(seeds)
+        opts += "A"
+    out = triangle.triangulate(data, opts)
+    if len(out["vertices"]) != len(P):
+        raise ValueError("S_P triangulation needed extra vertices: S_G edges cross")
+    F = _ccw(P, np.asarray(out["triangles"], np.int64))
+    if seeds:
+        face = np.rint(np.asarray(out["triangle_attributes"]).ravel()).astype(np.int64) - 1
+    else:
+        face = -np.ones(len(F), np.int64)
+    return PhysicalLayout(P, F.astype(np.int32), face, np.array([k for k, _ in faces], np.int64))
+
+
+def _strictly_inside(p, uv, T, eps):
+    a, b, c = uv[T[:, 0]], uv[T[:, 1]], uv[T[:, 2]]
+
+    def cr(u, v):
+        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+    det = cr(b - a, c - a)
+    w1 = cr(p - a, c - a) / det
+    w2 = cr(b - a, p - a) / det
+    return (w1 > eps) & (w2 > eps) & (1 - w1 - w2 > eps)
+
+
+def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.ndarray,
+             new_P: np.ndarray, loop: OutlineLoop, boundary_loop: np.ndarray,
+             known: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """3D positions and velocities for the vertices of a new S_P.
+
+    A vertex at the pattern position of an old one keeps its state; a new
+    boundary vertex is placed by cubic (Catmull–Rom) interpolation along the
+    old S_P boundary curve (Sec. 2.4.2); an interior one by barycentric
+    interpolation in the old triangle containing it. ``known`` maps new
+    vertex indices to (x, v) already decided (S_G vertices).
+    """
+    X = np.zeros((len(new_P), 3))
+    V = np.zeros((len(new_P), 3))
+    done = np.zeros(len(new_P), bool)
+    # Exact matches.
+    key = {tuple(np.round(p, 10)): i for i, p in enumerate(old_P)}
+    for i, p in enumerate(new_P):
+        j = key.get(tuple(np.round(p, 10)))
+        if j is not None:
+            X[i], V[i], done[i] = old_X[j], old_V[j], True
+    if known:
+        for i, (x, v) in known.items():
+            X[i], V[i], done[i] = x, v, True
+    rest = np.nonzero(~done)[0]
+    if not len(rest):
+        return X, V
+    s_old = np.array([loop.param(old_P[v])[0] for v in boundary_loop])
+    order = np.argsort(s_old)
+    bl, s_sorted = boundary_loop[order], s_old[order]
+    on_b = []
+    for i in rest:
+        s, d = loop.param(new_P[i])
+        if d < 1e-9:
+            X[i], V[i] = _catmull_rom(s, s_sorted, old_X[bl], old_V[bl], loop.perimeter)
+            on_b.append(i)
+    inner = np.array([i for i in rest if i not in set(on_b)], np.int64)
+    if len(inner):
+        tri, w = locate(new_P[inner], old_P, old_F)
+        idx = old_F[tri]
+        X[inner] = np.einsum("kj,kjd->kd", w, old_X[idx])
+        V[inner] = np.einsum("kj,kjd->kd", w, old_V[idx])
+    return X, V
+
+
+def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float):
+    """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of knots."""
+    n = len(knots)
+    k = int(np.searchsorted(knots, s, side="right") - 1) % n
+    i0, i1, i2, i3 = (k - 1) % n, k, (k + 1) % n, (k + 2) % n
+    s1, s2 = knots[i1], knots[i2]
+    h = np.mod(s2 - s1, period) or period
+    t = np.mod(s - s1, period) / h
+    # Tangents by finite differences over the neighbouring knot spans.
+    h0 = np.mod(s1 - knots[i0], period) or period
+    h2 = np.mod(knots[i3] - s2, period) or period
+
+    def interp(Y):
+        m1 = (Y[i2] - Y[i0]) / (h0 + h) * h
+        m2 = (Y[i3] - Y[i1]) / (h + h2) * h
+        t2, t3 = t * t, t * t * t
+        return ((2 * t3 - 3 * t2 + 1) * Y[i1] + (t3 - 2 * t2 + t) * m1
+                + (-2 * t3 + 3 * t2) * Y[i2] + (t3 - t2) * m2)
+
+    return interp(X), interp(V)

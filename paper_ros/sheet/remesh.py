@@ -1,0 +1,262 @@
+"""Local remeshing of a flat region around a strip (Sec. 2.4.2, Step 2;
+Fig. 2.9–2.12) and the insertion of singular points (Sec. 2.4.3, Fig. 2.14).
+
+The strip's two borders decide the new region:
+
+* two boundary edges → parallel rulings along v⊥, endpoints where the lines
+  leave the sheet (``parallel_rulings``);
+* a boundary edge and a singular point s → conical rulings from s
+  (``conical_rulings``);
+* two singular points → a degenerate region, the single edge (s₁, s₂).
+
+The extremal rulings r_lim1, r_lim2 are the last lines, scanning away from
+T_comp, that stay inside the flat region, cross no S_G edge and pass by no
+singular or gripped vertex. The number of rulings keeps ρ_bound on the
+boundary; endpoints on ∂S get their 3D position by cubic interpolation
+along the S_P boundary.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from paper_ros.sheet.pattern2d import locate, point_in_polygon, point_segment_distance, segments_cross
+from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
+from paper_ros.sheet.surface_map import SurfaceMap
+
+
+class RemeshFailed(RuntimeError):
+    """No valid region could be built here this frame (the physics goes on)."""
+
+
+class RulingTest:
+    """Is a candidate ruling p–q admissible in flat region ``region``?"""
+
+    def __init__(self, sg: Structure, labels: np.ndarray, region: int, spacing: float):
+        self.sg, self.labels, self.region, self.spacing = sg, labels, region, spacing
+        bnd = {edge_key(*e) for e in sg.boundary_edges()}
+        seg = sorted(sg.segments() - bnd)
+        self.seg = np.array(seg, np.int64).reshape(-1, 2)
+        self.obstacles = sg.interior_obstacles()
+        T = sg.flat_tris
+        self.tri_in_region = labels == region
+        self._T = T
+
+    def __call__(self, p: np.ndarray, q: np.ndarray, allowed: tuple = ()) -> bool:
+        sg = self.sg
+        if np.linalg.norm(q - p) < 0.5 * self.spacing:
+            return False
+        if sg.loop.param(0.5 * (p + q))[1] < 0.25 * self.spacing:
+            return False   # runs along the boundary: not a ruling
+        seg = self.seg
+        if len(seg):
+            keep = ~np.isin(seg, list(allowed)).any(axis=1) if allowed else np.ones(len(seg), bool)
+            if segments_cross(p, q, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
+                return False
+        obs = [o for o in self.obstacles if o not in allowed]
+        if obs and np.min(point_segment_distance(sg.uv[obs], p, q)) < 0.3 * self.spacing:
+            return False
+        # Every sample along the line lies in a flat triangle of this region.
+        f = np.linspace(0.04, 0.96, 13)
+        pts = p + f[:, None] * (q - p)
+        tri, _ = locate(pts, sg.uv, self._T)
+        if not self.tri_in_region[tri].all():
+            return False
+        return bool(_inside(pts, sg.uv, self._T[tri]).all())
+
+
+def _inside(p, uv, T, eps=-1e-9):
+    a, b, c = uv[T[:, 0]], uv[T[:, 1]], uv[T[:, 2]]
+
+    def cr(u, v):
+        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+    det = cr(b - a, c - a)
+    w1 = cr(p - a, c - a) / det
+    w2 = cr(b - a, p - a) / det
+    return (w1 > eps) & (w2 > eps) & (1 - w1 - w2 > eps)
+
+
+def boundary_vertex(sg: Structure, p: np.ndarray, surf: SurfaceMap, snap: float) -> int:
+    """S_G vertex on ∂S at (or snapped to an existing one near) pattern point p."""
+    s, _ = sg.loop.param(p)
+    ids = sg.boundary_ids()
+    if len(ids):
+        d = np.abs(np.mod(sg.s[ids] - s + 0.5 * sg.loop.perimeter, sg.loop.perimeter) - 0.5 * sg.loop.perimeter)
+        i = int(np.argmin(d))
+        if d[i] < snap:
+            return int(ids[i])
+    return sg.add_vertex(sg.loop.point(s), surf.x_on_boundary(s), BOUNDARY)
+
+
+def parallel_rulings(sg: Structure, test: RulingTest, centre: np.ndarray, vperp: np.ndarray,
+                     rho_bound: float, l_paper: float) -> list:
+    """Chords (p, q) parallel to v⊥ between r_lim1 and r_lim2 (pattern points)."""
+    v = np.array([-vperp[1], vperp[0]])
+    sp = test.spacing
+    step = 0.25 * sp
+
+    def chord(o):
+        ch = sg.loop.chord(centre + o * v, vperp)
+        if ch is None:
+            return None
+        p, q = ch
+        mid = 0.5 * (p + q)
+        if sg.loop.param(mid)[1] < sp or not test(p, q):
+            return None
+        return p, q
+
+    if chord(0.0) is None:
+        raise RemeshFailed("the line through T_comp along v⊥ is not admissible")
+    lo = hi = 0.0
+    while hi < l_paper and chord(hi + step) is not None:
+        hi += step
+    while lo > -l_paper and chord(lo - step) is not None:
+        lo -= step
+    if hi - lo < 0.5 * sp:
+        raise RemeshFailed("the admissible band is narrower than half the boundary spacing")
+    p0, q0 = chord(lo)
+    p1, q1 = chord(hi)
+    n = max(n_rulings(np.linalg.norm(p1 - p0), rho_bound), n_rulings(np.linalg.norm(q1 - q0), rho_bound))
+    out = []
+    for o in np.linspace(lo, hi, n):
+        c = chord(o)
+        if c is not None:
+            out.append(c)
+    return out
+
+
+def conical_rulings(sg: Structure, test: RulingTest, apex: int, towards: np.ndarray,
+                    rho_bound: float, allowed: tuple = ()) -> list:
+    """Boundary points b of rulings (apex, b) fanning from the apex towards ``towards``."""
+    s_uv = sg.uv[apex]
+    phi0 = math.atan2(*(towards - s_uv)[::-1])
+    allowed = tuple(allowed) + (apex,)
+
+    def hit(phi):
+        d = np.array([math.cos(phi), math.sin(phi)])
+        ch = sg.loop.chord(s_uv + 1e-9 * d, d)
+        if ch is None:
+            return None
+        q = ch[1]
+        return q if test(s_uv, q, allowed) else None
+
+    if hit(phi0) is None:
+        raise RemeshFailed("the ray from the singular point through T_comp is not admissible")
+    dphi = 0.02
+    hi = lo = phi0
+    while hi - phi0 < 0.5 * math.pi and hit(hi + dphi) is not None:
+        hi += dphi
+    while phi0 - lo < 0.5 * math.pi and hit(lo - dphi) is not None:
+        lo -= dphi
+    q_lo, q_hi = hit(lo), hit(hi)
+    s_lo, s_hi = sg.loop.param(q_lo)[0], sg.loop.param(q_hi)[0]
+    arc = sg.loop.arc(s_lo, s_hi)
+    if arc > 0.5 * sg.loop.perimeter:        # the fan runs the other way round
+        s_lo, s_hi, arc = s_hi, s_lo, sg.loop.perimeter - arc
+    if arc < 0.5 * test.spacing:
+        raise RemeshFailed("the admissible fan is too narrow")
+    n = n_rulings(arc, rho_bound)
+    pts = sg.loop.point(s_lo + arc * np.linspace(0.0, 1.0, n))
+    return [q for q in pts if test(s_uv, q, allowed)]
+
+
+# ---------------------------------------------------------------- singular points
+def sample_near_edge(rng: np.random.Generator, p: np.ndarray, q: np.ndarray, sigma: float) -> np.ndarray:
+    """χ(s̄) ∝ exp(−d²/σ²): uniform along the edge, normal across it (std σ/√2), Sec. 2.4.3."""
+    t = rng.uniform()
+    e = q - p
+    n = np.array([-e[1], e[0]]) / max(float(np.linalg.norm(e)), 1e-300)
+    return p + t * e + rng.normal(0.0, sigma / math.sqrt(2.0)) * n
+
+
+def insert_on_flat_edge(sg: Structure, edge: tuple, rng: np.random.Generator, surf: SurfaceMap,
+                        spacing: float) -> int:
+    """Singular point at a random position on e_lim shared by two flat regions
+    (e_sing = e_lim); the edge becomes a degenerate one-ruling region."""
+    a, b = edge
+    pa, pb = sg.uv[a], sg.uv[b]
+    L = float(np.linalg.norm(pb - pa))
+    margin = min(0.45, 0.5 * spacing / max(L, 1e-300))
+    for _ in range(20):
+        t = rng.uniform()
+        if margin <= t <= 1 - margin:
+            break
+    else:
+        t = 0.5
+    p = pa + t * (pb - pa)
+    if sg.loop.param(p)[1] < 0.3 * spacing:
+        raise RemeshFailed("e_lim runs along the boundary")
+    s = sg.add_vertex(p, surf.x_at(p), SINGULAR)
+    k = edge_key(a, b)
+    sg.sharp.discard(k)
+    sg.creases.discard(k)
+    sg.creases |= {edge_key(a, s), edge_key(s, b)}
+    return s
+
+
+def insert_in_curved(sg: Structure, ci: int, e_lim: tuple, rng: np.random.Generator, surf: SurfaceMap,
+                     theta0: float, sigma: float, spacing: float) -> int:
+    """Singular point inside curved region C met by the strip at its border
+    ruling e_lim (Fig. 2.8d, 2.13, 2.14 left/middle).
+
+    e_sing is the first ruling from e_lim on with a dihedral angle > θ0 (the
+    last one if none); the point is drawn near it. The rulings from e_lim up
+    to e_sup (the next ruling over θ0, or C's far border) are replaced by
+    cones with apex s — the weakly bent ones before e_sing may change
+    direction freely, as flat paper does — and the triangle (s, e_sup) is
+    the flat transition to the rest of C.
+    """
+    c = sg.curved[ci]
+    R = list(c.rulings)
+    if edge_key(*R[0]) != edge_key(*e_lim):
+        R = R[::-1]
+    ang = [surf.edge_angle(*r) for r in R]
+    k = next((i for i, a in enumerate(ang) if a > theta0), len(R) - 1)
+    sup = next((i for i in range(k + 1, len(R)) if ang[i] > theta0), len(R) - 1)
+    hole = _hole_polygon(sg, c, R, sup)
+    a, b = R[k]
+    p = None
+    for _ in range(32):
+        cand = sample_near_edge(rng, sg.uv[a], sg.uv[b], sigma)
+        if not point_in_polygon(cand, sg.uv[hole]) or sg.loop.param(cand)[1] < 0.5 * spacing:
+            continue
+        if np.min(np.linalg.norm(sg.uv - cand, axis=1)) < 0.3 * spacing:
+            continue
+        p = cand
+        break
+    if p is None:
+        raise RemeshFailed("no admissible position for the singular point near e_sing")
+    s = sg.add_vertex(p, surf.x_at(p), SINGULAR)
+    keep = R[sup:]
+    if c.apex >= 0:
+        fan_b = [R[0][1]] + sg.boundary_chain(R[0][1], R[sup][1], (c.apex,)) + [R[sup][1]]
+        sg.creases.add(edge_key(s, c.apex))
+        fans = [fan_b]
+    else:
+        a0, b0 = R[0]
+        a1, b1 = R[sup]
+        fan_a = [a0] + sg.boundary_chain(a0, a1, (b0, b1)) + [a1] if a0 != a1 else [a0]
+        fan_b = [b0] + sg.boundary_chain(b0, b1, (a0, a1)) + [b1] if b0 != b1 else [b0]
+        fans = [fan_a, fan_b]
+    if len(keep) >= 2:
+        c.rulings = keep
+    else:
+        sg.curved.pop(ci)
+    for f in fans:
+        if len(f) >= 2:
+            sg.new_curved([(s, v) for v in f], apex=s)
+    sg.touch()
+    return s
+
+
+def _hole_polygon(sg: Structure, c, R: list, sup: int) -> list:
+    """Pattern polygon of C between R[0] and R[sup]."""
+    if c.apex >= 0:
+        b0, b1 = R[0][1], R[sup][1]
+        return [c.apex, b0] + sg.boundary_chain(b0, b1, (c.apex,)) + [b1]
+    (a0, b0), (a1, b1) = R[0], R[sup]
+    side_a = [a0] + (sg.boundary_chain(a0, a1, (b0, b1)) if a0 != a1 else []) + ([a1] if a1 != a0 else [])
+    side_b = [b1] + (sg.boundary_chain(b1, b0, (a0, a1)) if b0 != b1 else []) + ([b0] if b0 != b1 else [])
+    return side_a + side_b

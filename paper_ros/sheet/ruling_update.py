@@ -1,0 +1,190 @@
+"""update_ruling of Algorithm 1 (Sec. 2.5.2, Fig. 2.17–2.19): segment each
+curved region into generalised cones and align its rulings with them.
+
+For each cone of the segmentation (cones.py) the apex is projected onto
+the ruling that fits it best; its pattern image ā (same ruling coordinate)
+is where the pattern rulings of that cone must converge (a cylinder's
+rulings are made parallel instead). Boundary endpoints are re-sampled on
+those lines; their 3D positions come from the S_P boundary curve. Where two
+successive cones' extreme rulings would cross, they are joined at a shared
+boundary point b, the apex of the gap cone between them. A region whose
+apex is an interior singular point is one cone already: only its boundary
+sampling is kept at ρ_bound. Endpoints move only when the change exceeds
+``tol`` (no remeshing for sub-millimetre drifts).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.cones import pattern_apex, planes_of, segment
+from paper_ros.sheet.outline import contains
+from paper_ros.sheet.pattern2d import segments_cross
+from paper_ros.sheet.remesh import boundary_vertex
+from paper_ros.sheet.structure import Structure, edge_key
+from paper_ros.sheet.surface_map import SurfaceMap
+
+
+def ruling_frame(sg: Structure, surf: SurfaceMap, rulings: list):
+    """Normals (N, 3), plane offsets w (N,) and 3D midpoints of the rulings, or None."""
+    normals, mids = [], []
+    for a, b in rulings:
+        n = surf.edge_normal(a, b)
+        if n is None:
+            return None
+        if normals and n @ normals[-1] < 0:
+            n = -n
+        normals.append(n)
+        mids.append(0.5 * (sg.x[a] + sg.x[b]))
+    normals, mids = np.array(normals), np.array(mids)
+    return normals, planes_of(mids, normals), mids
+
+
+def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bound: float,
+                   tol: float) -> dict:
+    out = {"cones": 0, "aligned": 0, "densified": 0}
+    spacing = 1.0 / rho_bound
+    for c in sg.curved:
+        if c.apex < 0 and len(c.rulings) >= 3:
+            frame = ruling_frame(sg, surf, c.rulings)
+            if frame is not None:
+                normals, w, mids = frame
+                extent = float(np.max(np.linalg.norm(mids - mids.mean(axis=0), axis=1))) + 1e-9
+                segs = segment(normals, w, eps_blaschke, mids, extent)
+                out["cones"] += sum(1 for s in segs if s[2] is not None)
+                new = _aligned(sg, c.rulings, segs, tol)
+                if new is not None and _admissible(sg, c, new):
+                    c.rulings = _materialise(sg, surf, new, spacing)
+                    sg.touch()
+                    out["aligned"] += 1
+        if _densify(sg, surf, c, spacing):
+            out["densified"] += 1
+    return out
+
+
+def _pt(sg, v):
+    return sg.uv[v] if isinstance(v, (int, np.integer)) else v
+
+
+def _materialise(sg, surf, rulings, spacing) -> list:
+    """Turn endpoint pattern points into S_G boundary vertices."""
+    out = []
+    for a, b in rulings:
+        a = a if isinstance(a, (int, np.integer)) else boundary_vertex(sg, a, surf, 0.2 * spacing)
+        b = b if isinstance(b, (int, np.integer)) else boundary_vertex(sg, b, surf, 0.2 * spacing)
+        r = (int(a), int(b))
+        if r[0] != r[1] and (not out or r != out[-1]):
+            out.append(r)
+    return out
+
+
+def _aligned(sg, rulings, segs, tol):
+    """Rulings re-aimed at their cone's apex image; an endpoint is an S_G vertex
+    id when it stays within tol, else the new pattern point. None: no change."""
+    new = []
+    moved = False
+    for i0, i1, fit in segs:
+        sub = rulings[i0:i1 + 1]
+        if fit is None or i1 - i0 < 3:
+            new += sub          # three planes always meet: no evidence for an apex
+            continue
+        j = i0 + int(np.argmin(fit.contributions))
+        a, b = rulings[j]
+        kind, val = pattern_apex(fit, sg.x[a], sg.x[b], sg.uv[a], sg.uv[b])
+        if kind == "point" and contains(sg.loop.poly, val, tol=-1e-9):
+            new += sub          # apex inside the sheet: left to singular-point insertion
+            continue
+        for k, (ra, rb) in enumerate(sub):
+            if i0 + k == j:
+                new.append((ra, rb))
+                continue
+            m = 0.5 * (sg.uv[ra] + sg.uv[rb])
+            d = val if kind == "direction" else m - val
+            d = d / np.linalg.norm(d)
+            ch = sg.loop.chord(m, d)
+            if ch is None:
+                new.append((ra, rb))
+                continue
+            p, q = ch
+            if np.linalg.norm(p - sg.uv[ra]) + np.linalg.norm(q - sg.uv[rb]) > \
+               np.linalg.norm(q - sg.uv[ra]) + np.linalg.norm(p - sg.uv[rb]):
+                p, q = q, p
+            na = ra if np.linalg.norm(p - sg.uv[ra]) < tol else p
+            nb = rb if np.linalg.norm(q - sg.uv[rb]) < tol else q
+            moved |= na is p or nb is q
+            new.append((na, nb))
+    if not moved:
+        return None
+    # Gap cones: successive rulings that cross are joined at a shared boundary point.
+    for k in range(len(new) - 1):
+        (a0, b0), (a1, b1) = new[k], new[k + 1]
+        P = [_pt(sg, v) for v in (a0, b0, a1, b1)]
+        if segments_cross(P[0], P[1], P[2][None], P[3][None])[0]:
+            new[k + 1] = (a0, b1) if np.linalg.norm(P[0] - P[2]) < np.linalg.norm(P[1] - P[3]) else (a1, b0)
+    return new if len(new) >= 2 else None
+
+
+def _admissible(sg: Structure, c, new: list) -> bool:
+    """New rulings cross neither each other nor any other S_G edge."""
+    others = set()
+    for o in sg.curved:
+        if o is not c:
+            for _, f in [(0, f) for f in sg.region_faces(o)]:
+                others |= {edge_key(f[i - 1], f[i]) for i in range(len(f))}
+    others |= sg.creases | sg.sharp
+    seg = np.array(sorted(others), np.int64).reshape(-1, 2)
+    ids = [tuple(v if isinstance(v, (int, np.integer)) else -1 for v in r) for r in new]
+    pts = [(_pt(sg, a), _pt(sg, b)) for a, b in new]
+    for i, ((pa, pb), r) in enumerate(zip(pts, ids)):
+        if len(seg):
+            keep = ~np.isin(seg, [v for v in r if v >= 0]).any(axis=1)
+            if segments_cross(pa, pb, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
+                return False
+        for qa, qb in pts[i + 1:]:
+            if segments_cross(pa, pb, qa[None], qb[None])[0]:
+                return False
+    obs = sg.interior_obstacles()
+    if len(obs):
+        from paper_ros.sheet.pattern2d import point_segment_distance
+        for (pa, pb), r in zip(pts, ids):
+            o = [v for v in obs if v not in r]
+            if o and np.min(point_segment_distance(sg.uv[o], pa, pb)) < 1e-4:
+                return False
+    return True
+
+
+def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
+    """Insert a ruling wherever consecutive boundary endpoints are more than
+    1.6 spacings apart (keeps ρ_bound along each cone's border)."""
+    changed = False
+    k = 0
+    while k < len(c.rulings) - 1:
+        (a0, b0), (a1, b1) = c.rulings[k], c.rulings[k + 1]
+        gap_b = sg.loop.arc(*sorted((sg.s[b0], sg.s[b1]), key=float)) if b0 != b1 else 0.0
+        gap_b = min(gap_b, sg.loop.perimeter - gap_b)
+        if c.apex >= 0:
+            gap_a = 0.0
+        else:
+            gap_a = sg.loop.arc(sg.s[a0], sg.s[a1]) if a0 != a1 else 0.0
+            gap_a = min(gap_a, sg.loop.perimeter - gap_a)
+        if max(gap_a, gap_b) > 1.6 * spacing:
+            mb = _mid_param(sg, b0, b1) if b0 != b1 else None
+            nb = b0 if mb is None else boundary_vertex(sg, sg.loop.point(mb), surf, 1e-9)
+            if c.apex >= 0:
+                na = c.apex
+            else:
+                ma = _mid_param(sg, a0, a1) if a0 != a1 else None
+                na = a0 if ma is None else boundary_vertex(sg, sg.loop.point(ma), surf, 1e-9)
+            if na != nb and (na, nb) not in c.rulings:
+                c.rulings.insert(k + 1, (na, nb))
+                sg.touch()
+                changed = True
+                k += 1
+        k += 1
+    return changed
+
+
+def _mid_param(sg: Structure, p: int, q: int) -> float:
+    fwd = sg.loop.arc(sg.s[p], sg.s[q])
+    if fwd <= 0.5 * sg.loop.perimeter:
+        return float(sg.s[p] + 0.5 * fwd)
+    return float(sg.s[q] + 0.5 * (sg.loop.perimeter - fwd))

@@ -1,0 +1,312 @@
+"""The geometric structure S_G (Sec. 2.2.2): flat and curved regions over a
+small set of vertices, in the pattern and in 3D.
+
+Vertices are boundary points (corners, the coarse boundary samples, ruling
+endpoints, junctions), interior singular points (cone apices: persistent,
+never removed) and the points handles grip. Their 3D positions are those of
+the same vertices of S_P, which always lists the S_G vertices first, in
+order (``Structure.n`` of them).
+
+* A curved region is an ordered list of rulings ``(a, b)`` — two boundary
+  vertices, or an interior singular apex ``a`` and a boundary vertex ``b`` —
+  with one face (a quad, or a polygon when the boundary between two ruling
+  ends has further S_G vertices) between consecutive rulings.
+* The rest of the pattern, the flat domain, is triangulated over the S_G
+  vertices (``flat_tris``); a flat region is a maximal set of those triangles
+  connected across edges whose dihedral angle is ≤ θ0 (Sec. 2.4). Edges
+  between flat regions (``sharp``) and degenerate one-ruling regions
+  (``creases``) are kept as edges of S_P.
+
+``version`` changes with every change of topology; S_P is rebuilt when it
+does (physical_builder.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import triangle
+
+from paper_ros.sheet.pattern2d import OutlineLoop, polygon_area
+
+BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE = 1, 2, 4, 8, 16
+
+
+@dataclass
+class CurvedRegion:
+    rulings: list            # [(a, b), ...] ordered across the region
+    apex: int = -1           # interior singular vertex shared by every ruling, or -1
+    rid: int = -1            # stable id (for colours and the audio side)
+    settle: list = field(default_factory=lambda: [0, 0])  # frames each end (first, last) may not shrink
+
+
+def edge_key(a: int, b: int) -> tuple[int, int]:
+    return (a, b) if a < b else (b, a)
+
+
+@dataclass
+class Structure:
+    loop: OutlineLoop
+    uv: np.ndarray                    # (n, 2)
+    x: np.ndarray                     # (n, 3)
+    flags: np.ndarray                 # (n,) bit set of BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE
+    s: np.ndarray                     # (n,) outline parameter (nan inside)
+    curved: list = field(default_factory=list)
+    creases: set = field(default_factory=set)
+    sharp: set = field(default_factory=set)
+    flat_tris: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    version: int = 0
+    next_rid: int = 0
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # ----------------------------------------------------------------- build
+    @classmethod
+    def initial(cls, outline: np.ndarray, rho_coarse: float, z: float) -> "Structure":
+        """Flat sheet: the outline's corners and ``rho_coarse`` samples per metre
+        of boundary (Sec. 2.6.1 samples a 10 cm square with 12 vertices)."""
+        loop = OutlineLoop(outline)
+        params, flags = [], []
+        for i, L in enumerate(loop.seg_len):
+            k = max(1, int(round(L * rho_coarse)))
+            for j in range(k):
+                params.append(loop.cum[i] + L * j / k)
+                flags.append(BOUNDARY | COARSE | (CORNER if j == 0 else 0))
+        s = np.array(params)
+        uv = loop.point(s)
+        sg = cls(loop, uv, np.c_[uv, np.full(len(uv), z)], np.array(flags, np.int64), s)
+        sg.retriangulate()
+        return sg
+
+    @property
+    def n(self) -> int:
+        return len(self.uv)
+
+    def touch(self) -> None:
+        """Record a change of topology: S_P is rebuilt, cached queries recomputed.
+        Every edit of vertices, rulings, creases, sharp edges or flat_tris calls it."""
+        self.version += 1
+        self._cache.clear()
+
+    def _cached(self, name, fn):
+        if name not in self._cache:
+            self._cache[name] = fn()
+        return self._cache[name]
+
+    def add_vertex(self, uv: np.ndarray, x: np.ndarray, flags: int, tol: float = 1e-7) -> int:
+        """Index of the vertex at uv (an existing one within tol gains the flags)."""
+        uv = np.asarray(uv, float)
+        if self.n:
+            d = np.linalg.norm(self.uv - uv, axis=1)
+            i = int(np.argmin(d))
+            if d[i] < tol:
+                self.flags[i] |= flags
+                return i
+        s = np.nan
+        if flags & BOUNDARY:
+            s, _ = self.loop.param(uv)
+        self.uv = np.vstack([self.uv, uv[None]])
+        self.x = np.vstack([self.x, np.asarray(x, float)[None]])
+        self.flags = np.r_[self.flags, flags]
+        self.s = np.r_[self.s, s]
+        self.touch()
+        return self.n - 1
+
+    def new_curved(self, rulings: list, apex: int = -1) -> CurvedRegion:
+        c = CurvedRegion(list(rulings), apex, self.next_rid)
+        self.next_rid += 1
+        self.curved.append(c)
+        self.touch()
+        return c
+
+    # ------------------------------------------------------------- boundary
+    def boundary_ids(self) -> np.ndarray:
+        def compute():
+            ids = np.nonzero(self.flags & BOUNDARY)[0]
+            return ids[np.argsort(self.s[ids], kind="stable")]
+        return self._cached("boundary_ids", compute)
+
+    def boundary_chain(self, p: int, q: int, avoid: tuple = ()) -> list:
+        """S_G boundary vertices strictly between p and q along the outline, on
+        the arc that contains none of ``avoid`` (the shorter arc when both do
+        or neither does)."""
+        ids = self.boundary_ids()
+        sp, sq = self.s[p], self.s[q]
+        fwd = ids[self.loop.between(self.s[ids], sp, sq)]
+        bwd = ids[self.loop.between(self.s[ids], sq, sp)]
+        fwd = list(fwd[np.argsort(np.mod(self.s[fwd] - sp, self.loop.perimeter))])
+        bwd = list(bwd[np.argsort(np.mod(sp - self.s[bwd], self.loop.perimeter))])
+        av = [a for a in avoid if a not in (p, q)]
+        f_bad = any(a in fwd for a in av)
+        b_bad = any(a in bwd for a in av)
+        if f_bad != b_bad:
+            return bwd if f_bad else fwd
+        return fwd if self.loop.arc(sp, sq) <= self.loop.arc(sq, sp) else bwd
+
+    # ---------------------------------------------------------------- faces
+    def region_faces(self, c: CurvedRegion) -> list:
+        """Polygons (vertex id lists, ccw in the pattern) between consecutive rulings."""
+        out = []
+        for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:]):
+            others = (b0, b1)
+            side_a = [a0] if a0 == a1 else [a0] + self.boundary_chain(a0, a1, others) + [a1]
+            side_b = [b1] if b0 == b1 else [b1] + self.boundary_chain(b1, b0, (a0, a1)) + [b0]
+            poly = side_a + side_b
+            poly = [v for i, v in enumerate(poly) if v != poly[i - 1]] if len(poly) > 1 else poly
+            if len(poly) < 3:
+                continue
+            if polygon_area(self.uv[poly]) < 0:
+                poly = poly[::-1]
+            out.append(poly)
+        return out
+
+    def curved_faces(self) -> list:
+        """[(region index, polygon), ...] over all curved regions."""
+        return self._cached("faces", lambda: [(k, f) for k, c in enumerate(self.curved)
+                                              for f in self.region_faces(c)])
+
+    def rulings(self) -> list:
+        return [r for c in self.curved for r in c.rulings]
+
+    def ruling_vertices(self) -> set:
+        return {v for r in self.rulings() for v in r}
+
+    def boundary_edges(self) -> list:
+        ids = list(self.boundary_ids())
+        return [(ids[i], ids[(i + 1) % len(ids)]) for i in range(len(ids))]
+
+    def curved_boundary_edges(self) -> set:
+        """Boundary edges (consecutive boundary vertices) that belong to a curved face."""
+        out = set()
+        b = {edge_key(*e) for e in self.boundary_edges()}
+        for _, f in self.curved_faces():
+            for i in range(len(f)):
+                k = edge_key(f[i - 1], f[i])
+                if k in b:
+                    out.add(k)
+        return out
+
+    def segments(self) -> set:
+        """Every edge S_P must keep: the boundary, curved faces, creases, sharp edges."""
+        def compute():
+            seg = {edge_key(*e) for e in self.boundary_edges()}
+            for _, f in self.curved_faces():
+                for i in range(len(f)):
+                    seg.add(edge_key(f[i - 1], f[i]))
+            return seg | self.creases | self.sharp
+        return set(self._cached("segments", compute))
+
+    # ------------------------------------------------------------ flat part
+    def retriangulate(self) -> None:
+        """Constrained Delaunay triangulation of the flat domain over the S_G
+        vertices (curved faces are left out)."""
+        self.touch()
+        faces = self.curved_faces()
+        seg = np.array(sorted(self.segments()), np.int64).reshape(-1, 2)
+        # Edges of the current flat triangulation that are sharp stay (self.sharp) — the rest is free.
+        data = {"vertices": self.uv, "segments": seg}
+        holes = [np.mean(self.uv[f], axis=0) if len(f) > 3 else np.mean(self.uv[f], axis=0) for _, f in faces]
+        if holes:
+            data["regions"] = np.array([[h[0], h[1], 1.0, 0.0] for h in holes])
+        out = triangle.triangulate(data, "pAQ" if holes else "pQ")
+        if len(out["vertices"]) != self.n:
+            raise ValueError("S_G triangulation needed extra vertices: crossing constraints")
+        T = np.asarray(out["triangles"], np.int64)
+        if holes:
+            T = T[np.asarray(out["triangle_attributes"]).ravel() < 0.5]
+        T = _ccw(self.uv, T)
+        self.flat_tris = T
+        self.touch()
+
+    def flat_edge_dihedrals(self) -> tuple[np.ndarray, np.ndarray]:
+        """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] and
+        their unsigned dihedral angles from the 3D positions."""
+        T = self.flat_tris
+        half = {}
+        for t, (i, j, k) in enumerate(T):
+            for a, b in ((i, j), (j, k), (k, i)):
+                half[(int(a), int(b))] = t
+        rows = [(a, b, t, half[(b, a)]) for (a, b), t in half.items() if a < b and (b, a) in half]
+        E = np.array(rows, np.int64).reshape(-1, 4)
+        if not len(E):
+            return E, np.zeros(0)
+        X = self.x
+        n = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        cos = np.clip(np.einsum("ij,ij->i", n[E[:, 2]], n[E[:, 3]]), -1.0, 1.0)
+        return E, np.arccos(cos)
+
+    def flat_regions(self) -> np.ndarray:
+        """(m,) region label per flat triangle: components across non-sharp, non-crease edges."""
+        E, _ = self.flat_edge_dihedrals()
+        parent = list(range(len(self.flat_tris)))
+
+        def find(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        cut = self.sharp | self.creases
+        for a, b, t0, t1 in E:
+            if edge_key(a, b) not in cut:
+                parent[find(t0)] = find(t1)
+        roots = [find(i) for i in range(len(parent))]
+        _, labels = np.unique(roots, return_inverse=True)
+        return labels.astype(np.int64)
+
+    # ------------------------------------------------------------- clean-up
+    def compact(self, keep_extra: set = frozenset()) -> np.ndarray | None:
+        """Drop vertices nothing needs any more (a boundary point that has lost
+        its ruling, a released interior grip). Returns the old→new map (−1
+        removed) or None when nothing changed."""
+        used = self.ruling_vertices() | {v for e in self.creases for v in e} | set(keep_extra)
+        keep = np.array([bool(self.flags[i] & (SINGULAR | CORNER | COARSE | HANDLE)) or i in used
+                         for i in range(self.n)])
+        if keep.all():
+            return None
+        remap = -np.ones(self.n, np.int64)
+        remap[keep] = np.arange(int(keep.sum()))
+        self.uv, self.x, self.flags, self.s = self.uv[keep], self.x[keep], self.flags[keep], self.s[keep]
+        for c in self.curved:
+            c.rulings = [(int(remap[a]), int(remap[b])) for a, b in c.rulings]
+            c.apex = int(remap[c.apex]) if c.apex >= 0 else -1
+        self.touch()
+        self.creases = {edge_key(int(remap[a]), int(remap[b])) for a, b in self.creases}
+        self.sharp = {edge_key(int(remap[a]), int(remap[b])) for a, b in self.sharp
+                      if remap[a] >= 0 and remap[b] >= 0}
+        self.retriangulate()
+        return remap
+
+    # -------------------------------------------------------------- queries
+    def singular(self) -> np.ndarray:
+        return np.nonzero(self.flags & SINGULAR)[0]
+
+    def junctions(self) -> np.ndarray:
+        """Boundary vertices where a curved region meets a flat one (ends of border rulings)."""
+        out = set()
+        for c in self.curved:
+            for r in (c.rulings[0], c.rulings[-1]):
+                out.update(v for v in r if self.flags[v] & BOUNDARY)
+        return np.array(sorted(out), np.int64)
+
+    def interior_obstacles(self) -> np.ndarray:
+        """Interior vertices no new ruling may pass through: singular points and grips."""
+        return np.nonzero(~(self.flags & BOUNDARY).astype(bool))[0]
+
+
+def _ccw(uv: np.ndarray, T: np.ndarray) -> np.ndarray:
+    e1, e2 = uv[T[:, 1]] - uv[T[:, 0]], uv[T[:, 2]] - uv[T[:, 0]]
+    d = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    T = T.copy()
+    T[d < 0] = T[d < 0][:, [0, 2, 1]]
+    return T
+
+
+def spacing(rho_bound: float) -> float:
+    return 1.0 / rho_bound
+
+
+def n_rulings(length: float, rho_bound: float) -> int:
+    """Rulings across a span of boundary so the samples keep ρ_bound (≥ 2: the two borders)."""
+    return max(2, int(math.ceil(length * rho_bound - 1e-9)) + 1)

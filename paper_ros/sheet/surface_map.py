@@ -1,0 +1,88 @@
+"""3D positions and angles of S_G features read off the current S_P.
+
+S_G changes in the pattern; its new vertices get 3D positions from the
+simulated surface: points on ∂S by cubic interpolation along the S_P
+boundary curve (Sec. 2.4.2), interior points (singular vertices) by
+barycentric interpolation in the S_P triangle that contains them
+(Sec. 2.4.3). Ruling angles are the dihedral angles of S_P at the ruling.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.bending import dihedrals
+from paper_ros.sheet.pattern2d import OutlineLoop, locate
+from paper_ros.sheet.physical_builder import _catmull_rom
+
+
+class SurfaceMap:
+    def __init__(self, P: np.ndarray, F: np.ndarray, X: np.ndarray, V: np.ndarray,
+                 hinges: np.ndarray, boundary_loop: np.ndarray, loop: OutlineLoop):
+        self.P, self.F, self.X, self.V, self.loop = P, F, X, V, loop
+        s = np.array([loop.param(P[v])[0] for v in boundary_loop])
+        order = np.argsort(s)
+        self._bl, self._bs = boundary_loop[order], s[order]
+        self._hinge = {(min(a, b), max(a, b)): k for k, (a, b, _, _) in enumerate(hinges)}
+        self.hinges = hinges
+
+    @property
+    def angles(self) -> np.ndarray:
+        """Signed dihedral angle of every S_P hinge (cached)."""
+        if getattr(self, "_angles", None) is None:
+            self._angles = dihedrals(self.X, self.hinges) if len(self.hinges) else np.zeros(0)
+        return self._angles
+
+    def curvature_tensor(self, inside) -> np.ndarray:
+        """Pattern-space bending tensor K = Σ |θ_h| ‖ē_h‖ n̄_h n̄_hᵀ over the hinges
+        whose pattern midpoint satisfies ``inside`` (n̄ the unit pattern normal
+        of the hinge edge): a discrete curvature measure (normal-cycle style)
+        whose least eigenvector is the direction of zero curvature — the
+        rulings of a developable bend."""
+        h = self.hinges
+        e = self.P[h[:, 1]] - self.P[h[:, 0]]
+        mid = 0.5 * (self.P[h[:, 1]] + self.P[h[:, 0]])
+        sel = inside(mid)
+        if not sel.any():
+            return np.zeros((2, 2))
+        e = e[sel]
+        L = np.linalg.norm(e, axis=1)
+        n = np.stack([-e[:, 1], e[:, 0]], axis=1) / L[:, None]
+        w = np.abs(self.angles[sel]) * L
+        return np.einsum("k,ki,kj->ij", w, n, n)
+
+    def membrane_compression(self) -> np.ndarray:
+        """1 − λ_min of the stretch tensor of every S_P triangle (cached)."""
+        if getattr(self, "_membrane", None) is None:
+            from paper_ros.sheet.compression import stretch_analysis
+            self._membrane = stretch_analysis(self.P, self.X, self.F)[0]
+        return self._membrane
+
+    def centroids(self) -> np.ndarray:
+        return self.P[self.F].mean(axis=1)
+
+    def x_at(self, uv: np.ndarray) -> np.ndarray:
+        tri, w = locate(np.asarray(uv, float)[None], self.P, self.F)
+        return w[0] @ self.X[self.F[tri[0]]]
+
+    def x_on_boundary(self, s: float) -> np.ndarray:
+        return _catmull_rom(s, self._bs, self.X[self._bl], self.V[self._bl], self.loop.perimeter)[0]
+
+    def edge_angle(self, a: int, b: int) -> float:
+        """|dihedral| of S_P at edge a–b (0 when it is not an interior S_P edge)."""
+        k = self._hinge.get((min(a, b), max(a, b)))
+        if k is None:
+            return 0.0
+        return abs(float(self.angles[k]))
+
+    def edge_normal(self, a: int, b: int) -> np.ndarray | None:
+        """Mean unit normal of the two S_P triangles at edge a–b (the tangent plane along a ruling)."""
+        k = self._hinge.get((min(a, b), max(a, b)))
+        if k is None:
+            return None
+        ha, hb, hc, hd = self.hinges[k]
+        X = self.X
+        n1 = np.cross(X[hb] - X[ha], X[hc] - X[ha])
+        n2 = np.cross(X[hd] - X[ha], X[hb] - X[ha])
+        n = n1 / np.linalg.norm(n1) + n2 / np.linalg.norm(n2)
+        nn = np.linalg.norm(n)
+        return n / nn if nn > 1e-12 else None
