@@ -57,6 +57,14 @@ paper_simulation:
     sigma: 0.001
     theta_rest: 0.39269908169872414
     damage: 10.0
+    # Geometric layer S_G (Ch. 2); false: physics alone on a fixed mesh
+    geometric: true
+    rho_coarse: 30.0
+    max_remesh: 4
+    align_tolerance: 0.2
+    isometry_iterations: 4
+    isometry_weight: 0.01
+    debug_invariants: false
     paper: printer
     stretch_scale: 0.1
     bend_scale: 1.0

@@ -5,8 +5,9 @@ header stamps when present, else the recording time). What is drawn grows
 with the simulation: for now the finger handles (3D points, tangent-plane
 normals, grip state) and a per-frame handle count; the sheet (PaperMesh) as
 a Mesh3D coloured by region kind, its table and self contacts, and the 2D
-pattern view of every thesis figure (triangle edges, outline); the isometry
-measures as scalars.
+pattern view of every thesis figure (triangle edges, outline); the geometric
+structure (regions, rulings, singular and junction points, Fig. 2.1) in 3D
+and in the pattern; the isometry measures and singular-point count as scalars.
 """
 from __future__ import annotations
 
@@ -67,8 +68,29 @@ def log_mesh(msg: PaperMesh, rec: rr.RecordingStream) -> None:
     bv = np.asarray(msg.boundary_vertices, np.int64)
     loops = [np.r_[bv[a:b], bv[a]] for a, b in zip(offs[:-1], offs[1:]) if b > a]
     rec.log("pattern/outline", rr.LineStrips2D([P[lp] for lp in loops], radii=0.0005, colors=[20, 20, 20]))
+    log_structure(msg, X, P, F, kinds, rec)
     rec.log("stats/c_mean_pct", rr.Scalars(100.0 * msg.c_mean))
     rec.log("stats/n_comp_pct", rr.Scalars(100.0 * msg.n_comp))
+
+
+def log_structure(msg: PaperMesh, X, P, F, kinds, rec: rr.RecordingStream) -> None:
+    """S_G as in Fig. 2.1: regions (pattern triangles coloured flat/curved),
+    rulings (purple), singular points (red) and junctions (yellow), in 3D and
+    in the pattern view."""
+    if len(kinds):
+        tri_col = np.where((kinds == PaperMesh.KIND_CURVED)[:, None], CURVED, FLAT)
+        rec.log("pattern/regions", rr.LineStrips2D(P[np.c_[F, F[:, :1]]], radii=0.00025, colors=tri_col))
+    R = np.asarray(msg.rulings, np.int64).reshape(-1, 2)
+    rec.log("world/rulings", rr.LineStrips3D(X[R] if len(R) else np.zeros((0, 2, 3)), radii=0.0004,
+                                             colors=[110, 40, 140]))
+    rec.log("pattern/rulings", rr.LineStrips2D(P[R] if len(R) else np.zeros((0, 2, 2)), radii=0.0004,
+                                               colors=[110, 40, 140]))
+    for name, idx, col, r in (("singular", msg.singular_vertices, [220, 30, 30], 0.0018),
+                              ("junctions", msg.junction_vertices, [240, 210, 30], 0.0012)):
+        idx = np.asarray(idx, np.int64)
+        rec.log(f"world/{name}", rr.Points3D(X[idx] if len(idx) else np.zeros((0, 3)), radii=r, colors=col))
+        rec.log(f"pattern/{name}", rr.Points2D(P[idx] if len(idx) else np.zeros((0, 2)), radii=r, colors=col))
+    rec.log("stats/singular_points", rr.Scalars(float(len(msg.singular_vertices))))
 
 
 # topic -> (message type, its frame counter, how it is drawn)

@@ -23,9 +23,18 @@ def mesh_message(sheet: Sheet, report: StepReport, stamp, frame_id: str) -> Pape
     m.pattern_vertices = mesh.P.ravel().tolist()
     m.triangles = mesh.F.astype(np.uint32).ravel().tolist()
     T = len(mesh.F)
-    # Until the geometric layer (S_G) exists, the whole sheet is one flat region.
-    m.region_ids = [0] * T
-    m.region_kinds = [PaperMesh.KIND_FLAT] * T
+    if sheet.layer is not None:
+        rid, kind = sheet.layer.triangle_regions()
+        sg = sheet.layer.sg
+        m.region_ids = rid.astype(np.uint32).tolist()
+        m.region_kinds = kind.astype(np.uint8).tolist()
+        m.singular_vertices = sg.singular().astype(np.uint32).tolist()
+        m.junction_vertices = sg.junctions().astype(np.uint32).tolist()
+        rulings = sg.rulings() + sorted(sg.creases)
+        m.rulings = np.array(rulings, np.uint32).reshape(-1).tolist()
+    else:  # physics alone: one flat region
+        m.region_ids = [0] * T
+        m.region_kinds = [PaperMesh.KIND_FLAT] * T
     m.piece_ids = [0] * T
     loops = mesh.topo.boundary_loops
     m.boundary_offsets = np.cumsum([0] + [len(lp) for lp in loops]).astype(np.uint32).tolist()
@@ -50,6 +59,15 @@ def markers_message(sheet: Sheet, stamp, frame_id: str) -> MarkerArray:
     tri.color = ColorRGBA(r=FLAT_RGBA[0], g=FLAT_RGBA[1], b=FLAT_RGBA[2], a=1.0)
     tri.points = [_pt(sheet.X[v]) for v in sheet.mesh.F.ravel()]
     out.markers.append(tri)
+    if sheet.layer is not None:
+        sg = sheet.layer.sg
+        pairs = sg.rulings() + sorted(sg.creases)
+        out.markers.append(_marker("paper/rulings", 2, Marker.LINE_LIST, stamp, frame_id, 0.0006, (0.45, 0.15, 0.55),
+                                   [sheet.X[v] for r in pairs for v in r]))
+        out.markers.append(_marker("paper/singular", 3, Marker.SPHERE_LIST, stamp, frame_id, 0.003, (0.9, 0.1, 0.1),
+                                   [sheet.X[v] for v in sg.singular()]))
+        out.markers.append(_marker("paper/junctions", 4, Marker.SPHERE_LIST, stamp, frame_id, 0.002, (0.95, 0.85, 0.1),
+                                   [sheet.X[v] for v in sg.junctions()]))
     hm = Marker(ns="paper/handles", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD)
     hm.header.stamp, hm.header.frame_id = stamp, frame_id
     hm.scale.x = hm.scale.y = hm.scale.z = 0.004
@@ -60,3 +78,14 @@ def markers_message(sheet: Sheet, stamp, frame_id: str) -> MarkerArray:
         hm.action = Marker.DELETE
     out.markers.append(hm)
     return out
+
+
+def _marker(ns, mid, kind, stamp, frame_id, size, rgb, points) -> Marker:
+    """A list marker; DELETE when it has nothing to show (RViz keeps the last ADD otherwise)."""
+    mk = Marker(ns=ns, id=mid, type=kind, action=Marker.ADD if points else Marker.DELETE)
+    mk.header.stamp, mk.header.frame_id = stamp, frame_id
+    mk.scale.x = mk.scale.y = mk.scale.z = size
+    mk.pose.orientation.w = 1.0
+    mk.color = ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0)
+    mk.points = [_pt(x) for x in points]
+    return mk

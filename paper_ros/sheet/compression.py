@@ -73,13 +73,12 @@ def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int =
             if n0 is None or n1 is None:
                 continue
             T[t0], T[t1] = n0, n1
+            sg.touch()
             flips += 1
             done = True
             break
         if not done:
             break
-    if flips:
-        sg.touch()
     return flips
 
 

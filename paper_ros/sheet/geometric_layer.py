@@ -87,8 +87,7 @@ class GeometricLayer:
         t0 = time.perf_counter()
         mesh = sheet.mesh
         sg.x = sheet.X[:sg.n].copy()
-        surf = SurfaceMap(mesh.P, mesh.F, sheet.X, sheet.V, mesh.hinges,
-                          mesh.topo.boundary_loops[0], sg.loop)
+        surf = SurfaceMap.of(mesh, sheet.X, sheet.V, sg.loop)
         self._update_folds(sheet, surf)
         rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound)
         t1 = time.perf_counter()

@@ -14,6 +14,7 @@ Cholesky factor is computed once and reused across iterations and frames.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.linalg import cho_factor, cho_solve
 
 
@@ -22,17 +23,17 @@ class IsometricProjection:
         self.edges, self.rest, self.n, self.mu = edges, rest, n, mu
         self._key = None
         self._fac = None
+        m = len(edges)
+        rows = np.repeat(np.arange(m), 2)
+        # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a.
+        self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, edges.ravel())), shape=(m, n))
+        self.DT = self.D.T.tocsr()
 
     def _factor(self, fixed: np.ndarray):
         key = fixed.tobytes()
         if key == self._key:
             return
-        n, e = self.n, self.edges
-        A = np.zeros((n, n))
-        np.add.at(A, (e[:, 0], e[:, 0]), 1.0)
-        np.add.at(A, (e[:, 1], e[:, 1]), 1.0)
-        np.add.at(A, (e[:, 0], e[:, 1]), -1.0)
-        np.add.at(A, (e[:, 1], e[:, 0]), -1.0)
+        A = (self.DT @ self.D).toarray()
         free = np.nonzero(~fixed)[0]
         self._free = free
         self._fac = cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free)))
@@ -41,20 +42,15 @@ class IsometricProjection:
     def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4) -> np.ndarray:
         """Positions with edge lengths closer to the pattern's; fixed rows unchanged."""
         self._factor(fixed)
-        e, free = self.edges, self._free
+        free = self._free
         X0 = X
         X = X.copy()
+        Xf = np.where(fixed[:, None], X, 0.0)
+        # The fixed vertices' part of DᵀD x, moved to the right-hand side (constant).
+        lap_fixed = (self.DT @ (self.D @ Xf))[free]
         for _ in range(iterations):
-            d = X[e[:, 1]] - X[e[:, 0]]
+            d = self.D @ X
             t = d * (self.rest / np.maximum(np.linalg.norm(d, axis=1), 1e-300))[:, None]
-            # Dᵀ t with the fixed vertices' contribution moved to the right-hand side.
-            rhs = np.zeros_like(X)
-            np.add.at(rhs, e[:, 1], t)
-            np.add.at(rhs, e[:, 0], -t)
-            Xf = np.where(fixed[:, None], X, 0.0)
-            lap_fixed = np.zeros_like(X)
-            np.add.at(lap_fixed, e[:, 1], Xf[e[:, 1]] - Xf[e[:, 0]])
-            np.add.at(lap_fixed, e[:, 0], Xf[e[:, 0]] - Xf[e[:, 1]])
-            b = rhs[free] - lap_fixed[free] + self.mu * X0[free]
+            b = (self.DT @ t)[free] - lap_fixed + self.mu * X0[free]
             X[free] = cho_solve(self._fac, b)
         return X

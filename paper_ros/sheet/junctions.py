@@ -52,9 +52,13 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
                 sg.touch()
                 continue
             theta_cf = surf.edge_angle(*c.rulings[end])
-            if theta_cf > theta_high and _grow(sg, surf, c, end, theta_cf, spacing):
-                c.settle[side] = settle_frames
-                out["grown"] += 1
+            if theta_cf > theta_high and c.blocked[side] != sg.version:
+                grown = _grow(sg, surf, c, end, theta_cf, spacing)
+                if grown:
+                    c.settle[side] = settle_frames
+                    out["grown"] += 1
+                elif grown is False:
+                    c.blocked[side] = sg.version   # geometry forbids it: retried once S_G changes
     return out
 
 
@@ -67,7 +71,9 @@ def _outward(sg: Structure, v_border: int, v_next: int, step: float) -> float | 
     return float(sg.s[v_border] - step if fwd < back else sg.s[v_border] + step)
 
 
-def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing: float) -> bool:
+def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing: float) -> bool | None:
+    """Add one ruling beyond the border; False if no admissible ruling, None if the
+    opposite-region rule says not now."""
     r0, r1 = c.rulings[end], c.rulings[end + 1 if end == 0 else end - 1]
     if c.apex >= 0:
         sb = _outward(sg, r0[1], r1[1], spacing)
@@ -94,7 +100,7 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     # Opposite-region rule (Fig. 2.16): a junction point shared with another region beyond F.
     theta_opp = _opposite_angle(sg, surf, c, r0)
     if theta_opp is not None and theta_cf <= theta_opp:
-        return False
+        return None              # the angles change frame to frame: not a lasting block
     snap = 0.2 * spacing
     a = c.apex if c.apex >= 0 else boundary_vertex(sg, pa, surf, snap)
     b = boundary_vertex(sg, pb, surf, snap)

@@ -26,16 +26,14 @@ from paper_ros.sheet.surface_map import SurfaceMap
 
 def ruling_frame(sg: Structure, surf: SurfaceMap, rulings: list):
     """Normals (N, 3), plane offsets w (N,) and 3D midpoints of the rulings, or None."""
-    normals, mids = [], []
-    for a, b in rulings:
-        n = surf.edge_normal(a, b)
-        if n is None:
-            return None
-        if normals and n @ normals[-1] < 0:
-            n = -n
-        normals.append(n)
-        mids.append(0.5 * (sg.x[a] + sg.x[b]))
-    normals, mids = np.array(normals), np.array(mids)
+    normals = surf.edge_normals(rulings)
+    if normals is None:
+        return None
+    for i in range(1, len(normals)):          # one orientation along the family
+        if normals[i] @ normals[i - 1] < 0:
+            normals[i] = -normals[i]
+    r = np.array(rulings)
+    mids = 0.5 * (sg.x[r[:, 0]] + sg.x[r[:, 1]])
     return normals, planes_of(mids, normals), mids
 
 

@@ -39,6 +39,7 @@ class CurvedRegion:
     apex: int = -1           # interior singular vertex shared by every ruling, or -1
     rid: int = -1            # stable id (for colours and the audio side)
     settle: list = field(default_factory=lambda: [0, 0])  # frames each end (first, last) may not shrink
+    blocked: list = field(default_factory=lambda: [-1, -1])  # S_G version at which growing that end failed
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
@@ -218,16 +219,23 @@ class Structure:
         self.flat_tris = T
         self.touch()
 
+    def flat_edges(self) -> np.ndarray:
+        """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] (cached)."""
+        def compute():
+            T = self.flat_tris
+            half = {}
+            for t, (i, j, k) in enumerate(T.tolist()):
+                for a, b in ((i, j), (j, k), (k, i)):
+                    half[(a, b)] = t
+            rows = [(a, b, t, half[(b, a)]) for (a, b), t in half.items() if a < b and (b, a) in half]
+            return np.array(rows, np.int64).reshape(-1, 4)
+        return self._cached("flat_edges", compute)
+
     def flat_edge_dihedrals(self) -> tuple[np.ndarray, np.ndarray]:
         """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] and
         their unsigned dihedral angles from the 3D positions."""
         T = self.flat_tris
-        half = {}
-        for t, (i, j, k) in enumerate(T):
-            for a, b in ((i, j), (j, k), (k, i)):
-                half[(int(a), int(b))] = t
-        rows = [(a, b, t, half[(b, a)]) for (a, b), t in half.items() if a < b and (b, a) in half]
-        E = np.array(rows, np.int64).reshape(-1, 4)
+        E = self.flat_edges()
         if not len(E):
             return E, np.zeros(0)
         X = self.x
@@ -237,8 +245,11 @@ class Structure:
         return E, np.arccos(cos)
 
     def flat_regions(self) -> np.ndarray:
-        """(m,) region label per flat triangle: components across non-sharp, non-crease edges."""
-        E, _ = self.flat_edge_dihedrals()
+        """(m,) region label per flat triangle: components across non-sharp, non-crease edges (cached)."""
+        return self._cached("flat_regions", self._flat_regions)
+
+    def _flat_regions(self) -> np.ndarray:
+        E = self.flat_edges()
         parent = list(range(len(self.flat_tris)))
 
         def find(i):
@@ -248,7 +259,7 @@ class Structure:
             return i
 
         cut = self.sharp | self.creases
-        for a, b, t0, t1 in E:
+        for a, b, t0, t1 in E.tolist():
             if edge_key(a, b) not in cut:
                 parent[find(t0)] = find(t1)
         roots = [find(i) for i in range(len(parent))]

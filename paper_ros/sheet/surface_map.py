@@ -17,13 +17,25 @@ from paper_ros.sheet.physical_builder import _catmull_rom
 
 class SurfaceMap:
     def __init__(self, P: np.ndarray, F: np.ndarray, X: np.ndarray, V: np.ndarray,
-                 hinges: np.ndarray, boundary_loop: np.ndarray, loop: OutlineLoop):
+                 hinges: np.ndarray, boundary_loop: np.ndarray, loop: OutlineLoop, static: dict | None = None):
+        """``static``: a dict kept with the mesh, to cache what depends on its
+        pattern only (boundary parameters, the hinge index) across frames."""
         self.P, self.F, self.X, self.V, self.loop = P, F, X, V, loop
-        s = np.array([loop.param(P[v])[0] for v in boundary_loop])
-        order = np.argsort(s)
-        self._bl, self._bs = boundary_loop[order], s[order]
-        self._hinge = {(min(a, b), max(a, b)): k for k, (a, b, _, _) in enumerate(hinges)}
+        static = {} if static is None else static
+        if "bs" not in static:
+            s = np.array([loop.param(P[v])[0] for v in boundary_loop])
+            order = np.argsort(s)
+            static["bl"], static["bs"] = boundary_loop[order], s[order]
+            static["hinge"] = {(min(a, b), max(a, b)): k for k, (a, b, _, _) in enumerate(hinges.tolist())}
+        self._bl, self._bs, self._hinge = static["bl"], static["bs"], static["hinge"]
         self.hinges = hinges
+
+    @classmethod
+    def of(cls, mesh, X: np.ndarray, V: np.ndarray, loop: OutlineLoop) -> "SurfaceMap":
+        """For a PhysicalMesh: its static part is cached on the mesh object."""
+        if not hasattr(mesh, "_surface_static"):
+            mesh._surface_static = {}
+        return cls(mesh.P, mesh.F, X, V, mesh.hinges, mesh.topo.boundary_loops[0], loop, mesh._surface_static)
 
     @property
     def angles(self) -> np.ndarray:
@@ -74,15 +86,18 @@ class SurfaceMap:
             return 0.0
         return abs(float(self.angles[k]))
 
-    def edge_normal(self, a: int, b: int) -> np.ndarray | None:
-        """Mean unit normal of the two S_P triangles at edge a–b (the tangent plane along a ruling)."""
-        k = self._hinge.get((min(a, b), max(a, b)))
-        if k is None:
+    def edge_normals(self, edges: list) -> np.ndarray | None:
+        """(k, 3) mean unit normals of the two S_P triangles at each edge (the
+        tangent plane along a ruling), or None if one is not an interior S_P edge."""
+        ks = [self._hinge.get((min(a, b), max(a, b))) for a, b in edges]
+        if any(k is None for k in ks):
             return None
-        ha, hb, hc, hd = self.hinges[k]
+        h = self.hinges[ks]
         X = self.X
-        n1 = np.cross(X[hb] - X[ha], X[hc] - X[ha])
-        n2 = np.cross(X[hd] - X[ha], X[hb] - X[ha])
-        n = n1 / np.linalg.norm(n1) + n2 / np.linalg.norm(n2)
-        nn = np.linalg.norm(n)
-        return n / nn if nn > 1e-12 else None
+        n1 = np.cross(X[h[:, 1]] - X[h[:, 0]], X[h[:, 2]] - X[h[:, 0]])
+        n2 = np.cross(X[h[:, 3]] - X[h[:, 0]], X[h[:, 1]] - X[h[:, 0]])
+        n = n1 / np.linalg.norm(n1, axis=1, keepdims=True) + n2 / np.linalg.norm(n2, axis=1, keepdims=True)
+        nn = np.linalg.norm(n, axis=1, keepdims=True)
+        if np.any(nn < 1e-12):
+            return None
+        return n / nn
