@@ -9,6 +9,9 @@ Format (all lengths in metres, times in seconds, angles in radians)::
       size: [0.10, 0.10]           # rectangle [0, w] x [0, h] ...
       # outline: [[u, v], ...]     # ... or any simple polygon (not both)
       paper: printer               # a preset of paper_ros.sheet.material
+      params: {sigma: 0.01}        # optional sheet core parameters (SheetConfig fields)
+      creases:                     # optional pre-set creases (Fig. 2.26 row 4)
+        - {from: [0.05, 0.0], to: [0.05, 0.1], angle: 0.6}
     rate: 60                       # Hz of the handle stream
     duration: 3.0                  # optional, default: last key time
     interpolation: linear          # step | linear | cubic (monotone, no overshoot)
@@ -79,6 +82,8 @@ class HandleSpec:
 class SheetSpec:
     outline: np.ndarray           # (n, 2) counter-clockwise polygon
     paper: str
+    params: dict = field(default_factory=dict)    # sheet core parameters (SheetConfig fields)
+    creases: list = field(default_factory=list)   # [(from (2,), to (2,), angle rad), ...]
 
 
 @dataclass
@@ -99,7 +104,7 @@ class Scenario:
 
 
 _TOP_KEYS = {"name", "description", "seed", "sheet", "rate", "duration", "interpolation", "handles"}
-_SHEET_KEYS = {"size", "outline", "paper"}
+_SHEET_KEYS = {"size", "outline", "paper", "params", "creases"}
 _HANDLE_KEYS = {"id", "pattern_point", "interpolation", "keyframes", "events"}
 _KEY_KEYS = {"t", "position", "orientation", "rpy"}
 _EVENT_KEYS = {"t", "grip"}
@@ -212,7 +217,26 @@ def _parse_sheet(c: _Checker, raw: Any) -> SheetSpec:
             c.number(size[i], f"sheet.size[{i}]", lo=0.0, hi=10.0, lo_open=True)
         poly = outline_mod.rectangle(size[0], size[1])
     paper = c.choice(sheet.get("paper", "printer"), "sheet.paper", tuple(sorted(PRESETS)))
-    return SheetSpec(poly, paper)
+    params = sheet.get("params", {})
+    if not isinstance(params, dict):
+        c.fail("sheet.params", "a mapping of sheet core parameters", params)
+    from paper_ros.sheet.config import SheetConfig
+    try:
+        SheetConfig.from_dict(dict(params))
+    except ValueError as exc:
+        c.fail("sheet.params", f"valid sheet parameters ({exc})")
+    creases = []
+    for i, cr in enumerate(sheet.get("creases", []) or []):
+        w = f"sheet.creases[{i}]"
+        m = c.mapping(cr, w, {"from", "to", "angle"})
+        a = c.vector(m.get("from"), f"{w}.from", 2)
+        b = c.vector(m.get("to"), f"{w}.to", 2)
+        ang = c.number(m.get("angle", 0.5), f"{w}.angle", lo=-3.1, hi=3.1)
+        for name, p in (("from", a), ("to", b)):
+            if not outline_mod.contains(poly, p, tol=1e-6):
+                c.fail(f"{w}.{name}", "a point on the sheet", p.tolist())
+        creases.append((a, b, float(ang)))
+    return SheetSpec(poly, paper, dict(params), creases)
 
 
 def _parse_handle(c: _Checker, raw: Any, where: str, default_interp: str, sheet: SheetSpec) -> HandleSpec:

@@ -35,10 +35,17 @@ from paper_ros.sheet.sheet import HandleError, Sheet
 class SimulationNode(PaperNode):
     def __init__(self, context=None, **params):
         super().__init__("paper_simulation", context=context, **params)
+        scenario = self.param("scenario", "", "take the sheet (outline, paper, parameters, creases) from this scenario")
+        sc = None
+        if scenario:
+            from paper_ros.io.scenario import load_scenario
+
+            sc = load_scenario(scenario)
+        # The scenario's sheet settings are the defaults; ROS parameters set explicitly win.
+        base = {"paper": sc.sheet.paper, "seed": sc.seed, **sc.sheet.params} if sc else {}
         values = {}
         for f in fields(SheetConfig):
-            values[f.name] = self.param(f.name, getattr(SheetConfig, f.name), "sheet core parameter")
-        scenario = self.param("scenario", "", "take the sheet (outline, paper) from this scenario")
+            values[f.name] = self.param(f.name, base.get(f.name, getattr(SheetConfig, f.name)), "sheet core parameter")
         width = float(self.param("width", 0.10, "sheet width (m) when no scenario"))
         height = float(self.param("height", 0.10, "sheet height (m) when no scenario"))
         self.lockstep = self.param("lockstep", False, "one step per handle message")
@@ -46,18 +53,12 @@ class SimulationNode(PaperNode):
         self.frame_id = self.param("frame_id", "world", "world frame")
         self.workspace = float(self.param("workspace_bound", 2.0, "largest |position| accepted (m)"))
         self.max_speed = float(self.param("max_handle_speed", 20.0, "largest handle speed accepted (m/s)"))
-        if scenario:
-            from paper_ros.io.scenario import load_scenario
-
-            sc = load_scenario(scenario)
-            outline = sc.sheet.outline
-            values["paper"] = sc.sheet.paper
-            values["seed"] = sc.seed
-        else:
-            outline = outline_mod.rectangle(width, height)
+        outline = sc.sheet.outline if sc else outline_mod.rectangle(width, height)
         self.cfg = SheetConfig.from_dict(values)
         Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
         self.sheet = Sheet(outline, self.cfg)
+        for a, b, angle in (sc.sheet.creases if sc else []):
+            self.sheet.add_crease(a, b, angle)
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)
         self.create_subscription(Handles, HANDLES, self._on_handles, STATE_QOS)

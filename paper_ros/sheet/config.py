@@ -52,6 +52,7 @@ class SheetConfig:
     newton_tolerance: float = 1e-6    # m, largest vertex update to stop
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
+    grip_radius: float = 0.015        # m, tangent-plane control vertices lie within this of the handle
     # Contact
     table: bool = True
     table_height: float = 0.0         # m
@@ -91,7 +92,7 @@ class SheetConfig:
     def validate(self) -> None:
         from paper_ros.sheet.material import PRESETS
 
-        positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
+        positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale", "grip_radius",
                     "bend_scale", "contact_thickness", "contact_stiffness", "theta0")
         for k in positive:
             if not getattr(self, k) > 0:

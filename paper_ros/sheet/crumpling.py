@@ -35,6 +35,7 @@ class CrumpleParams:
     max_remesh: int = 4
     conflict_angle: float = 0.5
     max_new_singular: int = 1       # per frame: Algorithm 1 treats each flat region once a frame
+    theta_low: float = 0.001
 
 
 class Deferred(RemeshFailed):
@@ -190,8 +191,12 @@ def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int
     region = int(labels[tri[0]])
     test = RulingTest(sg, labels, region, spacing)
     snap = 0.25 * spacing
+
+    def bent(p, q):
+        return surf.bending_near(p, q, 0.5 * spacing) >= prm.theta_low
+
     if not apices:
-        chords = parallel_rulings(sg, test, centre, strip.vperp, prm.rho_bound, prm.l_paper)
+        chords = parallel_rulings(sg, test, centre, strip.vperp, prm.rho_bound, prm.l_paper, bent)
         if len(chords) < 2:
             raise RemeshFailed("fewer than two admissible parallel rulings")
         rulings = []
@@ -204,7 +209,7 @@ def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int
         sg.new_curved(rulings)
         case = "parallel"
     elif len(apices) == 1:
-        pts = conical_rulings(sg, test, apices[0], centre, prm.rho_bound)
+        pts = conical_rulings(sg, test, apices[0], centre, prm.rho_bound, bent=bent)
         bs = []
         for q in pts:
             v = boundary_vertex(sg, q, surf, snap)

@@ -34,7 +34,7 @@ from paper_ros.sheet.junctions import update_junctions
 from paper_ros.sheet.pattern2d import locate, point_in_polygon
 from paper_ros.sheet.physical_builder import PhysicalLayout, build_physical
 from paper_ros.sheet.ruling_update import update_rulings
-from paper_ros.sheet.structure import BOUNDARY, HANDLE, Structure, edge_key
+from paper_ros.sheet.structure import BOUNDARY, COARSE, HANDLE, SINGULAR, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 
 
@@ -55,7 +55,8 @@ class GeometricLayer:
         self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
         self.built_version = self.sg.version
         self.iso: IsometricProjection | None = None
-        self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh)
+        self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
+                                  theta_low=cfg.theta_low)
 
     # ---------------------------------------------------------------- grips
     def add_grip(self, hid: str, uv: np.ndarray, x: np.ndarray) -> bool:
@@ -74,6 +75,19 @@ class GeometricLayer:
             sg.retriangulate()
             return True
         return False
+
+    def add_crease(self, a: np.ndarray, b: np.ndarray, angle: float, x_at) -> None:
+        sg = self.sg
+        ids = []
+        for p in (a, b):
+            s, d = sg.loop.param(p)
+            on_b = d < 1e-6
+            q = sg.loop.point(s) if on_b else p
+            ids.append(sg.add_vertex(q, x_at(q), (BOUNDARY | COARSE) if on_b else SINGULAR, tol=1e-6))
+        key = edge_key(*ids)
+        sg.creases.add(key)
+        sg.crease_rest[key] = angle
+        sg.retriangulate()
 
     def release_grip(self, hid: str) -> None:
         v = self.grip_vertex.pop(hid, None)

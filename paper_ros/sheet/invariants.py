@@ -4,8 +4,8 @@
 1. S_G vertices are the first S_P vertices, at the same pattern positions.
 2. The regions cover the pattern exactly: flat triangles plus curved faces
    have the outline's area, and so do the S_P triangles.
-3. No singular point lies inside a curved region unless it is that region's
-   apex.
+3. No singular point (nor interior grip) lies inside a curved region unless
+   it is that region's apex.
 4. Rulings are straight in 3D: each is a single S_P edge (never subdivided),
    between two boundary vertices or the region's apex and a boundary vertex.
 """
@@ -39,12 +39,12 @@ def check_invariants(sheet, tol: float = 1e-9) -> None:
         raise InvariantError(f"regions cover {flat + curved:.9g} m² of a {area:.9g} m² sheet")
     if abs(float(mesh.area.sum()) - area) > 1e-6 * area:
         raise InvariantError(f"S_P covers {mesh.area.sum():.9g} m² of a {area:.9g} m² sheet")
-    for s in sg.singular():
+    for s in sg.interior_obstacles():       # singular points and interior grips
         for k, f in faces:
             if s in f or sg.curved[k].apex == s:
                 continue
             if point_in_polygon(sg.uv[s], sg.uv[f]):
-                raise InvariantError(f"singular vertex {s} lies inside curved region {k}")
+                raise InvariantError(f"interior vertex {s} lies inside curved region {k}")
     edges = {tuple(e) for e in mesh.topo.edges.tolist()}
     for k, cr in enumerate(sg.curved):
         for r in cr.rulings:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import locate
+from paper_ros.sheet.pattern2d import locate, point_in_polygon
 from paper_ros.sheet.remesh import RulingTest, boundary_vertex
 from paper_ros.sheet.structure import BOUNDARY, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
@@ -37,7 +37,7 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
         ang = [surf.edge_angle(*r) for r in c.rulings]
         if max(ang) < theta_low:
             sg.curved.remove(c)
-            sg.touch()
+            sg.retriangulate()
             out["flattened"] += 1
             continue
         for side, end in enumerate((0, -1)):
@@ -49,7 +49,7 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
                 changed = True
             if changed:
                 out["shrunk"] += 1
-                sg.touch()
+                sg.retriangulate()
                 continue
             theta_cf = surf.edge_angle(*c.rulings[end])
             if theta_cf > theta_high and c.blocked[side] != sg.version:
@@ -57,6 +57,7 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
                 if grown:
                     c.settle[side] = settle_frames
                     out["grown"] += 1
+                    sg.retriangulate()   # the next test must see this region's new extent
                 elif grown is False:
                     c.blocked[side] = sg.version   # geometry forbids it: retried once S_G changes
     return out
@@ -96,6 +97,11 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     test = RulingTest(sg, labels, int(labels[tri[0]]), spacing)
     allowed = (c.apex,) if c.apex >= 0 else ()
     if not test(pa, pb, allowed):
+        return False
+    # Nothing interior (singular point, grip) may be swept into C between r0 and the new ruling.
+    swept = np.array([sg.uv[r0[0]], sg.uv[r0[1]], pb, pa])
+    obs = [o for o in sg.interior_obstacles() if o not in allowed and o not in r0]
+    if any(point_in_polygon(sg.uv[o], swept) for o in obs):
         return False
     # Opposite-region rule (Fig. 2.16): a junction point shared with another region beyond F.
     theta_opp = _opposite_angle(sg, surf, c, r0)

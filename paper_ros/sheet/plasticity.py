@@ -15,8 +15,10 @@ from paper_ros.sheet.bending import dihedral
 
 
 def plastic_hinges(hinges: np.ndarray, edges: np.ndarray, n_vertices: int, singular: np.ndarray,
-                   X: np.ndarray, theta_rest: float, damage: float) -> tuple[np.ndarray, np.ndarray]:
-    """(rest angle, damage) per hinge."""
+                   X: np.ndarray, theta_rest: float, damage: float,
+                   creases: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(rest angle, damage) per hinge. ``creases`` maps pre-set crease edges
+    (a, b) to their rest angle: those hinges get it, and damage D."""
     deg = np.zeros(n_vertices)
     np.add.at(deg, edges.ravel(), 1.0)
     th = np.zeros(n_vertices)
@@ -32,4 +34,11 @@ def plastic_hinges(hinges: np.ndarray, edges: np.ndarray, n_vertices: int, singu
         h = hinges[k]
         cur = float(dihedral(X[h[0]], X[h[1]], X[h[2]], X[h[3]]))
         rest[k] = np.copysign(mag[k], cur if cur != 0.0 else 1.0)
-    return rest, dm[a] + dm[b]
+    dmg = dm[a] + dm[b]
+    if creases:
+        for k, (ha, hb) in enumerate(zip(a.tolist(), b.tolist())):
+            key = (min(ha, hb), max(ha, hb))
+            if key in creases:
+                rest[k] = creases[key]
+                dmg[k] += damage
+    return rest, dmg

@@ -91,8 +91,12 @@ def boundary_vertex(sg: Structure, p: np.ndarray, surf: SurfaceMap, snap: float)
 
 
 def parallel_rulings(sg: Structure, test: RulingTest, centre: np.ndarray, vperp: np.ndarray,
-                     rho_bound: float, l_paper: float) -> list:
-    """Chords (p, q) parallel to v⊥ between r_lim1 and r_lim2 (pattern points)."""
+                     rho_bound: float, l_paper: float, bent=None) -> list:
+    """Chords (p, q) parallel to v⊥ between r_lim1 and r_lim2 (pattern points).
+
+    ``bent(p, q)`` → bool: is S_P bent along that chord? The band is trimmed
+    at both ends to where it is ("the deformation may not affect the whole
+    region", Sec. 2.4.2); the chord through T_comp always stays."""
     v = np.array([-vperp[1], vperp[0]])
     sp = test.spacing
     step = 0.25 * sp
@@ -114,6 +118,11 @@ def parallel_rulings(sg: Structure, test: RulingTest, centre: np.ndarray, vperp:
         hi += step
     while lo > -l_paper and chord(lo - step) is not None:
         lo -= step
+    if bent is not None:
+        while hi > 0.0 and not bent(*chord(hi)):
+            hi = max(0.0, hi - step)
+        while lo < 0.0 and not bent(*chord(lo)):
+            lo = min(0.0, lo + step)
     if hi - lo < 0.5 * sp:
         raise RemeshFailed("the admissible band is narrower than half the boundary spacing")
     p0, q0 = chord(lo)
@@ -128,8 +137,9 @@ def parallel_rulings(sg: Structure, test: RulingTest, centre: np.ndarray, vperp:
 
 
 def conical_rulings(sg: Structure, test: RulingTest, apex: int, towards: np.ndarray,
-                    rho_bound: float, allowed: tuple = ()) -> list:
-    """Boundary points b of rulings (apex, b) fanning from the apex towards ``towards``."""
+                    rho_bound: float, allowed: tuple = (), bent=None) -> list:
+    """Boundary points b of rulings (apex, b) fanning from the apex towards
+    ``towards``, trimmed like parallel_rulings to where S_P is bent."""
     s_uv = sg.uv[apex]
     phi0 = math.atan2(*(towards - s_uv)[::-1])
     allowed = tuple(allowed) + (apex,)
@@ -150,6 +160,11 @@ def conical_rulings(sg: Structure, test: RulingTest, apex: int, towards: np.ndar
         hi += dphi
     while phi0 - lo < 0.5 * math.pi and hit(lo - dphi) is not None:
         lo -= dphi
+    if bent is not None:
+        while hi > phi0 and not bent(s_uv, hit(hi)):
+            hi = max(phi0, hi - dphi)
+        while lo < phi0 and not bent(s_uv, hit(lo)):
+            lo = min(phi0, lo + dphi)
     q_lo, q_hi = hit(lo), hit(hi)
     s_lo, s_hi = sg.loop.param(q_lo)[0], sg.loop.param(q_hi)[0]
     arc = sg.loop.arc(s_lo, s_hi)
@@ -193,6 +208,9 @@ def insert_on_flat_edge(sg: Structure, edge: tuple, rng: np.random.Generator, su
     sg.sharp.discard(k)
     sg.creases.discard(k)
     sg.creases |= {edge_key(a, s), edge_key(s, b)}
+    if k in sg.crease_rest:                      # a pre-set crease keeps its fold on both halves
+        rest = sg.crease_rest.pop(k)
+        sg.crease_rest[edge_key(a, s)] = sg.crease_rest[edge_key(s, b)] = rest
     return s
 
 

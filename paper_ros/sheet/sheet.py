@@ -151,6 +151,14 @@ class Sheet:
                 self.grips[h.id] = self._grip_at(h.pattern_point)
                 self._grip_layout = None
 
+    def add_crease(self, a: np.ndarray, b: np.ndarray, angle: float) -> None:
+        """A pre-set crease from pattern point a to b (Fig. 2.26 row 4): an S_P edge,
+        damaged (D) with rest dihedral ``angle``, a border between flat regions."""
+        if self.layer is None:
+            raise ValueError("creases need the geometric layer (geometric=true)")
+        self.layer.add_crease(np.asarray(a, float), np.asarray(b, float), float(angle), self._x_at)
+        self.apply_layout(self.layer.rebuild())
+
     def _x_at(self, uv: np.ndarray) -> np.ndarray:
         from paper_ros.sheet.pattern2d import locate
         tri, w = locate(np.asarray(uv, float)[None], self.mesh.P, self.mesh.F)
@@ -170,9 +178,9 @@ class Sheet:
                                        self.material.bending_stiffness * self.cfg.bend_scale)
         self.X, self.V = X, V
         sing = sg.singular()
-        if len(sing):
+        if len(sing) or sg.crease_rest:
             rest, dmg = plastic_hinges(self.mesh.hinges, self.mesh.edges, len(layout.P), sing, X,
-                                       self.cfg.theta_rest, self.cfg.damage)
+                                       self.cfg.theta_rest, self.cfg.damage, sg.crease_rest)
             self.mesh.set_plasticity(rest, dmg)
         self._solver = ImplicitEuler(self.mesh, self._solver_params())
         for hid in list(self.grips):
@@ -202,7 +210,9 @@ class Sheet:
                     if nb[i] not in controls:
                         controls.append(int(nb[i]))
                         break
-        controls = np.array(controls, np.int64)
+        # The finger's plane is local: a neighbour far away (a long ruling on a
+        # coarse curved region) is not under the finger.
+        controls = np.array([u for u in controls if np.linalg.norm(P[u] - P[v]) <= self.cfg.grip_radius], np.int64)
         return Grip(v, controls, P[controls] - P[v])
 
     def _boundary_edge(self, a: int, b: int) -> bool:

@@ -55,6 +55,7 @@ class Structure:
     s: np.ndarray                     # (n,) outline parameter (nan inside)
     curved: list = field(default_factory=list)
     creases: set = field(default_factory=set)
+    crease_rest: dict = field(default_factory=dict)   # pre-set creases: edge → rest dihedral angle (rad)
     sharp: set = field(default_factory=set)
     flat_tris: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     version: int = 0
@@ -284,6 +285,7 @@ class Structure:
             c.apex = int(remap[c.apex]) if c.apex >= 0 else -1
         self.touch()
         self.creases = {edge_key(int(remap[a]), int(remap[b])) for a, b in self.creases}
+        self.crease_rest = {edge_key(int(remap[a]), int(remap[b])): v for (a, b), v in self.crease_rest.items()}
         self.sharp = {edge_key(int(remap[a]), int(remap[b])) for a, b in self.sharp
                       if remap[a] >= 0 and remap[b] >= 0}
         self.retriangulate()

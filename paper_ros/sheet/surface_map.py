@@ -62,6 +62,17 @@ class SurfaceMap:
         w = np.abs(self.angles[sel]) * L
         return np.einsum("k,ki,kj->ij", w, n, n)
 
+    def bending_near(self, p: np.ndarray, q: np.ndarray, radius: float) -> float:
+        """Largest |dihedral| of the S_P hinges whose pattern midpoint lies
+        within ``radius`` of the segment p–q (0 if none): is the sheet bent
+        along this line?"""
+        from paper_ros.sheet.pattern2d import point_segment_distance
+        if getattr(self, "_hmid", None) is None:
+            h = self.hinges
+            self._hmid = 0.5 * (self.P[h[:, 0]] + self.P[h[:, 1]])
+        near = point_segment_distance(self._hmid, p, q) < radius
+        return float(np.max(np.abs(self.angles[near]))) if near.any() else 0.0
+
     def membrane_compression(self) -> np.ndarray:
         """1 − λ_min of the stretch tensor of every S_P triangle (cached)."""
         if getattr(self, "_membrane", None) is None:
