@@ -18,7 +18,7 @@ import numpy as np
 
 from paper_ros.sheet.compression import metric_tensors, min_compression_direction, stretch_analysis
 from paper_ros.sheet.pattern2d import locate
-from paper_ros.sheet.propagation import Border, propagate
+from paper_ros.sheet.propagation import propagate
 from paper_ros.sheet.remesh import (RemeshFailed, RulingTest, boundary_vertex, conical_rulings, insert_in_curved,
                                     insert_on_flat_edge, parallel_rulings)
 from paper_ros.sheet.structure import Structure, edge_key
@@ -46,6 +46,7 @@ class Deferred(RemeshFailed):
 class CrumpleLog:
     regions: int = 0
     singular: list = field(default_factory=list)    # new singular S_G vertices
+    e_sing: list = field(default_factory=list)      # (pattern point, e_sing end p, end q) per new singular point
     cases: list = field(default_factory=list)       # ("parallel" | "conical" | "degenerate", borders)
     skipped: int = 0
 
@@ -83,6 +84,7 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         if not ok.any():
             break
         t = int(np.argmax(np.where(ok, ratio, -np.inf)))
+        sg.e_sing_log = []
         snapshot = copy.deepcopy(sg)
         quota = len(log.singular) < prm.max_new_singular
         try:
@@ -91,6 +93,7 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
             log.regions += 1
             log.cases.append(case)
             log.singular += case[2]
+            log.e_sing += [(sg.uv[v].copy(), p, q) for v, p, q in sg.e_sing_log if v in case[2]]
         except Deferred:
             _restore(sg, snapshot)
             break
@@ -102,7 +105,60 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
             _restore(sg, snapshot)
             failed[keys[t]] = float(ratio[t])
             log.skipped += 1
+    treat_ruling_compression(sg, surf, rng, prm, log)
     return log
+
+
+def treat_ruling_compression(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, log: CrumpleLog) -> None:
+    """A strongly bent ruling (dihedral > θ0) that S_P shortens by more than ε_c
+    buckles: a singular point appears on it, drawn by the law of Sec. 2.4.3
+    (uniform along e_sing, normal across), and the rulings beyond it converge
+    to it (insert_in_curved with e_lim = e_sing). Rulings are straight lines
+    of the surface; this is the compression a curved region cannot take by
+    bending (its weakly bent rulings are released instead, junctions.py).
+    At most the frame's remaining singular-point quota."""
+    spacing = 1.0 / prm.rho_bound
+    while len(log.singular) < prm.max_new_singular:
+        best = None
+        for ci, c in enumerate(sg.curved):
+            if c.apex >= 0 or len(c.rulings) < 3:
+                continue
+            for k, (a, b) in enumerate(c.rulings):
+                if surf.edge_angle(a, b) <= prm.theta0:
+                    continue
+                rest = float(np.linalg.norm(sg.uv[b] - sg.uv[a]))
+                comp = (rest - float(np.linalg.norm(surf.X[b] - surf.X[a]))) / rest
+                if comp > prm.eps_c and (best is None or comp > best[0]):
+                    best = (comp, ci, k)
+        if best is None or failed_ruling(sg, best):
+            return
+        _, ci, k = best
+        sg.e_sing_log = []
+        snapshot = copy.deepcopy(sg)
+        c = sg.curved[ci]
+        try:
+            before, after = c.rulings[:k + 1], c.rulings[k:]
+            if len(after) < 2:
+                before, after = c.rulings[k:][::-1], c.rulings[:k + 1][::-1]
+            sg.curved.pop(ci)
+            if len(before) >= 2:
+                sg.new_curved(before)
+            part = sg.new_curved(after)
+            s = insert_in_curved(sg, sg.curved.index(part), after[0], rng, surf, prm.theta0, prm.sigma, spacing)
+            _drop_enclosed_sharp(sg)
+            sg.retriangulate()
+            log.singular.append(s)
+            log.cases.append(("ruling", ("curved",), [s]))
+            log.regions += 1
+            log.e_sing += [(sg.uv[v].copy(), p, q) for v, p, q in sg.e_sing_log]
+        except (RemeshFailed, ValueError):
+            _restore(sg, snapshot)
+            sg.failed_rulings.add((sg.version, ci, k))
+            return
+
+
+def failed_ruling(sg: Structure, best) -> bool:
+    return (sg.version, best[1], best[2]) in sg.failed_rulings
 
 
 def _region_direction(sg: Structure, surf: SurfaceMap, t: int, ratio: np.ndarray, eps_c: float) -> np.ndarray:
@@ -204,8 +260,8 @@ def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int
             r = (boundary_vertex(sg, p, surf, snap), boundary_vertex(sg, q, surf, snap))
             if r[0] != r[1] and (not rulings or r != rulings[-1]):
                 rulings.append(r)
-        if len(rulings) < 2:
-            raise RemeshFailed("parallel rulings collapsed onto existing vertices")
+        if len(rulings) < 2 or not sg.region_consistent(rulings):
+            raise RemeshFailed("parallel rulings collapsed onto existing vertices or overlap")
         sg.new_curved(rulings)
         case = "parallel"
     elif len(apices) == 1:
@@ -220,7 +276,10 @@ def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int
                 raise RemeshFailed("fewer than two admissible conical rulings")
             case = "singular-only"
         else:
-            sg.new_curved([(apices[0], v) for v in bs], apex=apices[0])
+            rulings = [(apices[0], v) for v in bs]
+            if not sg.region_consistent(rulings, apices[0]):
+                raise RemeshFailed("the conical rulings would overlap")
+            sg.new_curved(rulings, apex=apices[0])
             case = "conical"
     else:
         s1, s2 = apices

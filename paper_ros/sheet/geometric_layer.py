@@ -42,6 +42,7 @@ from paper_ros.sheet.surface_map import SurfaceMap
 class GeometryReport:
     stages_ms: dict = field(default_factory=dict)
     new_singular: list = field(default_factory=list)
+    e_sing: list = field(default_factory=list)   # (s̄, e_sing end p, end q) of each new singular point (pattern)
     remeshed: bool = False
     events: dict = field(default_factory=dict)
 
@@ -103,7 +104,8 @@ class GeometricLayer:
         sg.x = sheet.X[:sg.n].copy()
         surf = SurfaceMap.of(mesh, sheet.X, sheet.V, sg.loop)
         self._update_folds(sheet, surf)
-        rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound)
+        rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound,
+                                                   eps_c=cfg.eps_c, theta0=cfg.theta0)
         t1 = time.perf_counter()
         eps_b = cfg.eps_blaschke_frac * cfg.l_paper
         rep.events["cones"] = update_rulings(sg, surf, eps_b, cfg.rho_bound, cfg.align_tolerance / cfg.rho_bound)
@@ -114,6 +116,7 @@ class GeometricLayer:
         rep.events["flips"] = flip_edges(sg, labels, cfg.eps_c)
         log = treat_compression(sg, surf, rng, self.prm, self.failed)
         rep.new_singular = list(log.singular)
+        rep.e_sing = list(log.e_sing)
         rep.events["crumple"] = {"regions": log.regions, "cases": [c[0] for c in log.cases], "skipped": log.skipped}
         remap = sg.compact(keep_extra=set(self.grip_vertex.values()))
         if remap is not None:

@@ -23,15 +23,36 @@ from paper_ros.sheet.surface_map import SurfaceMap
 
 
 def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_high: float,
-                     rho_bound: float, settle_frames: int = 10) -> dict:
-    """Returns counts {'flattened', 'shrunk', 'grown'}; sg is edited.
+                     rho_bound: float, settle_frames: int = 10, eps_c: float | None = None,
+                     theta0: float | None = None) -> dict:
+    """Returns counts {'flattened', 'shrunk', 'grown', 'split'}; sg is edited.
 
     An end that has just grown is left ``settle_frames`` frames before it may
     shrink again: the new border ruling lies where S_P was flat, so its angle
     starts under θ_low and the simulation needs a few steps to spread the
     bend onto it ("enabling subsequent simulation steps to smooth out this
-    angle"); without the wait the junction oscillates grow/shrink."""
-    out = {"flattened": 0, "shrunk": 0, "grown": 0}
+    angle"); without the wait the junction oscillates grow/shrink.
+
+    With ``eps_c`` and ``theta0``, a border ruling that S_P compresses by more
+    than ε_c while it is bent less than θ0 is released too: a ruling is a
+    straight line of the surface and cannot shorten, and a weakly bent one
+    may change direction freely (Sec. 2.4.3) — the flat region that takes
+    it over is then analysed for compression like any other. An inner ruling
+    that gives way so splits its region in two."""
+
+    def released(r):
+        if surf.edge_angle(*r) < theta_low:
+            return True
+        if eps_c is None:
+            return False
+        if len(sg.uv) <= max(r):
+            return False
+        a, b = r
+        rest = float(np.linalg.norm(sg.uv[b] - sg.uv[a]))
+        comp = (rest - float(np.linalg.norm(surf.X[b] - surf.X[a]))) / rest
+        return comp > eps_c and surf.edge_angle(*r) < theta0
+
+    out = {"flattened": 0, "shrunk": 0, "grown": 0, "split": 0}
     spacing = 1.0 / rho_bound
     for c in list(sg.curved):
         ang = [surf.edge_angle(*r) for r in c.rulings]
@@ -40,11 +61,23 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
             sg.retriangulate()
             out["flattened"] += 1
             continue
+        inner = [k for k in range(1, len(c.rulings) - 1) if eps_c is not None and released(c.rulings[k])]
+        if inner:
+            # An inner ruling gives way: the region splits there, the face around it turns flat.
+            k = inner[0]
+            before, after = c.rulings[:k], c.rulings[k + 1:]
+            sg.curved.remove(c)
+            for part in (before, after):
+                if len(part) >= 2:
+                    sg.new_curved(part, apex=c.apex)
+            sg.retriangulate()
+            out["split"] += 1
+            continue
         for side, end in enumerate((0, -1)):
             changed = False
             if c.settle[side] > 0:
                 c.settle[side] -= 1
-            while c.settle[side] == 0 and len(c.rulings) > 2 and surf.edge_angle(*c.rulings[end]) < theta_low:
+            while c.settle[side] == 0 and len(c.rulings) > 2 and released(c.rulings[end]):
                 c.rulings.pop(end)
                 changed = True
             if changed:
@@ -113,11 +146,11 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     new = (a, b)
     if a == b or edge_key(*new) == edge_key(*r0):
         return False
-    if end == 0:
-        c.rulings.insert(0, new)
-    else:
-        c.rulings.append(new)
+    trial = [new] + c.rulings if end == 0 else c.rulings + [new]
     sg.touch()
+    if not sg.region_consistent(trial, c.apex):
+        return False
+    c.rulings = trial
     return True
 
 

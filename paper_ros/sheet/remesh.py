@@ -204,6 +204,7 @@ def insert_on_flat_edge(sg: Structure, edge: tuple, rng: np.random.Generator, su
     if sg.loop.param(p)[1] < 0.3 * spacing:
         raise RemeshFailed("e_lim runs along the boundary")
     s = sg.add_vertex(p, surf.x_at(p), SINGULAR)
+    sg.e_sing_log.append((s, pa.copy(), pb.copy()))
     k = edge_key(a, b)
     sg.sharp.discard(k)
     sg.creases.discard(k)
@@ -247,6 +248,7 @@ def insert_in_curved(sg: Structure, ci: int, e_lim: tuple, rng: np.random.Genera
     if p is None:
         raise RemeshFailed("no admissible position for the singular point near e_sing")
     s = sg.add_vertex(p, surf.x_at(p), SINGULAR)
+    sg.e_sing_log.append((s, sg.uv[a].copy(), sg.uv[b].copy()))
     keep = R[sup:]
     if c.apex >= 0:
         fan_b = [R[0][1]] + sg.boundary_chain(R[0][1], R[sup][1], (c.apex,)) + [R[sup][1]]

@@ -51,9 +51,14 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
                 out["cones"] += sum(1 for s in segs if s[2] is not None)
                 new = _aligned(sg, c.rulings, segs, tol)
                 if new is not None and _admissible(sg, c, new):
+                    snap = (sg.n, list(c.rulings))
                     c.rulings = _materialise(sg, surf, new, spacing)
-                    sg.touch()
-                    out["aligned"] += 1
+                    if sg.region_consistent(c.rulings, c.apex):
+                        sg.touch()
+                        out["aligned"] += 1
+                    else:          # faces would overlap: keep the old rulings (new vertices go at compaction)
+                        c.rulings = snap[1]
+                        sg.touch()
         if _densify(sg, surf, c, spacing):
             out["densified"] += 1
     return out
@@ -173,10 +178,12 @@ def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
                 ma = _mid_param(sg, a0, a1) if a0 != a1 else None
                 na = a0 if ma is None else boundary_vertex(sg, sg.loop.point(ma), surf, 1e-9)
             if na != nb and (na, nb) not in c.rulings:
-                c.rulings.insert(k + 1, (na, nb))
+                trial = c.rulings[:k + 1] + [(na, nb)] + c.rulings[k + 1:]
+                if sg.region_consistent(trial, c.apex):
+                    c.rulings = trial
+                    changed = True
+                    k += 1
                 sg.touch()
-                changed = True
-                k += 1
         k += 1
     return changed
 

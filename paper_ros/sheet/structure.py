@@ -60,6 +60,8 @@ class Structure:
     flat_tris: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     version: int = 0
     next_rid: int = 0
+    e_sing_log: list = field(default_factory=list)    # (singular vertex, e_sing pattern ends) as inserted
+    failed_rulings: set = field(default_factory=set)  # (version, region, ruling) where no singular point fitted
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ----------------------------------------------------------------- build
@@ -161,6 +163,37 @@ class Structure:
                 poly = poly[::-1]
             out.append(poly)
         return out
+
+    def region_consistent(self, rulings: list, apex: int = -1) -> bool:
+        """Do these rulings make faces that tile their region without overlap?
+        (The faces' areas add up to the area of the region's outline: first
+        ruling, one side's boundary chain, last ruling, the other side's.)"""
+        if len(rulings) < 2:
+            return False
+        faces = self.region_faces(CurvedRegion(list(rulings), apex))
+        total = sum(abs(polygon_area(self.uv[f])) for f in faces)
+        (a0, b0), (a1, b1) = rulings[0], rulings[-1]
+        side_a = [a0] if a0 == a1 else [a0] + self._chain_along(rulings, 0) + [a1]
+        side_b = [b1] if b0 == b1 else [b1] + self._chain_along(rulings[::-1], 1) + [b0]
+        outline = side_a + side_b
+        outline = [v for i, v in enumerate(outline) if v != outline[i - 1]]
+        if len(outline) < 3:
+            return False
+        hull = abs(polygon_area(self.uv[outline]))
+        return hull > 0 and abs(total - hull) <= 1e-9 + 1e-6 * hull
+
+    def _chain_along(self, rulings: list, side: int) -> list:
+        """Boundary vertices strictly between the first and last endpoints of one
+        side, following the rulings' order face by face."""
+        out = []
+        for r0, r1 in zip(rulings[:-1], rulings[1:]):
+            p, q = r0[side], r1[side]
+            if p != q:
+                other = (r0[1 - side], r1[1 - side])
+                out += self.boundary_chain(p, q, other) + [q]
+        if out and out[-1] == rulings[-1][side]:
+            out = out[:-1]
+        return [v for i, v in enumerate(out) if i == 0 or v != out[i - 1]]
 
     def curved_faces(self) -> list:
         """[(region index, polygon), ...] over all curved regions."""
