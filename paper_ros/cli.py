@@ -9,7 +9,8 @@
     paper-ros check SCENARIO ...
     paper-ros teleop [--scenario SCENARIO]
     paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation, viewer)
-    paper-ros demo [--out DIR]
+    paper-ros simulate SCENARIO -o OUT.mcap [--topics T ...]
+    paper-ros demo [--out DIR] [--scenario SCENARIO]
 
 Every node also has its own entry point (paper-ros-script, ...) taking
 ``--ros-args -p name:=value``. Run ``paper-ros COMMAND -h`` for the options.
@@ -82,6 +83,12 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("node", help="run one node with ROS arguments")
     s.add_argument("name", choices=sorted(NODE_MAINS))
     s.add_argument("ros_args", nargs=argparse.REMAINDER, help="e.g. --ros-args -p scenario:=x.yaml")
+
+    s = sub.add_parser("simulate", help="script → simulation → recorder in lockstep: a scenario's full session")
+    s.add_argument("scenario", help="scenario YAML, or a name in config/scenarios/")
+    s.add_argument("-o", "--output", required=True, metavar="OUT.mcap")
+    s.add_argument("--topics", nargs="*", default=["/paper/handles", "/paper/mesh", "/paper/markers"],
+                   help="topics to record (default: handles, mesh, markers)")
 
     s = sub.add_parser("demo", help="the main job: a scripted session through the nodes")
     s.add_argument("--out", default="out", help="output directory (default out/)")
@@ -217,6 +224,20 @@ def cmd_node(args) -> int:
     return module.main([f"paper-ros-{args.name}"] + list(args.ros_args))
 
 
+def cmd_simulate(args) -> int:
+    import numpy as np
+
+    from paper_ros.paths import scenario_path
+    from paper_ros.session import simulate_scenario
+
+    run = simulate_scenario(scenario_path(args.scenario), args.output, topics=args.topics)
+    ms = run["step_ms"]
+    print(f"{run['scenario']}: {run['frames']} frames, {run['triangles']} triangles at the end, "
+          f"{run['singular_points']} singular points, step {np.median(ms):.2f} ms median "
+          f"({np.percentile(ms, 95):.2f} ms p95), rejected {run['rejected'] or 'none'} -> {args.output}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from paper_ros.session import demo
 
@@ -226,7 +247,8 @@ def cmd_demo(args) -> int:
 
 COMMANDS = {
     "play": cmd_play, "record": cmd_record, "replay": cmd_replay, "render": cmd_render,
-    "info": cmd_info, "recover": cmd_recover, "check": cmd_check, "teleop": cmd_teleop, "node": cmd_node, "demo": cmd_demo,
+    "info": cmd_info, "recover": cmd_recover, "check": cmd_check, "teleop": cmd_teleop, "node": cmd_node,
+    "simulate": cmd_simulate, "demo": cmd_demo,
 }
 
 if __name__ == "__main__":

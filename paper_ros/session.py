@@ -20,9 +20,22 @@ from paper_ros.nodes.simulation_node import SimulationNode
 from paper_ros.nodes.topics import HANDLES, MARKERS, MESH
 
 
+
+def batch_domain() -> int:
+    """A ROS domain of its own for a batch session (lockstep record, simulate,
+    replay): two sessions run side by side must not hear each other's
+    /paper/handles. ROS_DOMAIN_ID, when set, is used as given; otherwise a
+    domain in 101–199 derived from the process id (0 is left to live use)."""
+    import os
+
+    env = os.environ.get("ROS_DOMAIN_ID")
+    if env:
+        return int(env)
+    return 101 + os.getpid() % 99
+
 def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0, lockstep: bool = True) -> dict:
     """Play ``scenario`` into the bag ``output``; returns frames and scenario name."""
-    with Harness() as h:
+    with Harness(domain_id=batch_domain()) as h:
         script = h.add(ScriptNode, scenario=str(scenario), rate=float(rate), lockstep=lockstep,
                        wait_for_subscribers=1)
         rec = h.add(RecorderNode, output=str(output), topics=[HANDLES],
@@ -37,25 +50,33 @@ def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0,
     return {"frames": frames, "scenario": name}
 
 
-def simulate_scenario(scenario: str | Path, output: str | Path, **sim_params) -> dict:
-    """Script → simulation → recorder, in lockstep; returns frames and step timings (ms)."""
+def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str] | None = None,
+                      **sim_params) -> dict:
+    """Script → simulation → recorder, in lockstep; returns frames and step timings (ms).
+    ``topics``: what to record (default handles, mesh and markers)."""
     import numpy as np
 
-    with Harness() as h:
+    topics = list(topics or [HANDLES, MESH, MARKERS])
+    unknown = set(topics) - {HANDLES, MESH, MARKERS}
+    if unknown:
+        raise ValueError(f"simulate records {HANDLES}, {MESH} and {MARKERS} only, not {sorted(unknown)}")
+    with Harness(domain_id=batch_domain()) as h:
         script = h.add(ScriptNode, scenario=str(scenario), lockstep=True)
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True, **sim_params)
-        rec = h.add(RecorderNode, output=str(output), topics=[HANDLES, MESH, MARKERS], log_time="header")
+        rec = h.add(RecorderNode, output=str(output), topics=topics, log_time="header")
         times = []
-        h.lockstep(script, [(sim, HANDLES), (rec, HANDLES), (rec, MESH, sim), (rec, MARKERS, sim)],
-                   on_frame=lambda n: times.append(sum(sim.last_report.stages_ms.values())))
+        consumers = [(sim, HANDLES)] + [(rec, t) if t == HANDLES else (rec, t, sim) for t in topics]
+        h.lockstep(script, consumers, on_frame=lambda n: times.append(sum(sim.last_report.stages_ms.values())))
+        layer = sim.sheet.layer
         return {"frames": len(times), "scenario": script.scenario.name, "step_ms": np.array(times),
                 "triangles": len(sim.sheet.mesh.F), "vertices": len(sim.sheet.X),
+                "singular_points": 0 if layer is None else int(len(layer.sg.singular())),
                 "rejected": dict(sim.rejected), "dt": sim.cfg.frame_dt}
 
 
 def resimulate(bag: str | Path, scenario: str | Path, output: str | Path) -> int:
     """Replay a bag's handle stream through a fresh simulation into ``output``."""
-    with Harness() as h:
+    with Harness(domain_id=batch_domain()) as h:
         replay = h.add(ReplayNode, bag=str(bag), topics=[HANDLES], lockstep=True)
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True)
         rec = h.add(RecorderNode, output=str(output), topics=[MESH], log_time="header")
@@ -66,7 +87,7 @@ def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = 
     """Replay ``bag`` (lockstep) into a new recording ``output``; returns messages played."""
     info = BagReader(bag).topics()
     played = [t for t in info if not topics or t in topics]
-    with Harness() as h:
+    with Harness(domain_id=batch_domain()) as h:
         replay = h.add(ReplayNode, bag=str(bag), topics=played, lockstep=True)
         rec = h.add(RecorderNode, output=str(output), topics=played, log_time="header")
         return h.lockstep(replay, [(rec, t) for t in played])
