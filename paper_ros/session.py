@@ -100,7 +100,7 @@ def same_messages(a: str | Path, b: str | Path, topics: list[str] | None = None)
     return ma == mb
 
 
-def demo(out: Path, scenario: str = "two_corner_lift") -> dict:
+def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
     """The main job. Writes out/demo.mcap (handles, mesh, markers), out/demo_resim.mcap
     (the bag's handles simulated again) and out/demo.rrd."""
     import numpy as np
@@ -123,7 +123,7 @@ def demo(out: Path, scenario: str = "two_corner_lift") -> dict:
     ms = run["step_ms"]
     summary = {
         "scenario": run["scenario"], "frames": run["frames"], "sim_seconds": run["frames"] * run["dt"],
-        "triangles": run["triangles"], "step_ms_median": float(np.median(ms)), "step_ms_p95": float(np.percentile(ms, 95)),
+        "triangles": run["triangles"], "singular_points": run["singular_points"], "step_ms_median": float(np.median(ms)), "step_ms_p95": float(np.percentile(ms, 95)),
         "topics": {t: i.message_count for t, i in topics.items()},
         "resimulated_frames": n_resim, "resimulation_identical": identical,
         "files": {"mcap": str(bag), "resim_mcap": str(resim), "rrd": str(rrd)},
@@ -131,7 +131,8 @@ def demo(out: Path, scenario: str = "two_corner_lift") -> dict:
     }
     print(f"paper_ros demo — scenario {summary['scenario']}")
     print(f"  script → simulation → recorder : {run['frames']} frames = {summary['sim_seconds']:.2f} s simulated "
-          f"in {t1 - t0:.2f} s; sheet {run['vertices']} vertices / {run['triangles']} triangles; "
+          f"in {t1 - t0:.2f} s; sheet {run['vertices']} vertices / {run['triangles']} triangles, "
+          f"{run['singular_points']} singular points; "
           f"step {summary['step_ms_median']:.2f} ms median, {summary['step_ms_p95']:.2f} ms p95")
     print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh byte-identical: "
           f"{'yes' if identical else 'NO'} ({t2 - t1:.2f} s)")

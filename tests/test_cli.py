@@ -1,8 +1,10 @@
 """The paper-ros command: each subcommand does what its help says, errors are clear."""
 from __future__ import annotations
 
+import re
 import subprocess
 
+from paper_ros.io.bag import BagReader
 from conftest import REPO, bin_path
 
 
@@ -13,7 +15,8 @@ def run(*args, timeout=120):
 
 def test_help_lists_every_subcommand():
     out = run("-h").stdout
-    for cmd in ("play", "record", "replay", "render", "info", "recover", "check", "teleop", "node", "demo"):
+    for cmd in ("play", "record", "replay", "render", "info", "recover", "check", "teleop", "node", "simulate",
+                "demo"):
         assert cmd in out
 
 
@@ -69,10 +72,27 @@ def test_demo_writes_its_outputs(tmp_path):
     assert r.returncode == 0, r.stderr
     for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd"):
         assert (tmp_path / "out" / f).stat().st_size > 0
-    assert "/paper/mesh byte-identical: yes" in r.stdout and "181 frames" in r.stdout
+    assert "/paper/mesh byte-identical: yes" in r.stdout and "169 frames" in r.stdout
+    singular = int(re.search(r"(\d+) singular points", r.stdout).group(1))
+    assert singular >= 1, "the demo is a crumpling session"
     v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(tmp_path / "out" / "demo.rrd")],
                        capture_output=True, text=True)
     assert v.returncode == 0, v.stderr
+    # The recording shows the geometric structure (Fig. 2.1), in 3D and in the pattern.
+    p = subprocess.run([bin_path("rerun"), "rrd", "print", str(tmp_path / "out" / "demo.rrd")],
+                       capture_output=True, text=True)
+    for entity in ("/world/sheet", "/world/rulings", "/world/singular", "/world/junctions", "/pattern/regions",
+                   "/pattern/rulings", "/pattern/singular"):
+        assert entity in p.stdout, entity
+
+
+def test_simulate_records_a_full_session(tmp_path):
+    bag = tmp_path / "s.mcap"
+    r = run("simulate", "cylinder_bend", "-o", bag, "--topics", "/paper/handles", "/paper/mesh")
+    assert r.returncode == 0, r.stderr
+    assert "cylinder_bend: 121 frames" in r.stdout and "0 singular points" in r.stdout
+    topics = BagReader(bag).topics()
+    assert {t: i.message_count for t, i in topics.items()} == {"/paper/handles": 121, "/paper/mesh": 121}
 
 
 def test_params_file_configures_a_node(tmp_path):

@@ -58,6 +58,8 @@ def bending_compression(sg: Structure, surf: SurfaceMap) -> np.ndarray:
     inside a triangle too coarse to follow (Sec. 2.4.2) — not the small
     membrane strain of the medium-stiffness physics."""
     ratio, vperp = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
+    if not np.any(ratio > 0.0):
+        return ratio, vperp       # nothing compressed: the membrane part can only lower it
     sp_ratio = surf.membrane_compression()
     cen = surf.centroids()
     tri, w = locate(cen, sg.uv, sg.flat_tris)
@@ -76,6 +78,9 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
     spacing = 1.0 / prm.rho_bound
     for _ in range(prm.max_remesh):
         if not len(sg.flat_tris):
+            break
+        raw, _ = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
+        if not np.any(raw > prm.eps_c):
             break
         ratio, vperp = bending_compression(sg, surf)
         keys = [tuple(sorted(map(int, t))) for t in sg.flat_tris]

@@ -55,6 +55,7 @@ class GeometricLayer:
         self.grip_vertex: dict = {}
         self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
         self.built_version = self.sg.version
+        self.serial = 0
         self.iso: IsometricProjection | None = None
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
                                   theta_low=cfg.theta_low)
@@ -136,6 +137,7 @@ class GeometricLayer:
         return rep
 
     def rebuild(self) -> PhysicalLayout:
+        self.serial += 1          # names this S_P for caches (never id(): addresses are reused)
         self.layout = build_physical(self.sg, self.cfg.rho_bound, self.cfg.rho_int)
         self.built_version = self.sg.version
         self.iso = None
@@ -185,9 +187,11 @@ class GeometricLayer:
         sg, m = self.sg, sheet.mesh
         T = sg.flat_tris
         X = sheet.X
-        cen = m.P[m.F].mean(axis=1)
-        tri, w = locate(cen, sg.uv, T)
-        inside = w.min(axis=1) > 1e-9
+        key = (sg.version, self.serial)
+        if getattr(self, "_plan_key", None) != key:      # the pattern map changes with topology only
+            tri, w = locate(m.P[m.F].mean(axis=1), sg.uv, T)
+            self._plan_key, self._plan = key, (tri, w.min(axis=1) > 1e-9)
+        tri, inside = self._plan
         nc = np.cross(sg.x[T[:, 1]] - sg.x[T[:, 0]], sg.x[T[:, 2]] - sg.x[T[:, 0]])
         nc /= np.linalg.norm(nc, axis=1, keepdims=True)
         ns = np.cross(X[m.F[:, 1]] - X[m.F[:, 0]], X[m.F[:, 2]] - X[m.F[:, 0]])

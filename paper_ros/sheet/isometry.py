@@ -27,13 +27,18 @@ class IsometricProjection:
         rows = np.repeat(np.arange(m), 2)
         # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a.
         self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, edges.ravel())), shape=(m, n))
-        self.DT = self.D.T.tocsr()
+        if n < 600:               # small meshes: dense products beat sparse call overhead
+            self.D = self.D.toarray()
+            self.DT = np.ascontiguousarray(self.D.T)
+        else:
+            self.DT = self.D.T.tocsr()
 
     def _factor(self, fixed: np.ndarray):
         key = fixed.tobytes()
         if key == self._key:
             return
-        A = (self.DT @ self.D).toarray()
+        A = self.DT @ self.D
+        A = A.toarray() if sp.issparse(A) else A
         free = np.nonzero(~fixed)[0]
         self._free = free
         self._fac = cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free)))

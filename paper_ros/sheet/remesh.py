@@ -35,10 +35,12 @@ class RulingTest:
 
     def __init__(self, sg: Structure, labels: np.ndarray, region: int, spacing: float):
         self.sg, self.labels, self.region, self.spacing = sg, labels, region, spacing
-        bnd = {edge_key(*e) for e in sg.boundary_edges()}
-        seg = sorted(sg.segments() - bnd)
-        self.seg = np.array(seg, np.int64).reshape(-1, 2)
-        self.obstacles = sg.interior_obstacles()
+
+        def inner_segments():
+            bnd = {edge_key(*e) for e in sg.boundary_edges()}
+            return np.array(sorted(sg.segments() - bnd), np.int64).reshape(-1, 2)
+        self.seg = sg._cached("inner_segments", inner_segments)
+        self.obstacles = sg._cached("obstacles", sg.interior_obstacles)
         T = sg.flat_tris
         self.tri_in_region = labels == region
         self._T = T

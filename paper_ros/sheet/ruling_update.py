@@ -96,6 +96,9 @@ def _aligned(sg, rulings, segs, tol):
         if kind == "point" and contains(sg.loop.poly, val, tol=-1e-9):
             new += sub          # apex inside the sheet: left to singular-point insertion
             continue
+        if _already_aligned(sg, sub, kind, val, tol):
+            new += sub
+            continue
         for k, (ra, rb) in enumerate(sub):
             if i0 + k == j:
                 new.append((ra, rb))
@@ -124,6 +127,20 @@ def _aligned(sg, rulings, segs, tol):
         if segments_cross(P[0], P[1], P[2][None], P[3][None])[0]:
             new[k + 1] = (a0, b1) if np.linalg.norm(P[0] - P[2]) < np.linalg.norm(P[1] - P[3]) else (a1, b0)
     return new if len(new) >= 2 else None
+
+
+def _already_aligned(sg, sub, kind, val, tol) -> bool:
+    """Would re-aiming move no endpoint by more than tol? (Endpoint shift ≈ half
+    the ruling's length × the sine of its angle to the target direction.)"""
+    r = np.array(sub)
+    pa, pb = sg.uv[r[:, 0]], sg.uv[r[:, 1]]
+    d = pb - pa
+    L = np.linalg.norm(d, axis=1)
+    mid = 0.5 * (pa + pb)
+    target = np.broadcast_to(val, mid.shape) if kind == "direction" else mid - val
+    target = target / np.maximum(np.linalg.norm(target, axis=1, keepdims=True), 1e-300)
+    sin = np.abs(d[:, 0] * target[:, 1] - d[:, 1] * target[:, 0]) / np.maximum(L, 1e-300)
+    return bool(np.all(0.5 * L * sin < tol))
 
 
 def _admissible(sg: Structure, c, new: list) -> bool:

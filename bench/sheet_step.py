@@ -1,0 +1,99 @@
+"""Benchmark: the whole sheet step (physics + S_G) per 1/60 s frame, JSON on the last line.
+
+For each thesis scenario in config/scenarios, run through the sheet core
+(paper_ros.core_run, no ROS): median and p95 of the whole step, the median
+of each stage — physics integration, collisions, remeshing (junctions,
+edge flips, compression and singular points, S_P rebuild), cone fitting,
+isometry; Table 2.5's columns — plus triangles (mean over frames),
+singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
+(Table 2.4: mean |l − l̄|/l̄ over the edges, share of edges compressed over
+1 %, both averaged over the frames). Target: whole step ≤ 3 ms median.
+
+    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...]
+
+The process pins itself to one core (the last one it may use).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from physics_step import pin_to_one_core  # noqa: E402
+
+from paper_ros.core_run import run_scenario, sheet_for  # noqa: E402
+from paper_ros.io.scenario import load_scenario  # noqa: E402
+from paper_ros.sheet.sheet import Sheet  # noqa: E402
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+DEFAULT = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
+           "newspaper", "free_play", "progressive_crumple"]
+STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",),
+          "remeshing_ms": ("junctions_ms", "remeshing_ms"), "cone_fitting_ms": ("cone_fitting_ms",),
+          "isometry_ms": ("isometry_ms",)}
+
+
+def run(name: str) -> dict:
+    sc = load_scenario(SCENARIOS / f"{name}.yaml")
+    sheet = sheet_for(sc)
+    total, stages, tris, iters = [], {k: [] for k in STAGES}, [], []
+
+    def on_frame(k, s, r):
+        if not r.ok:
+            raise RuntimeError(f"{name}: frame {k} failed: {r.reason}")
+        tris.append(len(s.mesh.F))
+        iters.append(r.newton_iterations)
+        for key, parts in STAGES.items():
+            stages[key].append(sum(r.stages_ms.get(p, 0.0) for p in parts))
+
+    # Time each step from the outside (set_handles included), frame by frame.
+    timeline_step = sheet.step
+
+    def timed_step(*a, **kw):
+        t0 = time.perf_counter()
+        r = timeline_step(*a, **kw)
+        total.append((time.perf_counter() - t0) * 1e3)
+        return r
+
+    sheet.step = timed_step
+    sheet, reports = run_scenario(sc, sheet=sheet, on_frame=on_frame)
+    c = np.array([r.c_mean for r in reports])
+    n = np.array([r.n_comp for r in reports])
+    return {
+        "scenario": name, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
+        "median_ms": round(float(np.median(total)), 3), "p95_ms": round(float(np.percentile(total, 95)), 3),
+        "stages": {k: round(float(np.median(v)), 3) for k, v in stages.items()},
+        "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
+        "remeshed_frames": int(sum(1 for r in reports if r.geometry and r.geometry.remeshed)),
+        "newton_iterations_mean": round(float(np.mean(iters)), 2),
+        "singular_points": int(len(sheet.layer.sg.singular())),
+        "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenarios", nargs="*", default=DEFAULT)
+    args = ap.parse_args()
+    core = pin_to_one_core()
+    Sheet.warm_up()
+    run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
+    results = [run(n) for n in args.scenarios]
+    for r in results:
+        print(f"{r['scenario']:>22}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
+              f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
+              f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}")
+    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+               "python": platform.python_version(), "threads": 1, "pinned_core": core}
+    print(json.dumps({"bench": "sheet_step", "machine": machine, "results": results}))
+
+
+if __name__ == "__main__":
+    main()
