@@ -13,7 +13,10 @@ step (self_contact.py) add their barrier to Φ, so no iterate takes a vertex
 through a face. At most ``iterations`` Newton steps
 are taken (an inexact implicit Euler: a step that has not met ``tolerance``
 by then is kept, as it still lowered Φ, and reported unconverged). Coulomb friction against the table is
-applied to the tangential velocity of touching vertices after the solve.
+a lagged friction potential inside the same minimisation (IPC, Li et al. 2020): for each vertex touching
+the table at the step's start, with normal force λ from the barrier there and tangential displacement
+u over the step, D = μ λ f₀(‖u‖), f₀ smoothing the stick/slip switch below ε_v h. Static friction then
+holds in positions too, and a sheet at rest on the table is at an equilibrium of the next solve.
 """
 from __future__ import annotations
 
@@ -56,17 +59,54 @@ class ImplicitEuler:
         self.pairs = np.zeros((0, 2), np.int64)   # self-contact pairs tracked this step (self_contact.py)
         self.sides = np.zeros(0)
         self.blocks = np.zeros((n, 3, 3))
+        self.fr_idx = np.zeros(0, np.int64)      # table-friction vertices of the current step
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
         e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
                            p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian,
                            self.vals, self.held)
-        if len(self.pairs):
+        if len(self.pairs) or len(self.fr_idx):
             self.blocks[:] = 0.0
+        if len(self.pairs):
             e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
                                grad, self.blocks)
+        if len(self.fr_idx):
+            e += self._friction_terms(X, grad, want_hessian)
         return e, grad
+
+    def _setup_friction(self, X0, fixed, h):
+        """Lagged normal forces λ = −b′(d) of the vertices touching the table at the step's start."""
+        p = self.p
+        self.fr_idx = np.zeros(0, np.int64)
+        if not (p["table"] and p["friction"] > 0):
+            return
+        d = X0[:, 2] - p["ztable"]
+        touch = np.nonzero((d < p["dhat"]) & (d > 0) & ~fixed)[0]
+        if not len(touch):
+            return
+        dd, dh, k = d[touch], p["dhat"], p["kc"]
+        r = dd - dh
+        lam = k * (2.0 * r * np.log(dd / dh) + r * r / dd)
+        self.fr_idx, self.fr_lam, self.fr_x0 = touch, p["friction"] * lam, X0[touch, :2].copy()
+        self.fr_eps = p.get("friction_eps_v", 1e-3) * h
+
+    def _friction_terms(self, X, grad, want_hessian) -> float:
+        """D = Σ μλ f₀(‖u‖), f₀′ = f₁, f₁(y) = 2y/ε − y²/ε² below ε = ε_v h, 1 above (IPC)."""
+        u = X[self.fr_idx, :2] - self.fr_x0
+        y = np.linalg.norm(u, axis=1)
+        eps = self.fr_eps
+        small = y < eps
+        f0 = np.where(small, -y ** 3 / (3 * eps * eps) + y * y / eps + eps / 3.0, y)
+        f1_over_y = np.where(small, 2.0 / eps - y / (eps * eps), 1.0 / np.maximum(y, 1e-300))
+        g = (self.fr_lam * f1_over_y)[:, None] * u
+        grad[self.fr_idx, :2] += g
+        if want_hessian:
+            # PSD part: (f₁/y) on the tangent plane (the slip direction's f₁′ term is ≥ 0 below ε, 0 above).
+            w = self.fr_lam * f1_over_y
+            self.blocks[self.fr_idx, 0, 0] += w
+            self.blocks[self.fr_idx, 1, 1] += w
+        return float(np.sum(self.fr_lam * f0))
 
     def _pair_energy(self, X, k):
         grad = np.zeros_like(X)
@@ -90,6 +130,7 @@ class ImplicitEuler:
         c = p["damping"]
         w = (1.0 + c * h) / (h * h)
         self.held = fixed
+        self._setup_friction(X0, fixed, h)
         Xt = X0 + h * V0 / (1.0 + c * h)
         X = np.where(fixed[:, None], targets, Xt)
         # Keep the initial guess strictly above the table (the barrier is infinite at it).
@@ -115,7 +156,8 @@ class ImplicitEuler:
                 it -= 1
                 break
             try:
-                dx = self.system.solve(self.vals, diag, fixed3, -g, self.blocks if len(self.pairs) else None)
+                dx = self.system.solve(self.vals, diag, fixed3, -g,
+                                       self.blocks if len(self.pairs) or len(self.fr_idx) else None)
             except np.linalg.LinAlgError as exc:  # not positive definite
                 return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
             if not np.all(np.isfinite(dx)):
@@ -140,27 +182,5 @@ class ImplicitEuler:
         if not np.all(np.isfinite(X)):
             return StepResult(False, X0, V0, it, phi, "non-finite positions")
         V = (X - X0) / h
-        if p["table"] and p["friction"] > 0:
-            X, V = self._table_friction(X0, X, V, fixed, h)
         e, _ = self._energy(X, False)
         return StepResult(True, X, V, it, e, "", converged)
-
-    def _table_friction(self, X0, X, V, fixed, h):
-        """Coulomb friction: the barrier's normal force bounds the tangential impulse."""
-        p = self.p
-        d = X[:, 2] - p["ztable"]
-        touch = (d < p["dhat"]) & ~fixed
-        if not np.any(touch):
-            return X, V
-        dd, dh, k = d[touch], p["dhat"], p["kc"]
-        r = dd - dh
-        fn = k * (2.0 * r * np.log(dd / dh) + r * r / dd)  # −b'(d) ≥ 0
-        vt = V[touch, :2]
-        speed = np.linalg.norm(vt, axis=1)
-        dv = p["friction"] * fn * h / self.mesh.mass[touch]
-        scale = np.where(speed > dv, 1.0 - dv / np.maximum(speed, 1e-300), 0.0)
-        V = V.copy()
-        V[touch, :2] = vt * scale[:, None]
-        X = X.copy()
-        X[touch, :2] = X0[touch, :2] + h * V[touch, :2]
-        return X, V

@@ -131,11 +131,20 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     allowed = (c.apex,) if c.apex >= 0 else ()
     if not test(pa, pb, allowed):
         return False
-    # Nothing interior (singular point, grip) may be swept into C between r0 and the new ruling.
+    # Nothing interior (singular point, grip) may be swept into C between r0 and the new
+    # ruling, nor a crease or another region: the swept area lies in the one flat region.
     swept = np.array([sg.uv[r0[0]], sg.uv[r0[1]], pb, pa])
     obs = [o for o in sg.interior_obstacles() if o not in allowed and o not in r0]
     if any(point_in_polygon(sg.uv[o], swept) for o in obs):
         return False
+    cen = swept.mean(axis=0)
+    probes = np.vstack([cen[None], 0.5 * (swept + cen)])
+    ptri, pw = locate(probes, sg.uv, sg.flat_tris)
+    if pw.min() <= 1e-9 or np.any(labels[ptri] != labels[tri[0]]):
+        return False
+    for e in sg.creases | sg.sharp:
+        if point_in_polygon(sg.uv[list(e)].mean(axis=0), swept):
+            return False
     # Opposite-region rule (Fig. 2.16): a junction point shared with another region beyond F.
     theta_opp = _opposite_angle(sg, surf, c, r0)
     if theta_opp is not None and theta_cf <= theta_opp:
