@@ -1,0 +1,84 @@
+"""Pieces of the geometric layer on hand-made input: the stretch tensor, edge
+flips, the isometric projection, the S_P built from S_G."""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.compression import edge_compression, flip_edges, stretch_analysis
+from paper_ros.sheet.isometry import IsometricProjection
+from paper_ros.sheet.mesh import build_mesh
+from paper_ros.sheet.outline import rectangle
+from paper_ros.sheet.physical_builder import build_physical
+from paper_ros.sheet.physical_mesh import PhysicalMesh
+from paper_ros.sheet.structure import BOUNDARY, Structure
+from paper_ros.sheet.topology import build_topology
+
+
+def test_stretch_tensor_gives_the_compression_ratio_and_the_direction_of_minimal_compression():
+    uv = np.array([[0.0, 0.0], [0.03, 0.0], [0.01, 0.02]])
+    T = np.array([[0, 1, 2]])
+    c = np.cos(0.7), np.sin(0.7)
+    # 4 % shorter along u, unchanged along v, then a rigid rotation out of the plane.
+    x = np.c_[0.96 * uv[:, 0], uv[:, 1], np.zeros(3)]
+    R = np.array([[c[0], 0.0, -c[1]], [0.0, 1.0, 0.0], [c[1], 0.0, c[0]]])
+    ratio, vperp = stretch_analysis(uv, x @ R.T, T)
+    assert abs(ratio[0] - 0.04) < 1e-12
+    assert abs(abs(vperp[0] @ [0.0, 1.0]) - 1.0) < 1e-12
+
+
+def test_a_compressed_edge_is_flipped_when_the_other_diagonal_is_not():
+    sg = Structure.initial(rectangle(0.1, 0.1), 10.0, 0.0)     # the 4 corners only: two triangles
+    assert len(sg.flat_tris) == 2
+    E, _ = sg.flat_edge_dihedrals()
+    a, b = E[0, :2]
+    c, d = [int(v) for v in range(4) if v not in (a, b)]
+    # Bring the ends of the shared diagonal 1 % closer in 3D, keep the other diagonal's length.
+    mid = 0.5 * (sg.x[a] + sg.x[b])
+    sg.x[a] = mid + 0.99 * (sg.x[a] - mid)
+    sg.x[b] = mid + 0.99 * (sg.x[b] - mid)
+    assert edge_compression(sg.uv, sg.x, a, b) > 0.001 and edge_compression(sg.uv, sg.x, c, d) <= 0.001
+    assert flip_edges(sg, sg.flat_regions(), 0.001) == 1
+    E, _ = sg.flat_edge_dihedrals()
+    assert {int(E[0, 0]), int(E[0, 1])} == {c, d}
+
+
+def test_isometric_projection_restores_lengths_with_handles_fixed_and_little_displacement():
+    P, F = build_mesh(rectangle(0.1, 0.1), 120.0, 6000.0)
+    topo = build_topology(F, len(P))
+    rest = np.linalg.norm(P[topo.edges[:, 1]] - P[topo.edges[:, 0]], axis=1)
+    rng = np.random.default_rng(3)
+    X = np.c_[P, np.zeros(len(P))] + rng.normal(0.0, 2e-4, (len(P), 3))
+    fixed = np.zeros(len(P), bool)
+    fixed[[0, 5]] = True
+
+    def c_mean(Y):
+        return float(np.mean(np.abs(np.linalg.norm(Y[topo.edges[:, 1]] - Y[topo.edges[:, 0]], axis=1) / rest - 1)))
+
+    before = c_mean(X)
+    Y = IsometricProjection(topo.edges, rest, len(P), 1e-2).project(X, fixed, 10)
+    assert np.array_equal(Y[fixed], X[fixed])
+    assert c_mean(Y) < 0.2 * before
+    assert float(np.mean(np.linalg.norm(Y - X, axis=1))) < 5e-4
+
+
+def test_curved_quads_are_split_at_their_barycentre_and_rulings_stay_single_edges():
+    sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
+    ids = []
+    for x in (0.04, 0.05, 0.06):
+        ids.append((sg.add_vertex(np.array([x, 0.0]), np.zeros(3), BOUNDARY),
+                    sg.add_vertex(np.array([x, 0.1]), np.zeros(3), BOUNDARY)))
+    sg.new_curved(ids)
+    sg.retriangulate()
+    L = build_physical(sg, 120.0, 6000.0)
+    mesh = PhysicalMesh.build(L.P, L.F, 0.08, 1e-4)
+    edges = {tuple(e) for e in mesh.topo.edges.tolist()}
+    for a, b in ids:
+        assert (min(a, b), max(a, b)) in edges               # one S_P edge per ruling
+    for fi in range(2):                                      # each quad: 4 triangles around one new vertex
+        tris = L.F[L.face == fi]
+        assert len(tris) == 4
+        centre = set.intersection(*(set(t.tolist()) for t in tris))
+        (c,) = centre
+        quad = [ids[fi][0], ids[fi + 1][0], ids[fi + 1][1], ids[fi][1]]
+        assert np.allclose(L.P[c], L.P[quad].mean(axis=0))
+    assert abs(mesh.area.sum() - 0.01) < 1e-12
