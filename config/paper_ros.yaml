@@ -61,6 +61,7 @@ paper_simulation:
     geometric: true
     rho_coarse: 30.0
     max_remesh: 4
+    ruling_compression: 0.005
     align_tolerance: 0.2
     isometry_iterations: 4
     isometry_weight: 0.01

@@ -36,6 +36,7 @@ class SheetConfig:
     geometric: bool = True
     rho_coarse: float = 30.0          # S_G boundary vertices per metre at start (12 on a 10 cm square, Sec. 2.6.1)
     max_remesh: int = 4               # new regions per frame at most (treat_compression loop)
+    ruling_compression: float = 0.005  # a ruling S_P shortens by more gives way (released or a singular point)
     align_tolerance: float = 0.2      # ruling endpoints move when off by more than this × 1/rho_bound
     isometry_iterations: int = 4      # two-phase projection rounds per frame (0: off)
     isometry_weight: float = 1e-2     # μ, pull towards the input positions (minimal displacement)
@@ -98,7 +99,7 @@ class SheetConfig:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
         for k in ("damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high",
-                  "rho_coarse", "align_tolerance", "isometry_weight"):
+                  "rho_coarse", "align_tolerance", "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
         if self.max_remesh < 0 or self.isometry_iterations < 0:

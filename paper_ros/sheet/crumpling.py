@@ -36,6 +36,7 @@ class CrumpleParams:
     conflict_angle: float = 0.5
     max_new_singular: int = 1       # per frame: Algorithm 1 treats each flat region once a frame
     theta_low: float = 0.001
+    ruling_compression: float = 0.005
 
 
 class Deferred(RemeshFailed):
@@ -115,7 +116,7 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
 
 
 def treat_ruling_compression(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, log: CrumpleLog) -> None:
-    """A strongly bent ruling (dihedral > θ0) that S_P shortens by more than ε_c
+    """A strongly bent ruling (dihedral > θ0) that S_P shortens by more than ``ruling_compression``
     buckles: a singular point appears on it, drawn by the law of Sec. 2.4.3
     (uniform along e_sing, normal across), and the rulings beyond it converge
     to it (insert_in_curved with e_lim = e_sing). Rulings are straight lines
@@ -133,7 +134,7 @@ def treat_ruling_compression(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleP
                     continue
                 rest = float(np.linalg.norm(sg.uv[b] - sg.uv[a]))
                 comp = (rest - float(np.linalg.norm(surf.X[b] - surf.X[a]))) / rest
-                if comp > prm.eps_c and (best is None or comp > best[0]):
+                if comp > prm.ruling_compression and (best is None or comp > best[0]):
                     best = (comp, ci, k)
         if best is None or failed_ruling(sg, best):
             return

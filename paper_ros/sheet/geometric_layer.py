@@ -58,7 +58,7 @@ class GeometricLayer:
         self.serial = 0
         self.iso: IsometricProjection | None = None
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
-                                  theta_low=cfg.theta_low)
+                                  theta_low=cfg.theta_low, ruling_compression=cfg.ruling_compression)
 
     # ---------------------------------------------------------------- grips
     def add_grip(self, hid: str, uv: np.ndarray, x: np.ndarray) -> bool:
@@ -106,7 +106,7 @@ class GeometricLayer:
         surf = SurfaceMap.of(mesh, sheet.X, sheet.V, sg.loop)
         self._update_folds(sheet, surf)
         rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound,
-                                                   eps_c=cfg.eps_c, theta0=cfg.theta0)
+                                                   eps_c=cfg.ruling_compression, theta0=cfg.theta0)
         t1 = time.perf_counter()
         eps_b = cfg.eps_blaschke_frac * cfg.l_paper
         rep.events["cones"] = update_rulings(sg, surf, eps_b, cfg.rho_bound, cfg.align_tolerance / cfg.rho_bound)

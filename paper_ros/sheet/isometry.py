@@ -44,8 +44,11 @@ class IsometricProjection:
         self._fac = cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free)))
         self._key = key
 
-    def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4) -> np.ndarray:
-        """Positions with edge lengths closer to the pattern's; fixed rows unchanged."""
+    def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4, tol: float = 1e-4) -> np.ndarray:
+        """Positions with edge lengths closer to the pattern's; fixed rows unchanged.
+        Stops early once every edge is within ``tol`` (relative) of its length."""
+        if self._worst(X) < tol:
+            return X.copy()
         self._factor(fixed)
         free = self._free
         X0 = X
@@ -58,4 +61,10 @@ class IsometricProjection:
             t = d * (self.rest / np.maximum(np.linalg.norm(d, axis=1), 1e-300))[:, None]
             b = (self.DT @ t)[free] - lap_fixed + self.mu * X0[free]
             X[free] = cho_solve(self._fac, b)
+            if self._worst(X) < tol:
+                break
         return X
+
+    def _worst(self, X: np.ndarray) -> float:
+        d = self.D @ X
+        return float(np.max(np.abs(np.linalg.norm(d, axis=1) / self.rest - 1.0))) if len(d) else 0.0
