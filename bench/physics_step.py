@@ -1,6 +1,8 @@
 """Benchmark: the physics stage (S_P) per 1/60 s frame, JSON on the last line.
 
-Scenario "two_edge_compression": a 10 cm printer-paper sheet held along two
+Physics alone (geometric=False: a fixed S_P, the layer issue 3 benchmarks; the
+whole hybrid step is bench/sheet_step.py). Scenario "two_edge_compression":
+a 10 cm printer-paper sheet held along two
 opposite edges (a handle on every boundary vertex of each), which come 10 %
 closer over 1.5 s and are held 0.5 s; gravity and the table on. Run at the
 thesis' mesh scale (~150 triangles, default densities) and on a dense mesh
@@ -85,8 +87,9 @@ def main() -> None:
     args = ap.parse_args()
     core = pin_to_one_core()
     results = [
-        run("two_edge_compression_thesis_scale", SheetConfig(), args.frames),
-        run("two_edge_compression_dense", SheetConfig(rho_bound=300.0, rho_int=85000.0), args.frames),
+        run("two_edge_compression_thesis_scale", SheetConfig(geometric=False), args.frames),
+        run("two_edge_compression_dense", SheetConfig(geometric=False, rho_bound=300.0, rho_int=85000.0),
+            args.frames),
     ]
     for r in results:
         print(f"{r['scenario']:>36}: {r['triangles']:5d} triangles  median {r['median_ms']:8.3f} ms  "

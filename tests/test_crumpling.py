@@ -326,3 +326,25 @@ def test_a_pre_set_crease_is_a_damaged_folded_edge():
 def test_the_other_thesis_scenarios_run_with_every_invariant_holding(name):
     sheet, reports = run(name, frames=150)
     assert all(r.ok for r in reports)
+
+
+def test_a_failing_geometric_step_is_survived_and_the_structure_restored(monkeypatch):
+    import paper_ros.sheet.geometric_layer as gl
+
+    sc = load_scenario(SCENARIOS / "first_sharp_feature.yaml")
+    sheet, _ = run_scenario(sc, frames=95, debug_invariants=True)
+    real = gl.treat_compression
+
+    def broken(*a, **kw):
+        a[0].curved.append(a[0].curved[0])          # corrupt S_G (a region twice), then fail
+        raise ZeroDivisionError("injected")
+
+    monkeypatch.setattr(gl, "treat_compression", broken)
+    sheet, reports = run_scenario(sc, sheet=sheet, start=95, frames=98)
+    assert all(r.ok for r in reports) and "geometric layer skipped this frame" in reports[0].reason
+    from paper_ros.sheet.invariants import check_invariants
+    check_invariants(sheet)                                  # the last good S_G is back, S_P matches it
+    monkeypatch.setattr(gl, "treat_compression", real)
+    sheet, reports = run_scenario(sc, sheet=sheet, start=98, frames=110,
+                                  on_frame=lambda k, s, r: check_invariants(s))
+    assert all(r.ok and r.geometry and "error" not in r.geometry.events for r in reports)

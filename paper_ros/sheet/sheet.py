@@ -270,7 +270,10 @@ class Sheet:
         reason, iters, energy, ok = "", 0, 0.0, False
         n_sub = self.cfg.substeps
         for attempt in range(self.cfg.max_substep_halvings + 1):
-            ok, X, V, iters, energy, reason, converged = self._integrate(X0, V0, dt, n_sub, held)
+            try:
+                ok, X, V, iters, energy, reason, converged = self._integrate(X0, V0, dt, n_sub, held)
+            except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:   # a degenerate state
+                ok, X, V, iters, energy, reason, converged = False, X0, V0, 0, 0.0, f"solver error: {exc}", False
             if ok:
                 break
             n_sub *= 2
@@ -285,7 +288,12 @@ class Sheet:
             self._prev_targets[hid] = self.handles[hid].position.copy()
         geo = None
         if ok and self.layer is not None:
-            geo = self.layer.step(self, self.rng)
+            try:
+                geo = self.layer.step(self, self.rng)
+                self._keep_structure()
+            except Exception as exc:  # noqa: BLE001 — a geometric-layer bug must not stop the simulation
+                geo = self._recover_structure(exc)
+                reason = f"geometric layer skipped this frame: {type(exc).__name__}: {exc}"
             if geo.remeshed and self.cfg.self_collision:
                 self_contacts = self._contacts_now()
             if self.cfg.debug_invariants:
@@ -335,6 +343,30 @@ class Sheet:
             return 0.0
         disp = float(np.max(np.linalg.norm(X[held_vertices] - X0[held_vertices], axis=1)))
         return self.material.stretch_stiffness * self.cfg.stretch_scale * disp * disp * 10.0
+
+    def _keep_structure(self) -> None:
+        """Snapshot S_G when it changed (to fall back on if a later geometric step fails)."""
+        import copy
+
+        layer = self.layer
+        if getattr(self, "_sg_snapshot_version", None) != layer.sg.version:
+            self._sg_snapshot = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
+            self._sg_snapshot_version = layer.sg.version
+
+    def _recover_structure(self, exc: Exception):
+        """Back to the last good S_G, placed on the current surface, and S_P rebuilt from it."""
+        import copy
+
+        from paper_ros.sheet.geometric_layer import GeometryReport
+
+        layer = self.layer
+        snap = getattr(self, "_sg_snapshot", None)
+        if snap is not None:
+            layer.sg, layer.grip_vertex = copy.deepcopy(snap[0]), dict(snap[1])
+            layer.sg.x = np.array([self._x_at(uv) for uv in layer.sg.uv])
+            layer.sg.touch()
+            self.apply_layout(layer.rebuild())
+        return GeometryReport(events={"error": f"{type(exc).__name__}: {exc}"}, remeshed=snap is not None)
 
     def _contacts_now(self) -> np.ndarray:
         """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
