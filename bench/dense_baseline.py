@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -25,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from physics_step import pin_to_one_core  # noqa: E402
+from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
@@ -84,9 +82,7 @@ def main() -> None:
         print(f"{name:>22}: ours {r['triangles']} tris {r['median_ms']:.2f} ms, sharpest {r['sharpness_rad']} rad | "
               f"dense {r['dense_triangles']} tris {r['dense_median_ms']:.1f} ms, sharpest "
               f"{r['dense_sharpness_rad']} rad | speed_ratio {r['speed_ratio']}")
-    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-               "python": platform.python_version(), "threads": 1, "pinned_core": core}
-    print(json.dumps({"bench": "dense_baseline", "machine": machine, "results": results}))
+    print(json.dumps({"bench": "dense_baseline", "machine": machine(core), "results": results}))
 
 
 if __name__ == "__main__":

@@ -74,6 +74,12 @@ def run(name: str, cfg: SheetConfig, frames: int) -> dict:
     }
 
 
+def machine(core: int) -> dict:
+    """The "machine" record of the benchmark convention (design.md)."""
+    return {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+            "python": platform.python_version(), "threads": 1, "pinned_core": core}
+
+
 def pin_to_one_core() -> int:
     """Run on one core, as the target states (the figure is per core)."""
     core = max(os.sched_getaffinity(0))
@@ -95,9 +101,7 @@ def main() -> None:
         print(f"{r['scenario']:>36}: {r['triangles']:5d} triangles  median {r['median_ms']:8.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  physics {r['stages']['physics_ms']:.3f} ms  "
               f"Newton {r['newton_iterations_mean']}  c_mean {r['c_mean_pct']} %")
-    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-               "python": platform.python_version(), "threads": 1, "pinned_core": core}
-    print(json.dumps({"bench": "physics_step", "machine": machine, "results": results}))
+    print(json.dumps({"bench": "physics_step", "machine": machine(core), "results": results}))
 
 
 if __name__ == "__main__":

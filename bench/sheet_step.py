@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -26,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from physics_step import pin_to_one_core  # noqa: E402
+from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
@@ -90,9 +88,7 @@ def main() -> None:
         print(f"{r['scenario']:>22}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
               f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}")
-    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-               "python": platform.python_version(), "threads": 1, "pinned_core": core}
-    print(json.dumps({"bench": "sheet_step", "machine": machine, "results": results}))
+    print(json.dumps({"bench": "sheet_step", "machine": machine(core), "results": results}))
 
 
 if __name__ == "__main__":

@@ -52,13 +52,13 @@ class CrumpleLog:
     skipped: int = 0
 
 
-def bending_compression(sg: Structure, surf: SurfaceMap) -> np.ndarray:
+def bending_compression(sg: Structure, surf: SurfaceMap, raw=None) -> tuple[np.ndarray, np.ndarray]:
     """Compression ratio of each flat S_G triangle that S_P does not share:
     the coarse ratio minus the largest in-plane compression of the S_P
     triangles inside it. What is left is chord shortening — the surface bends
     inside a triangle too coarse to follow (Sec. 2.4.2) — not the small
     membrane strain of the medium-stiffness physics."""
-    ratio, vperp = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
+    ratio, vperp = raw if raw is not None else stretch_analysis(sg.uv, sg.x, sg.flat_tris)
     if not np.any(ratio > 0.0):
         return ratio, vperp       # nothing compressed: the membrane part can only lower it
     sp_ratio = surf.membrane_compression()
@@ -80,10 +80,10 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
     for _ in range(prm.max_remesh):
         if not len(sg.flat_tris):
             break
-        raw, _ = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
-        if not np.any(raw > prm.eps_c):
+        raw = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
+        if not np.any(raw[0] > prm.eps_c):
             break
-        ratio, vperp = bending_compression(sg, surf)
+        ratio, vperp = bending_compression(sg, surf, raw)
         keys = [tuple(sorted(map(int, t))) for t in sg.flat_tris]
         room = _inradius(sg.uv, sg.flat_tris) >= 0.25 * spacing
         ok = np.array([r > prm.eps_c and r > 1.5 * failed.get(k, 0.0) for r, k in zip(ratio, keys)]) & room

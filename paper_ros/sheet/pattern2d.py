@@ -113,6 +113,16 @@ def locate(points: np.ndarray, V: np.ndarray, F: np.ndarray, tol: float = 1e-9) 
     return tri, w
 
 
+def inside_triangles(p: np.ndarray, uv: np.ndarray, T: np.ndarray, eps: float) -> np.ndarray:
+    """(k,) mask: is point p[i] inside triangle T[i] (vertex indices into uv), every
+    barycentric weight above eps (eps < 0 lets points on the border in)?"""
+    a, b, c = uv[T[:, 0]], uv[T[:, 1]], uv[T[:, 2]]
+    det = cross2(b - a, c - a)
+    w1 = cross2(p - a, c - a) / det
+    w2 = cross2(b - a, p - a) / det
+    return (w1 > eps) & (w2 > eps) & (1 - w1 - w2 > eps)
+
+
 def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
     """Even-odd test, strict interior (points on the border may go either way)."""
     a, b = poly, np.roll(poly, -1, axis=0)

@@ -21,7 +21,7 @@ import numpy as np
 import triangle
 
 from paper_ros.sheet.mesh import hex_lattice
-from paper_ros.sheet.pattern2d import OutlineLoop, locate, point_segment_distance
+from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate, point_segment_distance
 from paper_ros.sheet.structure import Structure, _ccw
 
 
@@ -84,7 +84,7 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
     if len(lat) and len(sg.flat_tris):
         spacing_ = math.sqrt(2.0 / (math.sqrt(3.0) * rho_int))
         tri, w = locate(lat, sg.uv, sg.flat_tris)
-        inside = _strictly_inside(lat, sg.uv, sg.flat_tris[tri], 1e-9)
+        inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
         keep = inside.copy()
         edge_pts = np.vstack(pts)
         for a, b in set(map(tuple, segs)):
@@ -112,18 +112,6 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
     else:
         face = -np.ones(len(F), np.int64)
     return PhysicalLayout(P, F.astype(np.int32), face, np.array([k for k, _ in faces], np.int64))
-
-
-def _strictly_inside(p, uv, T, eps):
-    a, b, c = uv[T[:, 0]], uv[T[:, 1]], uv[T[:, 2]]
-
-    def cr(u, v):
-        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-
-    det = cr(b - a, c - a)
-    w1 = cr(p - a, c - a) / det
-    w2 = cr(b - a, p - a) / det
-    return (w1 > eps) & (w2 > eps) & (1 - w1 - w2 > eps)
 
 
 def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.ndarray,

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import locate, point_in_polygon, point_segment_distance, segments_cross
+from paper_ros.sheet.pattern2d import inside_triangles, locate, point_in_polygon, point_segment_distance, segments_cross
 from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.surface_map import SurfaceMap
 
@@ -65,19 +65,7 @@ class RulingTest:
         tri, _ = locate(pts, sg.uv, self._T)
         if not self.tri_in_region[tri].all():
             return False
-        return bool(_inside(pts, sg.uv, self._T[tri]).all())
-
-
-def _inside(p, uv, T, eps=-1e-9):
-    a, b, c = uv[T[:, 0]], uv[T[:, 1]], uv[T[:, 2]]
-
-    def cr(u, v):
-        return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-
-    det = cr(b - a, c - a)
-    w1 = cr(p - a, c - a) / det
-    w2 = cr(b - a, p - a) / det
-    return (w1 > eps) & (w2 > eps) & (1 - w1 - w2 > eps)
+        return bool(inside_triangles(pts, sg.uv, self._T[tri], -1e-9).all())
 
 
 def boundary_vertex(sg: Structure, p: np.ndarray, surf: SurfaceMap, snap: float) -> int:
