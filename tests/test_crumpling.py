@@ -70,6 +70,13 @@ def add_rulings(sg, xs) -> None:
     sg.retriangulate()
 
 
+def facing(sg, tri, v) -> np.ndarray:
+    """Unit pattern direction normal to the edge of ``tri`` opposite vertex v."""
+    a, b = [int(x) for x in tri if x != v]
+    e = sg.uv[b] - sg.uv[a]
+    return np.array([-e[1], e[0]]) / np.linalg.norm(e)
+
+
 def kinds(strip):
     return sorted(b.kind for b in strip.borders)
 
@@ -116,9 +123,7 @@ def test_a_singular_vertex_opposite_the_most_transverse_edge_is_a_border():
     around = [t for t, tri in enumerate(sg.flat_tris) if v in tri]
     assert around
     for t in around:
-        a, b = [int(x) for x in sg.flat_tris[t] if x != v]
-        e = sg.uv[b] - sg.uv[a]
-        vperp = np.array([-e[1], e[0]]) / np.linalg.norm(e)      # the opposite edge is fully transverse
+        vperp = facing(sg, sg.flat_tris[t], v)                 # the opposite edge is fully transverse
         strip = propagate(sg, sg.flat_regions(), t, vperp)
         assert any(bd.kind == "singular" and bd.vertex == v for bd in strip.borders)
 
@@ -149,9 +154,7 @@ def test_a_boundary_and_a_singular_point_give_conical_rulings():
     for t, tri in enumerate(sg.flat_tris):
         if v not in tri:
             continue
-        a, b = [int(x) for x in tri if x != v]
-        e = sg.uv[b] - sg.uv[a]
-        vperp = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        vperp = facing(sg, tri, v)
         trial = copy.deepcopy(sg)
         try:
             case, borders, new = remesh_from(trial, surface(s), np.random.default_rng(0), params(cfg), t,
@@ -178,9 +181,7 @@ def test_two_singular_borders_give_a_degenerate_edge():
     for t, tri in enumerate(sg.flat_tris):
         if v not in tri or sg.uv[tri].mean(axis=0)[0] < 0.03:
             continue
-        a, b = [int(x) for x in tri if x != v]
-        e = sg.uv[b] - sg.uv[a]
-        vperp = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        vperp = facing(sg, tri, v)
         strip = propagate(sg, sg.flat_regions(), t, vperp, lambda e: True)
         if strip is not None and kinds(strip) == ["flat", "singular"]:
             found = (t, vperp)

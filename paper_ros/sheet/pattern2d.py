@@ -35,9 +35,6 @@ class OutlineLoop:
         i = int(np.argmin(d))
         return float(np.mod(self.cum[i] + t[i] * self.seg_len[i], self.perimeter)), float(d[i])
 
-    def corner_params(self) -> np.ndarray:
-        return self.cum[:-1].copy()
-
     def arc(self, s0: float, s1: float) -> float:
         """Length of the ccw arc from s0 to s1."""
         return float(np.mod(s1 - s0, self.perimeter))

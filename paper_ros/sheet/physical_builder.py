@@ -115,15 +115,13 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
 
 
 def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.ndarray,
-             new_P: np.ndarray, loop: OutlineLoop, boundary_loop: np.ndarray,
-             known: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+             new_P: np.ndarray, loop: OutlineLoop, boundary_loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """3D positions and velocities for the vertices of a new S_P.
 
     A vertex at the pattern position of an old one keeps its state; a new
     boundary vertex is placed by cubic (Catmull–Rom) interpolation along the
     old S_P boundary curve (Sec. 2.4.2); an interior one by barycentric
-    interpolation in the old triangle containing it. ``known`` maps new
-    vertex indices to (x, v) already decided (S_G vertices).
+    interpolation in the old triangle containing it.
     """
     X = np.zeros((len(new_P), 3))
     V = np.zeros((len(new_P), 3))
@@ -134,9 +132,6 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
         j = key.get(tuple(np.round(p, 10)))
         if j is not None:
             X[i], V[i], done[i] = old_X[j], old_V[j], True
-    if known:
-        for i, (x, v) in known.items():
-            X[i], V[i], done[i] = x, v, True
     rest = np.nonzero(~done)[0]
     if not len(rest):
         return X, V

@@ -349,10 +349,6 @@ def _ccw(uv: np.ndarray, T: np.ndarray) -> np.ndarray:
     return T
 
 
-def spacing(rho_bound: float) -> float:
-    return 1.0 / rho_bound
-
-
 def n_rulings(length: float, rho_bound: float) -> int:
     """Rulings across a span of boundary so the samples keep ρ_bound (≥ 2: the two borders)."""
     return max(2, int(math.ceil(length * rho_bound - 1e-9)) + 1)
