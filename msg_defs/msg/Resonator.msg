@@ -9,7 +9,8 @@ float64 l_r
 float64 l_c
 
 # Centre and unit normal of the resonator (world frame), used by the dipole
-# spatialization (Sec. 4.3.4), and its size a (metres, ~sqrt(area)).
+# spatialization (Sec. 4.3.4), and its size a: the radius of the disk of
+# equal area, sqrt(area / pi) (metres; the disk radius of Eq. 4.1).
 geometry_msgs/Point center
 geometry_msgs/Vector3 normal
 float64 size

@@ -4,7 +4,8 @@ uint8 KIND_FRICTION = 1
 uint8 KIND_TEAR = 2
 uint8 kind
 
-# Crumple: sum of curvature changes; friction: mean sliding speed (m/s);
+# Crumple: sum of the mean-curvature changes |dH| over the event's grid nodes,
+# each times its grid cell's area (metres); friction: mean sliding speed (m/s);
 # tear: length torn this frame (metres). Non-negative.
 float64 amplitude
 

@@ -1,4 +1,4 @@
-"""Simulation node: /paper/handles in; /paper/mesh and /paper/markers out.
+"""Simulation node: /paper/handles in; /paper/mesh, /paper/markers and /paper/sound_events out.
 
 Steps the sheet core (paper_ros.sheet) once per frame: at ``rate`` Hz with
 the newest handle poses (timer mode; skipped handle messages are counted),
@@ -13,6 +13,12 @@ values, positions beyond ``workspace_bound`` (m) of the origin, handle jumps
 faster than ``max_handle_speed`` (m/s), duplicate ids, grips outside the
 sheet, a frame_id other than ``frame_id``, stamps older than the last
 accepted. A rejected message changes nothing; the node keeps stepping.
+
+Sound (Ch. 4): each frame's crumpling, friction and tear events with their
+resonators go out on /paper/sound_events — every frame, empty when nothing
+sounds, so the audio node's stream follows simulation time. The detection
+fields of SoundConfig (``sound``, ``grid_spacing``, ``crumple_threshold``,
+``friction_min_speed``, ``a_max``) are ROS parameters of this node.
 """
 from __future__ import annotations
 
@@ -20,16 +26,19 @@ from dataclasses import fields
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from paper_msgs.msg import Handles, PaperMesh
+from paper_msgs.msg import Handles, PaperMesh, SoundEvents
 from visualization_msgs.msg import MarkerArray
 
 from paper_ros.nodes.base import PaperNode, run_node
-from paper_ros.nodes.conversions import handles_from_msg
+from paper_ros.nodes.conversions import handles_from_msg, sound_events_to_msg
 from paper_ros.nodes.mesh_msgs import markers_message, mesh_message
-from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, STATE_QOS
+from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
 from paper_ros.sheet import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import HandleError, Sheet
+from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
+from paper_ros.sound.frame_events import SoundEventSource
+from paper_ros.sound.surface import from_sheet
 
 
 class SimulationNode(PaperNode):
@@ -55,12 +64,18 @@ class SimulationNode(PaperNode):
         self.max_speed = float(self.param("max_handle_speed", 20.0, "largest handle speed accepted (m/s)"))
         outline = sc.sheet.outline if sc else outline_mod.rectangle(width, height)
         self.cfg = SheetConfig.from_dict(values)
+        sound = {k: self.param(k, getattr(SoundConfig, k), "sound event detection (Sec. 4.3.2)")
+                 for k in DETECTION_FIELDS}
+        self.sound_cfg = SoundConfig.from_dict(sound)
+        self.sound = SoundEventSource(self.sound_cfg) if self.sound_cfg.sound else None
         Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
         self.sheet = Sheet(outline, self.cfg)
         for a, b, angle in (sc.sheet.creases if sc else []):
             self.sheet.add_crease(a, b, angle)
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)
+        self.sound_pub = self.create_publisher(SoundEvents, SOUND_EVENTS, STATE_QOS)
+        self.sound_events = 0     # events published so far
         self.create_subscription(Handles, HANDLES, self._on_handles, STATE_QOS)
         self.processed = 0        # handle messages taken (accepted or rejected)
         self.rejected: dict[str, int] = {}
@@ -81,6 +96,8 @@ class SimulationNode(PaperNode):
         return self.processed if topic == HANDLES else 0
 
     def published_count(self, topic: str) -> int:
+        if topic == SOUND_EVENTS:
+            return self.published if self.sound is not None else 0
         return self.published if topic in (MESH, MARKERS) else 0
 
     def _reject(self, reason: str, detail: str) -> None:
@@ -152,7 +169,20 @@ class SimulationNode(PaperNode):
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
         self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id))
         self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id))
+        if self.sound is not None:
+            events = self._sound_events(report)
+            self.sound_pub.publish(sound_events_to_msg(events, report.frame, self.cfg.frame_dt, stamp, self.frame_id))
+            self.sound_events += len(events)
         self.published += 1
+
+    def _sound_events(self, report) -> list:
+        """This frame's sound events; a failure here is logged and the frame stays silent."""
+        try:
+            return self.sound.frame(from_sheet(self.sheet, report))
+        except Exception as exc:  # noqa: BLE001 — sound analysis must never stop the simulation
+            self.get_logger().error(f"frame {report.frame}: sound events skipped: {type(exc).__name__}: {exc}",
+                                    throttle_duration_sec=1.0)
+            return []
 
 
 def main(args=None) -> int:

@@ -13,8 +13,10 @@ it to 60 000 for the table's literal value.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
+
+from paper_ros.params import typed_from_dict
 
 
 @dataclass
@@ -67,26 +69,7 @@ class SheetConfig:
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "SheetConfig":
         """Build from a mapping; unknown keys, wrong types and bad ranges raise ValueError naming the key."""
-        known = {f.name: f for f in fields(cls)}
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ValueError(f"unknown sheet parameter {unknown[0]!r}; known: {', '.join(sorted(known))}")
-        cfg = cls()
-        for k, v in values.items():
-            default = getattr(cfg, k)
-            if isinstance(default, bool):
-                if not isinstance(v, bool):
-                    raise ValueError(f"sheet parameter {k!r}: expected true or false, got {v!r}")
-            elif isinstance(default, int):
-                if isinstance(v, bool) or not isinstance(v, int):
-                    raise ValueError(f"sheet parameter {k!r}: expected an integer, got {v!r}")
-            elif isinstance(default, float):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ValueError(f"sheet parameter {k!r}: expected a finite number, got {v!r}")
-                v = float(v)
-            elif isinstance(default, str) and not isinstance(v, str):
-                raise ValueError(f"sheet parameter {k!r}: expected a string, got {v!r}")
-            setattr(cfg, k, v)
+        cfg = typed_from_dict(cls, values, "sheet")
         cfg.validate()
         return cfg
 

@@ -204,7 +204,10 @@ class GeometricLayer:
     # ------------------------------------------------------------- queries
     def triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:
         """Per S_P triangle: region id and kind (0 flat, 1 curved). Flat regions
-        are numbered first, then curved ones."""
+        are numbered first, then curved ones. Cached until S_G or S_P changes."""
+        return self.sg._cached(("triangle_regions", id(self.layout)), self._triangle_regions)
+
+    def _triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:
         L, sg = self.layout, self.sg
         labels = sg.flat_regions()
         nf = int(labels.max()) + 1 if len(labels) else 0
