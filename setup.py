@@ -12,6 +12,7 @@ NODES = {
     "replay": "paper_ros.nodes.replay_node:main",
     "simulation": "paper_ros.nodes.simulation_node:main",
     "viewer": "paper_ros.nodes.viewer_node:main",
+    "audio": "paper_ros.nodes.audio_node:main",
 }
 
 setup(
@@ -26,6 +27,8 @@ setup(
         ("share/" + PACKAGE + "/bags", glob("bags/*.mcap")),
     ],
     install_requires=["setuptools"],
+    # Live audio output (needs the system's PortAudio, e.g. Debian libportaudio2).
+    extras_require={"playback": ["sounddevice==0.5.6"]},
     zip_safe=False,
     maintainer="paper_ros maintainers",
     maintainer_email="maintainers@paper-ros.dev",

@@ -85,3 +85,42 @@ paper_simulation:
     contact_stiffness: 2000.0
     self_collision: true
     seed: 0
+    # Sound events (paper_ros/sound/config.py, Sec. 4.3.2)
+    sound: true                # publish /paper/sound_events every frame
+    grid_spacing: 0.005        # m, pattern grid for the mean curvature
+    crumple_threshold: 5.0     # 1/m, |dH| at a sign change that makes a crumpling event
+    friction_min_speed: 0.002  # m/s, slower contact patches are silent
+    a_max: 0.5                 # rad, ridges sharper than this stop vibrations
+
+paper_audio:
+  ros__parameters:
+    # Synthesis (paper_ros/sound/config.py, Sec. 4.3.3-4.4)
+    sample_rate: 44100
+    chunk_size: 1024           # samples per channel per AudioChunk
+    spectrum_size: 2048        # M of the friction iFFT; hop M/2
+    channels: 1                # 1 mono, 2 stereo
+    sample_format: F32LE       # or S16LE
+    bank: ""                   # sound-bank directory; empty: the synthesized default bank
+    crumple_gain: 1.0
+    friction_gain: 1.0
+    tear_gain: 1.0
+    master_gain: 0.5
+    max_voices: 64             # crumpling units at once; the quietest new ones are dropped
+    tear_alpha: 100.0          # alpha of the r^alpha tear crackle
+    tear_ref_speed: 0.1        # m/s of tear speed at gain 1, pitch 1
+    # Spatialization (Sec. 4.3.4)
+    listener: [0.05, -0.45, 0.3]     # m
+    listener_right: [1.0, 0.0, 0.0]  # towards the right ear
+    ear_distance: 0.18         # m (stereo)
+    table_reflection: true
+    table_height: 0.0          # m
+    # walls: [px, py, pz, nx, ny, nz, ...]   (none by default)
+    speed_of_sound: 343.0      # m/s
+    reference_size: 0.05       # m
+    reference_distance: 1.0    # m
+    seed: 0
+    # The node
+    wav_path: ""               # also write a 16-bit WAV
+    playback: false            # live output through sounddevice (pip install .[playback])
+    reliable: false            # reliable QoS instead of sensor data (lossless recording)
+    frame_id: world

@@ -8,8 +8,11 @@
     paper-ros recover BAG.mcap -o OUT.mcap
     paper-ros check SCENARIO ...
     paper-ros teleop [--scenario SCENARIO]
-    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation, viewer)
-    paper-ros simulate SCENARIO -o OUT.mcap [--topics T ...]
+    paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation, viewer, audio)
+    paper-ros simulate SCENARIO -o OUT.mcap [--topics T ...] [--wav OUT.wav]
+    paper-ros bank build RECORDINGS_DIR -o BANK_DIR     (a sound bank from your recordings)
+    paper-ros bank synth -o BANK_DIR                    (write the synthesized default bank)
+    paper-ros bank check BANK_DIR
     paper-ros demo [--out DIR] [--scenario SCENARIO]
 
 Every node also has its own entry point (paper-ros-script, ...) taking
@@ -30,6 +33,7 @@ NODE_MAINS = {
     "replay": "paper_ros.nodes.replay_node",
     "simulation": "paper_ros.nodes.simulation_node",
     "viewer": "paper_ros.nodes.viewer_node",
+    "audio": "paper_ros.nodes.audio_node",
 }
 
 
@@ -88,7 +92,25 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("scenario", help="scenario YAML, or a name in config/scenarios/")
     s.add_argument("-o", "--output", required=True, metavar="OUT.mcap")
     s.add_argument("--topics", nargs="*", default=["/paper/handles", "/paper/mesh", "/paper/markers"],
-                   help="topics to record (default: handles, mesh, markers)")
+                   help="topics to record (default: handles, mesh, markers; also /paper/sound_events, "
+                        "/paper/audio)")
+    s.add_argument("--wav", metavar="OUT.wav", help="run the audio node too and write its stream here")
+
+    s = sub.add_parser("bank", help="sound banks: build one from recordings, write the default one, check one")
+    bank = s.add_subparsers(dest="bank_command", required=True, metavar="ACTION")
+    b = bank.add_parser("build", help="a bank from a folder of WAV recordings (see paper_ros/io/sound_bank.py): "
+                                      "crumple_lrX_lcY*.wav, clac*.wav, friction_lrX_lcY*.wav, friction*.wav")
+    b.add_argument("recordings")
+    b.add_argument("-o", "--output", required=True, metavar="BANK_DIR")
+    b.add_argument("--sample-rate", type=int, default=44100)
+    b.add_argument("--spectrum-size", type=int, default=2048)
+    b.add_argument("--material", default="", help="what paper (and obstacle) was recorded")
+    b = bank.add_parser("synth", help="write the synthesized default bank as a bank directory")
+    b.add_argument("-o", "--output", required=True, metavar="BANK_DIR")
+    b.add_argument("--sample-rate", type=int, default=44100)
+    b.add_argument("--spectrum-size", type=int, default=2048)
+    b = bank.add_parser("check", help="load and validate a bank directory, print its contents")
+    b.add_argument("bank")
 
     s = sub.add_parser("demo", help="the main job: a scripted session through the nodes")
     s.add_argument("--out", default="out", help="output directory (default out/)")
@@ -231,11 +253,48 @@ def cmd_simulate(args) -> int:
     from paper_ros.paths import scenario_path
     from paper_ros.session import simulate_scenario
 
-    run = simulate_scenario(scenario_path(args.scenario), args.output, topics=args.topics)
+    audio = {"wav_path": args.wav} if args.wav else None
+    run = simulate_scenario(scenario_path(args.scenario), args.output, topics=args.topics, audio=audio)
     ms = run["step_ms"]
     print(f"{run['scenario']}: {run['frames']} frames, {run['triangles']} triangles at the end, "
           f"{run['singular_points']} singular points, step {np.median(ms):.2f} ms median "
           f"({np.percentile(ms, 95):.2f} ms p95), rejected {run['rejected'] or 'none'} -> {args.output}")
+    if "audio" in run:
+        a = run["audio"]
+        print(f"audio: {a['seconds']:.2f} s in {a['chunks']} chunks, {a['units']} sound units "
+              f"({a['dropped_units']} dropped), latency {a['latency_chunks_max']:.2f} chunks max"
+              + (f" -> {a['wav']}" if a["wav"] else ""))
+    return 0
+
+
+def cmd_bank(args) -> int:
+    from paper_ros.io.sound_bank import BankError, build_bank, load_bank, save_bank
+
+    try:
+        if args.bank_command == "build":
+            from tqdm import tqdm
+
+            with tqdm(unit="file", desc="bank build", file=sys.stderr) as bar:
+                def progress(i, n):
+                    bar.total = n
+                    bar.update(i - bar.n)
+                bank = build_bank(args.recordings, args.output, args.sample_rate, args.spectrum_size,
+                                  args.material, progress)
+        elif args.bank_command == "synth":
+            from paper_ros.sound.default_bank import default_bank
+
+            bank = default_bank(args.sample_rate, args.spectrum_size)
+            save_bank(bank, args.output)
+        else:
+            bank = load_bank(args.bank)
+    except BankError as exc:
+        print(f"paper-ros bank {args.bank_command}: error: {exc}", file=sys.stderr)
+        return 2
+    clips = sum(len(v) for v in bank.crumple.values())
+    where = getattr(args, "output", None) or args.bank
+    print(f"{where}: {'synthesized' if bank.synthesized else 'recorded'} bank, {bank.sample_rate} Hz, "
+          f"M = {bank.spectrum_size}; {len(bank.crumple)} crumpling cells ({clips} clips), "
+          f"{len(bank.friction)} friction spectra; {bank.memory_bytes() / 1e6:.2f} MB in memory")
     return 0
 
 
@@ -249,7 +308,7 @@ def cmd_demo(args) -> int:
 COMMANDS = {
     "play": cmd_play, "record": cmd_record, "replay": cmd_replay, "render": cmd_render,
     "info": cmd_info, "recover": cmd_recover, "check": cmd_check, "teleop": cmd_teleop, "node": cmd_node,
-    "simulate": cmd_simulate, "demo": cmd_demo,
+    "simulate": cmd_simulate, "demo": cmd_demo, "bank": cmd_bank,
 }
 
 if __name__ == "__main__":

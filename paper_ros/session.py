@@ -17,7 +17,8 @@ from paper_ros.nodes.recorder_node import RecorderNode
 from paper_ros.nodes.replay_node import ReplayNode
 from paper_ros.nodes.script_node import ScriptNode
 from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import HANDLES, MARKERS, MESH
+from paper_ros.nodes.audio_node import AudioNode
+from paper_ros.nodes.topics import AUDIO, HANDLES, MARKERS, MESH, SOUND_EVENTS
 
 
 
@@ -51,36 +52,60 @@ def record_scenario(scenario: str | Path, output: str | Path, rate: float = 0.0,
 
 
 def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str] | None = None,
-                      **sim_params) -> dict:
-    """Script → simulation → recorder, in lockstep; returns frames and step timings (ms).
-    ``topics``: what to record (default handles, mesh and markers)."""
+                      audio: dict | None = None, **sim_params) -> dict:
+    """Script → simulation (→ audio) → recorder, in lockstep; returns frames and step timings (ms).
+
+    topics: what to record (default handles, mesh and markers; also
+    /paper/sound_events and /paper/audio). audio: parameters of an audio node
+    (e.g. ``{"wav_path": "out/x.wav"}``); one runs when given or when
+    /paper/audio is recorded, with reliable QoS so the bag loses nothing."""
     import numpy as np
 
     topics = list(topics or [HANDLES, MESH, MARKERS])
-    unknown = set(topics) - {HANDLES, MESH, MARKERS}
+    known = {HANDLES, MESH, MARKERS, SOUND_EVENTS, AUDIO}
+    unknown = set(topics) - known
     if unknown:
-        raise ValueError(f"simulate records {HANDLES}, {MESH} and {MARKERS} only, not {sorted(unknown)}")
+        raise ValueError(f"simulate records {', '.join(sorted(known))} only, not {sorted(unknown)}")
     with Harness(domain_id=batch_domain()) as h:
         script = h.add(ScriptNode, scenario=str(scenario), lockstep=True)
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True, **sim_params)
+        snd = None
+        if audio is not None or AUDIO in topics:
+            snd = h.add(AudioNode, reliable=True, **(audio or {}))
         rec = h.add(RecorderNode, output=str(output), topics=topics, log_time="header")
         times = []
-        consumers = [(sim, HANDLES)] + [(rec, t) if t == HANDLES else (rec, t, sim) for t in topics]
+        consumers = [(sim, HANDLES)]
+        if snd is not None:
+            consumers.append((snd, SOUND_EVENTS, sim))
+        for t in topics:
+            consumers.append((rec, t) if t == HANDLES else (rec, t, snd) if t == AUDIO else (rec, t, sim))
         h.lockstep(script, consumers, on_frame=lambda n: times.append(sum(sim.last_report.stages_ms.values())))
         layer = sim.sheet.layer
-        return {"frames": len(times), "scenario": script.scenario.name, "step_ms": np.array(times),
-                "triangles": len(sim.sheet.mesh.F), "vertices": len(sim.sheet.X),
-                "singular_points": 0 if layer is None else int(len(layer.sg.singular())),
-                "rejected": dict(sim.rejected), "dt": sim.cfg.frame_dt}
+        out = {"frames": len(times), "scenario": script.scenario.name, "step_ms": np.array(times),
+               "triangles": len(sim.sheet.mesh.F), "vertices": len(sim.sheet.X),
+               "singular_points": 0 if layer is None else int(len(layer.sg.singular())),
+               "rejected": dict(sim.rejected), "dt": sim.cfg.frame_dt, "sound_events": sim.sound_events}
+        if snd is not None:
+            h.remove(snd)                     # rings out the last sounds into a final chunk
+            if AUDIO in topics:
+                h.spin_until(lambda: rec.message_count(AUDIO) >= snd.chunks, 10, "recorder to take the last chunks")
+            lat = snd.latency_chunks
+            out["audio"] = {"chunks": snd.chunks, "seconds": snd.engine.rendered / snd.cfg.sample_rate,
+                            "latency_chunks_max": max(lat) if lat else 0.0, **snd.engine.stats,
+                            "wav": str(snd.wav.path) if snd.wav is not None else None,
+                            "clipped": snd.wav.clipped if snd.wav is not None else 0}
+        return out
 
 
-def resimulate(bag: str | Path, scenario: str | Path, output: str | Path) -> int:
-    """Replay a bag's handle stream through a fresh simulation into ``output``."""
+def resimulate(bag: str | Path, scenario: str | Path, output: str | Path,
+               topics: tuple[str, ...] = (MESH,)) -> int:
+    """Replay a bag's handle stream through a fresh simulation into ``output``
+    (recording the simulation's ``topics``: mesh, markers, sound events)."""
     with Harness(domain_id=batch_domain()) as h:
         replay = h.add(ReplayNode, bag=str(bag), topics=[HANDLES], lockstep=True)
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True)
-        rec = h.add(RecorderNode, output=str(output), topics=[MESH], log_time="header")
-        return h.lockstep(replay, [(sim, HANDLES), (rec, MESH, sim)])
+        rec = h.add(RecorderNode, output=str(output), topics=list(topics), log_time="header")
+        return h.lockstep(replay, [(sim, HANDLES)] + [(rec, t, sim) for t in topics])
 
 
 def replay_into(bag: str | Path, output: str | Path, topics: list[str] | None = None) -> int:
@@ -101,8 +126,9 @@ def same_messages(a: str | Path, b: str | Path, topics: list[str] | None = None)
 
 
 def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
-    """The main job. Writes out/demo.mcap (handles, mesh, markers), out/demo_resim.mcap
-    (the bag's handles simulated again) and out/demo.rrd."""
+    """The main job. Writes out/demo.mcap (handles, mesh, markers, sound events,
+    audio), out/demo.wav, out/demo_resim.mcap (the bag's handles simulated
+    again) and out/demo.rrd (with the waveform, spectrogram and audio)."""
     import numpy as np
 
     from paper_ros.io.rerun_render import render_bag
@@ -110,12 +136,13 @@ def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
 
     out.mkdir(parents=True, exist_ok=True)
     path = scenario_path(scenario)
-    bag, resim, rrd = out / "demo.mcap", out / "demo_resim.mcap", out / "demo.rrd"
+    bag, resim, rrd, wav = out / "demo.mcap", out / "demo_resim.mcap", out / "demo.rrd", out / "demo.wav"
     t0 = time.perf_counter()
-    run = simulate_scenario(path, bag)
+    run = simulate_scenario(path, bag, topics=[HANDLES, MESH, MARKERS, SOUND_EVENTS, AUDIO],
+                            audio={"wav_path": str(wav)})
     t1 = time.perf_counter()
-    n_resim = resimulate(bag, path, resim)
-    identical = same_messages(bag, resim, [MESH])
+    n_resim = resimulate(bag, path, resim, topics=(MESH, SOUND_EVENTS))
+    identical = same_messages(bag, resim, [MESH, SOUND_EVENTS])
     t2 = time.perf_counter()
     rendered = render_bag(bag, rrd)
     t3 = time.perf_counter()
@@ -126,7 +153,8 @@ def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
         "triangles": run["triangles"], "singular_points": run["singular_points"], "step_ms_median": float(np.median(ms)), "step_ms_p95": float(np.percentile(ms, 95)),
         "topics": {t: i.message_count for t, i in topics.items()},
         "resimulated_frames": n_resim, "resimulation_identical": identical,
-        "files": {"mcap": str(bag), "resim_mcap": str(resim), "rrd": str(rrd)},
+        "files": {"mcap": str(bag), "resim_mcap": str(resim), "rrd": str(rrd), "wav": str(wav)},
+        "sound_events": run["sound_events"], "audio": run["audio"],
         "render_errors": rendered["errors"],
     }
     print(f"paper_ros demo — scenario {summary['scenario']}")
@@ -134,7 +162,11 @@ def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
           f"in {t1 - t0:.2f} s; sheet {run['vertices']} vertices / {run['triangles']} triangles, "
           f"{run['singular_points']} singular points; "
           f"step {summary['step_ms_median']:.2f} ms median, {summary['step_ms_p95']:.2f} ms p95")
-    print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh byte-identical: "
+    a = run["audio"]
+    print(f"  sound                          : {run['sound_events']} events, {a['units']} units "
+          f"({a['dropped_units']} dropped) → {a['seconds']:.2f} s of audio in {a['chunks']} chunks, "
+          f"first samples within {a['latency_chunks_max']:.2f} chunks; {wav}")
+    print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh and /paper/sound_events byte-identical: "
           f"{'yes' if identical else 'NO'} ({t2 - t1:.2f} s)")
     print(f"  render                         : {rrd} ({t3 - t2:.2f} s)")
     for t, n in summary["topics"].items():

@@ -7,7 +7,11 @@ normals, grip state) and a per-frame handle count; the sheet (PaperMesh) as
 a Mesh3D coloured by region kind, its table and self contacts, and the 2D
 pattern view of every thesis figure (triangle edges, outline); the geometric
 structure (regions, rulings, singular and junction points, Fig. 2.1) in 3D
-and in the pattern; the isometry measures and singular-point count as scalars.
+and in the pattern; the isometry measures and singular-point count as scalars;
+the sound events (counts per kind, resonators as discs in 3D) and the audio:
+its waveform envelope on the timeline, a spectrogram image (Fig. 4.4) and
+the WAV as an audio asset. A bag with sound events but no /paper/audio is
+given its audio here, synthesized offline with the default sound settings.
 """
 from __future__ import annotations
 
@@ -16,12 +20,12 @@ from typing import Callable
 
 import numpy as np
 import rerun as rr
-from paper_msgs.msg import Handles, PaperMesh
+from paper_msgs.msg import AudioChunk, Handles, PaperMesh, SoundEvents
 from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
 
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.topics import HANDLES, MESH
+from paper_ros.nodes.topics import AUDIO, HANDLES, MESH, SOUND_EVENTS
 
 FLAT = np.array([140, 204, 115], np.uint8)     # thesis figures: flat regions green
 CURVED = np.array([178, 115, 204], np.uint8)   # curved regions purple
@@ -93,10 +97,55 @@ def log_structure(msg: PaperMesh, X, P, F, kinds, rec: rr.RecordingStream) -> No
     rec.log("stats/singular_points", rr.Scalars(float(len(msg.singular_vertices))))
 
 
+KIND_NAMES = ("crumple", "friction", "tear")
+
+
+def log_sound_events(msg: SoundEvents, rec: rr.RecordingStream) -> None:
+    """Events per kind as scalars; every resonator as a point sized by a, coloured constrained/free."""
+    counts = [0, 0, 0]
+    centres, radii, colors = [], [], []
+    for e in msg.events:
+        if e.kind < 3:
+            counts[e.kind] += 1
+        for r in e.resonators:
+            centres.append([r.center.x, r.center.y, r.center.z])
+            radii.append(max(0.1 * r.size, 5e-4))
+            colors.append([90, 90, 90] if r.constrained else [230, 140, 30])
+    for name, n in zip(KIND_NAMES, counts):
+        rec.log(f"sound/events/{name}", rr.Scalars(float(n)))
+    rec.log("world/resonators", rr.Points3D(np.array(centres).reshape(-1, 3), radii=radii or None,
+                                            colors=np.array(colors, np.uint8).reshape(-1, 3)))
+
+
+def log_audio(samples: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream, envelope_ms: float = 5.0) -> None:
+    """The waveform's peak envelope on the sim_time timeline, the spectrogram
+    image and the audio itself (WAV asset), for a (n, channels) float stream
+    starting at simulation time t0."""
+    import io
+
+    from scipy.io import wavfile
+
+    from paper_ros.sound.analysis import spectrogram_image
+
+    mono = samples.mean(axis=1) if samples.ndim == 2 else samples
+    step = max(1, int(fs * envelope_ms / 1000))
+    n = len(mono) // step
+    if n:
+        env = np.abs(mono[: n * step]).reshape(n, step).max(axis=1)
+        times = t0 + (np.arange(n) * step) / fs
+        rec.send_columns("audio/envelope", indexes=[rr.TimeColumn("sim_time", duration=times)],
+                         columns=rr.Scalars.columns(scalars=env))
+    rec.log("audio/spectrogram", rr.Image(spectrogram_image(mono, fs)), static=True)
+    buf = io.BytesIO()
+    wavfile.write(buf, fs, np.round(np.clip(samples, -1, 1) * 32767).astype(np.int16))
+    rec.log("audio/clip", rr.AssetAudio(contents=buf.getvalue(), media_type="audio/wav"), static=True)
+
+
 # topic -> (message type, its frame counter, how it is drawn)
 _DRAWN = {
     HANDLES: (Handles, lambda m: m.sequence, log_handles),
     MESH: (PaperMesh, lambda m: m.frame, log_mesh),
+    SOUND_EVENTS: (SoundEvents, lambda m: m.frame, log_sound_events),
 }
 
 
@@ -110,7 +159,19 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
     rec.save(str(out))
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     drawn: dict[str, int] = {}
+    chunks, frames, fs, t_audio = [], [], 44100, None
     for i, m in enumerate(reader.messages()):
+        if m.topic == AUDIO:
+            a = deserialize_message(m.data, AudioChunk)
+            data = np.asarray(a.float32_data if a.sample_format == "F32LE" else
+                              np.asarray(a.int16_data, np.float32) / 32767.0, np.float32)
+            chunks.append(data.reshape(-1, max(a.channels, 1)))
+            fs = a.sample_rate
+            if t_audio is None:
+                t_audio = a.header.stamp.sec + a.header.stamp.nanosec * 1e-9
+            drawn[AUDIO] = drawn.get(AUDIO, 0) + 1
+        if m.topic == SOUND_EVENTS:
+            frames.append(deserialize_message(m.data, SoundEvents))
         if m.topic in _DRAWN:
             msg_type, sequence, log = _DRAWN[m.topic]
             msg = deserialize_message(m.data, msg_type)
@@ -120,6 +181,29 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
             drawn[m.topic] = drawn.get(m.topic, 0) + 1
         if progress is not None:
             progress(i + 1)
+    if chunks:
+        log_audio(np.concatenate(chunks), fs, t_audio or 0.0, rec)
+    elif frames:
+        samples, fs = _synthesize(frames)
+        t0 = frames[0].header.stamp.sec + frames[0].header.stamp.nanosec * 1e-9
+        log_audio(samples, fs, t0, rec)
+        drawn["synthesized_audio_s"] = len(samples) / fs
     rec.flush()
     rec.disconnect()  # writes the .rrd footer
     return {"drawn": drawn, "errors": [str(e) for e in reader.errors]}
+
+
+def _synthesize(frames: list) -> tuple[np.ndarray, int]:
+    """Audio of recorded SoundEvents (default sound settings); bad frames are skipped."""
+    from paper_ros.nodes.conversions import SoundMessageError, sound_events_from_msg
+    from paper_ros.sound.config import SoundConfig
+    from paper_ros.sound.engine import render_frames
+
+    def good():
+        for f in frames:
+            try:
+                yield f.frame, f.frame_dt, sound_events_from_msg(f)
+            except SoundMessageError:
+                continue
+    cfg = SoundConfig()
+    return render_frames(good(), cfg), cfg.sample_rate

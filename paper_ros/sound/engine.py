@@ -17,8 +17,10 @@ sample is a function of the events and the seed only: rendering in blocks
 of any size gives the same stream.
 
 Voice limit: at most ``max_voices`` crumpling units sound at once. A frame's
-new units are admitted loudest first while voices are free; the others are
-dropped (``stats['dropped_units']``). A sounding unit is never cut (no click).
+new units are ranked by gain·(a/a_ref)³/R and admitted loudest first while
+voices are free; the others are dropped (``stats['dropped_units']``). A
+sounding unit is never cut (no click). Friction keeps the ``max_voices``
+loudest resonators of a frame the same way.
 """
 from __future__ import annotations
 
@@ -33,8 +35,8 @@ from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
 from paper_ros.sound.spatial import ears, fractional_delay, paths, planes_of, spectrum_factor
 from paper_ros.sound.tear_sound import CrackleSource
 
-CRUMPLE_REF = 0.01     # m: event amplitude (∫|ΔH| dA) that plays a clip at gain 1
-FRICTION_REF = 0.1     # m/s: sliding speed that plays a spectrum at gain 1
+CRUMPLE_REF = 0.002    # m: event amplitude (∫|ΔH| dA) that plays a clip at gain 1
+FRICTION_REF = 0.05    # m/s: sliding speed that plays a spectrum at gain 1
 TEAR_LEVEL = 0.02      # RMS of the tear crackle at tear_ref_speed, 1 m away
 
 
@@ -117,28 +119,30 @@ class AudioEngine:
         return paths(np.asarray(r.center, float), np.asarray(r.normal, float), float(r.size), self.listeners,
                      self.planes, c.reference_size, c.reference_distance, c.speed_of_sound)
 
+    def _loudness(self, r) -> float:
+        """Rough level of a resonator at the listener, a³/R (ranks units before the exact paths)."""
+        R = max(float(np.linalg.norm(np.asarray(r.center, float) - self.listeners.mean(axis=0))), 1e-3)
+        return (float(r.size) / self.cfg.reference_size) ** 3 / R
+
+    def _ranked(self, units: list, keep: int) -> list:
+        """The ``keep`` loudest (level, ...) units, loudest first; the rest counted as dropped."""
+        units.sort(key=lambda u: -u[0])
+        self.stats["dropped_units"] += max(len(units) - keep, 0)
+        return units[:keep]
+
     def _add_crumples(self, start: int, events: list) -> None:
-        units = []
-        for e in events:
-            gain = self.cfg.crumple_gain * e.amplitude / CRUMPLE_REF
-            for r in e.resonators:
-                g, t = self._paths(r)
-                units.append((gain * float(np.max(np.abs(g).sum(axis=1))), gain, r, g, t))
+        units = [(g * self._loudness(r), g, r) for e in events
+                 for g in (self.cfg.crumple_gain * e.amplitude / CRUMPLE_REF,) for r in e.resonators]
         if not units:
             return
         sounding = sum(1 for v in self.voices if v.start + v.data.shape[1] > start)
-        free = max(self.cfg.max_voices - sounding, 0)
-        units.sort(key=lambda u: -u[0])
-        self.stats["dropped_units"] += max(len(units) - free, 0)
-        t_ref = None
-        for loud, gain, r, g, t in units[:free]:
+        for _, gain, r in self._ranked(units, max(self.cfg.max_voices - sounding, 0)):
+            g, t = self._paths(r)
             key = self.bank.crumple_key(r.l_r, r.l_c, r.constrained)
             clips = self.bank.crumple[key]
             clip = clips[int(self.rng.integers(len(clips)))].astype(np.float64) * (gain / 32767.0)
-            t_ref = float(t[:, 0].min())
-            d = (t - t_ref) * self.fs                      # delays relative to the nearest direct path
-            n = len(clip) + int(np.ceil(d.max())) + 3
-            data = np.zeros((self.channels, n))
+            d = (t - float(t[:, 0].min())) * self.fs       # delays relative to the nearest direct path
+            data = np.zeros((self.channels, len(clip) + int(np.ceil(d.max())) + 3))
             for ch in range(self.channels):
                 for j in range(g.shape[1]):
                     y = fractional_delay(clip, float(d[ch, j])) * g[ch, j]
@@ -147,15 +151,15 @@ class AudioEngine:
             self.stats["units"] += 1
 
     def _set_friction(self, start: int, events: list) -> None:
+        units = [(w * self._loudness(r) ** 2, w, r) for e in events
+                 for w in ((self.cfg.friction_gain * e.amplitude / FRICTION_REF) ** 2,) for r in e.resonators]
         power = None
-        for e in events:
-            w = (self.cfg.friction_gain * e.amplitude / FRICTION_REF) ** 2
-            for r in e.resonators:
-                key = self.bank.friction_key(r.l_r, r.l_c, r.constrained)
-                g, t = self._paths(r)
-                p = w * self.bank.friction[key][None, :] * spectrum_factor(g, t, self.freqs)
-                power = p if power is None else power + p
-                self.stats["units"] += 1
+        for _, w, r in self._ranked(units, self.cfg.max_voices):
+            key = self.bank.friction_key(r.l_r, r.l_c, r.constrained)
+            g, t = self._paths(r)
+            p = w * self.bank.friction[key][None, :] * spectrum_factor(g, t, self.freqs)
+            power = p if power is None else power + p
+            self.stats["units"] += 1
         mag = None if power is None else np.sqrt(power)
         if self.friction[-1][0] == start:
             self.friction[-1] = (start, mag)

@@ -9,7 +9,8 @@ with an inner ridge contributes only its part on the near side of the ridge
 and is not propagated through.
 
 Each resonator carries l_r (mean ruling length), l_c (total free curved
-border: outline edges of a curved part, not held, not touching), its
+border: outline edges of a curved part that are not rulings, not held,
+not touching), its
 centre, normal and size a (radius of the disk of equal area, Eq. 4.1).
 """
 from __future__ import annotations
@@ -140,8 +141,9 @@ class RegionGraph:
         w = np.r_[self.length[r], self.length[both]]
         cnt = np.bincount(idx, minlength=k)
         l_r = np.bincount(idx, w, k) / np.maximum(cnt, 1)
-        # Free curved border: outline edges of curved parts, neither held nor touching.
-        free = (self.t1 < 0) & ~self.held & (s.region_kinds[self.t0] == CURVED)
+        # Free curved border: outline edges of curved parts, neither held nor touching; a
+        # ruling on the outline is a straight border, not a free curved one.
+        free = (self.t1 < 0) & ~self.held & ~self.is_ruling & (s.region_kinds[self.t0] == CURVED)
         l_c = np.bincount(p0[free], self.length[free], k)
         return area, center, nrm, l_r, l_c
 
