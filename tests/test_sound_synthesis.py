@@ -231,3 +231,23 @@ def test_default_bank_is_synthesized_small_and_shape_dependent():
     assert b.crumple_key(0.11, 0.19, False) == (10.0, 20.0)
     assert b.crumple_key(0.11, 0.0, True) == CONSTRAINED
     assert b.friction_key(0.5, 0.5, False) == (30.0, 30.0)
+
+
+def test_friction_power_kernel_matches_eq_4_12():
+    from paper_ros.sound.kernels import dipole_paths, friction_power
+
+    rng = np.random.default_rng(2)
+    N, planes = 5, planes_of(True, 0.0, [1.0, 0.0, 0.0, -1.0, 0.0, 0.0])      # table and a wall at x = 1 m
+    c = rng.uniform(0, 0.1, (N, 3))
+    n = rng.normal(size=(N, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    lis = ears([0.05, -0.4, 0.3], [1, 0, 0], 2, 0.18)
+    pts = np.array([p for p, _ in planes])
+    nrm = np.array([q for _, q in planes])
+    g, t = dipole_paths(c, n, rng.uniform(0.01, 0.05, N), lis, pts, nrm, 0.05, 1.0, 343.0)
+    spectra = rng.uniform(0.5, 1.0, (3, M // 2 + 1))
+    keys, w = rng.integers(0, 3, N), rng.uniform(0.1, 1.0, N)
+    fast = friction_power(spectra, keys, w, g, t, FS / M)
+    freqs = np.arange(M // 2 + 1) * FS / M
+    ref = sum(w[i] * spectra[keys[i]][None] * spectrum_factor(g[i], t[i], freqs) for i in range(N))
+    assert np.allclose(fast, ref, rtol=1e-9, atol=1e-12)

@@ -56,6 +56,16 @@ class SoundBank:
             return CONSTRAINED
         return self._nearest(self._keys_f, l_r, l_c)
 
+    def cells(self, table: str, l_r: np.ndarray, l_c: np.ndarray, constrained: np.ndarray) -> list:
+        """Vectorised crumple_key / friction_key: the cell of each resonator (metres in)."""
+        keys = self._keys_c if table == "crumple" else self._keys_f
+        l_r, l_c, constrained = np.asarray(l_r, float), np.asarray(l_c, float), np.asarray(constrained, bool)
+        if not len(keys) or not len(l_r):
+            return [CONSTRAINED] * len(l_r)
+        d = (keys[None, :, 0] - 100.0 * l_r[:, None]) ** 2 + (keys[None, :, 1] - 100.0 * l_c[:, None]) ** 2
+        best = keys[np.argmin(d, axis=1)]
+        return [CONSTRAINED if c else (float(k[0]), float(k[1])) for k, c in zip(best, constrained)]
+
     def memory_bytes(self) -> int:
         clips = sum(c.nbytes for v in self.crumple.values() for c in v)
         return clips + sum(s.nbytes for s in self.friction.values())

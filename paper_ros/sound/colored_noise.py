@@ -6,8 +6,8 @@ overlap-added at hop M/2. sin² + cos² = 1, so independent frames sum to a
 constant power (a Hann window would leave a ≈3 dB flutter at the hop rate),
 and the noise's expected periodogram is S (bank convention, bank.py).
 
-Phases of frame j come from a generator seeded by (seed, j): any frame can
-be made on its own, so the stream does not depend on how it is cut into
+Phases of frame j come from a generator seeded by (seed, j // 64): any frame
+can be made on its own, so the stream does not depend on how it is cut into
 blocks. The iFFT is planned once (pyfftw).
 """
 from __future__ import annotations
@@ -16,23 +16,29 @@ import numpy as np
 import pyfftw
 
 STREAM_FRICTION = 1   # generator stream tag of the friction phases
+PHASE_BLOCK = 64      # frames whose phases one generator draws
 
 
 class ColoredNoise:
     def __init__(self, M: int, channels: int, seed: int):
         self.M, self.hop, self.channels, self.seed = M, M // 2, channels, int(seed)
         self.window = np.sin(np.pi * (np.arange(M) + 0.5) / M)
+        self._block_id, self._block = None, None
         self._in = pyfftw.empty_aligned((channels, M // 2 + 1), dtype="complex128")
         self._ifft = pyfftw.builders.irfft(self._in, n=M, axis=-1, threads=1,
                                            planner_effort="FFTW_ESTIMATE")
 
     def phases(self, j: int) -> np.ndarray:
-        """Unit phasors of frame j (bins,), the same for every channel (one source, several ears)."""
-        rng = np.random.default_rng([self.seed, STREAM_FRICTION, int(j) & 0xFFFFFFFFFFFF])
-        ph = np.exp(1j * rng.uniform(-np.pi, np.pi, self.M // 2 + 1))
-        ph[0] = 0.0                            # no DC
-        ph[-1] = np.sign(ph[-1].real) or 1.0   # the Nyquist bin is real
-        return ph
+        """Unit phasors of frame j (bins,), the same for every channel (one source, several ears).
+        Drawn PHASE_BLOCK frames at a time from a generator seeded by (seed, block)."""
+        b, i = divmod(int(j), PHASE_BLOCK)
+        if self._block_id != b:
+            rng = np.random.default_rng([self.seed, STREAM_FRICTION, b & 0xFFFFFFFFFFFF])
+            self._block = np.exp(1j * rng.uniform(-np.pi, np.pi, (PHASE_BLOCK, self.M // 2 + 1)))
+            self._block[:, 0] = 0.0                                   # no DC
+            self._block[:, -1] = np.where(self._block[:, -1].real < 0, -1.0, 1.0)   # the Nyquist bin is real
+            self._block_id = b
+        return self._block[i]
 
     def frame(self, j: int, magnitude: np.ndarray) -> np.ndarray:
         """Windowed frame j (channels, M) for the amplitude spectrum √S (channels, bins)."""

@@ -17,10 +17,11 @@ sample is a function of the events and the seed only: rendering in blocks
 of any size gives the same stream.
 
 Voice limit: at most ``max_voices`` crumpling units sound at once. A frame's
-new units are ranked by gain·(a/a_ref)³/R and admitted loudest first while
-voices are free; the others are dropped (``stats['dropped_units']``). A
-sounding unit is never cut (no click). Friction keeps the ``max_voices``
-loudest resonators of a frame the same way.
+new units are ranked by their loudest path gain at the listener and admitted
+loudest first while voices are free; the others are dropped
+(``stats['dropped_units']``). A sounding unit is never cut (no click): it is
+mixed, whole and spatialized, into the output buffer when it starts.
+Friction keeps the ``max_voices`` loudest resonators of a frame the same way.
 """
 from __future__ import annotations
 
@@ -32,18 +33,13 @@ from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.spatial import ears, fractional_delay, paths, planes_of, spectrum_factor
+from paper_ros.sound.kernels import dipole_paths, friction_power, mix_unit
+from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
 CRUMPLE_REF = 0.002    # m: event amplitude (∫|ΔH| dA) that plays a clip at gain 1
 FRICTION_REF = 0.05    # m/s: sliding speed that plays a spectrum at gain 1
 TEAR_LEVEL = 0.02      # RMS of the tear crackle at tear_ref_speed, 1 m away
-
-
-@dataclass
-class _Voice:
-    start: int
-    data: np.ndarray       # (channels, L) float32, spatialized and scaled
 
 
 @dataclass
@@ -53,6 +49,17 @@ class _Tear:
     gains: np.ndarray      # (channels,)
     pitch: float
     phase0: float
+
+
+@dataclass
+class _Friction:
+    """One frame's friction: its resonators' cells, weights and paths; the power is made when a grain needs it."""
+    start: int
+    keys: np.ndarray       # (N,) rows of the bank's spectrum matrix
+    w: np.ndarray          # (N,) (gain)²
+    g: np.ndarray          # (N, C, J) path gains
+    t: np.ndarray          # (N, C, J) path delays (s)
+    magnitude: np.ndarray | None = None
 
 
 class AudioEngine:
@@ -68,14 +75,24 @@ class AudioEngine:
         self.channels = cfg.channels
         self.rng = np.random.default_rng([cfg.seed, 0])         # unit choice (variants)
         self.listeners = ears(cfg.listener, cfg.listener_right, cfg.channels, cfg.ear_distance)
-        self.planes = planes_of(cfg.table_reflection, cfg.table_height, cfg.walls)
+        planes = planes_of(cfg.table_reflection, cfg.table_height, cfg.walls)
+        self._plane_pts = np.array([p for p, _ in planes], float).reshape(-1, 3)
+        self._plane_nrm = np.array([n for _, n in planes], float).reshape(-1, 3)
+        self.planes = planes
         self.freqs = np.arange(self.M // 2 + 1) * self.fs / self.M
+        self._fkeys = list(self.bank.friction)
+        self._fspectra = np.array([self.bank.friction[k] for k in self._fkeys], float)
+        self._frow = {k: i for i, k in enumerate(self._fkeys)}
         self.noise = ColoredNoise(self.M, self.channels, cfg.seed)
         self.crackle = CrackleSource(cfg.tear_alpha, cfg.seed)
-        self.voices: list[_Voice] = []
+        # Crumpling units are mixed, whole, into this buffer as they start; buf[:, 0] is sample buf_start.
+        self._buf = np.zeros((self.channels, 1 << 15))
+        self._buf_start = 0
+        self._ends = np.zeros(0, np.int64)      # end samples of the crumpling units admitted
         self.tears: list[_Tear] = []
         self.tear_phase = 0.0
-        self.friction: list[tuple[int, np.ndarray | None]] = [(0, None)]   # (from sample, √S (channels, bins))
+        self.friction: list[_Friction | None] = []
+        self._friction_starts: list[int] = []
         self._grains: dict[int, np.ndarray | None] = {}
         self.rendered = 0            # next sample to render
         self.known = 0               # events are known for samples < known
@@ -108,63 +125,82 @@ class AudioEngine:
             start, end = start + shift, end + shift
         self.stats["frames"] += 1
         self.stats["events"] += len(events)
-        crumples = [e for e in events if e.kind == CRUMPLE]
-        self._add_crumples(start, crumples)
+        self._add_crumples(start, [e for e in events if e.kind == CRUMPLE])
         self._set_friction(start, [e for e in events if e.kind == FRICTION])
         self._add_tears(start, end, [e for e in events if e.kind == TEAR])
         self.known = max(self.known, end)
 
-    def _paths(self, r):
+    def _paths(self, res: list) -> tuple[np.ndarray, np.ndarray]:
+        """Gains and delays (N, C, J) of resonators ``res`` (kernels.dipole_paths)."""
         c = self.cfg
-        return paths(np.asarray(r.center, float), np.asarray(r.normal, float), float(r.size), self.listeners,
-                     self.planes, c.reference_size, c.reference_distance, c.speed_of_sound)
+        centers = np.array([r.center for r in res], float).reshape(-1, 3)
+        normals = np.array([r.normal for r in res], float).reshape(-1, 3)
+        sizes = np.array([r.size for r in res], float)
+        return dipole_paths(centers, normals, sizes, self.listeners, self._plane_pts, self._plane_nrm,
+                            c.reference_size, c.reference_distance, c.speed_of_sound)
 
-    def _loudness(self, r) -> float:
-        """Rough level of a resonator at the listener, a³/R (ranks units before the exact paths)."""
-        R = max(float(np.linalg.norm(np.asarray(r.center, float) - self.listeners.mean(axis=0))), 1e-3)
-        return (float(r.size) / self.cfg.reference_size) ** 3 / R
-
-    def _ranked(self, units: list, keep: int) -> list:
-        """The ``keep`` loudest (level, ...) units, loudest first; the rest counted as dropped."""
-        units.sort(key=lambda u: -u[0])
-        self.stats["dropped_units"] += max(len(units) - keep, 0)
-        return units[:keep]
+    def _gather(self, events: list, gain_of) -> tuple[list, np.ndarray]:
+        res = [r for e in events for r in e.resonators]
+        gains = np.array([gain_of(e) for e in events for _ in e.resonators], float)
+        return res, gains
 
     def _add_crumples(self, start: int, events: list) -> None:
-        units = [(g * self._loudness(r), g, r) for e in events
-                 for g in (self.cfg.crumple_gain * e.amplitude / CRUMPLE_REF,) for r in e.resonators]
-        if not units:
+        res, gains = self._gather(events, lambda e: self.cfg.crumple_gain * e.amplitude / CRUMPLE_REF)
+        if not res:
             return
-        sounding = sum(1 for v in self.voices if v.start + v.data.shape[1] > start)
-        for _, gain, r in self._ranked(units, max(self.cfg.max_voices - sounding, 0)):
-            g, t = self._paths(r)
-            key = self.bank.crumple_key(r.l_r, r.l_c, r.constrained)
-            clips = self.bank.crumple[key]
-            clip = clips[int(self.rng.integers(len(clips)))].astype(np.float64) * (gain / 32767.0)
-            d = (t - float(t[:, 0].min())) * self.fs       # delays relative to the nearest direct path
-            data = np.zeros((self.channels, len(clip) + int(np.ceil(d.max())) + 3))
-            for ch in range(self.channels):
-                for j in range(g.shape[1]):
-                    y = fractional_delay(clip, float(d[ch, j])) * g[ch, j]
-                    data[ch, :len(y)] += y
-            self.voices.append(_Voice(start, data.astype(np.float32)))
-            self.stats["units"] += 1
+        g, t = self._paths(res)
+        level = gains * np.abs(g).sum(axis=2).max(axis=1)
+        self._ends = self._ends[self._ends > start]
+        free = max(self.cfg.max_voices - len(self._ends), 0)
+        order = np.argsort(-level, kind="stable")[:free]
+        self.stats["dropped_units"] += len(res) - len(order)
+        if not len(order):
+            return
+        sel = [res[i] for i in order]
+        cells = self.bank.cells("crumple", [r.l_r for r in sel], [r.l_c for r in sel], [r.constrained for r in sel])
+        variants = self.rng.integers(0, [len(self.bank.crumple[c]) for c in cells])
+        ends = np.empty(len(order), np.int64)
+        for u, i in enumerate(order):
+            clip = self.bank.crumple[cells[u]][int(variants[u])]
+            d = (t[i] - float(t[i, :, 0].min())) * self.fs      # delays relative to the nearest direct path
+            n = len(clip) + int(np.floor(d.max())) + 4
+            mix_unit(self._buf, self._reserve(start, n), clip, gains[i] / 32767.0, g[i], d)
+            ends[u] = start + n
+        self._ends = np.r_[self._ends, ends]
+        self.stats["units"] += len(order)
+
+    def _reserve(self, start: int, n: int) -> int:
+        """Column of sample ``start`` in the buffer, grown or compacted so n columns fit."""
+        if start - self._buf_start > self._buf.shape[1] // 2:        # drop what is rendered
+            cut = self.rendered - self._buf_start
+            self._buf = np.concatenate([self._buf[:, cut:], np.zeros((self.channels, cut))], axis=1)
+            self._buf_start = self.rendered
+        need = start - self._buf_start + n
+        if need > self._buf.shape[1]:
+            extra = max(need - self._buf.shape[1], self._buf.shape[1])
+            self._buf = np.concatenate([self._buf, np.zeros((self.channels, extra))], axis=1)
+        return start - self._buf_start
 
     def _set_friction(self, start: int, events: list) -> None:
-        units = [(w * self._loudness(r) ** 2, w, r) for e in events
-                 for w in ((self.cfg.friction_gain * e.amplitude / FRICTION_REF) ** 2,) for r in e.resonators]
-        power = None
-        for _, w, r in self._ranked(units, self.cfg.max_voices):
-            key = self.bank.friction_key(r.l_r, r.l_c, r.constrained)
-            g, t = self._paths(r)
-            p = w * self.bank.friction[key][None, :] * spectrum_factor(g, t, self.freqs)
-            power = p if power is None else power + p
-            self.stats["units"] += 1
-        mag = None if power is None else np.sqrt(power)
-        if self.friction[-1][0] == start:
-            self.friction[-1] = (start, mag)
+        res, gains = self._gather(events, lambda e: self.cfg.friction_gain * e.amplitude / FRICTION_REF)
+        entry = None
+        if res:
+            g, t = self._paths(res)
+            w = gains ** 2
+            level = w * (g ** 2).sum(axis=2).max(axis=1)
+            keep = np.sort(np.argsort(-level, kind="stable")[: self.cfg.max_voices])
+            self.stats["dropped_units"] += len(res) - len(keep)
+            self.stats["units"] += len(keep)
+            sel = [res[i] for i in keep]
+            cells = self.bank.cells("friction", [r.l_r for r in sel], [r.l_c for r in sel],
+                                    [r.constrained for r in sel])
+            keys = np.array([self._frow[c] for c in cells], np.int64)
+            entry = _Friction(start, keys, w[keep], g[keep], t[keep])
+        if self._friction_starts and self._friction_starts[-1] == start:
+            self.friction[-1] = entry
         else:
-            self.friction.append((start, mag))
+            self.friction.append(entry)
+            self._friction_starts.append(start)
 
     def _add_tears(self, start: int, end: int, events: list) -> None:
         for e in events:
@@ -177,6 +213,10 @@ class AudioEngine:
             self.tear_phase += pitch * (end - start)
             self.stats["units"] += 1
 
+    def sounding(self, sample: int) -> int:
+        """Crumpling units still sounding at ``sample``."""
+        return int(np.count_nonzero(self._ends > sample))
+
     # --------------------------------------------------------------- rendering
     def available(self) -> int:
         """Samples that can be rendered now (events known)."""
@@ -186,26 +226,27 @@ class AudioEngine:
         """The next n samples, (n, channels) float32, master gain applied."""
         a, b = self.rendered, self.rendered + n
         out = np.zeros((self.channels, n))
-        self._mix_voices(out, a, b)
+        c0 = a - self._buf_start
+        c1 = min(b - self._buf_start, self._buf.shape[1])
+        if c1 > c0:
+            out[:, : c1 - c0] += self._buf[:, c0:c1]
+            self._buf[:, c0:c1] = 0.0
         self._mix_friction(out, a, b)
         self._mix_tears(out, a, b)
         self.rendered = b
         return (out.T * self.cfg.master_gain).astype(np.float32)
 
-    def _mix_voices(self, out, a, b) -> None:
-        keep = []
-        for v in self.voices:
-            s0, s1 = max(a, v.start), min(b, v.start + v.data.shape[1])
-            if s1 > s0:
-                out[:, s0 - a:s1 - a] += v.data[:, s0 - v.start:s1 - v.start]
-            if v.start + v.data.shape[1] > b:
-                keep.append(v)
-        self.voices = keep
-
     def _magnitude_at(self, sample: int):
-        starts = [s for s, _ in self.friction]
-        i = int(np.searchsorted(starts, max(sample, 0), side="right")) - 1
-        return self.friction[max(i, 0)][1]
+        """√(friction power) (channels, bins) of the frame holding ``sample``, or None when silent."""
+        if not self.friction:
+            return None
+        i = max(int(np.searchsorted(self._friction_starts, max(sample, 0), side="right")) - 1, 0)
+        e = self.friction[i]
+        if e is None:
+            return None
+        if e.magnitude is None:
+            e.magnitude = np.sqrt(friction_power(self._fspectra, e.keys, e.w, e.g, e.t, self.fs / self.M))
+        return e.magnitude
 
     def _mix_friction(self, out, a, b) -> None:
         hop, M = self.noise.hop, self.M
@@ -222,7 +263,9 @@ class AudioEngine:
         # forget what no later block needs
         for j in [j for j in self._grains if j * hop + M <= b]:
             del self._grains[j]
-        while len(self.friction) > 1 and self.friction[1][0] <= (b - M) // hop * hop:
+        first_needed = ((b - M) // hop + 1) * hop
+        while len(self._friction_starts) > 1 and self._friction_starts[1] <= first_needed:
+            self._friction_starts.pop(0)
             self.friction.pop(0)
 
     def _mix_tears(self, out, a, b) -> None:

@@ -10,7 +10,8 @@ at ``reference_distance`` facing the listener (gain 1).
 
 ``paths`` gives, per listener position, every (gain, delay) of the direct
 source and its images; clips are mixed as Σ g·A(t − τ) (Eq. 4.11) and
-friction spectra scaled by |Σ g·e^{−iωτ}|² (Eq. 4.12).
+friction spectra scaled by |Σ g·e^{−iωτ}|² (Eq. 4.12); the engine's numba
+versions are in kernels.py.
 """
 from __future__ import annotations
 
@@ -42,37 +43,19 @@ def ears(listener, right, channels: int, ear_distance: float) -> np.ndarray:
 def paths(center: np.ndarray, normal: np.ndarray, size: float, listeners: np.ndarray, planes: list,
           reference_size: float, reference_distance: float, c: float) -> tuple[np.ndarray, np.ndarray]:
     """Gains (channels, 1 + planes) and delays in seconds (same shape) of the
-    direct dipole and its images at each listener position."""
-    src = [(np.asarray(center, float), np.asarray(normal, float))]
-    for p0, m in planes:
-        y, n = src[0]
-        src.append((y - 2.0 * np.dot(y - p0, m) * m, n - 2.0 * np.dot(n, m) * m))
-    scale = (size / reference_size) ** 3 * reference_distance
-    g = np.zeros((len(listeners), len(src)))
-    t = np.zeros_like(g)
-    for j, (y, n) in enumerate(src):
-        Rv = listeners - y
-        R = np.maximum(np.linalg.norm(Rv, axis=1), 1e-3)
-        g[:, j] = scale * (Rv @ n) / R / R      # a³ cos θ / R, cos θ = R̂·n
-        t[:, j] = R / c
-    return g, t
+    direct dipole and its images at each listener position (one resonator;
+    the engine calls kernels.dipole_paths on all of a frame's at once)."""
+    from paper_ros.sound.kernels import dipole_paths
+
+    pts = np.array([p for p, _ in planes], float).reshape(-1, 3)
+    nrm = np.array([n for _, n in planes], float).reshape(-1, 3)
+    g, t = dipole_paths(np.asarray(center, float)[None], np.asarray(normal, float)[None], np.array([float(size)]),
+                        np.asarray(listeners, float).reshape(-1, 3), pts, nrm, reference_size, reference_distance, c)
+    return g[0], t[0]
 
 
 def spectrum_factor(g: np.ndarray, t: np.ndarray, freqs: np.ndarray) -> np.ndarray:
-    """|Σ_j g_j e^{−iωτ_j}|² per channel (channels, bins), Eq. 4.12."""
+    """|Σ_j g_j e^{−iωτ_j}|² per channel (channels, bins), Eq. 4.12 as written
+    (the engine's kernels.friction_power expands it into cosines)."""
     ph = np.exp(-2j * np.pi * freqs[None, None, :] * t[:, :, None])
     return np.abs(np.sum(g[:, :, None] * ph, axis=1)) ** 2
-
-
-def fractional_delay(x: np.ndarray, d: float) -> np.ndarray:
-    """x delayed by d >= 0 samples (4-point Lagrange interpolation); length len(x) + ceil(d) + 2."""
-    k = int(np.floor(d))
-    f = d - k
-    # Lagrange weights for taps at offsets -1, 0, 1, 2 around the fractional point.
-    w = np.array([-f * (f - 1) * (f - 2) / 6, (f + 1) * (f - 1) * (f - 2) / 2,
-                  -(f + 1) * f * (f - 2) / 2, (f + 1) * f * (f - 1) / 6])
-    y = np.zeros(len(x) + k + 3)
-    for i, wi in enumerate(w):
-        y[k + i: k + i + len(x)] += wi * x
-    # taps were laid from -1: shift left by one so a zero delay is the identity
-    return y[1:]
