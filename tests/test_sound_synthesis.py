@@ -228,9 +228,9 @@ def test_default_bank_is_synthesized_small_and_shape_dependent():
     assert np.mean([len(c) for c in b.crumple[(2.5, 2.5)]]) < np.mean([len(c) for c in b.crumple[(30.0, 30.0)]])
     f = lambda k: spectral_centroid(b.friction[k], FS)  # noqa: E731
     assert f((2.5, 2.5)) > f((10.0, 10.0)) > f((30.0, 30.0))
-    assert b.crumple_key(0.11, 0.19, False) == (10.0, 20.0)
-    assert b.crumple_key(0.11, 0.0, True) == CONSTRAINED
-    assert b.friction_key(0.5, 0.5, False) == (30.0, 30.0)
+    assert b.cell("crumple", 0.11, 0.19) == (10.0, 20.0)
+    assert b.cell("crumple", 0.11, 0.0) == CONSTRAINED
+    assert b.cell("friction", 0.5, 0.5) == (30.0, 30.0)
 
 
 def test_friction_power_kernel_matches_eq_4_12():

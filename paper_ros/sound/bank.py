@@ -39,32 +39,25 @@ class SoundBank:
     def bins(self) -> int:
         return self.spectrum_size // 2 + 1
 
-    @staticmethod
-    def _nearest(keys: np.ndarray, l_r: float, l_c: float) -> tuple[float, float]:
-        d = (keys[:, 0] - 100.0 * l_r) ** 2 + (keys[:, 1] - 100.0 * l_c) ** 2
-        k = keys[int(np.argmin(d))]
-        return float(k[0]), float(k[1])
+    def cell(self, table: str, l_r: float, l_c: float) -> tuple[float, float]:
+        """Closest recorded cell of ``table`` ("crumple" or "friction") for a
+        resonator (metres in); l_c = 0 (constrained) → (0, 0)."""
+        return self.cell_list(table)[int(self.cell_rows(table, [l_r], [l_c])[0])]
 
-    def crumple_key(self, l_r: float, l_c: float, constrained: bool) -> tuple[float, float]:
-        """Closest recorded cell for a resonator (metres in); constrained → (0, 0)."""
-        if constrained or not len(self._keys_c):
-            return CONSTRAINED
-        return self._nearest(self._keys_c, l_r, l_c)
-
-    def friction_key(self, l_r: float, l_c: float, constrained: bool) -> tuple[float, float]:
-        if constrained or not len(self._keys_f):
-            return CONSTRAINED
-        return self._nearest(self._keys_f, l_r, l_c)
-
-    def cells(self, table: str, l_r: np.ndarray, l_c: np.ndarray, constrained: np.ndarray) -> list:
-        """Vectorised crumple_key / friction_key: the cell of each resonator (metres in)."""
+    def cell_list(self, table: str) -> list:
+        """The cells of a table in the order ``cell_rows`` numbers them: (0, 0) first."""
         keys = self._keys_c if table == "crumple" else self._keys_f
-        l_r, l_c, constrained = np.asarray(l_r, float), np.asarray(l_c, float), np.asarray(constrained, bool)
-        if not len(keys) or not len(l_r):
-            return [CONSTRAINED] * len(l_r)
+        return [CONSTRAINED] + [(float(a), float(b)) for a, b in keys]
+
+    def cell_rows(self, table: str, l_r: np.ndarray, l_c: np.ndarray) -> np.ndarray:
+        """Vectorised crumple_key / friction_key (metres in; l_c = 0 is constrained):
+        each resonator's row in ``cell_list(table)``."""
+        keys = self._keys_c if table == "crumple" else self._keys_f
+        l_r, l_c = np.asarray(l_r, float), np.asarray(l_c, float)
+        if not len(keys):
+            return np.zeros(len(l_r), np.int64)
         d = (keys[None, :, 0] - 100.0 * l_r[:, None]) ** 2 + (keys[None, :, 1] - 100.0 * l_c[:, None]) ** 2
-        best = keys[np.argmin(d, axis=1)]
-        return [CONSTRAINED if c else (float(k[0]), float(k[1])) for k, c in zip(best, constrained)]
+        return np.where(l_c <= 0.0, 0, 1 + np.argmin(d, axis=1))
 
     def memory_bytes(self) -> int:
         clips = sum(c.nbytes for v in self.crumple.values() for c in v)

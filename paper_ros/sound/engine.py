@@ -80,9 +80,9 @@ class AudioEngine:
         self._plane_nrm = np.array([n for _, n in planes], float).reshape(-1, 3)
         self.planes = planes
         self.freqs = np.arange(self.M // 2 + 1) * self.fs / self.M
-        self._fkeys = list(self.bank.friction)
-        self._fspectra = np.array([self.bank.friction[k] for k in self._fkeys], float)
-        self._frow = {k: i for i, k in enumerate(self._fkeys)}
+        self._fspectra = np.array([self.bank.friction[k] for k in self.bank.cell_list("friction")], float)
+        self._clips = [self.bank.crumple[k] for k in self.bank.cell_list("crumple")]
+        self._n_clips = np.array([len(c) for c in self._clips], np.int64)
         self.noise = ColoredNoise(self.M, self.channels, cfg.seed)
         self.crackle = CrackleSource(cfg.tear_alpha, cfg.seed)
         # Crumpling units are mixed, whole, into this buffer as they start; buf[:, 0] is sample buf_start.
@@ -130,41 +130,44 @@ class AudioEngine:
         self._add_tears(start, end, [e for e in events if e.kind == TEAR])
         self.known = max(self.known, end)
 
-    def _paths(self, res: list) -> tuple[np.ndarray, np.ndarray]:
-        """Gains and delays (N, C, J) of resonators ``res`` (kernels.dipole_paths)."""
+    def _gather(self, events: list, gain: float) -> np.ndarray:
+        """(N, 10) rows [gain·amplitude, centre, normal, size, l_r, l_c] of the events' resonators."""
+        res = [r for e in events for r in e.resonators]
+        if not res:
+            return np.zeros((0, 10))
+        R = np.empty((len(res), 10))
+        R[:, 0] = [gain * e.amplitude for e in events for _ in e.resonators]
+        R[:, 1:4] = np.concatenate([r.center for r in res]).reshape(-1, 3)
+        R[:, 4:7] = np.concatenate([r.normal for r in res]).reshape(-1, 3)
+        R[:, 7:] = [(r.size, r.l_r, r.l_c) for r in res]
+        return R
+
+    def _paths(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Gains and delays (N, C, J) of the gathered resonators (kernels.dipole_paths)."""
         c = self.cfg
-        centers = np.array([r.center for r in res], float).reshape(-1, 3)
-        normals = np.array([r.normal for r in res], float).reshape(-1, 3)
-        sizes = np.array([r.size for r in res], float)
-        return dipole_paths(centers, normals, sizes, self.listeners, self._plane_pts, self._plane_nrm,
+        return dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], self.listeners, self._plane_pts, self._plane_nrm,
                             c.reference_size, c.reference_distance, c.speed_of_sound)
 
-    def _gather(self, events: list, gain_of) -> tuple[list, np.ndarray]:
-        res = [r for e in events for r in e.resonators]
-        gains = np.array([gain_of(e) for e in events for _ in e.resonators], float)
-        return res, gains
-
     def _add_crumples(self, start: int, events: list) -> None:
-        res, gains = self._gather(events, lambda e: self.cfg.crumple_gain * e.amplitude / CRUMPLE_REF)
-        if not res:
+        R = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
+        if not len(R):
             return
-        g, t = self._paths(res)
-        level = gains * np.abs(g).sum(axis=2).max(axis=1)
+        g, t = self._paths(R)
+        level = R[:, 0] * np.abs(g).sum(axis=2).max(axis=1)
         self._ends = self._ends[self._ends > start]
         free = max(self.cfg.max_voices - len(self._ends), 0)
         order = np.argsort(-level, kind="stable")[:free]
-        self.stats["dropped_units"] += len(res) - len(order)
+        self.stats["dropped_units"] += len(R) - len(order)
         if not len(order):
             return
-        sel = [res[i] for i in order]
-        cells = self.bank.cells("crumple", [r.l_r for r in sel], [r.l_c for r in sel], [r.constrained for r in sel])
-        variants = self.rng.integers(0, [len(self.bank.crumple[c]) for c in cells])
+        rows = self.bank.cell_rows("crumple", R[order, 8], R[order, 9])
+        variants = self.rng.integers(0, self._n_clips[rows])
         ends = np.empty(len(order), np.int64)
         for u, i in enumerate(order):
-            clip = self.bank.crumple[cells[u]][int(variants[u])]
-            d = (t[i] - float(t[i, :, 0].min())) * self.fs      # delays relative to the nearest direct path
-            n = len(clip) + int(np.floor(d.max())) + 4
-            mix_unit(self._buf, self._reserve(start, n), clip, gains[i] / 32767.0, g[i], d)
+            clip = self._clips[rows[u]][variants[u]]
+            d = (t[i] - t[i, :, 0].min()) * self.fs           # delays relative to the nearest direct path
+            n = len(clip) + int(d.max()) + 4
+            mix_unit(self._buf, self._reserve(start, n), clip, R[i, 0] / 32767.0, g[i], d)
             ends[u] = start + n
         self._ends = np.r_[self._ends, ends]
         self.stats["units"] += len(order)
@@ -182,20 +185,19 @@ class AudioEngine:
         return start - self._buf_start
 
     def _set_friction(self, start: int, events: list) -> None:
-        res, gains = self._gather(events, lambda e: self.cfg.friction_gain * e.amplitude / FRICTION_REF)
+        R = self._gather(events, self.cfg.friction_gain / FRICTION_REF)
         entry = None
-        if res:
-            g, t = self._paths(res)
-            w = gains ** 2
-            level = w * (g ** 2).sum(axis=2).max(axis=1)
-            keep = np.sort(np.argsort(-level, kind="stable")[: self.cfg.max_voices])
-            self.stats["dropped_units"] += len(res) - len(keep)
-            self.stats["units"] += len(keep)
-            sel = [res[i] for i in keep]
-            cells = self.bank.cells("friction", [r.l_r for r in sel], [r.l_c for r in sel],
-                                    [r.constrained for r in sel])
-            keys = np.array([self._frow[c] for c in cells], np.int64)
-            entry = _Friction(start, keys, w[keep], g[keep], t[keep])
+        if len(R):
+            g, t = self._paths(R)
+            w = R[:, 0] ** 2
+            keep = slice(None)
+            if len(R) > self.cfg.max_voices:
+                level = w * (g ** 2).sum(axis=2).max(axis=1)
+                keep = np.sort(np.argsort(-level, kind="stable")[: self.cfg.max_voices])
+                self.stats["dropped_units"] += len(R) - len(keep)
+            Rk = R[keep]
+            self.stats["units"] += len(Rk)
+            entry = _Friction(start, self.bank.cell_rows("friction", Rk[:, 8], Rk[:, 9]), w[keep], g[keep], t[keep])
         if self._friction_starts and self._friction_starts[-1] == start:
             self.friction[-1] = entry
         else:

@@ -50,39 +50,62 @@ def dipole_paths(centers, normals, sizes, listeners, plane_pts, plane_nrms, ref_
     return g, t
 
 
+@numba.njit(cache=True, fastmath=True)
+def _axpy_into(row, start, clip, a):
+    """row[start + n] += a·clip[n], skipping indices before 0 (one tap of a fractional delay)."""
+    n0 = max(0, -start)
+    dst = row[start + n0: start + clip.shape[0]]
+    src = clip[n0:]
+    for i in range(dst.shape[0]):        # plain indices: numba vectorises this loop
+        dst[i] += a * src[i]
+
+
 @numba.njit(cache=True)
 def mix_unit(buf, col0, clip, scale, g, d):
     """buf[:, col0 + m] += Σ_j g[ch, j]·scale·clip(m − d[ch, j]) for an int16 clip;
-    d >= 0 in samples. Writes len(clip) + floor(max d) + 4 columns from col0."""
+    d >= 0 in samples (4-point Lagrange taps at offsets k−1 … k+2, k = ⌊d⌋; one
+    tap when d is whole). Writes at most len(clip) + ⌊max d⌋ + 3 columns from col0."""
     C, J = g.shape
-    L = clip.shape[0]
-    kmax = 0
     for ch in range(C):
-        for j in range(J):
-            kmax = max(kmax, int(np.floor(d[ch, j])))
-    n_out = L + kmax + 4
-    pad = kmax + 4
-    x = np.zeros(L + 2 * pad + 4)              # the clip as floats, zero-padded both sides
-    for n in range(L):
-        x[pad + n] = clip[n] * scale
-    acc = np.empty(n_out)
-    for ch in range(C):
-        acc[:] = 0.0
+        row = buf[ch]
         for j in range(J):
             k = int(np.floor(d[ch, j]))
             f = d[ch, j] - k
             w = (-f * (f - 1.0) * (f - 2.0) / 6.0, (f + 1.0) * (f - 1.0) * (f - 2.0) / 2.0,
                  -(f + 1.0) * f * (f - 2.0) / 2.0, (f + 1.0) * f * (f - 1.0) / 6.0)
+            a = g[ch, j] * scale
             for tap in range(4):
-                wt = w[tap] * g[ch, j]
-                if wt == 0.0:                  # an integer delay is one tap
-                    continue
-                s0 = pad - (k - 1 + tap)       # acc[m] takes clip[m - (k - 1 + tap)]
-                for m in range(n_out):
-                    acc[m] += wt * x[s0 + m]
-        for m in range(n_out):
-            buf[ch, col0 + m] += acc[m]
+                if w[tap] != 0.0:
+                    _axpy_into(row[col0:], k - 1 + tap, clip, w[tap] * a)
     return buf
+
+
+LANES = 8
+
+
+@numba.njit(cache=True, fastmath=True)
+def _add_cosines(h, amp, x):
+    """h[k] += amp·cos(k·x) for every k: LANES interleaved rotations by LANES·x
+    (independent chains, so the loop vectorises; no cos per bin)."""
+    c = np.empty(LANES)
+    s = np.empty(LANES)
+    for r in range(LANES):
+        c[r] = np.cos(r * x)
+        s[r] = np.sin(r * x)
+    cl, sl = np.cos(LANES * x), np.sin(LANES * x)
+    for b in range(0, h.shape[0], LANES):
+        blk = h[b:b + LANES]
+        for r in range(LANES):
+            blk[r] += amp * c[r]
+            cn = c[r] * cl - s[r] * sl
+            s[r] = s[r] * cl + c[r] * sl
+            c[r] = cn
+
+
+@numba.njit(cache=True, fastmath=True)
+def _add_product(dst, a, b):
+    for k in range(dst.shape[0]):
+        dst[k] += a[k] * b[k]
 
 
 @numba.njit(cache=True)
@@ -91,36 +114,16 @@ def friction_power(spectra, keys, w, g, t, df):
     N, C, J = g.shape
     F = spectra.shape[1]
     out = np.zeros((C, F))
-    npair = J * (J - 1) // 2
-    base = np.zeros(N)
-    amp = np.zeros((N, npair))
-    cr = np.zeros((N, npair))
-    sr = np.zeros((N, npair))
-    c = np.zeros((N, npair))
-    s = np.zeros((N, npair))
+    h = np.empty(((F + LANES - 1) // LANES) * LANES)
     for ch in range(C):
         for i in range(N):
             b = 0.0
             for j in range(J):
                 b += g[i, ch, j] * g[i, ch, j]
-            base[i] = w[i] * b
-            p = 0
+            h[:] = w[i] * b
             for j in range(J):
                 for l in range(j + 1, J):
-                    x = 2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l])
-                    amp[i, p] = 2.0 * w[i] * g[i, ch, j] * g[i, ch, l]
-                    cr[i, p], sr[i, p] = np.cos(x), np.sin(x)
-                    c[i, p], s[i, p] = 1.0, 0.0
-                    p += 1
-        for k in range(F):
-            acc = 0.0
-            for i in range(N):
-                v = base[i]
-                for p in range(npair):
-                    v += amp[i, p] * c[i, p]
-                    cn = c[i, p] * cr[i, p] - s[i, p] * sr[i, p]     # rotate by x: cos, sin of (k+1)x
-                    s[i, p] = s[i, p] * cr[i, p] + c[i, p] * sr[i, p]
-                    c[i, p] = cn
-                acc += v * spectra[keys[i], k]
-            out[ch, k] = acc
+                    _add_cosines(h, 2.0 * w[i] * g[i, ch, j] * g[i, ch, l],
+                                 2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l]))
+            _add_product(out[ch], spectra[keys[i]], h[:F])
     return out
