@@ -4,6 +4,8 @@ from __future__ import annotations
 import re
 import subprocess
 
+import numpy as np
+
 from paper_ros.io.bag import BagReader
 from conftest import REPO, bin_path
 
@@ -15,7 +17,7 @@ def run(*args, timeout=120):
 
 def test_help_lists_every_subcommand():
     out = run("-h").stdout
-    for cmd in ("play", "record", "replay", "render", "info", "recover", "check", "teleop", "node", "simulate",
+    for cmd in ("play", "record", "replay", "render", "info", "recover", "check", "teleop", "node", "simulate", "bank",
                 "demo"):
         assert cmd in out
 
@@ -70,9 +72,15 @@ def test_node_subcommand_passes_ros_args(tmp_path):
 def test_demo_writes_its_outputs(tmp_path):
     r = run("demo", "--out", tmp_path / "out")
     assert r.returncode == 0, r.stderr
-    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd"):
+    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav"):
         assert (tmp_path / "out" / f).stat().st_size > 0
-    assert "/paper/mesh byte-identical: yes" in r.stdout and "169 frames" in r.stdout
+    assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "169 frames" in r.stdout
+    from paper_ros.io.wav import read_wav
+
+    fs, x = read_wav(tmp_path / "out" / "demo.wav")
+    assert fs == 44100 and len(x) >= 169 * 735 and np.abs(x).max() > 0.01      # the session sounds
+    topics = {t: i.message_count for t, i in BagReader(tmp_path / "out" / "demo.mcap").topics().items()}
+    assert topics["/paper/sound_events"] == 169 and topics["/paper/audio"] == len(x) // 1024
     singular = int(re.search(r"(\d+) singular points", r.stdout).group(1))
     assert singular >= 1, "the demo is a crumpling session"
     v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(tmp_path / "out" / "demo.rrd")],
@@ -82,7 +90,8 @@ def test_demo_writes_its_outputs(tmp_path):
     p = subprocess.run([bin_path("rerun"), "rrd", "print", str(tmp_path / "out" / "demo.rrd")],
                        capture_output=True, text=True)
     for entity in ("/world/sheet", "/world/rulings", "/world/singular", "/world/junctions", "/pattern/regions",
-                   "/pattern/rulings", "/pattern/singular"):
+                   "/pattern/rulings", "/pattern/singular", "/world/resonators", "/audio/envelope",
+                   "/audio/spectrogram", "/audio/clip", "/sound/events/crumple"):
         assert entity in p.stdout, entity
 
 
@@ -113,3 +122,33 @@ def test_params_file_lists_every_simulation_parameter():
     params = yaml.safe_load((REPO / "config" / "paper_ros.yaml").read_text())["paper_simulation"]["ros__parameters"]
     for f in fields(SheetConfig):
         assert params[f.name] == getattr(SheetConfig, f.name), f.name
+
+
+def test_params_file_lists_every_sound_parameter():
+    import yaml
+    from dataclasses import fields
+
+    from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
+
+    doc = yaml.safe_load((REPO / "config" / "paper_ros.yaml").read_text())
+    sim, audio = doc["paper_simulation"]["ros__parameters"], doc["paper_audio"]["ros__parameters"]
+    for f in fields(SoundConfig):
+        where = sim if f.name in DETECTION_FIELDS else audio
+        if f.name == "walls":
+            assert f.name not in where            # commented out: an empty list has no ROS type
+            continue
+        assert where[f.name] == getattr(SoundConfig(), f.name), f.name
+
+
+def test_bank_commands(tmp_path):
+    r = run("bank", "synth", "-o", tmp_path / "b")
+    assert r.returncode == 0, r.stderr
+    assert "synthesized bank" in r.stdout and "82 crumpling cells" in r.stdout
+    r = run("bank", "check", tmp_path / "b")
+    assert r.returncode == 0 and "MB in memory" in r.stdout
+    r = run("bank", "check", tmp_path / "nothing")
+    assert r.returncode == 2 and "not a directory" in r.stderr
+    rec = tmp_path / "rec"
+    rec.mkdir()
+    r = run("bank", "build", rec, "-o", tmp_path / "b2")
+    assert r.returncode == 2 and "no .wav recordings" in r.stderr
