@@ -63,6 +63,19 @@ class SheetConfig:
     contact_thickness: float = 5e-4   # m, d̂ of the barriers: gap kept from the table and between layers
     contact_stiffness: float = 2e3    # N/m, κ of the table and self-contact barriers
     self_collision: bool = True
+    # Tearing (Ch. 3, Sec. 3.3); on S_P (geometric must be off in this version)
+    tearing: bool = False
+    tear_c: float = 4.0               # N, C: the paper's general resistance, E_f = C·T_fibers·d_p (see NOTES)
+    tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
+    tear_speed: float = 0.004         # m/N, V: the tip advances V·E_r per frame ...
+    tear_max_step: float = 0.004      # m ... at most this much
+    eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
+    max_tears: int = 4                # tears at once
+    fiber_pixel: float = 2.5e-4       # m, resolution of T_fibers and of the detailed paths
+    fiber_scale: float = 0.002        # m, feature size of the fibre noise
+    fiber_blend: float = 0.5          # p of Eq. 3.2: stress field against fibres
+    fiber_contrast: float = 0.5       # T_fibers spans [1 − contrast, 1] in E_f (1: the full [0, 1])
+    fiber_band: float = 0.001         # m, width of the Gaussian stress field G_t
     # Randomness
     seed: int = 0
 
@@ -92,5 +105,16 @@ class SheetConfig:
                              "max_substep_halvings >= 0")
         if self.paper not in PRESETS:
             raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
+        for k in ("tear_c", "tear_speed", "tear_max_step", "fiber_pixel", "fiber_scale", "fiber_band"):
+            if not getattr(self, k) > 0:
+                raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
+        for k in ("tear_damage", "fiber_blend", "fiber_contrast"):
+            if not 0.0 <= getattr(self, k) <= 1.0:
+                raise ValueError(f"sheet parameter {k!r} must be in [0, 1], got {getattr(self, k)!r}")
+        if self.max_tears < 1 or self.eps_a < 0:
+            raise ValueError("sheet parameters: max_tears must be >= 1 and eps_a >= 0")
+        if self.tearing and self.geometric:
+            raise ValueError("sheet parameters: tearing runs on the physical layer alone in this version; "
+                             "set geometric: false with tearing: true")
         if self.theta_low > self.theta_high:
             raise ValueError("sheet parameters: theta_low must not exceed theta_high")

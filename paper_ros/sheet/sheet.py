@@ -44,11 +44,13 @@ class HandleError(ValueError):
 @dataclass
 class Grip:
     """Where a gripping handle holds S_P: its vertex and the tangent-plane
-    control vertices with their pattern offsets from it (Sec. 2.3.1)."""
+    control vertices, with the pattern offsets of both from the point the
+    handle grips (Sec. 2.3.1): zero for the vertex when it was inserted there."""
 
     vertex: int
     controls: np.ndarray   # (k,) vertex indices
-    offsets: np.ndarray    # (k, 2) pattern offsets from the handle vertex
+    offsets: np.ndarray    # (k, 2) pattern offsets of the controls from the gripped point
+    vertex_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # of the vertex itself
 
 
 @dataclass
@@ -66,6 +68,7 @@ class StepReport:
     reason: str = ""
     converged: bool = True   # False: Newton hit its iteration cap on some substep (step still accepted)
     geometry: object = None  # GeometryReport of the S_G step (None with the geometric layer off)
+    tear_advances: list = field(default_factory=list)   # tearing.Advance of each tip that moved
 
 
 class Sheet:
@@ -91,6 +94,10 @@ class Sheet:
         self.frame = 0
         self.rng = np.random.default_rng(self.cfg.seed)
         self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self.tearing = None
+        if self.cfg.tearing:
+            from paper_ros.sheet.tearing import Tearing
+            self.tearing = Tearing(self.cfg, self.outline, self.rng)
 
     @staticmethod
     def warm_up() -> None:
@@ -213,7 +220,7 @@ class Sheet:
         # The finger's plane is local: a neighbour far away (a long ruling on a
         # coarse curved region) is not under the finger.
         controls = np.array([u for u in controls if np.linalg.norm(P[u] - P[v]) <= self.cfg.grip_radius], np.int64)
-        return Grip(v, controls, P[controls] - P[v])
+        return Grip(v, controls, P[controls] - uv, P[v] - uv)
 
     def _boundary_edge(self, a: int, b: int) -> bool:
         e = self.mesh.topo.boundary_edges
@@ -240,7 +247,7 @@ class Sheet:
         if self._grip_layout is None:  # rebuilt only when grips change
             ids = list(self.grips)
             verts = np.concatenate([np.r_[self.grips[i].vertex, self.grips[i].controls] for i in ids])
-            offs = np.concatenate([np.vstack([np.zeros((1, 2)), self.grips[i].offsets]) for i in ids])
+            offs = np.concatenate([np.vstack([self.grips[i].vertex_offset[None], self.grips[i].offsets]) for i in ids])
             owner = np.repeat(np.arange(len(ids)), [1 + len(self.grips[i].controls) for i in ids])
             _, first = np.unique(verts, return_index=True)
             keep = np.sort(first)
@@ -286,6 +293,15 @@ class Sheet:
         t2 = time.perf_counter()
         for hid in self.grips:
             self._prev_targets[hid] = self.handles[hid].position.copy()
+        advances, tear_ms = [], 0.0
+        if ok and self.tearing is not None:
+            try:
+                advances = self.tearing.step(self, dt)
+            except Exception as exc:  # noqa: BLE001 — a failed cut leaves S_P as it was; the simulation goes on
+                reason = f"tearing skipped this frame: {type(exc).__name__}: {exc}"
+            if advances and self.cfg.self_collision:
+                self_contacts = self._contacts_now()
+            tear_ms = (time.perf_counter() - t2) * 1e3
         geo = None
         if ok and self.layer is not None:
             try:
@@ -305,10 +321,26 @@ class Sheet:
         report = StepReport(self.frame, ok, n_sub, iters, energy, float(np.mean(np.abs(strain))),
                             float(np.mean(strain < -0.01)), table, self_contacts,
                             {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3,
+                             **({"tearing_ms": tear_ms} if self.tearing is not None else {}),
                              **(geo.stages_ms if geo else {})}, reason, ok and converged)
         report.geometry = geo
+        report.tear_advances = advances
         self.frame += 1
         return report
+
+    def apply_cut(self, m) -> None:
+        """Take S_P as cut by a tear (mesh_cut.MeshState): the same vertices
+        plus the inserted and duplicated ones, state carried; solver rebuilt."""
+        self.mesh = PhysicalMesh.build(m.P, m.F, self.material.grammage,
+                                       self.material.bending_stiffness * self.cfg.bend_scale)
+        self.X, self.V = np.ascontiguousarray(m.X), np.ascontiguousarray(m.V)
+        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self._grip_layout = None
+
+    def piece_ids(self) -> np.ndarray:
+        """Per triangle, the connected piece it belongs to (more than one after a tear crossed the sheet)."""
+        from paper_ros.sheet.mesh_cut import pieces
+        return pieces(self.mesh.F, len(self.X))
 
     def _integrate(self, X0, V0, dt, n_sub, held):
         h = dt / n_sub

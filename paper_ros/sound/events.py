@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from paper_ros.sound.components import components
+from paper_ros.sheet.components import components
 from paper_ros.sound.surface import SoundSurface
 
 CRUMPLE, FRICTION, TEAR = 0, 1, 2

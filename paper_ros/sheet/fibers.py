@@ -1,0 +1,130 @@
+"""Fibre texture and detailed tear paths (Sec. 3.2.2, 3.3.4).
+
+T_fibers: a seeded 2D gradient (Perlin) noise over the pattern, a few
+octaves, mapped to [0, 1]: the fibres' resistance at each pixel. Between two
+coarse tear tips s_t → s_{t+1}, a Gaussian stress field G_t centred on the
+segment is blended in, ν = (1 − p)·T_fibers + p·G_t (Eq. 3.2), and the path
+walks from pixel to pixel, always to the neighbour with the largest ν among
+those that make an angle < π/2 with the direction to s_{t+1} (Fig. 3.8),
+until it reaches s_{t+1}'s pixel.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _fade(t):
+    return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+
+
+@numba.njit(cache=True)
+def perlin(u, v, grads, perm):
+    """Gradient noise at (u, v) in lattice units, about [-0.7, 0.7]."""
+    i0, j0 = int(np.floor(u)), int(np.floor(v))
+    fu, fv = u - i0, v - j0
+    n = perm.shape[0]
+    out = np.zeros(4)
+    for k in range(4):
+        di, dj = k & 1, k >> 1
+        h = perm[(perm[(i0 + di) % n] + j0 + dj) % n]
+        out[k] = grads[h, 0] * (fu - di) + grads[h, 1] * (fv - dj)
+    a, b = _fade(fu), _fade(fv)
+    x0 = out[0] + a * (out[1] - out[0])
+    x1 = out[2] + a * (out[3] - out[2])
+    return x0 + b * (x1 - x0)
+
+
+@numba.njit(cache=True)
+def _texture(nu, nv, pixel, scale, octaves, grads, perm):
+    T = np.zeros((nu, nv))
+    for i in range(nu):
+        for j in range(nv):
+            amp, freq, acc, norm = 1.0, 1.0, 0.0, 0.0
+            for _ in range(octaves):
+                acc += amp * perlin(i * pixel / scale * freq, j * pixel / scale * freq, grads, perm)
+                norm += amp
+                amp *= 0.5
+                freq *= 2.0
+            T[i, j] = acc / norm
+    return T
+
+
+class FibreTexture:
+    """T_fibers over the pattern box [lo, hi] at ``pixel`` metres per pixel."""
+
+    def __init__(self, lo, hi, pixel: float, scale: float, rng: np.random.Generator, octaves: int = 4):
+        self.lo = np.asarray(lo, float)
+        self.pixel = float(pixel)
+        hi = np.asarray(hi, float)
+        self.shape = tuple(int(np.ceil((hi[k] - self.lo[k]) / pixel)) + 1 for k in range(2))
+        ang = rng.uniform(0, 2 * np.pi, 256)
+        grads = np.c_[np.cos(ang), np.sin(ang)]
+        perm = rng.permutation(256).astype(np.int64)
+        T = _texture(self.shape[0], self.shape[1], self.pixel, float(scale), int(octaves), grads, perm)
+        lo_t, hi_t = T.min(), T.max()
+        self.T = (T - lo_t) / max(hi_t - lo_t, 1e-12)
+
+    def pixel_of(self, uv) -> tuple[int, int]:
+        ij = np.round((np.asarray(uv, float) - self.lo) / self.pixel).astype(int)
+        return int(np.clip(ij[0], 0, self.shape[0] - 1)), int(np.clip(ij[1], 0, self.shape[1] - 1))
+
+    def point_of(self, ij) -> np.ndarray:
+        return self.lo + self.pixel * np.asarray(ij, float)
+
+    def value(self, uv) -> float:
+        return float(self.T[self.pixel_of(uv)])
+
+
+@numba.njit(cache=True)
+def _walk(T, i0, j0, i1, j1, p, sigma_px, max_steps):
+    """Pixel path (k, 2) from (i0, j0) to (i1, j1) on ν = (1−p)T + pG (Eq. 3.2)."""
+    path = np.empty((max_steps + 1, 2), np.int64)
+    path[0, 0], path[0, 1] = i0, j0
+    n = 1
+    i, j = i0, j0
+    dx, dy = float(i1 - i0), float(j1 - j0)
+    L2 = max(dx * dx + dy * dy, 1e-12)
+    while (i != i1 or j != j1) and n <= max_steps:
+        ti, tj = float(i1 - i), float(j1 - j)
+        if abs(ti) <= 1.0 and abs(tj) <= 1.0:       # s_{t+1} is a neighbour: step onto it
+            path[n, 0], path[n, 1] = i1, j1
+            n += 1
+            break
+        best, bi, bj = -1.0, i, j
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                if di == 0 and dj == 0:
+                    continue
+                if di * ti + dj * tj <= 0.0:          # only forward: angle < π/2 with the way to s_{t+1}
+                    continue
+                a, b = i + di, j + dj
+                if a < 0 or b < 0 or a >= T.shape[0] or b >= T.shape[1]:
+                    continue
+                # distance of the pixel to the segment s_t s_{t+1}, for the Gaussian stress field
+                w = ((a - i0) * dx + (b - j0) * dy) / L2
+                w = min(max(w, 0.0), 1.0)
+                ex, ey = a - (i0 + w * dx), b - (j0 + w * dy)
+                G = np.exp(-0.5 * (ex * ex + ey * ey) / (sigma_px * sigma_px))
+                nu = (1.0 - p) * T[a, b] + p * G
+                if nu > best:
+                    best, bi, bj = nu, a, b
+        if bi == i and bj == j:
+            break
+        i, j = bi, bj
+        path[n, 0], path[n, 1] = i, j
+        n += 1
+    return path[:n]
+
+
+def detail_path(tex: FibreTexture, s0, s1, blend: float, band: float) -> np.ndarray:
+    """Detailed pattern path (k, 2) from s0 to s1 (both included): the greedy
+    walk of Fig. 3.8 with a Gaussian stress field of width ``band`` (m)."""
+    i0, j0 = tex.pixel_of(s0)
+    i1, j1 = tex.pixel_of(s1)
+    steps = 4 * (abs(i1 - i0) + abs(j1 - j0)) + 8
+    pix = _walk(tex.T, i0, j0, i1, j1, float(blend), max(band / tex.pixel, 0.5), steps)
+    pts = tex.point_of(pix)
+    pts[0], pts[-1] = s0, s1
+    return pts

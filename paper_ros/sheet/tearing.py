@@ -1,0 +1,199 @@
+"""General hybrid tearing (Sec. 3.3), on S_P.
+
+Each frame, after the physics:
+
+1. candidate points (Sec. 3.3.2): the tips of the tears, the inward corners
+   of the pattern outline (singular by default), and the boundary points at
+   the edge of each gripping finger's flat patch;
+2. at each, the fracture energy E_f = C·T_fibers(u, v)·d_p (d_p = D at a tear
+   tip, 1 elsewhere) against the energy release rate E_r of the two
+   clustered forces (tear_forces.py); if E_r ≥ E_f the tip advances by
+   V·E_r (at most ``tear_max_step``) along the bisector (Sec. 3.3.3);
+3. the step becomes mesh edges and the mesh is cut along them
+   (mesh_cut.py); the detailed path between the two tips is the fibre
+   texture walk (fibers.py, Sec. 3.3.4).
+
+A tear whose tip meets the boundary (the outline or another tear's lip)
+ends there: the sheet may fall into pieces, which go on simulating.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paper_ros.sheet.fibers import FibreTexture, detail_path
+from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
+from paper_ros.sheet.tear_forces import TearTest, tear_test
+
+TIP, CORNER, FINGER = "tip", "corner", "finger"
+
+
+@dataclass
+class Tear:
+    id: int
+    chain: list                      # S_P vertices of the coarse path, from its start
+    pattern: list                    # coarse pattern points s_0 … s_t
+    detail: list = field(default_factory=list)   # detailed pattern polyline, s_0 … s_t
+    tip: int = -1                    # S_P vertex at the tip (-1 once the tear reached the boundary)
+    active: bool = True
+
+    @property
+    def length(self) -> float:
+        p = np.asarray(self.pattern)
+        return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
+
+
+@dataclass
+class Advance:
+    """One tip's progress in a frame (the tear sound's input, Sec. 4.4)."""
+    tear: int
+    tip: np.ndarray                  # (3,) world position of the new tip
+    speed: float                     # m/s
+    length: float                    # m torn this frame
+    triangle: int = -1
+    test: TearTest | None = None
+
+
+class Tearing:
+    def __init__(self, cfg, outline: np.ndarray, rng: np.random.Generator):
+        self.cfg = cfg
+        self.rng = rng
+        lo, hi = outline.min(axis=0), outline.max(axis=0)
+        self._tex_box = (lo, hi)
+        self._texture: FibreTexture | None = None
+        self.tears: list[Tear] = []
+        self.tested: list[TearTest] = []     # last frame's tests (for the viewer and the tests)
+        # Pattern points that may be inward corners: the outline's own reflex corners, and the
+        # points where a tear's path turns by more than ε_a (Fig. 3.20); all S_P copies there qualify.
+        self.corner_points = [p for k, p in enumerate(outline)
+                              if _interior_angle(outline[k - 1], p, outline[(k + 1) % len(outline)])[0]
+                              > np.pi + cfg.eps_a]
+
+    @property
+    def texture(self) -> FibreTexture:
+        """T_fibers, made on first use from the sheet's generator (one seeded stream)."""
+        if self._texture is None:
+            c = self.cfg
+            self._texture = FibreTexture(self._tex_box[0], self._tex_box[1], c.fiber_pixel, c.fiber_scale, self.rng)
+        return self._texture
+
+    def resistance(self, uv) -> float:
+        """T_fibers at uv, in [1 − fiber_contrast, 1] (contrast 1: the texture's full [0, 1])."""
+        return 1.0 - self.cfg.fiber_contrast * (1.0 - self.texture.value(uv))
+
+    # ------------------------------------------------------------- candidates
+    def candidates(self, sheet) -> list[tuple[int, str, np.ndarray]]:
+        """(vertex, kind, expected tear direction in the pattern) of every candidate point."""
+        mesh = sheet.mesh
+        P = mesh.P
+        tips = {t.tip: t for t in self.tears if t.active}
+        out = []
+        corner = np.zeros(len(P), bool)
+        for q in self.corner_points:
+            corner |= np.linalg.norm(P - q, axis=1) < 1e-9
+        held = set()
+        for g in sheet.grips.values():
+            held.add(int(g.vertex))
+            held.update(int(v) for v in g.controls)
+        for loop in mesh.topo.boundary_loops:
+            n = len(loop)
+            for k in range(n):
+                v, prev, nxt = int(loop[k]), int(loop[k - 1]), int(loop[(k + 1) % n])
+                angle, bis = _interior_angle(P[prev], P[v], P[nxt])
+                if v in tips:
+                    out.append((v, TIP, bis))
+                elif corner[v] and angle > np.pi + self.cfg.eps_a:
+                    out.append((v, CORNER, bis))
+                elif v not in held and (prev in held or nxt in held):
+                    out.append((v, FINGER, bis))
+        return out
+
+    # ------------------------------------------------------------------ step
+    def step(self, sheet, dt: float) -> list[Advance]:
+        """Test every candidate on the current state; advance what tears. Edits sheet's S_P."""
+        c = self.cfg
+        params = sheet._solver_params()
+        mu, lam = params["mu"], params["lam"]
+        cands = self.candidates(sheet)
+        self.tested = []
+        if not cands:
+            return []
+        from paper_ros.sound.events import vertex_normals
+
+        normals = vertex_normals(sheet.X, sheet.mesh.F)
+        tips = {t.tip: t for t in self.tears if t.active}
+        go = []
+        for v, kind, bis in cands:
+            d_p = c.tear_damage if kind == TIP else 1.0
+            E_f = c.tear_c * self.resistance(sheet.mesh.P[v]) * d_p
+            test = tear_test(sheet.mesh, sheet.X, v, bis, normals[v], _to_world(sheet, v), mu, lam, E_f)
+            self.tested.append(test)
+            if test.tears and test.direction @ bis > 0.0:    # into the sheet
+                go.append(test)
+        if not go:
+            return []
+        go.sort(key=lambda t: -t.E_r / max(t.E_f, 1e-300))
+        m = MeshState.of(sheet.mesh.P, sheet.mesh.F, sheet.X, sheet.V)
+        advances, used = [], set()
+        for test in go:
+            v = test.vertex
+            if v in used:
+                continue
+            tear = tips.get(v)
+            if tear is None and len([t for t in self.tears if t.active]) >= c.max_tears:
+                continue
+            step = min(c.tear_speed * test.E_r, c.tear_max_step)
+            start = m.P[v].copy()
+            chain, reached = insert_path(m, v, start + step * test.direction)
+            if len(chain) < 2 or _runs_along_boundary(m.F, chain):
+                continue                              # nothing to tear: the step follows the outline
+            cut(m, chain)
+            used.update(chain)
+            if tear is None:
+                tear = Tear(len(self.tears), [v], [start], [start])
+                self.tears.append(tear)
+            tear.chain += chain[1:]
+            end = m.P[chain[-1]].copy()
+            if len(tear.pattern) >= 2:               # s_t becomes a corner if the path turns there by > ε_a
+                d0, d1 = start - tear.pattern[-2], end - start
+                turn = abs(np.arctan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1))
+                if turn > c.eps_a:
+                    self.corner_points.append(start)
+            tear.pattern.append(end)
+            tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
+            tear.tip = -1 if reached else chain[-1]
+            tear.active = not reached
+            length = float(np.linalg.norm(end - start))
+            advances.append(Advance(tear.id, m.X[chain[-1]].copy(), length / dt, length, -1, test))
+        if advances:
+            sheet.apply_cut(m)
+        return advances
+
+
+def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
+    """True when a step of the chain is already an edge of the boundary (cutting it changes nothing)."""
+    from paper_ros.sheet.mesh_cut import _boundary_edge
+    return any(_boundary_edge(F, a, b) for a, b in zip(chain[:-1], chain[1:]))
+
+
+def _interior_angle(p_prev, p, p_next) -> tuple[float, np.ndarray]:
+    """Angle of the material at boundary vertex p (loops are ccw around the
+    material) and its bisector, pointing into the material."""
+    a = np.arctan2(*(p_next - p)[::-1])          # direction to the next vertex
+    b = np.arctan2(*(p_prev - p)[::-1])          # direction to the previous one
+    angle = (b - a) % (2 * np.pi)
+    if angle < 1e-9:
+        angle = 2 * np.pi                        # a slit's tip: the lips leave together
+    mid = a + 0.5 * angle
+    return angle, np.array([np.cos(mid), np.sin(mid)])
+
+
+def _to_world(sheet, v: int) -> np.ndarray:
+    """(3, 2) map pattern → 3D at vertex v (from one of its triangles)."""
+    F = sheet.mesh.F
+    t = int(np.nonzero((F == v).any(axis=1))[0][0])
+    ids = F[t]
+    Ds = np.stack([sheet.X[ids[1]] - sheet.X[ids[0]], sheet.X[ids[2]] - sheet.X[ids[0]]], axis=1)
+    Dm = np.stack([sheet.mesh.P[ids[1]] - sheet.mesh.P[ids[0]], sheet.mesh.P[ids[2]] - sheet.mesh.P[ids[0]]], axis=1)
+    return Ds @ np.linalg.inv(Dm)
