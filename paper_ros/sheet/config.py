@@ -69,6 +69,7 @@ class SheetConfig:
     tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
     tear_speed: float = 0.004         # m/N, V: the tip advances V·E_r per frame ...
     tear_max_step: float = 0.004      # m ... at most this much
+    tear_snap: float = 0.1            # a tear step passes through a vertex closer than this × the edge length
     eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
     max_tears: int = 4                # tears at once
     fiber_pixel: float = 2.5e-4       # m, resolution of T_fibers and of the detailed paths
@@ -108,6 +109,8 @@ class SheetConfig:
         for k in ("tear_c", "tear_speed", "tear_max_step", "fiber_pixel", "fiber_scale", "fiber_band"):
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
+        if not 0.0 < self.tear_snap < 0.5:
+            raise ValueError(f"sheet parameter 'tear_snap' must be in (0, 0.5), got {self.tear_snap!r}")
         for k in ("tear_damage", "fiber_blend", "fiber_contrast"):
             if not 0.0 <= getattr(self, k) <= 1.0:
                 raise ValueError(f"sheet parameter {k!r} must be in [0, 1], got {getattr(self, k)!r}")

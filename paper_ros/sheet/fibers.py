@@ -5,7 +5,8 @@ octaves, mapped to [0, 1]: the fibres' resistance at each pixel. Between two
 coarse tear tips s_t → s_{t+1}, a Gaussian stress field G_t centred on the
 segment is blended in, ν = (1 − p)·T_fibers + p·G_t (Eq. 3.2), and the path
 walks from pixel to pixel, always to the neighbour with the largest ν among
-those that make an angle < π/2 with the direction to s_{t+1} (Fig. 3.8),
+those that make an angle < π/2 with the direction to s_{t+1} (Fig. 3.8) —
+and, so that it never goes backward, not against s_t → s_{t+1} either —
 until it reaches s_{t+1}'s pixel.
 """
 from __future__ import annotations
@@ -98,6 +99,8 @@ def _walk(T, i0, j0, i1, j1, p, sigma_px, max_steps):
                 if di == 0 and dj == 0:
                     continue
                 if di * ti + dj * tj <= 0.0:          # only forward: angle < π/2 with the way to s_{t+1}
+                    continue
+                if di * dx + dj * dy < 0.0:           # ... and never back along s_t → s_{t+1}
                     continue
                 a, b = i + di, j + dj
                 if a < 0 or b < 0 or a >= T.shape[0] or b >= T.shape[1]:

@@ -145,7 +145,7 @@ class Tearing:
                 continue
             step = min(c.tear_speed * test.E_r, c.tear_max_step)
             start = m.P[v].copy()
-            chain, reached = insert_path(m, v, start + step * test.direction)
+            chain, reached = insert_path(m, v, start + step * test.direction, snap=self.cfg.tear_snap)
             if len(chain) < 2 or _runs_along_boundary(m.F, chain):
                 continue                              # nothing to tear: the step follows the outline
             cut(m, chain)
