@@ -106,6 +106,8 @@ paper_audio:
     tear_gain: 1.0
     master_gain: 0.5
     max_voices: 64             # crumpling units at once; the quietest new ones are dropped
+    max_unit_gain: 8.0         # a unit's gain from its event amplitude saturates here
+    limiter: true              # peak limiter on the mix (threshold 0.9, 50 ms release)
     tear_alpha: 100.0          # alpha of the r^alpha tear crackle
     tear_ref_speed: 0.1        # m/s of tear speed at gain 1, pitch 1
     # Spatialization (Sec. 4.3.4)

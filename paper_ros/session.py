@@ -125,10 +125,11 @@ def same_messages(a: str | Path, b: str | Path, topics: list[str] | None = None)
     return ma == mb
 
 
-def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
+def demo(out: Path, scenario: str = "first_sharp_feature", tear_scenario: str | None = "tear_equidistant") -> dict:
     """The main job. Writes out/demo.mcap (handles, mesh, markers, sound events,
     audio), out/demo.wav, out/demo_resim.mcap (the bag's handles simulated
-    again) and out/demo.rrd (with the waveform, spectrogram and audio)."""
+    again) and out/demo.rrd (with the waveform, spectrogram and audio); then a
+    tearing session (``tear_scenario``) to out/demo_tear.{mcap,wav,rrd}."""
     import numpy as np
 
     from paper_ros.io.rerun_render import render_bag
@@ -174,4 +175,37 @@ def demo(out: Path, scenario: str = "first_sharp_feature") -> dict:
     print(f"  view: .venv/bin/rerun {rrd}")
     if not identical:
         raise RuntimeError("demo: re-simulating the bag's handles did not reproduce its mesh stream")
+    if tear_scenario:
+        summary["tear"] = _demo_tear(out, tear_scenario)
     return summary
+
+
+def _demo_tear(out: Path, scenario: str) -> dict:
+    """The demo's tearing part: script → simulation → audio → recorder, then rendered."""
+    import numpy as np
+
+    from paper_ros.io.rerun_render import render_bag
+    from paper_ros.paths import scenario_path
+
+    bag, wav, rrd = out / "demo_tear.mcap", out / "demo_tear.wav", out / "demo_tear.rrd"
+    t0 = time.perf_counter()
+    run = simulate_scenario(scenario_path(scenario), bag, topics=[HANDLES, MESH, MARKERS, SOUND_EVENTS, AUDIO],
+                            audio={"wav_path": str(wav)})
+    t1 = time.perf_counter()
+    render_bag(bag, rrd)
+    from rclpy.serialization import deserialize_message
+    from paper_msgs.msg import PaperMesh
+
+    last = [m for m in BagReader(bag).messages([MESH])][-1]
+    mesh = deserialize_message(last.data, PaperMesh)
+    torn = sum(float(np.linalg.norm(np.diff(np.asarray(t.pattern_points).reshape(-1, 2), axis=0), axis=1).sum())
+               for t in mesh.tears)
+    pieces = len(set(mesh.piece_ids))
+    a = run["audio"]
+    print(f"paper_ros demo — tearing scenario {run['scenario']}")
+    print(f"  script → simulation → audio   : {run['frames']} frames in {t1 - t0:.2f} s; {len(mesh.tears)} tear(s), "
+          f"{100 * torn:.1f} cm torn, {pieces} piece(s); step {np.median(run['step_ms']):.2f} ms median")
+    print(f"  sound                          : {run['sound_events']} events → {a['seconds']:.2f} s of audio; {wav}")
+    print(f"  render                         : {rrd}")
+    return {"scenario": run["scenario"], "frames": run["frames"], "tears": len(mesh.tears), "torn_m": torn,
+            "pieces": pieces, "files": {"mcap": str(bag), "wav": str(wav), "rrd": str(rrd)}}

@@ -74,7 +74,7 @@ def test_sine_window_keeps_power_constant_across_the_hop_where_hann_flutters():
 
 def friction_sound(res, seconds=3.0, speed=0.1, cfg=None):
     frames = [(k, DT, [event(FRICTION, speed, [res])]) for k in range(int(seconds / DT))]
-    return render_frames(frames, cfg or SoundConfig(), tail=0.0)[:, 0]
+    return render_frames(frames, cfg or SoundConfig(limiter=False), tail=0.0)[:, 0]
 
 
 def test_friction_centroid_falls_as_the_sheet_grows_a6_a5_a4():
@@ -105,7 +105,7 @@ def test_image_source_first_notch_at_half_a_wavelength_of_path_difference():
     first_min = f[np.nonzero((H[1:-1] < H[:-2]) & (H[1:-1] < H[2:]))[0][0] + 1]
     assert first_min == pytest.approx(343.0 / (2 * dR), rel=0.002)
     # the engine's friction shows the same notch (white constrained spectrum)
-    cfg = SoundConfig(listener=listener.tolist())
+    cfg = SoundConfig(listener=listener.tolist(), limiter=False)
     x = friction_sound(Resonator(0, 0.0, 0.0, centre, normal, 0.05, np.zeros(0, int)), seconds=6.0, cfg=cfg)
     p = periodogram(x[M:], M)
     fb = np.arange(len(p)) * FS / M
@@ -124,7 +124,7 @@ def impulse_bank() -> SoundBank:
 def test_crumple_unit_is_the_direct_dipole_plus_its_delayed_image():
     centre, normal = np.array([0.0, 0.0, 0.05]), np.array([1.0, 0.0, 0.0])
     listener = np.array([0.5, 0.0, 0.2])
-    cfg = SoundConfig(listener=listener.tolist(), master_gain=1.0)
+    cfg = SoundConfig(listener=listener.tolist(), master_gain=1.0, limiter=False)
     eng = AudioEngine(cfg, impulse_bank())
     r = Resonator(0, 0.0, 0.0, centre, normal, 0.05, np.zeros(0, int))
     eng.add_frame(0, DT, [event(CRUMPLE, 0.002, [r])])
@@ -176,6 +176,21 @@ def test_blocks_of_any_size_give_the_same_stream(channels):
     steps = np.abs(np.diff(x))
     joins = steps[np.arange(1023, len(steps), 1024)]
     assert joins.max() <= steps.max() and np.mean(joins) < 3 * np.mean(steps) + 1e-9
+
+
+def test_limiter_holds_the_mix_under_its_threshold_and_unit_gains_saturate():
+    loud = [(k, DT, [event(CRUMPLE, 5.0, [resonator(0.2, 0.3, size=0.1)] * 3),
+                     event(FRICTION, 3.0, [resonator(0.2, 0.3, size=0.1)])]) for k in range(30)]
+    y = render_frames(loud, SoundConfig())
+    assert np.abs(y).max() <= 0.9 + 1e-6
+    raw = render_frames(loud, SoundConfig(limiter=False))
+    assert np.abs(raw).max() > 1.0                          # it had work to do
+    quiet = render_frames(session_frames(40), SoundConfig(crumple_gain=0.2, friction_gain=0.2))
+    assert np.array_equal(quiet, render_frames(session_frames(40), SoundConfig(crumple_gain=0.2, friction_gain=0.2,
+                                                                            limiter=False)))
+    eng = AudioEngine(SoundConfig(max_unit_gain=8.0))
+    R = eng._gather([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002)
+    assert R[0, 0] == 8.0                                   # 500 × the reference amplitude plays at ×8
 
 
 def test_same_seed_same_samples_other_seed_other_samples():

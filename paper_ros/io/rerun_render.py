@@ -95,6 +95,34 @@ def log_structure(msg: PaperMesh, X, P, F, kinds, rec: rr.RecordingStream) -> No
         rec.log(f"world/{name}", rr.Points3D(X[idx] if len(idx) else np.zeros((0, 3)), radii=r, colors=col))
         rec.log(f"pattern/{name}", rr.Points2D(P[idx] if len(idx) else np.zeros((0, 2)), radii=r, colors=col))
     rec.log("stats/singular_points", rr.Scalars(float(len(msg.singular_vertices))))
+    log_tears(msg, rec)
+
+
+def log_tears(msg: PaperMesh, rec: rr.RecordingStream) -> None:
+    """Tears (Ch. 3): detailed paths in 3D and in the pattern, coarse tips in the pattern,
+    pieces and torn length as scalars."""
+    det3 = [np.asarray(t.detail_points, float).reshape(-1, 3) for t in msg.tears]
+    det2 = [np.asarray(t.detail_pattern_points, float).reshape(-1, 2) for t in msg.tears]
+    coarse = [np.asarray(t.pattern_points, float).reshape(-1, 2) for t in msg.tears]
+    rec.log("world/tears", rr.LineStrips3D([d for d in det3 if len(d) > 1], radii=0.0004, colors=[200, 40, 20]))
+    rec.log("pattern/tears", rr.LineStrips2D([d for d in det2 if len(d) > 1], radii=0.0002, colors=[200, 40, 20]))
+    tips = np.array([c[-1] for c, t in zip(coarse, msg.tears) if len(c) and t.active]).reshape(-1, 2)
+    rec.log("pattern/tear_tips", rr.Points2D(tips, radii=0.0012, colors=[255, 120, 0]))
+    torn = sum(float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) for c in coarse if len(c) > 1)
+    rec.log("stats/torn_length_m", rr.Scalars(torn))
+    rec.log("stats/pieces", rr.Scalars(float(len(set(msg.piece_ids))) if len(msg.piece_ids) else 1.0))
+
+
+def log_tear_masks(msg: PaperMesh, rec: rr.RecordingStream, pixel: float = 2.5e-4, band: float = 0.001) -> None:
+    """T_left / T_right of each tear of the last frame (Fig. 3.24), as images for renderers."""
+    from paper_ros.sheet.fibers import tear_masks
+
+    P = np.asarray(msg.pattern_vertices, float).reshape(-1, 2)
+    for t in msg.tears:
+        d = np.asarray(t.detail_pattern_points, float).reshape(-1, 2)
+        left, right = tear_masks(d, P.min(axis=0), P.max(axis=0), pixel, band)
+        rec.log(f"pattern/tear_masks/{t.id}/left", rr.Image(left.T[::-1]), static=True)
+        rec.log(f"pattern/tear_masks/{t.id}/right", rr.Image(right.T[::-1]), static=True)
 
 
 KIND_NAMES = ("crumple", "friction", "tear")
@@ -159,7 +187,7 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
     rec.save(str(out))
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     drawn: dict[str, int] = {}
-    chunks, frames, fs, t_audio = [], [], 44100, None
+    chunks, frames, fs, t_audio, last_mesh = [], [], 44100, None, None
     for i, m in enumerate(reader.messages()):
         if m.topic == AUDIO:
             a = deserialize_message(m.data, AudioChunk)
@@ -172,6 +200,8 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
             drawn[AUDIO] = drawn.get(AUDIO, 0) + 1
         if m.topic == SOUND_EVENTS:
             frames.append(deserialize_message(m.data, SoundEvents))
+        if m.topic == MESH:
+            last_mesh = m.data
         if m.topic in _DRAWN:
             msg_type, sequence, log = _DRAWN[m.topic]
             msg = deserialize_message(m.data, msg_type)
@@ -181,6 +211,10 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
             drawn[m.topic] = drawn.get(m.topic, 0) + 1
         if progress is not None:
             progress(i + 1)
+    if last_mesh is not None:
+        mesh = deserialize_message(last_mesh, PaperMesh)
+        if mesh.tears:
+            log_tear_masks(mesh, rec)
     if chunks:
         log_audio(np.concatenate(chunks), fs, t_audio or 0.0, rec)
     elif frames:

@@ -35,7 +35,8 @@ def mesh_message(sheet: Sheet, report: StepReport, stamp, frame_id: str) -> Pape
     else:  # physics alone: one flat region
         m.region_ids = [0] * T
         m.region_kinds = [PaperMesh.KIND_FLAT] * T
-    m.piece_ids = [0] * T
+    m.piece_ids = sheet.piece_ids().astype(np.uint32).tolist() if sheet.tearing is not None else [0] * T
+    m.tears = tear_messages(sheet)
     loops = mesh.topo.boundary_loops
     m.boundary_offsets = np.cumsum([0] + [len(lp) for lp in loops]).astype(np.uint32).tolist()
     m.boundary_vertices = (np.concatenate(loops) if loops else np.zeros(0)).astype(np.uint32).tolist()
@@ -44,6 +45,31 @@ def mesh_message(sheet: Sheet, report: StepReport, stamp, frame_id: str) -> Pape
     m.c_mean = float(report.c_mean)
     m.n_comp = float(report.n_comp)
     return m
+
+
+def tear_messages(sheet) -> list:
+    """Every tear as a TearPath: coarse and detailed, pattern and 3D (3D of a lip:
+    both share the pattern; the detail is placed on the surface by its pattern point)."""
+    from paper_msgs.msg import TearPath
+
+    from paper_ros.sheet.pattern2d import locate
+
+    out = []
+    if sheet.tearing is None:
+        return out
+    mesh = sheet.mesh
+    for t in sheet.tearing.tears:
+        coarse = np.asarray(t.pattern, float).reshape(-1, 2)
+        detail = np.asarray(t.detail, float).reshape(-1, 2)
+        msg = TearPath(id=int(t.id), active=bool(t.active))
+        msg.pattern_points = coarse.ravel().tolist()
+        msg.detail_pattern_points = detail.ravel().tolist()
+        for pts, field in ((coarse, "points"), (detail, "detail_points")):
+            if len(pts):
+                tri, w = locate(pts, mesh.P, mesh.F)
+                setattr(msg, field, np.einsum("kj,kjd->kd", w, sheet.X[mesh.F[tri]]).ravel().tolist())
+        out.append(msg)
+    return out
 
 
 def _pt(x) -> Point:
@@ -68,6 +94,12 @@ def markers_message(sheet: Sheet, stamp, frame_id: str) -> MarkerArray:
                                    [sheet.X[v] for v in sg.singular()]))
         out.markers.append(_marker("paper/junctions", 4, Marker.SPHERE_LIST, stamp, frame_id, 0.002, (0.95, 0.85, 0.1),
                                    [sheet.X[v] for v in sg.junctions()]))
+    if sheet.tearing is not None:
+        pts = []
+        for t in tear_messages(sheet):
+            d = np.asarray(t.detail_points, float).reshape(-1, 3)
+            pts += [x for a, b in zip(d[:-1], d[1:]) for x in (a, b)]
+        out.markers.append(_marker("paper/tears", 5, Marker.LINE_LIST, stamp, frame_id, 0.0005, (0.85, 0.2, 0.1), pts))
     hm = Marker(ns="paper/handles", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD)
     hm.header.stamp, hm.header.frame_id = stamp, frame_id
     hm.scale.x = hm.scale.y = hm.scale.z = 0.004

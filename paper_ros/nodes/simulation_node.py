@@ -38,7 +38,7 @@ from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import HandleError, Sheet
 from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
 from paper_ros.sound.frame_events import SoundEventSource
-from paper_ros.sound.surface import from_sheet
+from paper_ros.sound.surface import from_sheet, tear_advances
 
 
 class SimulationNode(PaperNode):
@@ -178,7 +178,7 @@ class SimulationNode(PaperNode):
     def _sound_events(self, report) -> list:
         """This frame's sound events; a failure here is logged and the frame stays silent."""
         try:
-            return self.sound.frame(from_sheet(self.sheet, report))
+            return self.sound.frame(from_sheet(self.sheet, report), tear_advances(report))
         except Exception as exc:  # noqa: BLE001 — sound analysis must never stop the simulation
             self.get_logger().error(f"frame {report.frame}: sound events skipped: {type(exc).__name__}: {exc}",
                                     throttle_duration_sec=1.0)

@@ -131,3 +131,37 @@ def detail_path(tex: FibreTexture, s0, s1, blend: float, band: float) -> np.ndar
     pts = tex.point_of(pix)
     pts[0], pts[-1] = s0, s1
     return pts
+
+
+def tear_masks(detail: np.ndarray, lo, hi, pixel: float, band: float) -> tuple[np.ndarray, np.ndarray]:
+    """Alpha masks T_left, T_right (Sec. 3.3.4, Fig. 3.24) of one tear over the
+    pattern box [lo, hi] at ``pixel`` m: 255 where the paper shows, 0 where it
+    is torn away. Within ``band`` of the detailed path (k, 2), T_left keeps
+    only what lies left of the path (the left lip's texture), T_right only what
+    lies right of it; away from the path both are opaque. Row i is u, column j is v."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    shape = tuple(int(np.ceil((hi[k] - lo[k]) / pixel)) + 1 for k in range(2))
+    left = np.full(shape, 255, np.uint8)
+    right = left.copy()
+    d = np.asarray(detail, float).reshape(-1, 2)
+    if len(d) < 2:
+        return left, right
+    iu, iv = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
+    q = lo + pixel * np.c_[iu.ravel(), iv.ravel()]
+    a, b = d[:-1], d[1:]
+    ab = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    best = np.full(len(q), np.inf)
+    side = np.zeros(len(q))
+    for k in range(len(a)):            # nearest segment of the path, and the side of it
+        t = np.clip(((q - a[k]) @ ab[k]) / L2[k], 0.0, 1.0)
+        e = q - (a[k] + t[:, None] * ab[k])
+        dist = np.einsum("ij,ij->i", e, e)
+        closer = dist < best
+        best[closer] = dist[closer]
+        side[closer] = ab[k, 0] * e[closer, 1] - ab[k, 1] * e[closer, 0]
+    near = (np.sqrt(best) < band).reshape(shape)
+    side = side.reshape(shape)
+    left[near & (side < 0)] = 0
+    right[near & (side > 0)] = 0
+    return left, right

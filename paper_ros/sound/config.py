@@ -34,6 +34,8 @@ class SoundConfig:
     tear_gain: float = 1.0
     master_gain: float = 0.5
     max_voices: int = 64               # crumple units sounding at once; the quietest are dropped
+    max_unit_gain: float = 8.0         # a unit's gain from its event amplitude saturates here
+    limiter: bool = True               # peak limiter on the mix (threshold 0.9, 50 ms release)
     tear_alpha: float = 100.0          # α of the r^α crackle (Sec. 4.4.1)
     tear_ref_speed: float = 0.1        # m/s at which the tear noise has gain 1 and pitch 1
     # --- spatialization (Sec. 4.3.4)
@@ -59,7 +61,7 @@ class SoundConfig:
                   "tear_alpha"):
             if not getattr(self, k) > 0:
                 raise ValueError(f"sound parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("crumple_threshold", "friction_min_speed", "a_max", "crumple_gain", "friction_gain",
+        for k in ("crumple_threshold", "friction_min_speed", "a_max", "crumple_gain", "friction_gain", "max_unit_gain",
                   "tear_gain", "master_gain", "ear_distance"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sound parameter {k!r} must be >= 0, got {getattr(self, k)!r}")

@@ -10,6 +10,9 @@ Per event and resonator:
   sum is turned into sound by ColoredNoise (iFFT, random phase, M, hop M/2);
 * tearing — the r^α crackle (tear_sound.py), amplitude and pitch ∝ speed.
 
+Unit gains saturate at ``max_unit_gain`` (a violent flip does not play a clip
+at ×100), and a peak limiter (``limiter``) keeps the mix under 0.9.
+
 Time: frame k of the simulation starts at sample round(k·frame_dt·fs) after
 the first frame heard. ``add_frame`` must come before the samples of that
 frame are rendered; ``available()`` says how far the events are known. Every
@@ -33,13 +36,15 @@ from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.kernels import dipole_paths, friction_power, mix_unit
+from paper_ros.sound.kernels import dipole_paths, friction_power, limit, mix_unit
 from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
 CRUMPLE_REF = 0.002    # m: event amplitude (∫|ΔH| dA) that plays a clip at gain 1
 FRICTION_REF = 0.05    # m/s: sliding speed that plays a spectrum at gain 1
-TEAR_LEVEL = 0.02      # RMS of the tear crackle at tear_ref_speed, 1 m away
+LIMIT_THRESHOLD = 0.9  # the mix's peak limiter (cfg.limiter) holds samples under this
+LIMIT_RELEASE = 0.05   # s, its release time
+TEAR_LEVEL = 0.005     # RMS of the tear crackle at tear_ref_speed, 1 m away (its bursts peak ~20× higher)
 
 
 @dataclass
@@ -100,7 +105,9 @@ class AudioEngine:
         self._last_frame: int | None = None
         self._offset = 0             # samples added to a frame's start after a restart of the frame count
         self.stats = {"frames": 0, "events": 0, "units": 0, "dropped_units": 0, "late_events": 0,
-                      "frame_restarts": 0}
+                      "frame_restarts": 0, "limited_samples": 0}
+        self._env = np.zeros(1)
+        self._release = float(np.exp(-1.0 / (LIMIT_RELEASE * self.fs)))
 
     # ------------------------------------------------------------------ events
     def frame_start(self, frame: int, frame_dt: float) -> int:
@@ -136,7 +143,7 @@ class AudioEngine:
         if not res:
             return np.zeros((0, 10))
         R = np.empty((len(res), 10))
-        R[:, 0] = [gain * e.amplitude for e in events for _ in e.resonators]
+        R[:, 0] = np.minimum([gain * e.amplitude for e in events for _ in e.resonators], self.cfg.max_unit_gain)
         R[:, 1:4] = np.concatenate([r.center for r in res]).reshape(-1, 3)
         R[:, 4:7] = np.concatenate([r.normal for r in res]).reshape(-1, 3)
         R[:, 7:] = [(r.size, r.l_r, r.l_c) for r in res]
@@ -189,7 +196,7 @@ class AudioEngine:
         entry = None
         if len(R):
             g, t = self._paths(R)
-            w = R[:, 0] ** 2
+            w = R[:, 0] ** 2                                  # (gain ∝ sliding speed)², capped by _gather
             keep = slice(None)
             if len(R) > self.cfg.max_voices:
                 level = w * (g ** 2).sum(axis=2).max(axis=1)
@@ -236,7 +243,10 @@ class AudioEngine:
         self._mix_friction(out, a, b)
         self._mix_tears(out, a, b)
         self.rendered = b
-        return (out.T * self.cfg.master_gain).astype(np.float32)
+        y = out.T * self.cfg.master_gain
+        if self.cfg.limiter:
+            self.stats["limited_samples"] += limit(y, self._env, LIMIT_THRESHOLD, self._release)
+        return y.astype(np.float32)
 
     def _magnitude_at(self, sample: int):
         """√(friction power) (channels, bins) of the frame holding ``sample``, or None when silent."""

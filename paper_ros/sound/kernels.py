@@ -127,3 +127,26 @@ def friction_power(spectra, keys, w, g, t, df):
                                  2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l]))
             _add_product(out[ch], spectra[keys[i]], h[:F])
     return out
+
+
+@numba.njit(cache=True)
+def limit(x, env, threshold, release):
+    """Peak limiter in place on x (n, C): the envelope jumps to each new peak
+    and decays by ``release`` per sample; gain = min(1, threshold/envelope).
+    ``env`` (1,) carries the state from block to block, so the result does not
+    depend on how the stream is cut. Returns the samples whose gain was < 1."""
+    n, C = x.shape
+    limited = 0
+    e = env[0]
+    for i in range(n):
+        peak = 0.0
+        for c in range(C):
+            peak = max(peak, abs(x[i, c]))
+        e = max(peak, e * release)
+        if e > threshold:
+            g = threshold / e
+            limited += 1
+            for c in range(C):
+                x[i, c] *= g
+    env[0] = e
+    return limited

@@ -56,6 +56,12 @@ class SoundSurface:
         return hash((self.P.tobytes(), self.F.tobytes()))
 
 
+def tear_advances(report) -> list:
+    """The tearing core's advances of this frame as the sound side's TearAdvance (Sec. 4.4)."""
+    from paper_ros.sound.events import TearAdvance
+    return [TearAdvance(a.tip, a.speed, a.length, a.triangle) for a in getattr(report, "tear_advances", [])]
+
+
 def from_sheet(sheet, report) -> SoundSurface:
     """The live sheet (paper_ros.sheet.Sheet) after ``report = sheet.step()``."""
     mesh = sheet.mesh
