@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 
@@ -38,51 +39,94 @@ class TearTest:
         return self.E_r >= self.E_f and self.E_r > 0.0
 
 
-def vertex_forces(mesh, X: np.ndarray, v: int, mu: float, lam: float) -> tuple[np.ndarray, np.ndarray]:
-    """Tensile stretching forces (k, 3) on vertex v from each adjacent triangle,
-    and those triangles' 3D → pattern maps (k, 2, 3)."""
-    tris = np.nonzero((mesh.F == v).any(axis=1))[0]
-    forces, maps = [], []
-    for t in tris:
-        ids = mesh.F[t]
-        x3 = X[ids]
-        G = mesh.G[t]
-        Fd = x3.T @ G                                                     # (3, 2) deformation gradient
-        E = 0.5 * (Fd.T @ Fd - np.eye(2))                                 # Green strain
-        S = 2 * mu * E + lam * np.trace(E) * np.eye(2)                    # StVK stress
-        w, Q = np.linalg.eigh(S)
-        S_plus = (Q * np.maximum(w, 0.0)) @ Q.T                           # tension only
-        if not np.any(w > 0):
+@numba.njit(cache=True)
+def tension_forces(X, P, F, G, area, mu, lam, tris, v):
+    """Tensile stretching forces on vertex v from each triangle of ``tris``:
+    3D (k, 3) and mapped to the pattern (k, 2) by that triangle's tangent map."""
+    k = tris.shape[0]
+    f3 = np.zeros((k, 3))
+    f2 = np.zeros((k, 2))
+    keep = np.zeros(k, np.bool_)
+    for r in range(k):
+        t = tris[r]
+        i0, i1, i2 = F[t, 0], F[t, 1], F[t, 2]
+        Fd = np.zeros((3, 2))
+        for a, ia in enumerate((i0, i1, i2)):
+            for i in range(3):
+                for j in range(2):
+                    Fd[i, j] += X[ia, i] * G[t, a, j]
+        C = Fd.T @ Fd
+        e00, e01, e11 = 0.5 * (C[0, 0] - 1.0), 0.5 * C[0, 1], 0.5 * (C[1, 1] - 1.0)
+        tr = e00 + e11
+        s00, s01, s11 = 2 * mu * e00 + lam * tr, 2 * mu * e01, 2 * mu * e11 + lam * tr
+        # positive part of the symmetric 2×2 stress (closed-form eigen-decomposition)
+        m, d = 0.5 * (s00 + s11), np.sqrt(0.25 * (s00 - s11) ** 2 + s01 * s01)
+        l1, l2 = m + d, m - d
+        if l1 <= 0.0:
             continue
-        f = -mesh.area[t] * Fd @ S_plus @ G[int(np.nonzero(ids == v)[0][0])]
-        Ds = np.stack([x3[1] - x3[0], x3[2] - x3[0]], axis=1)             # (3, 2)
-        Dm = np.stack([mesh.P[ids[1]] - mesh.P[ids[0]], mesh.P[ids[2]] - mesh.P[ids[0]]], axis=1)  # (2, 2)
-        forces.append(f)
-        maps.append(Dm @ np.linalg.pinv(Ds))                               # tangent plane → pattern
-    return np.array(forces).reshape(-1, 3), np.array(maps).reshape(-1, 2, 3)
+        if d < 1e-300:
+            p00, p01, p11 = max(l1, 0.0), 0.0, max(l1, 0.0)
+        else:
+            c, sn = (s00 - l2), s01          # eigenvector of l1: (s01, l1 - s00) or (l1 - s11, s01)
+            vx, vy = l1 - s11, s01
+            nv = np.sqrt(vx * vx + vy * vy)
+            if nv < 1e-300:
+                vx, vy, nv = c, sn, np.sqrt(c * c + sn * sn)
+            vx, vy = vx / nv, vy / nv
+            a1, a2 = max(l1, 0.0), max(l2, 0.0)
+            p00 = a1 * vx * vx + a2 * vy * vy
+            p01 = (a1 - a2) * vx * vy
+            p11 = a1 * vy * vy + a2 * vx * vx
+        loc = 0 if v == i0 else (1 if v == i1 else 2)
+        g0, g1 = G[t, loc, 0], G[t, loc, 1]
+        q0, q1 = p00 * g0 + p01 * g1, p01 * g0 + p11 * g1
+        for i in range(3):
+            f3[r, i] = -area[t] * (Fd[i, 0] * q0 + Fd[i, 1] * q1)
+        # pattern map Dm (DsᵀDs)⁻¹ Dsᵀ of the tangent plane
+        ds1 = X[i1] - X[i0]
+        ds2 = X[i2] - X[i0]
+        a11, a12, a22 = ds1 @ ds1, ds1 @ ds2, ds2 @ ds2
+        det = a11 * a22 - a12 * a12
+        if det <= 1e-300:
+            continue
+        b1, b2 = ds1 @ f3[r], ds2 @ f3[r]
+        c1 = (a22 * b1 - a12 * b2) / det
+        c2 = (-a12 * b1 + a11 * b2) / det
+        for j in range(2):
+            f2[r, j] = (P[i1, j] - P[i0, j]) * c1 + (P[i2, j] - P[i0, j]) * c2
+        keep[r] = True
+    return f3[keep], f2[keep]
 
 
-def cluster(forces: np.ndarray, b0: np.ndarray, n: np.ndarray, iterations: int = 10):
+@numba.njit(cache=True)
+def cluster(forces, b0, n, iterations=10):
     """Iterative bisector split of ``forces`` (k, 3) around the surface normal n.
     Returns (left mask, right mask, b, iterations used)."""
-    b = b0 / max(np.linalg.norm(b0), 1e-300)
-    left = np.zeros(len(forces), bool)
+    k = forces.shape[0]
+    b = b0 / max(np.sqrt(b0 @ b0), 1e-300)
+    left = np.zeros(k, np.bool_)
     it = 0
     for it in range(1, iterations + 1):
         d = np.cross(b, n)
-        side = forces @ d
-        new_left = side > 0
-        Fl, Fr = forces[new_left].sum(axis=0), forces[~new_left].sum(axis=0)
-        nl, nr = np.linalg.norm(Fl), np.linalg.norm(Fr)
-        if nl == 0 or nr == 0:
+        new_left = forces @ d > 0.0
+        Fl = np.zeros(3)
+        Fr = np.zeros(3)
+        for r in range(k):
+            if new_left[r]:
+                Fl += forces[r]
+            else:
+                Fr += forces[r]
+        nl, nr = np.sqrt(Fl @ Fl), np.sqrt(Fr @ Fr)
+        if nl == 0.0 or nr == 0.0:
             left = new_left
             break
         nb = Fl / nl + Fr / nr
-        if np.linalg.norm(nb) < 1e-12:            # exactly opposite: keep the plane
+        nn = np.sqrt(nb @ nb)
+        if nn < 1e-12:                                # exactly opposite: keep the plane
             left = new_left
             break
-        nb /= np.linalg.norm(nb)
-        done = np.array_equal(new_left, left) and np.allclose(nb, b, atol=1e-9)
+        nb = nb / nn
+        done = np.all(new_left == left) and np.max(np.abs(nb - b)) < 1e-9
         left, b = new_left, nb
         if done:
             break
@@ -90,24 +134,24 @@ def cluster(forces: np.ndarray, b0: np.ndarray, n: np.ndarray, iterations: int =
 
 
 def tear_test(mesh, X: np.ndarray, v: int, t_pattern: np.ndarray, normal: np.ndarray, to_world: np.ndarray,
-              mu: float, lam: float, E_f: float) -> TearTest:
+              mu: float, lam: float, E_f: float, tris: np.ndarray | None = None) -> TearTest:
     """The criterion at vertex v. t_pattern: the expected tear direction in
-    the pattern (the first split plane); to_world (3, 2): pattern → 3D map at v."""
-    forces, maps = vertex_forces(mesh, X, v, mu, lam)
+    the pattern (the first split plane); to_world (3, 2): pattern → 3D map at v;
+    tris: v's triangles (found when not given)."""
+    if tris is None:
+        tris = np.nonzero((mesh.F == v).any(axis=1))[0]
+    forces, pf = tension_forces(X, mesh.P, mesh.F, mesh.G, mesh.area, mu, lam, np.asarray(tris, np.int64), v)
     zero = np.zeros(2)
     if len(forces) < 2:
         return TearTest(v, 0.0, E_f, t_pattern, zero, zero, 0)
-    b0 = to_world @ t_pattern
-    left, right, _, it = cluster(forces, b0, normal)
-    pf = np.einsum("kij,kj->ki", maps, forces)                  # each force in the pattern
+    left, right, _, it = cluster(forces, to_world @ t_pattern, np.asarray(normal, float))
     Fl, Fr = pf[left].sum(axis=0), pf[right].sum(axis=0)
     nl, nr = np.linalg.norm(Fl), np.linalg.norm(Fr)
     if nl == 0 or nr == 0:
         return TearTest(v, 0.0, E_f, t_pattern, Fl, Fr, it)
-    cos = np.clip(Fl @ Fr / (nl * nr), -1.0, 1.0)
-    theta = np.arccos(cos)                                      # the angle between the two pulls
+    theta = np.arccos(np.clip(Fl @ Fr / (nl * nr), -1.0, 1.0))   # the angle between the two pulls
     E_r = (nl + nr) * np.cos(0.5 * theta)
     away = -(Fl / nl + Fr / nr)
     na = np.linalg.norm(away)
     direction = away / na if na > 1e-12 else t_pattern
-    return TearTest(v, float(E_r), float(E_f), direction, Fl, Fr, it)
+    return TearTest(v, float(E_r), float(E_f), direction, Fl, Fr, int(it))
