@@ -7,7 +7,9 @@ edge flips, compression and singular points, S_P rebuild), cone fitting,
 isometry; Table 2.5's columns — plus triangles (mean over frames),
 singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
 (Table 2.4: mean |l − l̄|/l̄ over the edges, share of edges compressed over
-1 %, both averaged over the frames). Target: whole step ≤ 3 ms median.
+1 %, both averaged over the frames); for the tearing scenarios the tearing
+stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
+median.
 
     .venv/bin/python bench/sheet_step.py [--scenarios NAME ...]
 
@@ -32,8 +34,8 @@ from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
-           "newspaper", "free_play", "progressive_crumple"]
-STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",),
+           "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal"]
+STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "tearing_ms": ("tearing_ms",),
           "remeshing_ms": ("junctions_ms", "remeshing_ms"), "cone_fitting_ms": ("cone_fitting_ms",),
           "isometry_ms": ("isometry_ms",)}
 
@@ -71,9 +73,19 @@ def run(name: str) -> dict:
         "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
         "remeshed_frames": int(sum(1 for r in reports if r.geometry and r.geometry.remeshed)),
         "newton_iterations_mean": round(float(np.mean(iters)), 2),
-        "singular_points": int(len(sheet.layer.sg.singular())),
+        "singular_points": int(len(sheet.layer.sg.singular())) if sheet.layer is not None else 0,
+        **_tearing_figures(sheet, reports, sc.rate),
         "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
     }
+
+
+def _tearing_figures(sheet, reports, rate: float) -> dict:
+    """Tear length per second of simulated time, tears and pieces at the end (tearing scenarios)."""
+    if sheet.tearing is None:
+        return {}
+    torn = sum(a.length for r in reports for a in r.tear_advances)
+    return {"tears": len(sheet.tearing.tears), "pieces": int(len(set(sheet.piece_ids().tolist()))),
+            "torn_m": round(torn, 4), "tear_m_per_s": round(torn / (len(reports) / rate), 4)}
 
 
 def main() -> None:

@@ -84,6 +84,20 @@ paper_simulation:
     contact_thickness: 0.0005
     contact_stiffness: 2000.0
     self_collision: true
+    # Tearing (Ch. 3) on the physical layer: needs geometric: false in this version
+    tearing: false
+    tear_c: 4.0                # N, C of E_f = C * T_fibers * d_p
+    tear_damage: 0.5           # D: d_p at a tear's tip
+    tear_speed: 0.004          # m/N, V: the tip advances V * E_r per frame ...
+    tear_max_step: 0.004       # m ... at most this much
+    tear_snap: 0.1             # a step passes through a vertex closer than this x the edge length
+    eps_a: 0.1                 # rad: an outline corner sharper than pi + eps_a inward is a candidate
+    max_tears: 4
+    fiber_pixel: 0.00025       # m, resolution of T_fibers and of the detail paths
+    fiber_scale: 0.002         # m, feature size of the fibre noise
+    fiber_blend: 0.5           # p of Eq. 3.2
+    fiber_contrast: 0.5        # T_fibers spans [1 - contrast, 1] in E_f
+    fiber_band: 0.001          # m, width of the stress field G_t
     seed: 0
     # Sound events (paper_ros/sound/config.py, Sec. 4.3.2)
     sound: true                # publish /paper/sound_events every frame
