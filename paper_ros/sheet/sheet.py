@@ -220,7 +220,10 @@ class Sheet:
         # The finger's plane is local: a neighbour far away (a long ruling on a
         # coarse curved region) is not under the finger.
         controls = np.array([u for u in controls if np.linalg.norm(P[u] - P[v]) <= self.cfg.grip_radius], np.int64)
-        return Grip(v, controls, P[controls] - uv, P[v] - uv)
+        # The gripped point: the vertex itself when it was inserted there (S_G grips), else the
+        # pattern point, which the vertex and its controls keep their offsets from.
+        at = P[v] if np.linalg.norm(P[v] - uv) <= 1e-6 else np.asarray(uv, float)
+        return Grip(v, controls, P[controls] - at, P[v] - at)
 
     def _boundary_edge(self, a: int, b: int) -> bool:
         e = self.mesh.topo.boundary_edges
