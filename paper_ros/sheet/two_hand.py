@@ -81,7 +81,7 @@ def directrix(th1: np.ndarray, th2: np.ndarray, d_T: float, s: np.ndarray, ms_le
                 hi = h
     # turn C about the thumbs' axis so |m − s| keeps its pattern length
     best, phi_best = np.inf, 0.0
-    for phi in np.linspace(-np.pi / 2, np.pi / 2, 181):
+    for phi in np.linspace(-np.pi / 3, np.pi / 3, 121):      # m stays above the table (at least h/2)
         err = abs(np.linalg.norm(curve(h, phi)[n - 1] - s) - ms_len)
         if err < best:
             best, phi_best = err, phi
@@ -189,6 +189,7 @@ class TwoHandTear:
         T2 = rigid(h2.thumb, h2.index, t2, i2)
         s2 = 0.5 * (T1(self.tip) + T2(self.tip))
         s = np.r_[s2, 0.0]
+        self.apex = s
         th1, th2 = np.r_[t1, 0.0], np.r_[t2, 0.0]
         d_T = float(np.linalg.norm(h2.thumb - h1.thumb))
         mbar = 0.5 * (h1.thumb + h2.thumb)
