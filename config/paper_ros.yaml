@@ -85,6 +85,8 @@ paper_simulation:
     contact_stiffness: 2000.0
     self_collision: true
     # Tearing (Ch. 3) on the physical layer: needs geometric: false in this version
+    mode: sheet                # sheet, or two_hand: the procedural two-hand tear of Sec. 3.2
+    two_hand_c: 0.02           # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: false
     tear_c: 4.0                # N, C of E_f = C * T_fibers * d_p
     tear_damage: 0.5           # D: d_p at a tear's tip

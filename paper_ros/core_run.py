@@ -15,10 +15,18 @@ from paper_ros.sheet.sheet import Sheet, StepReport
 from paper_ros.timeline import Timeline
 
 
+def make_sheet(outline, cfg: SheetConfig):
+    """The sheet of ``cfg.mode``: the simulated Sheet, or the two-hand procedural tear (Sec. 3.2)."""
+    if cfg.mode == "two_hand":
+        from paper_ros.sheet.two_hand_sheet import TwoHandSheet
+        return TwoHandSheet(outline, cfg)
+    return Sheet(outline, cfg)
+
+
 def sheet_for(scenario: Scenario, **overrides) -> Sheet:
     """The scenario's sheet: outline, paper, seed, its sheet params, then ``overrides``; pre-set creases applied."""
     values = {"paper": scenario.sheet.paper, "seed": scenario.seed, **scenario.sheet.params, **overrides}
-    sheet = Sheet(scenario.sheet.outline, SheetConfig.from_dict(values))
+    sheet = make_sheet(scenario.sheet.outline, SheetConfig.from_dict(values))
     for a, b, angle in scenario.sheet.creases:
         sheet.add_crease(a, b, angle)
     return sheet

@@ -13,7 +13,7 @@ HANDS = (Hand(np.array([0.07, 0.13]), np.array([0.09, 0.11])), Hand(np.array([0.
 
 def make(seed=0, C=0.02):
     P, F = build_mesh(rectangle(0.2, 0.15), 120.0, 6000.0)
-    return TwoHandTear(P, F, HANDS, np.random.default_rng(seed), C=C)
+    return TwoHandTear(P, F, HANDS, np.random.default_rng(seed), C=C, min_step=1e-4)
 
 
 def rotated(th, a1, a2):
@@ -97,3 +97,26 @@ def test_two_hand_tear_is_deterministic():
         a.step(rotated(a, 0.01 * k, 0.005 * k))
         b.step(rotated(b, 0.01 * k, 0.005 * k))
     assert np.array_equal(a.X, b.X) and np.array_equal(np.array(a.detail), np.array(b.detail))
+
+
+def test_two_hand_scenario_through_the_nodes(tmp_path):
+    """The mode behind the simulation node: handles in, a torn mesh and tear sound events out."""
+    from rclpy.serialization import deserialize_message
+    from paper_msgs.msg import PaperMesh, SoundEvent, SoundEvents
+
+    from paper_ros.io.bag import BagReader
+    from paper_ros.nodes.topics import HANDLES, MESH, SOUND_EVENTS
+    from paper_ros.paths import scenario_path
+    from paper_ros.session import simulate_scenario
+
+    bag = tmp_path / "th.mcap"
+    run = simulate_scenario(scenario_path("two_hand_tear"), bag, topics=[HANDLES, MESH, SOUND_EVENTS])
+    assert run["frames"] == 181 and not run["rejected"]
+    meshes = [deserialize_message(m.data, PaperMesh) for m in BagReader(bag).messages([MESH])]
+    last = meshes[-1]
+    assert len(last.tears) == 1 and len(last.tears[0].pattern_points) >= 8
+    X = np.asarray(last.vertices).reshape(-1, 3)
+    assert X[:, 2].max() > 0.01                                    # the cone between the thumbs
+    events = [e for m in BagReader(bag).messages([SOUND_EVENTS]) for e in deserialize_message(m.data, SoundEvents).events]
+    tears = [e for e in events if e.kind == SoundEvent.KIND_TEAR]
+    assert tears and all(e.tear_speed > 0 for e in tears)

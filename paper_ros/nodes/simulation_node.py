@@ -69,7 +69,8 @@ class SimulationNode(PaperNode):
         self.sound_cfg = SoundConfig.from_dict(sound)
         self.sound = SoundEventSource(self.sound_cfg) if self.sound_cfg.sound else None
         Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
-        self.sheet = Sheet(outline, self.cfg)
+        from paper_ros.core_run import make_sheet
+        self.sheet = make_sheet(outline, self.cfg)
         for a, b, angle in (sc.sheet.creases if sc else []):
             self.sheet.add_crease(a, b, angle)
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)

@@ -64,6 +64,8 @@ class SheetConfig:
     contact_stiffness: float = 2e3    # N/m, κ of the table and self-contact barriers
     self_collision: bool = True
     # Tearing (Ch. 3, Sec. 3.3); on S_P (geometric must be off in this version)
+    mode: str = "sheet"               # "sheet": the simulated sheet; "two_hand": the procedural tear of Sec. 3.2
+    two_hand_c: float = 0.02          # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: bool = False
     tear_c: float = 4.0               # N, C: the paper's general resistance, E_f = C·T_fibers·d_p (see NOTES)
     tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
@@ -116,6 +118,10 @@ class SheetConfig:
                 raise ValueError(f"sheet parameter {k!r} must be in [0, 1], got {getattr(self, k)!r}")
         if self.max_tears < 1 or self.eps_a < 0:
             raise ValueError("sheet parameters: max_tears must be >= 1 and eps_a >= 0")
+        if self.mode not in ("sheet", "two_hand"):
+            raise ValueError(f"sheet parameter 'mode' must be 'sheet' or 'two_hand', got {self.mode!r}")
+        if not self.two_hand_c > 0:
+            raise ValueError("sheet parameter 'two_hand_c' must be > 0")
         if self.tearing and self.geometric:
             raise ValueError("sheet parameters: tearing runs on the physical layer alone in this version; "
                              "set geometric: false with tearing: true")

@@ -27,6 +27,7 @@ from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
 from paper_ros.sheet.tear_forces import TearTest, tear_test
 
 TIP, CORNER, FINGER = "tip", "corner", "finger"
+MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
 
 
 @dataclass
@@ -144,6 +145,8 @@ class Tearing:
             if tear is None and len([t for t in self.tears if t.active]) >= c.max_tears:
                 continue
             step = min(c.tear_speed * test.E_r, c.tear_max_step)
+            if step < MIN_STEP:
+                continue                              # too short to cut without slivers: released later
             start = m.P[v].copy()
             chain, reached = insert_path(m, v, start + step * test.direction, snap=self.cfg.tear_snap)
             if len(chain) < 2 or _runs_along_boundary(m.F, chain):

@@ -79,12 +79,12 @@ def directrix(th1: np.ndarray, th2: np.ndarray, d_T: float, s: np.ndarray, ms_le
                 lo = h
             else:
                 hi = h
-    # turn C about the thumbs' axis so |m − s| keeps its pattern length
-    best, phi_best = np.inf, 0.0
-    for phi in np.linspace(-np.pi / 3, np.pi / 3, 121):      # m stays above the table (at least h/2)
-        err = abs(np.linalg.norm(curve(h, phi)[n - 1] - s) - ms_len)
-        if err < best:
-            best, phi_best = err, phi
+    # turn C about the thumbs' axis so |m − s| keeps its pattern length (m stays above the table)
+    phi = np.linspace(-np.pi / 3, np.pi / 3, 241)
+    v = mid + h * up - th1
+    m = th1 + np.outer(np.cos(phi), v) + np.outer(np.sin(phi), np.cross(e, v)) + \
+        np.outer(1 - np.cos(phi), (v @ e) * e)
+    phi_best = float(phi[np.argmin(np.abs(np.linalg.norm(m - s, axis=1) - ms_len))])
     return curve(h, phi_best), h
 
 
@@ -108,8 +108,10 @@ class TwoHandTear:
     detail: list = field(default_factory=list)
     X: np.ndarray = None
     curve: np.ndarray = None
+    min_step: float = 0.001      # m: the advance accumulates until it is this long, then the mesh is cut
     _angles: np.ndarray = None
     _tip_vertex: int = -1
+    _pending: np.ndarray = None
 
     def __post_init__(self):
         lo, hi = self.P.min(axis=0), self.P.max(axis=0)
@@ -166,8 +168,11 @@ class TwoHandTear:
         self._angles = ang
         v = [(h.thumb - self.tip) / max(np.linalg.norm(h.thumb - self.tip), 1e-12) for h in self.hands]
         t = self.C * (dtheta[0] * v[0] + dtheta[1] * v[1])          # Eq. 3.1
+        self._pending = t if self._pending is None else self._pending + t
+        t = self._pending
         torn = 0.0
-        if np.linalg.norm(t) > 1e-6:
+        if np.linalg.norm(t) >= self.min_step:
+            self._pending = None
             m = MeshState.of(self.P, self.F, self.X, self.V)
             chain, _ = insert_path(m, self._tip_vertex, self.tip + t)
             if len(chain) >= 2:
@@ -206,44 +211,41 @@ class TwoHandTear:
         else:
             first, second = T1, T2
         back = np.arctan2(*(self.path[-2] - self.tip)[::-1]) if len(self.path) > 1 else a1 + np.pi
+        # a point just inside each vertex's triangles tells which side of the cut a copy is on
         cen = np.zeros((len(self.P), 2))
         cnt = np.zeros(len(self.P))
         tri_c = self.P[self.F].mean(axis=1)
         for k in range(3):
             np.add.at(cen, self.F[:, k], tri_c)
             np.add.at(cnt, self.F[:, k], 1)
-        side_pt = cen / np.maximum(cnt, 1)[:, None]            # a point just inside each vertex's triangles
+        side_pt = cen / np.maximum(cnt, 1)[:, None]
+        d = self.P - self.tip
+        ang = np.arctan2(side_pt[:, 1] - self.tip[1], side_pt[:, 0] - self.tip[0])
+        rel = (ang - a1) % (2 * np.pi)
+        wedge = rel <= span
         X = np.zeros((len(self.P), 3))
-        for v in range(len(self.P)):
-            p = self.P[v]
-            ang = np.arctan2(*(side_pt[v] - self.tip)[::-1])
-            rel = (ang - a1) % (2 * np.pi)
-            if rel <= span:                  # in the wedge: on the cone
-                d = p - self.tip
-                r = float(np.linalg.norm(d))
-                if r < 1e-12:
-                    X[v] = s
-                    continue
-                u = _ray_segment(self.tip, d, h1.thumb if first is T1 else h2.thumb,
-                                 h2.thumb if first is T1 else h1.thumb)
-                L = u * d_T
-                if first is not T1:
-                    L = d_T - L
-                c = np.array([np.interp(L, arc, self.curve[:, k]) for k in range(3)])
-                X[v] = s + r * (c - s) / max(np.linalg.norm(c - s), 1e-12)
-            else:
-                relb = (back - a1) % (2 * np.pi)
-                on_first = rel > relb       # between the back ray and the first ray (going round past a2)
-                T = first if on_first else second
-                X[v] = np.r_[T(p), 0.0]
+        # the wedge: on the ruling through s and the directrix point at the same arc length
+        a_th, b_th = (h1.thumb, h2.thumb) if first is T1 else (h2.thumb, h1.thumb)
+        u = _ray_segment(self.tip, d[wedge], a_th, b_th)
+        L = u * d_T if first is T1 else d_T - u * d_T
+        c = np.stack([np.interp(L, arc, self.curve[:, k]) for k in range(3)], axis=1)
+        r = np.linalg.norm(d[wedge], axis=1)
+        dirn = (c - s) / np.maximum(np.linalg.norm(c - s, axis=1), 1e-12)[:, None]
+        X[wedge] = s + r[:, None] * dirn
+        # the planar parts: between the back ray and the first ray, or the second
+        relb = (back - a1) % (2 * np.pi)
+        on_first = ~wedge & (rel > relb)
+        on_second = ~wedge & ~on_first
+        X[on_first, :2] = first(self.P[on_first])
+        X[on_second, :2] = second(self.P[on_second])
         self.X = X
 
 
-def _ray_segment(o, d, a, b) -> float:
-    """Parameter u ∈ [0, 1] on a→b where the line o + λd crosses it."""
+def _ray_segment(o, d, a, b) -> np.ndarray:
+    """Parameters u ∈ [0, 1] on a→b where the lines o + λ·d[i] cross it (d (k, 2))."""
     ab = b - a
-    den = d[0] * ab[1] - d[1] * ab[0]
-    if abs(den) < 1e-15:
-        return 0.5
-    u = ((a[0] - o[0]) * d[1] - (a[1] - o[1]) * d[0]) / den
-    return float(np.clip(u, 0.0, 1.0))
+    d = np.asarray(d, float).reshape(-1, 2)
+    den = d[:, 0] * ab[1] - d[:, 1] * ab[0]
+    num = (a[0] - o[0]) * d[:, 1] - (a[1] - o[1]) * d[:, 0]
+    u = np.where(np.abs(den) > 1e-15, num / np.where(np.abs(den) > 1e-15, den, 1.0), 0.5)
+    return np.clip(u, 0.0, 1.0)
