@@ -9,6 +9,7 @@ from paper_ros.ros_env import ensure_ros_environment
 ensure_ros_environment()
 
 import rclpy  # noqa: E402
+from rclpy._rclpy_pybind11 import RCLError  # noqa: E402
 from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -49,7 +50,12 @@ def run_node(factory: Callable[[], PaperNode], args: list[str] | None = None) ->
     try:
         node = factory()
         while rclpy.ok() and not getattr(node, "done", False):
-            rclpy.spin_once(node, timeout_sec=0.1)
+            try:
+                rclpy.spin_once(node, timeout_sec=0.1)
+            except RCLError:
+                if rclpy.ok():
+                    raise
+                break       # SIGINT/SIGTERM shut the context down between ok() and the wait: a clean stop
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
