@@ -72,8 +72,10 @@ def test_node_subcommand_passes_ros_args(tmp_path):
 def test_demo_writes_its_outputs(tmp_path):
     r = run("demo", "--out", tmp_path / "out")
     assert r.returncode == 0, r.stderr
-    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav"):
+    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav", "demo_tear.mcap", "demo_tear.wav",
+              "demo_tear.rrd"):
         assert (tmp_path / "out" / f).stat().st_size > 0
+    assert "1 tear(s)" in r.stdout and "2 piece(s)" in r.stdout      # the tearing part tears the sheet in two
     assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "169 frames" in r.stdout
     from paper_ros.io.wav import read_wav
 
@@ -91,7 +93,7 @@ def test_demo_writes_its_outputs(tmp_path):
                        capture_output=True, text=True)
     for entity in ("/world/sheet", "/world/rulings", "/world/singular", "/world/junctions", "/pattern/regions",
                    "/pattern/rulings", "/pattern/singular", "/world/resonators", "/audio/envelope",
-                   "/audio/spectrogram", "/audio/clip", "/sound/events/crumple"):
+                   "/audio/spectrogram", "/audio/spectrogram_live", "/audio/clip", "/sound/events/crumple"):
         assert entity in p.stdout, entity
 
 

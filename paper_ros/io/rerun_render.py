@@ -164,9 +164,26 @@ def log_audio(samples: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream, 
         rec.send_columns("audio/envelope", indexes=[rr.TimeColumn("sim_time", duration=times)],
                          columns=rr.Scalars.columns(scalars=env))
     rec.log("audio/spectrogram", rr.Image(spectrogram_image(mono, fs)), static=True)
+    log_spectrogram_timeline(mono, fs, t0, rec)
     buf = io.BytesIO()
     wavfile.write(buf, fs, np.round(np.clip(samples, -1, 1) * 32767).astype(np.int16))
     rec.log("audio/clip", rr.AssetAudio(contents=buf.getvalue(), media_type="audio/wav"), static=True)
+
+
+def log_spectrogram_timeline(mono: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream,
+                             window: float = 1.0, step: float = 0.1, max_images: int = 600) -> None:
+    """On the sim_time timeline, the spectrogram of the last ``window`` seconds
+    every ``step`` seconds (Fig. 4.4 as the session plays)."""
+    from paper_ros.sound.analysis import spectrogram_image
+
+    n_win = int(window * fs)
+    hop = max(int(step * fs), int(len(mono) / max_images) + 1)
+    for end in range(hop, len(mono) + 1, hop):
+        seg = mono[max(0, end - n_win):end]
+        if len(seg) < n_win:
+            seg = np.r_[np.zeros(n_win - len(seg), mono.dtype), seg]
+        rec.set_time("sim_time", duration=t0 + end / fs)
+        rec.log("audio/spectrogram_live", rr.Image(spectrogram_image(seg, fs, height=128, width=200)))
 
 
 # topic -> (message type, its frame counter, how it is drawn)
