@@ -1,4 +1,4 @@
-"""The thesis scenarios recorded in bags/ (handles + PaperMesh) are regression
+"""The thesis scenarios recorded in bags/ (handles + PaperMesh; crumpling and tearing) are regression
 fixtures: their handle stream replayed through the simulation node again gives
 the same sheet — bit for bit run to run, and within tolerance of the stored
 mesh (same singular-point count and topology every frame, vertices within
@@ -18,7 +18,7 @@ from paper_ros.nodes.topics import MESH
 from paper_ros.session import resimulate, same_messages
 
 SCENARIOS = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
-             "newspaper", "free_play", "progressive_crumple"]
+             "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "two_hand_tear"]
 TOLERANCE_M = 1e-3
 
 
