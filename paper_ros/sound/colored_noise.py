@@ -17,6 +17,7 @@ import pyfftw
 
 STREAM_FRICTION = 1   # generator stream tag of the friction phases
 PHASE_BLOCK = 64      # frames whose phases one generator draws
+_PHASORS = np.exp(2j * np.pi * (np.arange(1 << 16) + 0.5) / (1 << 16) - 1j * np.pi)   # e^{iω}, ω ∈ (−π, π)
 
 
 class ColoredNoise:
@@ -34,7 +35,8 @@ class ColoredNoise:
         b, i = divmod(int(j), PHASE_BLOCK)
         if self._block_id != b:
             rng = np.random.default_rng([self.seed, STREAM_FRICTION, b & 0xFFFFFFFFFFFF])
-            self._block = np.exp(1j * rng.uniform(-np.pi, np.pi, (PHASE_BLOCK, self.M // 2 + 1)))
+            # uniform phases on a 2^16-step circle: a table lookup instead of exp() per bin
+            self._block = _PHASORS[rng.integers(0, len(_PHASORS), (PHASE_BLOCK, self.M // 2 + 1))]
             self._block[:, 0] = 0.0                                   # no DC
             self._block[:, -1] = np.where(self._block[:, -1].real < 0, -1.0, 1.0)   # the Nyquist bin is real
             self._block_id = b
