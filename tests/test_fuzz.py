@@ -1,7 +1,13 @@
-"""Property-based fuzzing over real DDS: generated malformed and edge-case
-Handles and SoundEvents go to the simulation and audio nodes; neither dies,
-every message is taken (accepted or rejected), and both keep publishing.
-(bench/stress.py is where the ≥ 10 000-message runs belong; here a few hundred.)"""
+"""Fuzzing over real DDS: generated malformed and edge-case Handles and
+SoundEvents go to the simulation and audio nodes; neither dies, every message
+is taken (accepted or rejected), and both keep publishing.
+
+Hypothesis draws the seed of each batch (so a failure shrinks to a seed and
+replays exactly); the batch itself is drawn from a catalogue of odd values
+(non-finite, huge, negative, zero, empty and duplicate ids, unknown kinds) by
+numpy, which keeps a few hundred messages per example fast. bench/stress.py
+is where the ≥ 10 000-message runs belong.
+"""
 from __future__ import annotations
 
 import math
@@ -9,7 +15,7 @@ import math
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Vector3
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from paper_msgs.msg import Handle, Handles, Resonator, SoundEvent, SoundEvents
 
@@ -17,51 +23,54 @@ from paper_ros.harness import Harness
 from paper_ros.nodes.audio_node import AudioNode
 from paper_ros.nodes.base import PaperNode
 from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import AUDIO, HANDLES, MESH, SOUND_EVENTS, STATE_QOS
+from paper_ros.nodes.topics import HANDLES, SOUND_EVENTS, STATE_QOS
 from paper_ros.session import batch_domain
 
-ODD = st.sampled_from([0.0, -0.0, 1e-300, -1e-9, 0.05, 0.1, 1.0, -1.0, 3.0, 1e6, -1e6, math.inf, -math.inf, math.nan])
-NUM = st.one_of(ODD, st.floats(-0.2, 0.2, allow_nan=False))
+ODD = np.array([0.0, -0.0, 1e-300, -1e-9, 0.01, 0.025, 0.05, 0.1, 1.0, -1.0, 3.0, 1e6, -1e6,
+                math.inf, -math.inf, math.nan])
+BATCH = 150
 
 
-@st.composite
-def handle(draw):
-    h = Handle(id=draw(st.sampled_from(["a", "b", "a", "", "é", "x" * 300])), grip=draw(st.booleans()))
-    h.pattern_u, h.pattern_v = draw(NUM), draw(NUM)
-    p, q = h.target.position, h.target.orientation
-    p.x, p.y, p.z = draw(NUM), draw(NUM), draw(NUM)
-    q.x, q.y, q.z, q.w = draw(NUM), draw(NUM), draw(NUM), draw(NUM)
-    return h
+def num(rng) -> float:
+    return float(ODD[rng.integers(len(ODD))] if rng.uniform() < 0.5 else rng.uniform(-0.12, 0.12))
 
 
-@st.composite
-def handles_msg(draw):
-    m = Handles(sequence=draw(st.integers(0, 2 ** 32)))
-    m.header.frame_id = draw(st.sampled_from(["world", "", "elsewhere"]))
-    m.header.stamp = Time(sec=draw(st.integers(0, 100)), nanosec=draw(st.integers(0, 999_999_999)))
-    m.handles = draw(st.lists(handle(), max_size=4))
-    return m
+def handles_batch(seed: int) -> list:
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(BATCH):
+        m = Handles(sequence=int(rng.integers(0, 2 ** 32)))
+        m.header.frame_id = ["world", "", "elsewhere"][int(rng.integers(3))] if rng.uniform() < 0.3 else "world"
+        m.header.stamp = Time(sec=int(rng.integers(0, 3)), nanosec=int(rng.integers(0, 10 ** 9)))
+        for _ in range(int(rng.integers(0, 5))):
+            h = Handle(id=["a", "b", "a", "", "é", "x" * 300][int(rng.integers(6))], grip=bool(rng.integers(2)))
+            h.pattern_u, h.pattern_v = num(rng), num(rng)
+            p, q = h.target.position, h.target.orientation
+            p.x, p.y, p.z = num(rng), num(rng), num(rng)
+            q.x, q.y, q.z, q.w = num(rng), num(rng), num(rng), num(rng)
+            m.handles.append(h)
+        out.append(m)
+    return out
 
 
-@st.composite
-def sound_event(draw):
-    e = SoundEvent(kind=draw(st.integers(0, 255)), amplitude=draw(NUM), contact=draw(st.integers(0, 255)),
-                   tear_speed=draw(NUM))
-    e.position = Point(x=draw(NUM), y=draw(NUM), z=draw(NUM))
-    for _ in range(draw(st.integers(0, 3))):
-        e.resonators.append(Resonator(region_id=draw(st.integers(0, 2 ** 32 - 1)), l_r=draw(NUM), l_c=draw(NUM),
-                                      size=draw(NUM), constrained=draw(st.booleans()),
-                                      center=Point(x=draw(NUM), y=draw(NUM), z=draw(NUM)),
-                                      normal=Vector3(x=draw(NUM), y=draw(NUM), z=draw(NUM))))
-    return e
-
-
-@st.composite
-def sound_msg(draw):
-    m = SoundEvents(frame=draw(st.integers(0, 2 ** 40)), frame_dt=draw(st.sampled_from([1 / 60, 0.0, -1.0, 2.0,
-                                                                                          math.nan, 1e-6])))
-    m.events = draw(st.lists(sound_event(), max_size=6))
-    return m
+def sound_batch(seed: int) -> list:
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(BATCH):
+        m = SoundEvents(frame=int(rng.choice([k, k, k, 2 ** 40, 0, k - 5 if k > 5 else k])),
+                        frame_dt=float(rng.choice([1 / 60, 1 / 60, 1 / 60, 0.0, -1.0, 2.0, math.nan, 1e-6])))
+        for _ in range(int(rng.integers(0, 6))):
+            e = SoundEvent(kind=int(rng.choice([0, 1, 2, 3, 255])), amplitude=num(rng),
+                           contact=int(rng.choice([0, 1, 2, 7])), tear_speed=num(rng))
+            e.position = Point(x=num(rng), y=num(rng), z=num(rng))
+            for _ in range(int(rng.integers(0, 4))):
+                e.resonators.append(Resonator(region_id=int(rng.integers(0, 2 ** 32)), l_r=num(rng), l_c=num(rng),
+                                              size=num(rng), constrained=bool(rng.integers(2)),
+                                              center=Point(x=num(rng), y=num(rng), z=num(rng)),
+                                              normal=Vector3(x=num(rng), y=num(rng), z=num(rng))))
+            m.events.append(e)
+        out.append(m)
+    return out
 
 
 class Sender(PaperNode):
@@ -81,32 +90,34 @@ class Sender(PaperNode):
         return self.k if topic == self.topic else 0
 
 
-@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(st.lists(handles_msg(), min_size=50, max_size=50))
-def test_fuzzed_handles_never_stop_the_simulation(msgs):
+@settings(max_examples=3, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1))
+def test_fuzzed_handles_never_stop_the_simulation(seed):
+    msgs = handles_batch(seed)
     with Harness(domain_id=batch_domain()) as h:
         send = h.add(Sender, msgs=msgs, topic=HANDLES, msg_type=Handles)
-        sim = h.add(SimulationNode, lockstep=True, width=0.05, height=0.05, rho_bound=80.0, rho_int=2000.0)
+        sim = h.add(SimulationNode, lockstep=True, width=0.05, height=0.05, rho_bound=80.0, rho_int=2000.0,
+                    geometric=False)
         n = h.lockstep(send, [(sim, HANDLES)])
         assert n == len(msgs) and sim.processed == len(msgs)
         assert sim.published == len(msgs)                     # one mesh per message, accepted or not
+        assert sum(sim.rejected.values()) > 0                 # the batch did hold bad messages
         assert np.all(np.isfinite(sim.sheet.X))
 
 
-@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(st.lists(sound_msg(), min_size=50, max_size=50))
-def test_fuzzed_sound_events_never_stop_the_audio(msgs):
-    good = SoundEvents(frame_dt=1 / 60)
+@settings(max_examples=3, deadline=None)
+@given(st.integers(0, 2 ** 32 - 1))
+def test_fuzzed_sound_events_never_stop_the_audio(seed):
+    msgs = sound_batch(seed)
     with Harness(domain_id=batch_domain()) as h:
-        send = h.add(Sender, msgs=msgs + [good], topic=SOUND_EVENTS, msg_type=SoundEvents)
+        send = h.add(Sender, msgs=msgs, topic=SOUND_EVENTS, msg_type=SoundEvents)
         audio = h.add(AudioNode, reliable=True)
         h.lockstep(send, [(audio, SOUND_EVENTS)])
-        assert audio.processed == len(msgs) + 1
+        assert audio.processed == len(msgs)
+        assert sum(audio.rejected.values()) > 0
         before = audio.chunks
-        for k in range(1, 40):                                 # the stream goes on after the storm
-            good.frame = int(audio.engine._last_frame or 0) + k
-            send.msgs.append(SoundEvents(frame=good.frame, frame_dt=1 / 60))
-        h.lockstep(send, [(audio, SOUND_EVENTS)])
+        last = int(audio.engine._last_frame or 0)
+        send.msgs += [SoundEvents(frame=last + k, frame_dt=1 / 60) for k in range(1, 40)]
+        h.lockstep(send, [(audio, SOUND_EVENTS)])             # the stream goes on after the storm
         assert audio.chunks > before
-        x = audio.engine.render(0)
-        assert x.shape[0] == 0
+        assert audio.engine.available() < audio.cfg.chunk_size

@@ -266,3 +266,15 @@ def test_friction_power_kernel_matches_eq_4_12():
     freqs = np.arange(M // 2 + 1) * FS / M
     ref = sum(w[i] * spectra[keys[i]][None] * spectrum_factor(g[i], t[i], freqs) for i in range(N))
     assert np.allclose(fast, ref, rtol=1e-9, atol=1e-12)
+
+
+def test_a_jump_in_the_frame_count_is_not_rendered_as_silence():
+    eng = AudioEngine(SoundConfig())
+    eng.add_frame(0, DT, [])
+    eng.add_frame(2 ** 40, DT, [event(CRUMPLE, 0.004, [resonator(0.1, 0.2)])])
+    assert eng.stats["frame_jumps"] == 1
+    assert eng.available() == 2 * round(DT * FS)          # two frames of audio, not 2^40
+    y = eng.render(eng.available())
+    assert np.abs(y[round(DT * FS):]).max() > 0           # the event sounds right after the first frame
+    eng.add_frame(2 ** 40 + 3, DT, [])                     # a short gap stays silence, in time
+    assert eng.available() == 3 * round(DT * FS)

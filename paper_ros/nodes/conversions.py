@@ -65,6 +65,9 @@ def sound_events_to_msg(events: list, frame: int, frame_dt: float, stamp, frame_
     return msg
 
 
+MAX_TEAR_SPEED = 100.0   # m/s: paper tears far slower; beyond this a tear event is refused
+
+
 class SoundMessageError(ValueError):
     """A SoundEvents message the audio side refuses; the message says why."""
 
@@ -86,10 +89,10 @@ def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = 64
         if m.contact > CONTACT_SELF:
             raise SoundMessageError(f"event {i}: unknown contact {m.contact}")
         pos = np.array([m.position.x, m.position.y, m.position.z])
-        if not (np.isfinite(m.amplitude) and m.amplitude >= 0 and np.isfinite(m.tear_speed) and m.tear_speed >= 0
-                and np.all(np.isfinite(pos))):
-            raise SoundMessageError(f"event {i}: amplitude, tear speed and position must be finite, amplitude "
-                                    f"and speed >= 0 (got {m.amplitude!r}, {m.tear_speed!r})")
+        if not (np.isfinite(m.amplitude) and m.amplitude >= 0 and np.isfinite(m.tear_speed)
+                and 0 <= m.tear_speed <= MAX_TEAR_SPEED and np.all(np.isfinite(pos))):
+            raise SoundMessageError(f"event {i}: amplitude, tear speed and position must be finite, amplitude >= 0, "
+                                    f"0 <= tear speed <= {MAX_TEAR_SPEED:g} m/s (got {m.amplitude!r}, {m.tear_speed!r})")
         if len(m.resonators) > max_resonators:
             raise SoundMessageError(f"event {i}: {len(m.resonators)} resonators (at most {max_resonators})")
         res = []

@@ -14,7 +14,8 @@ Unit gains saturate at ``max_unit_gain`` (a violent flip does not play a clip
 at ×100), and a peak limiter (``limiter``) keeps the mix under 0.9.
 
 Time: frame k of the simulation starts at sample round(k·frame_dt·fs) after
-the first frame heard. ``add_frame`` must come before the samples of that
+the first frame heard. Missing frames are silence, up to MAX_GAP (1 s); a
+longer jump, or a count that goes back, continues from the stream's present. ``add_frame`` must come before the samples of that
 frame are rendered; ``available()`` says how far the events are known. Every
 sample is a function of the events and the seed only: rendering in blocks
 of any size gives the same stream.
@@ -42,6 +43,8 @@ from paper_ros.sound.tear_sound import CrackleSource
 
 CRUMPLE_REF = 0.002    # m: event amplitude (∫|ΔH| dA) that plays a clip at gain 1
 FRICTION_REF = 0.05    # m/s: sliding speed that plays a spectrum at gain 1
+MAX_GAP = 1.0          # s: a longer jump in the frame count is not filled with silence
+MAX_PITCH = 16.0       # the tear crackle's speed-up (and gain) saturates here
 LIMIT_THRESHOLD = 0.9  # the mix's peak limiter (cfg.limiter) holds samples under this
 LIMIT_RELEASE = 0.05   # s, its release time
 TEAR_LEVEL = 0.005     # RMS of the tear crackle at tear_ref_speed, 1 m away (its bursts peak ~20× higher)
@@ -105,7 +108,7 @@ class AudioEngine:
         self._last_frame: int | None = None
         self._offset = 0             # samples added to a frame's start after a restart of the frame count
         self.stats = {"frames": 0, "events": 0, "units": 0, "dropped_units": 0, "late_events": 0,
-                      "frame_restarts": 0, "limited_samples": 0}
+                      "frame_restarts": 0, "frame_jumps": 0, "limited_samples": 0}
         self._env = np.zeros(1)
         self._release = float(np.exp(-1.0 / (LIMIT_RELEASE * self.fs)))
 
@@ -125,6 +128,12 @@ class AudioEngine:
             self._origin, self._offset = frame, max(self.known, self.rendered)
         self._last_frame = frame
         start = self.frame_start(frame, frame_dt)
+        if start - max(self.known, self.rendered) > MAX_GAP * self.fs:
+            # Frames went missing for more than MAX_GAP (or the count jumped): go on from the
+            # stream's present instead of rendering the whole gap as silence.
+            self.stats["frame_jumps"] += 1
+            self._origin, self._offset = frame, max(self.known, self.rendered)
+            start = self.frame_start(frame, frame_dt)
         end = self.frame_start(frame + 1, frame_dt)
         if start < self.rendered:            # late: sound from now on, never rewrite the past
             self.stats["late_events"] += len(events)
@@ -213,7 +222,7 @@ class AudioEngine:
 
     def _add_tears(self, start: int, end: int, events: list) -> None:
         for e in events:
-            pitch = max(float(e.tear_speed), 0.0) / self.cfg.tear_ref_speed
+            pitch = min(max(float(e.tear_speed), 0.0) / self.cfg.tear_ref_speed, MAX_PITCH)
             if pitch <= 0:
                 continue
             R = np.maximum(np.linalg.norm(self.listeners - np.asarray(e.position, float), axis=1), 1e-3)
