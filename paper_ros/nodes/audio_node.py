@@ -109,8 +109,7 @@ class AudioNode(PaperNode):
         try:
             events = sound_events_from_msg(msg, max_resonators=64)
         except SoundMessageError as exc:
-            cause = str(exc).split(":")[0]
-            self.rejected[cause] = self.rejected.get(cause, 0) + 1
+            self.rejected[exc.cause] = self.rejected.get(exc.cause, 0) + 1
             self.get_logger().warning(f"rejected sound events of frame {msg.frame}: {exc}", throttle_duration_sec=1.0)
             return
         if self._origin_ns is None:

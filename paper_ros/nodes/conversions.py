@@ -69,7 +69,12 @@ MAX_TEAR_SPEED = 100.0   # m/s: paper tears far slower; beyond this a tear event
 
 
 class SoundMessageError(ValueError):
-    """A SoundEvents message the audio side refuses; the message says why."""
+    """A SoundEvents message the audio side refuses; the text says why, ``cause``
+    names the kind of problem (for counting rejections)."""
+
+    def __init__(self, text: str, cause: str):
+        super().__init__(text)
+        self.cause = cause
 
 
 def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = 64) -> list:
@@ -79,22 +84,23 @@ def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = 64
     from paper_ros.sound.resonators import Resonator
 
     if not (np.isfinite(msg.frame_dt) and 0 < msg.frame_dt <= 1.0):
-        raise SoundMessageError(f"frame_dt {msg.frame_dt!r} s is not in (0, 1]")
+        raise SoundMessageError(f"frame_dt {msg.frame_dt!r} s is not in (0, 1]", "frame_dt")
     if len(msg.events) > max_events:
-        raise SoundMessageError(f"{len(msg.events)} events in one frame (at most {max_events})")
+        raise SoundMessageError(f"{len(msg.events)} events in one frame (at most {max_events})", "count")
     out = []
     for i, m in enumerate(msg.events):
         if m.kind > TEAR:
-            raise SoundMessageError(f"event {i}: unknown kind {m.kind}")
+            raise SoundMessageError(f"event {i}: unknown kind {m.kind}", "kind")
         if m.contact > CONTACT_SELF:
-            raise SoundMessageError(f"event {i}: unknown contact {m.contact}")
+            raise SoundMessageError(f"event {i}: unknown contact {m.contact}", "contact")
         pos = np.array([m.position.x, m.position.y, m.position.z])
         if not (np.isfinite(m.amplitude) and m.amplitude >= 0 and np.isfinite(m.tear_speed)
                 and 0 <= m.tear_speed <= MAX_TEAR_SPEED and np.all(np.isfinite(pos))):
             raise SoundMessageError(f"event {i}: amplitude, tear speed and position must be finite, amplitude >= 0, "
-                                    f"0 <= tear speed <= {MAX_TEAR_SPEED:g} m/s (got {m.amplitude!r}, {m.tear_speed!r})")
+                                    f"0 <= tear speed <= {MAX_TEAR_SPEED:g} m/s (got {m.amplitude!r}, {m.tear_speed!r})",
+                                    "event value")
         if len(m.resonators) > max_resonators:
-            raise SoundMessageError(f"event {i}: {len(m.resonators)} resonators (at most {max_resonators})")
+            raise SoundMessageError(f"event {i}: {len(m.resonators)} resonators (at most {max_resonators})", "count")
         res = []
         for j, r in enumerate(m.resonators):
             c = np.array([r.center.x, r.center.y, r.center.z])
@@ -103,7 +109,7 @@ def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = 64
             if not np.all(np.isfinite(vals)) or min(r.l_r, r.l_c, r.size) < 0 or np.linalg.norm(n) < 1e-9 \
                     or r.size > 10.0:
                 raise SoundMessageError(f"event {i} resonator {j}: needs finite centre, a non-zero normal and "
-                                        f"0 <= l_r, l_c, size (size <= 10 m)")
+                                        f"0 <= l_r, l_c, size (size <= 10 m)", "resonator value")
             res.append(Resonator(int(r.region_id), float(r.l_r), float(r.l_c), c, n / np.linalg.norm(n),
                                  float(r.size), np.zeros(0, np.int64)))
         out.append(Event(int(m.kind), float(m.amplitude), pos, np.zeros(0, np.int64), int(m.contact),
