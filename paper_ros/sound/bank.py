@@ -50,7 +50,7 @@ class SoundBank:
         return [CONSTRAINED] + [(float(a), float(b)) for a, b in keys]
 
     def cell_rows(self, table: str, l_r: np.ndarray, l_c: np.ndarray) -> np.ndarray:
-        """Vectorised crumple_key / friction_key (metres in; l_c = 0 is constrained):
+        """Vectorised ``cell`` (metres in; l_c = 0 is constrained):
         each resonator's row in ``cell_list(table)``."""
         keys = self._keys_c if table == "crumple" else self._keys_f
         l_r, l_c = np.asarray(l_r, float), np.asarray(l_c, float)
