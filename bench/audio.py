@@ -57,12 +57,11 @@ def synth(n_live: int, channels: int, seconds: float) -> dict:
     frames = int(seconds / DT)
     t0 = time.perf_counter()
     for k in range(frames):
-        start = eng.frame_start(k, DT) if eng._origin is not None else 0
-        sounding = eng.sounding(start)
+        sounding = eng.sounding(eng.known)          # frames follow each other: this one starts where events end
         new = [Event(CRUMPLE, 0.002, r.center, np.zeros(0, int), resonators=[r])
                for r in pool[: max(n_live - sounding, 0)]]
         events = new + [Event(FRICTION, 0.05, pool[0].center, np.zeros(0, int), resonators=pool)]
-        eng.add_frame(k, DT, events)
+        start = eng.add_frame(k, DT, events)
         live.append(sounding + len(new))
         if new:
             pending.append((start, eng.known))

@@ -115,9 +115,7 @@ class AudioNode(PaperNode):
         if self._origin_ns is None:
             self._origin_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         try:
-            first = self.engine.rendered if self.engine._origin is None else max(
-                self.engine.frame_start(int(msg.frame), float(msg.frame_dt)), self.engine.rendered)
-            self.engine.add_frame(int(msg.frame), float(msg.frame_dt), events)
+            first = self.engine.add_frame(int(msg.frame), float(msg.frame_dt), events)
             if events:
                 self._pending.append((first, self.engine.known))
         except ValueError as exc:

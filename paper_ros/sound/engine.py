@@ -116,8 +116,9 @@ class AudioEngine:
     def frame_start(self, frame: int, frame_dt: float) -> int:
         return self._offset + int(round((frame - self._origin) * frame_dt * self.fs))
 
-    def add_frame(self, frame: int, frame_dt: float, events: list) -> None:
-        """The events of simulation frame ``frame`` (lasting ``frame_dt`` s)."""
+    def add_frame(self, frame: int, frame_dt: float, events: list) -> int:
+        """The events of simulation frame ``frame`` (lasting ``frame_dt`` s).
+        Returns the stream sample where they start (after any late or jump shift)."""
         if not (np.isfinite(frame_dt) and 0 < frame_dt <= 1.0):
             raise ValueError(f"frame_dt must be in (0, 1] s, got {frame_dt!r}")
         if self._origin is None:
@@ -145,6 +146,7 @@ class AudioEngine:
         self._set_friction(start, [e for e in events if e.kind == FRICTION])
         self._add_tears(start, end, [e for e in events if e.kind == TEAR])
         self.known = max(self.known, end)
+        return start
 
     def _gather(self, events: list, gain: float) -> np.ndarray:
         """(N, 10) rows [gain·amplitude, centre, normal, size, l_r, l_c] of the events' resonators."""
