@@ -28,7 +28,9 @@ setup(
     ],
     install_requires=["setuptools"],
     # Live audio output (needs the system's PortAudio, e.g. Debian libportaudio2).
-    extras_require={"playback": ["sounddevice==0.5.6"]},
+    extras_require={"playback": ["sounddevice==0.5.6"],
+                    "peers": ["pypbd==2.2.2", "newton==1.8.0", "warp-lang==1.20.1", "pybullet==3.2.7",
+                              "matplotlib==3.11.2"]},
     zip_safe=False,
     maintainer="paper_ros maintainers",
     maintainer_email="maintainers@paper-ros.dev",

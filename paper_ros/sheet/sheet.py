@@ -20,6 +20,7 @@ import numpy as np
 from paper_ros.sheet import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.geometric_layer import GeometricLayer
+from paper_ros.sheet.grip import Grip, grip_at, rotation_matrices
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
@@ -28,29 +29,8 @@ from paper_ros.sheet.physical_mesh import PhysicalMesh
 from paper_ros.sheet.self_contact import contact_pairs, pair_distances
 
 
-def _rotation_matrices(q: np.ndarray) -> np.ndarray:
-    """(k, 3, 3) rotations of (k, 4) quaternions (x, y, z, w), normalised."""
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    x, y, z, w = q.T
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], 1)
-
-
 class HandleError(ValueError):
     """A handle that cannot be applied (non-finite pose, grip outside the sheet)."""
-
-
-@dataclass
-class Grip:
-    """Where a gripping handle holds S_P: its vertex and the tangent-plane
-    control vertices, with the pattern offsets of both from the point the
-    handle grips (Sec. 2.3.1): zero for the vertex when it was inserted there."""
-
-    vertex: int
-    controls: np.ndarray   # (k,) vertex indices
-    offsets: np.ndarray    # (k, 2) pattern offsets of the controls from the gripped point
-    vertex_offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # of the vertex itself
 
 
 @dataclass
@@ -72,15 +52,22 @@ class StepReport:
 
 
 class Sheet:
-    def __init__(self, outline: np.ndarray, cfg: SheetConfig | None = None, X: np.ndarray | None = None):
+    def __init__(self, outline: np.ndarray, cfg: SheetConfig | None = None, X: np.ndarray | None = None,
+                 pattern_mesh: tuple[np.ndarray, np.ndarray] | None = None):
+        """``pattern_mesh`` (P, F): a fixed S_P to simulate instead of one sampled
+        from the outline (physics only: needs ``geometric: false``)."""
         self.cfg = cfg or SheetConfig()
         self.cfg.validate()
         self.outline = np.asarray(outline, float)
         self.material = material(self.cfg.paper)
         z0 = self.cfg.table_height + self.cfg.contact_thickness
+        if pattern_mesh is not None and self.cfg.geometric:
+            raise ValueError("a fixed pattern mesh needs geometric: false (S_G builds its own S_P)")
         self.layer = GeometricLayer(self.outline, self.cfg, z0) if self.cfg.geometric else None
         if self.layer is not None:
             P, F = self.layer.layout.P, self.layer.layout.F
+        elif pattern_mesh is not None:
+            P, F = (np.asarray(a) for a in pattern_mesh)
         else:
             P, F = build_mesh(self.outline, self.cfg.rho_bound, self.cfg.rho_int)
         self.mesh = PhysicalMesh.build(P, F, self.material.grammage,
@@ -195,47 +182,7 @@ class Sheet:
         self._grip_layout = None
 
     def _grip_at(self, uv: np.ndarray) -> Grip:
-        P, topo = self.mesh.P, self.mesh.topo
-        v = int(np.argmin(np.linalg.norm(P - uv, axis=1)))
-        nb = topo.neighbours[v]
-        if topo.is_boundary[v]:
-            bnb = [u for u in nb if topo.is_boundary[u] and self._boundary_edge(v, u)]
-            corner = self._is_corner(v, bnb)
-            controls = list(bnb)
-            if not corner:
-                inner = [u for u in nb if not topo.is_boundary[u]]
-                if inner:
-                    controls.append(min(inner, key=lambda u: np.linalg.norm(P[u] - P[v])))
-        else:
-            # Four ring neighbours nearest the ±u, ±v directions.
-            d = P[nb] - P[v]
-            ang = np.arctan2(d[:, 1], d[:, 0])
-            controls = []
-            for target in (0.0, 0.5 * np.pi, np.pi, -0.5 * np.pi):
-                diff = np.abs(np.angle(np.exp(1j * (ang - target))))
-                for i in np.argsort(diff):
-                    if nb[i] not in controls:
-                        controls.append(int(nb[i]))
-                        break
-        # The finger's plane is local: a neighbour far away (a long ruling on a
-        # coarse curved region) is not under the finger.
-        controls = np.array([u for u in controls if np.linalg.norm(P[u] - P[v]) <= self.cfg.grip_radius], np.int64)
-        # The gripped point: the vertex itself when it was inserted there (S_G grips), else the
-        # pattern point, which the vertex and its controls keep their offsets from.
-        at = P[v] if np.linalg.norm(P[v] - uv) <= 1e-6 else np.asarray(uv, float)
-        return Grip(v, controls, P[controls] - at, P[v] - at)
-
-    def _boundary_edge(self, a: int, b: int) -> bool:
-        e = self.mesh.topo.boundary_edges
-        return bool(np.any((e[:, 0] == a) & (e[:, 1] == b)) or np.any((e[:, 0] == b) & (e[:, 1] == a)))
-
-    def _is_corner(self, v: int, bnb: list) -> bool:
-        if len(bnb) != 2:
-            return True
-        P = self.mesh.P
-        d1, d2 = P[bnb[0]] - P[v], P[bnb[1]] - P[v]
-        cos = d1 @ d2 / (np.linalg.norm(d1) * np.linalg.norm(d2))
-        return cos > -0.99  # not a straight continuation of the border
+        return grip_at(self.mesh.P, self.mesh.topo, uv, self.cfg.grip_radius)
 
     def _held(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vertices the handles hold this frame, their targets at its start and end.
@@ -258,7 +205,7 @@ class Sheet:
         ids, verts, offs, owner = self._grip_layout
         end = np.array([self.handles[i].position for i in ids])
         start = np.array([self._prev_targets.get(i, self.handles[i].position) for i in ids])
-        R = _rotation_matrices(np.array([self.handles[i].orientation for i in ids]))
+        R = rotation_matrices(np.array([self.handles[i].orientation for i in ids]))
         local = np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
         return verts, start[owner] + local, end[owner] + local
 

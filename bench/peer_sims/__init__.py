@@ -1,0 +1,1 @@
+"""The simulators bench/peers.py compares, behind one small interface (common.Simulator)."""
