@@ -82,3 +82,19 @@ def test_curved_quads_are_split_at_their_barycentre_and_rulings_stay_single_edge
         quad = [ids[fi][0], ids[fi + 1][0], ids[fi + 1][1], ids[fi][1]]
         assert np.allclose(L.P[c], L.P[quad].mean(axis=0))
     assert abs(mesh.area.sum() - 0.01) < 1e-12
+
+
+def test_boundary_interpolation_does_not_swing_round_a_corner():
+    """A point 3.5 mm from a corner of a flat sheet, placed by the cubic along
+    the S_P boundary, lies on the sheet: the corner knot's tangent is one-sided.
+    (Averaged across the corner it lands ~0.6 mm off and strains its edges.)"""
+    from paper_ros.sheet.physical_builder import _catmull_rom
+    P = np.array([[0.0, 0.0], [0.05, 0.0], [0.1, 0.0], [0.1, 0.05], [0.1, 0.1], [0.05, 0.1], [0.0, 0.1],
+                  [0.0, 0.05]])
+    s = 0.05 * np.arange(len(P))          # arc length of each knot along the loop (perimeter 0.4)
+    X, V = np.c_[P, np.zeros(len(P))], np.zeros((len(P), 3))
+    for arc, want in ((0.3 - 0.0035, [0.0035, 0.1, 0.0]), (0.3 + 0.0035, [0.0, 0.1 - 0.0035, 0.0])):
+        x, _ = _catmull_rom(arc, s, X, V, 0.4, P)
+        assert np.linalg.norm(x - want) < 1e-9
+        x_averaged, _ = _catmull_rom(arc, s, X, V, 0.4)
+        assert np.linalg.norm(x_averaged - want) > 1e-4   # what the corner rule prevents

@@ -142,7 +142,7 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     for i in rest:
         s, d = loop.param(new_P[i])
         if d < 1e-9:
-            X[i], V[i] = _catmull_rom(s, s_sorted, old_X[bl], old_V[bl], loop.perimeter)
+            X[i], V[i] = _catmull_rom(s, s_sorted, old_X[bl], old_V[bl], loop.perimeter, old_P[bl])
             on_b.append(i)
     inner = np.array([i for i in rest if i not in set(on_b)], np.int64)
     if len(inner):
@@ -153,8 +153,14 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     return X, V
 
 
-def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float):
-    """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of knots."""
+def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float,
+                 P: np.ndarray | None = None):
+    """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of knots.
+
+    With the knots' pattern positions P, a knot at a corner of the outline
+    takes its tangent from its own span only: a tangent averaged across the
+    corner would swing the curve outside the sheet near it (a new vertex 3 mm
+    from a corner landed 0.6 mm off, its edge 15 % strained)."""
     n = len(knots)
     k = int(np.searchsorted(knots, s, side="right") - 1) % n
     i0, i1, i2, i3 = (k - 1) % n, k, (k + 1) % n, (k + 2) % n
@@ -165,11 +171,21 @@ def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, peri
     h0 = np.mod(s1 - knots[i0], period) or period
     h2 = np.mod(knots[i3] - s2, period) or period
 
+    corner1 = P is not None and _is_corner(P[i0], P[i1], P[i2])
+    corner2 = P is not None and _is_corner(P[i1], P[i2], P[i3])
+
     def interp(Y):
-        m1 = (Y[i2] - Y[i0]) / (h0 + h) * h
-        m2 = (Y[i3] - Y[i1]) / (h + h2) * h
+        m1 = (Y[i2] - Y[i1]) if corner1 else (Y[i2] - Y[i0]) / (h0 + h) * h
+        m2 = (Y[i2] - Y[i1]) if corner2 else (Y[i3] - Y[i1]) / (h + h2) * h
         t2, t3 = t * t, t * t * t
         return ((2 * t3 - 3 * t2 + 1) * Y[i1] + (t3 - 2 * t2 + t) * m1
                 + (-2 * t3 + 3 * t2) * Y[i2] + (t3 - t2) * m2)
 
     return interp(X), interp(V)
+
+
+def _is_corner(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
+    """True when the outline turns at b (pattern directions a→b and b→c differ)."""
+    u, v = b - a, c - b
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    return bool(nu > 0 and nv > 0 and u @ v < 0.999 * nu * nv)

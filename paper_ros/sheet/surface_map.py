@@ -88,7 +88,8 @@ class SurfaceMap:
         return w[0] @ self.X[self.F[tri[0]]]
 
     def x_on_boundary(self, s: float) -> np.ndarray:
-        return _catmull_rom(s, self._bs, self.X[self._bl], self.V[self._bl], self.loop.perimeter)[0]
+        return _catmull_rom(s, self._bs, self.X[self._bl], self.V[self._bl], self.loop.perimeter,
+                            self.P[self._bl])[0]
 
     def edge_angle(self, a: int, b: int) -> float:
         """|dihedral| of S_P at edge a–b (0 when it is not an interior S_P edge)."""
