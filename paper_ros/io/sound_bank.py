@@ -101,15 +101,15 @@ def load_bank(directory: str | Path, sample_rate: int | None = None) -> SoundBan
     for i, e in enumerate(_entries(m, "crumple", path)):
         key = _key(e, f"{path}: crumple[{i}]")
         files = e.get("files")
-        if not isinstance(files, list) or not files:
-            raise BankError(f"{path}: crumple[{i}] needs a non-empty 'files' list")
+        if not isinstance(files, list) or not files or not all(isinstance(f, str) and f for f in files):
+            raise BankError(f"{path}: crumple[{i}] needs a non-empty 'files' list of file names")
         crumple[key] = [_read_clip(d / f, fs) for f in files]
     friction = {}
     for i, e in enumerate(_entries(m, "friction", path)):
         key = _key(e, f"{path}: friction[{i}]")
         f = e.get("file")
-        if not isinstance(f, str):
-            raise BankError(f"{path}: friction[{i}] needs a 'file'")
+        if not isinstance(f, str) or not f:
+            raise BankError(f"{path}: friction[{i}] needs a 'file' name")
         friction[key] = _read_spectrum(d / f, M // 2 + 1)
     bank = SoundBank(fs, M, crumple, friction, synthesized=bool(m.get("synthesized", False)),
                      description=str(m.get("description", "")), material=str(m.get("material", "")))
