@@ -25,6 +25,7 @@ paper_recorder:
     compression: zstd         # zstd, lz4 or none
     chunk_size: 1048576       # bytes
     discovery_period: 0.1     # s between graph polls
+    diagnostics_period: 1.0   # s between /diagnostics reports
 
 paper_replay:
   ros__parameters:
@@ -45,6 +46,7 @@ paper_simulation:
     frame_id: world
     workspace_bound: 2.0       # m: handle positions farther from the origin are rejected
     max_handle_speed: 20.0     # m/s: faster handle jumps are rejected
+    diagnostics_period: 1.0    # s between /diagnostics reports (and at once on a fault)
     # Sheet core (paper_ros/sheet/config.py; SI units, thesis defaults)
     rho_bound: 120.0
     rho_int: 6000.0
@@ -78,6 +80,7 @@ paper_simulation:
     grip_radius: 0.015
     max_substep_halvings: 3
     energy_jump: 1000.0
+    max_mean_strain: 0.25      # a step stretching the sheet more than this on average is rolled back
     table: true
     table_height: 0.0
     friction: 0.4
@@ -139,6 +142,7 @@ paper_audio:
     seed: 0
     # The node
     wav_path: ""               # also write a 16-bit WAV
+    diagnostics_period: 1.0    # s between /diagnostics reports
     playback: false            # live output through sounddevice (pip install .[playback])
     reliable: false            # reliable QoS instead of sensor data (lossless recording)
     frame_id: world

@@ -95,7 +95,22 @@ class AudioNode(PaperNode):
         # Per frame with events: chunks of stream time from the frame's arrival to its first sample's chunk.
         self.latency_chunks: list[float] = []
         self._pending: list[tuple[int, int]] = []   # (first sample, stream known-until when the frame came)
+        self._marks = (0, 0)   # (rejections, dropped units) at the last diagnostics report
         self.done = False
+        from paper_ros.nodes.diagnostics import StatusPublisher
+        self.status = StatusPublisher(self, "paper_ros: audio", self._status,
+                                      float(self.param("diagnostics_period", 1.0, "seconds between reports")))
+
+    def _status(self):
+        from paper_ros.nodes.diagnostics import OK, WARN, counters
+        rejected, dropped = sum(self.rejected.values()), self.engine.stats["dropped_units"]
+        new_rej, new_drop = rejected - self._marks[0], dropped - self._marks[1]
+        self._marks = (rejected, dropped)
+        parts = ([f"{new_rej} sound-event message(s) rejected"] if new_rej else []) + \
+                ([f"{new_drop} unit(s) over the voice limit dropped"] if new_drop else [])
+        values = {"chunks": self.chunks, "samples": self.engine.rendered, "event_messages": self.processed,
+                  **{f"engine/{k}": v for k, v in self.engine.stats.items()}, **counters("rejected", self.rejected)}
+        return (WARN, "; ".join(parts), values) if parts else (OK, "streaming", values)
 
     # consumer / producer counters for the harness
     def message_count(self, topic: str) -> int:

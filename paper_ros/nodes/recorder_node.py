@@ -14,6 +14,11 @@ types that start with a std_msgs/Header, so a bag recorded in lockstep plays
 back at simulated pace).
 
 SIGINT / SIGTERM close the bag cleanly (summary, footer, rosbag2 metadata).
+A path that cannot be opened stops the node at start with the reason; a
+write that fails later (disk full, the file's directory gone) stops the
+recording with one ERROR on /diagnostics and the log, keeps what was
+flushed, and leaves the node (and the graph) running; messages that arrive
+after it are counted as ``not_recorded``.
 """
 from __future__ import annotations
 
@@ -53,18 +58,47 @@ class RecorderNode(PaperNode):
             raise ValueError("recorder node: parameter 'output' (an .mcap path) is required")
         if flush <= 0 or discovery <= 0:
             raise ValueError("recorder node: flush_interval and discovery_period must be > 0")
-        self.bag = BagWriter(output, chunk_size=chunk_size, compression=compression)
+        try:
+            self.bag = BagWriter(output, chunk_size=chunk_size, compression=compression)
+        except OSError as exc:
+            raise OSError(exc.errno, f"recorder node: cannot write {output!r}: {exc.strerror or exc}") from exc
+        self.write_error = ""
+        self.not_recorded = 0
         self.counts: dict[str, int] = {}
         self._subs = {}
         self._skipped: set[str] = set()
         self.done = False
         self.create_timer(discovery, self._discover)
-        self.create_timer(flush, self.bag.flush)
+        self.create_timer(flush, self._flush)
+        from paper_ros.nodes.diagnostics import StatusPublisher
+        self.status = StatusPublisher(self, "paper_ros: recorder", self._status,
+                                      float(self.param("diagnostics_period", 1.0, "seconds between reports")))
         self._discover()
         self.get_logger().info(f"recording {self.topic_list or self.prefix + '*'} to {output}")
 
     def message_count(self, topic: str) -> int:
         return self.counts.get(topic, 0)
+
+    def _status(self):
+        from paper_ros.nodes.diagnostics import ERROR, OK, counters
+        values = {"path": str(self.bag.path), "not_recorded": self.not_recorded, **counters("messages", self.counts)}
+        if self.write_error:
+            return ERROR, f"recording stopped: {self.write_error}", values
+        return OK, "recording", values
+
+    def _failed(self, exc: OSError) -> None:
+        """A write failed: stop recording (what was flushed stays readable), say so once."""
+        self.write_error = f"{type(exc).__name__}: {exc}"
+        self.get_logger().error(f"recording to {self.bag.path} stopped: {self.write_error}")
+        self.status.now()
+
+    def _flush(self) -> None:
+        if self.write_error or self.bag.closed:
+            return
+        try:
+            self.bag.flush()
+        except OSError as exc:
+            self._failed(exc)
 
     def _wanted(self, topic: str) -> bool:
         return topic in self.topic_list if self.topic_list else topic.startswith(self.prefix)
@@ -101,12 +135,23 @@ class RecorderNode(PaperNode):
         now = self.get_clock().now().nanoseconds
         stamp = header_stamp_ns(data) if self._stamped[topic] else None
         log_time = now if stamp is None else stamp
-        self.bag.write(topic, data, log_time=log_time, publish_time=int(info.get("source_timestamp") or now))
+        if self.write_error:
+            self.not_recorded += 1
+            return
+        try:
+            self.bag.write(topic, data, log_time=log_time, publish_time=int(info.get("source_timestamp") or now))
+        except OSError as exc:
+            self.not_recorded += 1
+            return self._failed(exc)
         self.counts[topic] += 1
 
     def finish(self) -> None:
-        if not self.bag.closed:
-            self.bag.close()
+        if not self.bag.closed and not self.write_error:
+            try:
+                self.bag.close()
+            except OSError as exc:
+                self.get_logger().error(f"closing {self.bag.path} failed: {exc}")
+                return
             total = sum(self.counts.values())
             self.get_logger().info(f"wrote {total} messages on {len(self.counts)} topics to {self.bag.path}")
 

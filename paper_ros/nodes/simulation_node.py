@@ -3,7 +3,14 @@
 Steps the sheet core (paper_ros.sheet) once per frame: at ``rate`` Hz with
 the newest handle poses (timer mode; skipped handle messages are counted),
 or exactly once per handle message (``lockstep``, for the harness and
-deterministic replays). Every field of SheetConfig is a ROS parameter of the
+deterministic replays). In timer mode the newest message wins: the handle
+subscription keeps one sample (KEEP_LAST 1), so a flood of handle messages
+(a 1 kHz teleop device into a 60 Hz sheet) never builds a backlog; the
+superseded ones are counted (``skipped``: the gaps in Handles.sequence plus
+messages replaced before a step), and the age of the
+applied message when its mesh goes out (now − its header stamp, meaningful
+for wall-clock stamps) is kept for the last 1000 frames (``handle_age_ms``,
+p50/p99 in the diagnostics). Every field of SheetConfig is a ROS parameter of the
 same name (SI units); see paper_ros/sheet/config.py for meanings and
 defaults. The sheet: ``width`` × ``height`` (m) rectangle, or a scenario
 file's sheet (``scenario``).
@@ -13,6 +20,20 @@ values, positions beyond ``workspace_bound`` (m) of the origin, handle jumps
 faster than ``max_handle_speed`` (m/s), duplicate ids, grips outside the
 sheet, a frame_id other than ``frame_id``, stamps older than the last
 accepted. A rejected message changes nothing; the node keeps stepping.
+
+Restart: with ``checkpoint`` set (a file path) the node saves the whole
+sheet there every ``checkpoint_interval`` s (0: every frame) and when it
+stops; started again with ``resume: checkpoint`` it continues from that
+state (its frame count too), with ``resume: clean`` (the default) from a new
+sheet. A checkpoint that is missing or not of this sheet is logged and
+reported (ERROR) and the node starts clean. See paper_ros/io/checkpoint.py.
+
+Health (nodes/diagnostics.py): a DiagnosticStatus on /diagnostics every
+``diagnostics_period`` s and at once when a step is rolled back (ERROR, with
+the solver's reason: a NaN, an energy jump, a failed Newton solve), WARN
+while handle messages are being rejected; values are the frame, the
+counters (rejections by cause, skipped messages, rolled-back steps) and the
+sheet's size.
 
 Sound (Ch. 4): each frame's crumpling, friction and tear events with their
 resonators go out on /paper/sound_events — every frame, empty when nothing
@@ -26,11 +47,13 @@ from dataclasses import fields
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from paper_msgs.msg import Handles, PaperMesh, SoundEvents
 from visualization_msgs.msg import MarkerArray
 
 from paper_ros.nodes.base import PaperNode, run_node
 from paper_ros.nodes.conversions import handles_from_msg, sound_events_to_msg
+from paper_ros.nodes.diagnostics import ERROR, OK, WARN, StatusPublisher, counters
 from paper_ros.nodes.mesh_msgs import markers_message, mesh_message
 from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
 from paper_ros.sheet import outline as outline_mod
@@ -62,6 +85,9 @@ class SimulationNode(PaperNode):
         self.frame_id = self.param("frame_id", "world", "world frame")
         self.workspace = float(self.param("workspace_bound", 2.0, "largest |position| accepted (m)"))
         self.max_speed = float(self.param("max_handle_speed", 20.0, "largest handle speed accepted (m/s)"))
+        diag_period = float(self.param("diagnostics_period", 1.0, "seconds between /diagnostics reports"))
+        if not diag_period > 0:
+            raise ValueError(f"simulation node: diagnostics_period must be > 0, got {diag_period}")
         outline = sc.sheet.outline if sc else outline_mod.rectangle(width, height)
         self.cfg = SheetConfig.from_dict(values)
         sound = {k: self.param(k, getattr(SoundConfig, k), "sound event detection (Sec. 4.3.2)")
@@ -70,23 +96,55 @@ class SimulationNode(PaperNode):
         self.sound = SoundEventSource(self.sound_cfg) if self.sound_cfg.sound else None
         Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
         from paper_ros.core_run import make_sheet
-        self.sheet = make_sheet(outline, self.cfg)
-        for a, b, angle in (sc.sheet.creases if sc else []):
-            self.sheet.add_crease(a, b, angle)
+        self.checkpoint = self.param("checkpoint", "", "save the sheet here (empty: never)")
+        self.checkpoint_interval = float(self.param("checkpoint_interval", 1.0, "s between checkpoints (0: every frame)"))
+        resume = self.param("resume", "clean", "'clean' (a new sheet) or 'checkpoint' (the saved one)")
+        if resume not in ("clean", "checkpoint"):
+            raise ValueError(f"simulation node: resume must be 'clean' or 'checkpoint', got {resume!r}")
+        if self.checkpoint_interval < 0:
+            raise ValueError(f"simulation node: checkpoint_interval must be >= 0, got {self.checkpoint_interval}")
+        if resume == "checkpoint" and not self.checkpoint:
+            raise ValueError("simulation node: resume: checkpoint needs the 'checkpoint' path")
+        self.sheet, self.resume_error = None, ""
+        if resume == "checkpoint":
+            from paper_ros.io.checkpoint import CheckpointError, load
+            try:
+                self.sheet = load(self.checkpoint, outline)
+                self.get_logger().info(f"resumed from {self.checkpoint} at frame {self.sheet.frame}")
+            except CheckpointError as exc:
+                self.resume_error = str(exc)
+                self.get_logger().error(f"cannot resume, starting with a clean sheet: {exc}")
+        if self.sheet is None:
+            self.sheet = make_sheet(outline, self.cfg)
+            for a, b, angle in (sc.sheet.creases if sc else []):
+                self.sheet.add_crease(a, b, angle)
+        self._saved_at = -1.0
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)
         self.sound_pub = self.create_publisher(SoundEvents, SOUND_EVENTS, STATE_QOS)
         self.sound_events = 0     # events published so far
-        self.create_subscription(Handles, HANDLES, self._on_handles, STATE_QOS)
-        self.processed = 0        # handle messages taken (accepted or rejected)
+        # Timer mode keeps only the newest pose (best effort, depth 1: a pose superseded is worth nothing): a flood of
+        # handle messages is dropped in DDS, not queued; the drops show as sequence gaps.
+        handle_qos = STATE_QOS if self.lockstep else QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
+        self._handle_sub = self.create_subscription(Handles, HANDLES, self._on_handles, handle_qos)
+        self._last_seq = None
+        self.received = 0         # handle messages taken off the wire
+        self.processed = 0        # handle messages applied or rejected (timer mode: not the skipped ones)
         self.rejected: dict[str, int] = {}
-        self.skipped = 0          # timer mode: handle messages superseded before a step
+        self.skipped = 0          # timer mode: handle messages superseded before a step (sequence gaps too)
         self.published = 0
         self._pending: Handles | None = None
+        from collections import deque
+        self.handle_age_ms: deque = deque(maxlen=1000)
         self._last_stamp_ns = -1
         self._last_pos: dict[str, np.ndarray] = {}
         self.last_report = None
+        self.steps_failed = 0     # steps rolled back to the last good state
+        self.last_fault = ""
+        self._marks = (0, 0)      # (steps_failed, rejections) at the last diagnostics report
         self.done = False
+        self.status = StatusPublisher(self, "paper_ros: simulation", self._status, diag_period)
         self.get_logger().info(f"sheet: {len(self.sheet.X)} vertices, {len(self.sheet.mesh.F)} triangles, "
                                f"paper {self.cfg.paper}" + (" (lockstep)" if self.lockstep else ""))
         if not self.lockstep:
@@ -94,7 +152,7 @@ class SimulationNode(PaperNode):
 
     # consumer / producer counters for the harness
     def message_count(self, topic: str) -> int:
-        return self.processed if topic == HANDLES else 0
+        return self.received if topic == HANDLES else 0
 
     def published_count(self, topic: str) -> int:
         if topic == SOUND_EVENTS:
@@ -146,6 +204,10 @@ class SimulationNode(PaperNode):
         return True
 
     def _on_handles(self, msg: Handles) -> None:
+        self.received += 1
+        if self._last_seq is not None and msg.sequence > self._last_seq + 1:
+            self.skipped += msg.sequence - self._last_seq - 1      # superseded in the reader's history
+        self._last_seq = msg.sequence
         if self.lockstep:
             self._apply(msg)
             self._step()
@@ -154,27 +216,84 @@ class SimulationNode(PaperNode):
                 self.skipped += 1
             self._pending = msg
 
+    def _take_newest(self) -> None:
+        """Take what the reader holds now, whether or not the executor got to it: when a step
+        runs late the executor serves the timer first, and the pose would wait a frame or more."""
+        with self._handle_sub.handle:
+            while (got := self._handle_sub.handle.take_message(Handles, False)) is not None:
+                self._on_handles(got[0])
+
     def _tick(self) -> None:
+        self._take_newest()
+        msg = None
         if self._pending is not None:
             msg, self._pending = self._pending, None
-            self._apply(msg)
+            if not self._apply(msg):
+                msg = None
         self._step()
+        if msg is not None:
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self.handle_age_ms.append((self.get_clock().now().nanoseconds - stamp) * 1e-6)
 
     def _step(self) -> None:
         report = self.sheet.step()
+        self.last_report = report
         if not report.ok:
+            self.steps_failed += 1
+            self.last_fault = f"frame {report.frame}: {report.reason}"
             self.get_logger().error(f"frame {report.frame}: step rejected, kept the last good state: "
                                     f"{report.reason}", throttle_duration_sec=1.0)
-        self.last_report = report
+            self.status.now()
         ns = round(report.frame * self.cfg.frame_dt * 1e9)
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
         self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id))
         self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id))
+        self._maybe_checkpoint()
         if self.sound is not None:
             events = self._sound_events(report)
             self.sound_pub.publish(sound_events_to_msg(events, report.frame, self.cfg.frame_dt, stamp, self.frame_id))
             self.sound_events += len(events)
         self.published += 1
+
+    def _maybe_checkpoint(self, force: bool = False) -> None:
+        if not self.checkpoint:
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if not force and self._saved_at >= 0 and now - self._saved_at < self.checkpoint_interval:
+            return
+        from paper_ros.io.checkpoint import save
+        try:
+            save(self.checkpoint, self.sheet)
+            self._saved_at = now
+        except OSError as exc:
+            self.get_logger().error(f"checkpoint to {self.checkpoint} failed: {exc}", throttle_duration_sec=5.0)
+
+    def finish(self) -> None:
+        self._maybe_checkpoint(force=True)
+
+    def _status(self):
+        rejected = sum(self.rejected.values())
+        failed_new, rejected_new = self.steps_failed - self._marks[0], rejected - self._marks[1]
+        self._marks = (self.steps_failed, rejected)
+        if self.resume_error:
+            level, text = ERROR, f"could not resume, started clean: {self.resume_error}"
+            self.resume_error = ""
+        elif failed_new:
+            level, text = ERROR, f"{failed_new} step(s) rolled back to the last good state; last: {self.last_fault}"
+        elif rejected_new:
+            level, text = WARN, f"{rejected_new} handle message(s) rejected"
+        else:
+            level, text = OK, "stepping"
+        r, sheet = self.last_report, self.sheet
+        values = {"frame": r.frame if r else -1, "steps_failed": self.steps_failed, "last_fault": self.last_fault,
+                  "handle_messages": self.received, "skipped": self.skipped, "published": self.published,
+                  "vertices": len(sheet.X), "triangles": len(sheet.mesh.F),
+                  "newton_iterations": r.newton_iterations if r else 0, **counters("rejected", self.rejected)}
+        if self.handle_age_ms:
+            age = np.asarray(self.handle_age_ms)
+            values.update({"handle_age_ms/p50": round(float(np.median(age)), 2),
+                           "handle_age_ms/p99": round(float(np.percentile(age, 99)), 2)})
+        return level, text, values
 
     def _sound_events(self, report) -> list:
         """This frame's sound events; a failure here is logged and the frame stays silent."""

@@ -9,6 +9,9 @@ MESH = "/paper/mesh"
 MARKERS = "/paper/markers"
 SOUND_EVENTS = "/paper/sound_events"
 AUDIO = "/paper/audio"
+#: diagnostic_msgs/DiagnosticArray from every node: the ROS topic rqt_robot_monitor and the
+#: aggregator read. Outside /paper/, so the default recording stays the session's own streams.
+DIAGNOSTICS = "/diagnostics"
 
 # Every /paper/* topic is recorded by default.
 DEFAULT_RECORD_PREFIX = "/paper/"

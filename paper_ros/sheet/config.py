@@ -55,6 +55,8 @@ class SheetConfig:
     newton_tolerance: float = 1e-6    # m, largest vertex update to stop
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
+    max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
+                                      # pulled further apart than the sheet reaches; paper tears near 0.02)
     grip_radius: float = 0.015        # m, tangent-plane control vertices lie within this of the handle
     # Contact
     table: bool = True
@@ -93,7 +95,7 @@ class SheetConfig:
         from paper_ros.sheet.material import PRESETS
 
         positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale", "grip_radius",
-                    "bend_scale", "contact_thickness", "contact_stiffness", "theta0")
+                    "bend_scale", "contact_thickness", "contact_stiffness", "theta0", "max_mean_strain")
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")

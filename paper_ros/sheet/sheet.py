@@ -7,7 +7,8 @@
 The step is stage 1 of the design's frame (physics on S_P, handles hard,
 table and self-contact); the geometric stages build on it. Guards: a step
 that fails (non-finite values, a failed Newton solve, an energy jump) is
-retried with twice, four times, ... the substeps; if every retry fails the
+retried with twice, four times, ... the substeps; if every retry fails (or the
+handles stretch the sheet past ``max_mean_strain``, which no substep fixes) the
 last good state is kept and the report says why.
 """
 from __future__ import annotations
@@ -234,6 +235,12 @@ class Sheet:
             if ok:
                 break
             n_sub *= 2
+        if ok:
+            stretch = float(np.mean(np.abs(self.mesh.edge_strain(X))))
+            if stretch > self.cfg.max_mean_strain:   # more substeps would not help: the handles ask for it
+                ok, reason = False, (f"mean edge strain {stretch:.0%} > max_mean_strain "
+                                     f"{self.cfg.max_mean_strain:.0%}: the handles pull the sheet further "
+                                     "apart than it reaches")
         t1 = time.perf_counter()
         self_contacts = np.zeros(0, np.int64)
         if ok:
