@@ -77,3 +77,11 @@ def test_a_recorder_refuses_an_unwritable_path_with_the_reason(harness, tmp_path
     blocker.write_text("not a directory")
     with pytest.raises(OSError, match="cannot write .*a_file/x.mcap"):
         harness.add(RecorderNode, output=str(blocker / "x.mcap"))
+
+
+def test_rejections_are_logged_once_per_cause_and_period(harness):
+    sim = harness.add(SimulationNode, lockstep=True, self_collision=False, geometric=False)
+    logged = [sim.log_rejection("speed", "x") for _ in range(50)] + [sim.log_rejection("stale", "y")]
+    assert logged[0] and not any(logged[1:50])      # a flood of one cause: one line a second
+    assert logged[50]                               # the first of another cause is not hidden by it
+    assert sim._rejection_log["speed"][1] == 49     # and the next line of the flood says how many it hid

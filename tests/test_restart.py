@@ -68,3 +68,28 @@ def test_resume_without_a_checkpoint_starts_clean_and_says_so(harness, tmp_path)
     assert sim.sheet.frame == 0 and "no checkpoint there" in sim.resume_error
     level, text, _ = sim._status()
     assert level == b"\x02" and "started clean" in text
+
+
+def test_a_restarted_audio_node_picks_the_stream_up_at_simulation_time(harness, tmp_path, scenarios_dir):
+    from paper_msgs.msg import AudioChunk
+
+    from paper_ros.nodes.topics import AUDIO
+    from test_audio_node import ChunkProbe
+    sc = scenarios_dir / "first_sharp_feature.yaml"
+    script = harness.add(ScriptNode, scenario=str(sc), lockstep=True)
+    sim = harness.add(SimulationNode, scenario=str(sc), lockstep=True)
+    audio = harness.add(AudioNode, reliable=True)
+    probe = harness.add(ChunkProbe)
+    assert harness.lockstep(script, [(sim, HANDLES), (audio, SOUND_EVENTS, sim)], frames=60) == 60
+    kill(harness, audio)
+    again = harness.add(AudioNode, reliable=True)
+    rest = harness.lockstep(script, [(sim, HANDLES), (Resumed(again, 60), SOUND_EVENTS, Resumed(sim, 0))])
+    assert sim.published == 60 + rest                     # the simulation never noticed
+    harness.spin_until(lambda: again.processed == rest and again.chunks > 0, what="the new audio node to stream")
+    harness.spin_until(lambda: any(c.sequence == again.chunks - 1 and c.header.stamp.sec * 10 ** 9 +
+                                   c.header.stamp.nanosec >= 60 / 60 * 1e9 - 1 for c in probe.chunks),
+                       what="the new node's chunks")
+    new = [c for c in probe.chunks if c.header.stamp.sec * 10 ** 9 + c.header.stamp.nanosec >= 1e9 - 1e6]
+    first_ns = min(c.header.stamp.sec * 10 ** 9 + c.header.stamp.nanosec for c in new)
+    assert abs(first_ns - 60 / 60 * 1e9) < 1e6            # its stream starts at frame 60's time, not at 0
+    assert isinstance(new[0], AudioChunk) and again.rejected == {}

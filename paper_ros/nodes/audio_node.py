@@ -125,7 +125,7 @@ class AudioNode(PaperNode):
             events = sound_events_from_msg(msg, max_resonators=64)
         except SoundMessageError as exc:
             self.rejected[exc.cause] = self.rejected.get(exc.cause, 0) + 1
-            self.get_logger().warning(f"rejected sound events of frame {msg.frame}: {exc}", throttle_duration_sec=1.0)
+            self.log_rejection(exc.cause, f"rejected sound events of frame {msg.frame} ({exc.cause}): {exc}")
             return
         if self._origin_ns is None:
             self._origin_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
@@ -135,7 +135,7 @@ class AudioNode(PaperNode):
                 self._pending.append((first, self.engine.known))
         except ValueError as exc:
             self.rejected["frame"] = self.rejected.get("frame", 0) + 1
-            self.get_logger().warning(f"rejected frame {msg.frame}: {exc}", throttle_duration_sec=1.0)
+            self.log_rejection("frame", f"rejected frame {msg.frame}: {exc}")
             return
         self._publish_ready()
 

@@ -38,6 +38,22 @@ class PaperNode(Node):
     def finish(self) -> None:
         """Release files and resources; called before the node is destroyed."""
 
+    def log_rejection(self, cause: str, text: str, period: float = 1.0) -> bool:
+        """Log a rejection at most once per ``period`` s *per cause* (a flood of
+        one kind never hides the first of another); the next line of a cause
+        says how many were not logged since. Returns True when it logged."""
+        import time
+        state = self.__dict__.setdefault("_rejection_log", {})
+        now = time.monotonic()
+        last, hidden = state.get(cause, (None, 0))
+        if last is not None and now - last < period:
+            state[cause] = (last, hidden + 1)
+            return False
+        state[cause] = (now, 0)
+        more = f" ({hidden} more like it not logged)" if hidden else ""
+        self.get_logger().warning(text + more)
+        return True
+
 
 def run_node(factory: Callable[[], PaperNode], args: list[str] | None = None) -> int:
     """Spin one node until Ctrl-C, SIGTERM or its own ``done``; finish it cleanly.

@@ -161,7 +161,7 @@ class SimulationNode(PaperNode):
 
     def _reject(self, reason: str, detail: str) -> None:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
-        self.get_logger().warning(f"rejected handle message ({reason}): {detail}", throttle_duration_sec=1.0)
+        self.log_rejection(reason, f"rejected handle message ({reason}): {detail}")
 
     def _check(self, msg: Handles) -> bool:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
