@@ -15,7 +15,9 @@ simulator's fingers hold the vertices our grip rule picks on its mesh
 
 Each simulator (a "lane": one simulator and setting) runs in its own process
 pinned to one core; lanes run A B C … A B C … ``--reps`` times, so a
-drifting machine hits all alike. Per run: median_ms and p95_ms per frame
+drifting machine hits all alike (PyBullet and the iteration sweeps once:
+time budget). The ≈1600-triangle runs cover the first two scenarios;
+PyBullet runs 200 triangles, its last two scenarios at 60 fps only. Per run: median_ms and p95_ms per frame
 after 5 warm-up frames (the step only), c_mean_pct (mean |l − l0|/l0 over
 edges and frames), max_edge_error_pct (largest over edges and frames),
 sharpness at the end (largest dihedral, fewest edges carrying 90 % of the
@@ -58,9 +60,12 @@ MAIN_LANES = [
     ("newton-style3d", "newton", {"solver": "style3d", "iterations": 10, "substeps": 2}, "newton", [200, 1600],
      SCENARIOS),
     # PyBullet's cloth diverges at paper stiffness at every step we tried (down to 1/24 000 s); these
-    # springs (×1e-4) at 1/6000 s are the stiffest it holds, and cost ~0.4 s a frame: one scenario.
-    ("pybullet", "pybullet", {"stiffness_scale": 1e-4, "substeps": 100}, "pybullet", [200], ["edge_squeeze"]),
+    # springs (×1e-4) at 1/6000 s are the stiffest it holds, and cost ~0.35 s a frame: 200 triangles,
+    # and one pass (SINGLE_PASS): a 40× gap does not need a second pass to hold.
+    ("pybullet", "pybullet", {"stiffness_scale": 1e-4, "substeps": 100}, "pybullet", [200], SCENARIOS),
 ]
+SINGLE_PASS = {"pybullet", "pypbd sweep", "newton-vbd sweep", "newton-style3d sweep"}
+ONE_FPS = {"pybullet": {"first_sharp_feature", "progressive_crumple"}}   # 60 fps only there (time budget)
 SWEEP_LANES = [
     ("pypbd", "pypbd", [{"iterations": i, "substeps": 5} for i in (1, 2, 10, 20)], "pypbd"),
     ("newton-vbd", "newton", [{"solver": "vbd", "iterations": i, "substeps": 5} for i in (1, 2, 10)], "newton"),
@@ -76,6 +81,8 @@ def lanes(quick: bool) -> list[tuple[str, str | None, list[dict]]]:
         specs = []
         for sc in scenarios[:1] if quick else scenarios:
             for fps in FPS[:1] if quick else FPS:
+                if fps != FPS[0] and sc in ONE_FPS.get(label, ()):
+                    continue
                 for tri in resolutions:
                     if tri == 1600 and (quick or sc not in DENSE_SCENARIOS):
                         continue
@@ -200,6 +207,8 @@ def main() -> None:
         for label, module, specs in plan:
             if module and missing.get(module):
                 results += [{**s, "error": f"not installed: {missing[module]}"} for s in specs]
+                continue
+            if rep > 0 and label in SINGLE_PASS:
                 continue
             t0 = time.time()
             got = run_lane(specs, args.lane_timeout)

@@ -11,10 +11,22 @@ Kill test: the recorder (its own process, ``paper-ros record``, flush every
 be readable (our reader and ``rerun mcap check --recover``) and hold every
 message published before its last sure flush (``lost_before_flush``).
 
-Not yet here (issue 7): the 1 kHz handle load, the 10-minute soak, the
-restart of nodes.
+Load: a publisher process sends handle poses at ``--load-hz`` (1 kHz) for
+``--load-seconds`` into a simulation node stepping at 60 Hz (timer mode, the
+default sheet): messages sent / received / applied / skipped, frames, the age
+of the applied pose when its mesh goes out (p50, p99; first and last
+quarter, so a growing backlog shows) and the node's RSS.
 
-    .venv/bin/python bench/stress.py [--messages N]
+Soak: ``--soak-minutes`` (10) of scripted sessions in the harness, over and
+over — a crumple (first_sharp_feature), a tear (tear_equidistant), a
+release and re-grip (regrip), each through script → simulation → audio →
+recorder: RSS at the end of each cycle (growth from the first), and the
+median step time of each scenario in the first and the last cycle.
+
+Restart (the simulation node killed and resumed from its checkpoint) is
+tested in tests/test_restart.py.
+
+    .venv/bin/python bench/stress.py [--messages N] [--kills N] [--soak-minutes M] [--only fuzz kills load soak]
 """
 from __future__ import annotations
 
@@ -158,17 +170,133 @@ def kills(n: int, out_dir: Path, seed: int = 0) -> dict:
             "lost_before_flush": lost, "seconds": round(time.perf_counter() - t0, 2)}
 
 
+def rss_mb() -> float:
+    import os
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+
+
+def publish_handles(hz: float, seconds: float) -> None:
+    """Child process of load(): handle poses at ``hz`` on absolute deadlines, wall-clock stamps; prints the count."""
+    import rclpy
+    from rclpy.node import Node
+
+    import numpy as np
+    from builtin_interfaces.msg import Time
+
+    from paper_ros.nodes.conversions import handles_to_msg
+    from paper_ros.nodes.topics import STATE_QOS
+    from paper_ros.sheet.handles import HandleState
+
+    rclpy.init()
+    node = Node("stress_handle_source")
+    pub = node.create_publisher(Handles, HANDLES, STATE_QOS)
+    t_end = time.time() + 30
+    while pub.get_subscription_count() < 1 and time.time() < t_end:
+        time.sleep(0.01)
+    period, n, start = 1.0 / hz, 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        z = 0.002 + 0.003 * abs(((n / hz) % 2.0) - 1.0)      # 3 mm up and down every 2 s
+        ns = time.time_ns()
+        hs = [HandleState("a", np.zeros(2), np.array([0.0, 0.0, z])),
+              HandleState("b", np.array([0.1, 0.0]), np.array([0.1, 0.0, z]))]
+        pub.publish(handles_to_msg(hs, Time(sec=ns // 10 ** 9, nanosec=ns % 10 ** 9), n))
+        n += 1
+        delay = start + n * period - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+    print(json.dumps({"sent": n, "seconds": round(time.perf_counter() - start, 3)}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def load(hz: float, seconds: float) -> dict:
+    import os
+    import subprocess
+
+    import numpy as np
+    domain = batch_domain()
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain)}
+    with Harness(domain_id=domain) as h:
+        sim = h.add(SimulationNode, sound=False)
+        rss0 = rss_mb()
+        child = subprocess.Popen([sys.executable, __file__, "--publish-handles", str(hz), str(seconds)], env=env,
+                                 stdout=subprocess.PIPE, text=True)
+        t0 = time.perf_counter()
+        while child.poll() is None and time.perf_counter() - t0 < seconds + 60:
+            h.spin_for(0.05)
+        h.spin_for(0.5)
+        sent = json.loads(child.stdout.read().strip().splitlines()[-1])
+        ages = np.asarray(sim.handle_age_ms)   # the last 1000 frames (≈ 16 s at 60 Hz)
+        q = max(len(ages) // 4, 1)
+        return {"scenario": "load_1khz", "hz": hz, "sent": sent["sent"], "publish_seconds": sent["seconds"],
+                "sent_hz": round(sent["sent"] / sent["seconds"], 1), "received": sim.received,
+                "applied": sim.processed, "skipped": sim.skipped, "frames": sim.published,
+                "rejected": dict(sim.rejected),
+                "handle_age_ms_p50": round(float(np.median(ages)), 2),
+                "handle_age_ms_p99": round(float(np.percentile(ages, 99)), 2),
+                "handle_age_ms_p99_first_quarter": round(float(np.percentile(ages[:q], 99)), 2),
+                "handle_age_ms_p99_last_quarter": round(float(np.percentile(ages[-q:], 99)), 2),
+                "backlog_growth": bool(np.percentile(ages[-q:], 99) > 2 * np.percentile(ages[:q], 99) + 20),
+                "rss_mb_start": round(rss0, 1), "rss_mb_end": round(rss_mb(), 1)}
+
+
+SOAK = ["first_sharp_feature", "tear_equidistant", "regrip"]
+
+
+def soak(minutes: float, out_dir: Path) -> dict:
+    import numpy as np
+
+    from paper_ros.session import simulate_scenario
+    from paper_ros.nodes.topics import AUDIO, MESH
+    scen = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+    t0, cycles, rss, steps = time.perf_counter(), 0, [], {n: [] for n in SOAK}
+    while time.perf_counter() - t0 < minutes * 60 or cycles < 2:
+        for name in SOAK:
+            run = simulate_scenario(scen / f"{name}.yaml", out_dir / "soak.mcap", topics=[HANDLES, MESH, AUDIO])
+            steps[name].append(float(np.median(run["step_ms"])))
+        cycles += 1
+        rss.append(rss_mb())
+        print(f"soak: cycle {cycles}, {time.perf_counter() - t0:.0f} s, RSS {rss[-1]:.1f} MB", file=sys.stderr)
+    (out_dir / "soak.mcap").unlink(missing_ok=True)
+    return {"scenario": "soak", "minutes": round((time.perf_counter() - t0) / 60, 2), "cycles": cycles,
+            "rss_mb_first_cycle": round(rss[0], 1), "rss_mb_end": round(rss[-1], 1),
+            "rss_growth_pct": round(100 * (rss[-1] - rss[0]) / rss[0], 2),
+            "step_ms_first_cycle": {n: round(v[0], 3) for n, v in steps.items()},
+            "step_ms_last_cycle": {n: round(v[-1], 3) for n, v in steps.items()},
+            "step_drift_pct": {n: round(100 * (v[-1] - v[0]) / v[0], 1) for n, v in steps.items()}}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--messages", type=int, default=10000, help="per input type (default 10 000)")
     ap.add_argument("--kills", type=int, default=20, help="recorder SIGKILLs (default 20)")
+    ap.add_argument("--load-hz", type=float, default=1000.0, help="handle rate of the load test (default 1000)")
+    ap.add_argument("--load-seconds", type=float, default=15.0, help="length of the load test (default 15 s)")
+    ap.add_argument("--soak-minutes", type=float, default=10.0, help="length of the soak (default 10)")
+    ap.add_argument("--only", nargs="*", choices=["fuzz", "kills", "load", "soak"],
+                    default=["fuzz", "kills", "load", "soak"])
+    ap.add_argument("--publish-handles", nargs=2, type=float, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.publish_handles:
+        return publish_handles(*args.publish_handles)
     out = Path(__file__).resolve().parents[1] / "out"
     out.mkdir(exist_ok=True)
-    results = [fuzz("handles", args.messages), fuzz("sound_events", args.messages), kills(args.kills, out)]
+    results = []
+    if "fuzz" in args.only:
+        results += [fuzz("handles", args.messages), fuzz("sound_events", args.messages)]
+    if "kills" in args.only:
+        results.append(kills(args.kills, out))
+    if "load" in args.only:
+        results.append(load(args.load_hz, args.load_seconds))
+    if "soak" in args.only:
+        results.append(soak(args.soak_minutes, out))
+    crashes = sum(r.get("crashes", 0) for r in results)
+    lost = sum(r.get("lost_before_flush", 0) for r in results)
     for r in results:
         print(r, file=sys.stderr)
-    print(json.dumps({"bench": "stress", "machine": machine(-1), "results": results}))
+    print(json.dumps({"bench": "stress", "machine": machine(-1), "crashes": crashes, "lost_before_flush": lost,
+                      "results": results}))
 
 
 if __name__ == "__main__":
