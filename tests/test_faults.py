@@ -85,3 +85,48 @@ def test_rejections_are_logged_once_per_cause_and_period(harness):
     assert logged[0] and not any(logged[1:50])      # a flood of one cause: one line a second
     assert logged[50]                               # the first of another cause is not hidden by it
     assert sim._rejection_log["speed"][1] == 49     # and the next line of the flood says how many it hid
+
+
+def lift(s, z):
+    from paper_ros.sheet.handles import HandleState
+    s.set_handles([HandleState("a", np.array([0.0, 0.0]), np.array([0.0, 0.0, z])),
+                   HandleState("b", np.array([0.1, 0.1]), np.array([0.1, 0.1, 0.0005]))])
+    return s.step()
+
+
+def test_a_huge_time_step_keeps_the_sheet_finite_and_unstretched():
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    s = Sheet.rectangle(0.1, 0.1, SheetConfig(frame_dt=2.0, geometric=False))
+    for k in range(4):
+        r = lift(s, 0.02 * k)
+        assert np.all(np.isfinite(s.X)) and (r.ok or r.reason)
+        assert r.c_mean < 0.05
+
+
+def test_inverted_triangles_do_not_break_the_step():
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    s = Sheet.rectangle(0.1, 0.1, SheetConfig(geometric=False))
+    lift(s, 0.0005)
+    right = s.mesh.P[:, 0] > 0.05
+    s.X[right, 0] = 0.1 - s.X[right, 0]          # the right half mirrored onto the left: every triangle flipped
+    for _ in range(3):
+        r = lift(s, 0.0005)
+        assert r.ok and np.all(np.isfinite(s.X)) and r.c_mean < 0.05
+
+
+def test_a_diverging_step_is_retried_with_more_substeps_then_rolled_back():
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    s = Sheet.rectangle(0.1, 0.1, SheetConfig(geometric=False))
+    lift(s, 0.0005)
+    X0, V0 = s.X.copy(), s.V.copy()
+    kh = s.mesh.kh.copy()
+    s.mesh.kh[:] = np.nan                        # a poisoned stiffness: every solve now produces NaN
+    r = lift(s, 0.01)
+    assert not r.ok and r.reason
+    assert r.substeps == s.cfg.substeps * 2 ** s.cfg.max_substep_halvings         # the last retry's substeps
+    assert np.array_equal(s.X, X0) and np.array_equal(s.V, V0)                   # the last good state, exactly
+    s.mesh.kh[:] = kh
+    assert lift(s, 0.01).ok                                                      # and it goes on

@@ -234,7 +234,8 @@ class Sheet:
                 ok, X, V, iters, energy, reason, converged = False, X0, V0, 0, 0.0, f"solver error: {exc}", False
             if ok:
                 break
-            n_sub *= 2
+            if attempt < self.cfg.max_substep_halvings:
+                n_sub *= 2
         if ok:
             stretch = float(np.mean(np.abs(self.mesh.edge_strain(X))))
             if stretch > self.cfg.max_mean_strain:   # more substeps would not help: the handles ask for it
