@@ -29,7 +29,11 @@ class Resumed:
     """The restarted node as the harness' lockstep sees it: its counters go on from where the dead one's stopped."""
 
     def __init__(self, node, before: int):
-        self.node, self.before, self.publishers = node, before, node.publishers
+        self.node, self.before = node, before
+
+    @property
+    def publishers(self):
+        return list(self.node.publishers)     # rclpy's is an iterator: read it afresh each time
 
     def message_count(self, topic):
         return self.node.message_count(topic) + self.before
