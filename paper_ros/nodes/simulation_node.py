@@ -4,7 +4,7 @@ Steps the sheet core (paper_ros.sheet) once per frame: at ``rate`` Hz with
 the newest handle poses (timer mode; skipped handle messages are counted),
 or exactly once per handle message (``lockstep``, for the harness and
 deterministic replays). In timer mode the newest message wins: the handle
-subscription keeps one sample (KEEP_LAST 1), so a flood of handle messages
+subscription keeps one sample (best effort, KEEP_LAST 1), so a flood of handle messages
 (a 1 kHz teleop device into a 60 Hz sheet) never builds a backlog; the
 superseded ones are counted (``skipped``: the gaps in Handles.sequence plus
 messages replaced before a step), and the age of the
@@ -205,7 +205,7 @@ class SimulationNode(PaperNode):
 
     def _on_handles(self, msg: Handles) -> None:
         self.received += 1
-        if self._last_seq is not None and msg.sequence > self._last_seq + 1:
+        if not self.lockstep and self._last_seq is not None and msg.sequence > self._last_seq + 1:
             self.skipped += msg.sequence - self._last_seq - 1      # superseded in the reader's history
         self._last_seq = msg.sequence
         if self.lockstep:
