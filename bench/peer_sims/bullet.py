@@ -26,7 +26,6 @@ class Bullet(Simulator):
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(numSolverIterations=iterations, physicsClientId=c)
         p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c), physicsClientId=c)
-        held, X0 = stream.targets(0)
         X = stream.initial_positions(P)
         fd, path = tempfile.mkstemp(suffix=".obj")
         with os.fdopen(fd, "w") as f:

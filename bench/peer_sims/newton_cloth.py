@@ -34,7 +34,7 @@ class NewtonCloth(Simulator):
         self.wp, self.stream, self.P, self.F, self.substeps = wp, stream, P, F, substeps
         self.name = f"newton-{solver}"
         self.setting = f"{solver}, {substeps} substeps × {iterations} iterations"
-        held, X0 = stream.targets(0)
+        held = stream.held
         X = stream.initial_positions(P)
         b = newton.ModelBuilder()
         if solver == "style3d":
@@ -42,7 +42,7 @@ class NewtonCloth(Simulator):
         b.add_ground_plane()
         common = dict(pos=wp.vec3(0.0, 0.0, 0.0), rot=wp.quat_identity(), vel=wp.vec3(0.0, 0.0, 0.0),
                       vertices=[wp.vec3(*v) for v in X], indices=F.ravel().tolist(), density=paper.grammage,
-                      tri_ka=paper.lam, tri_kd=1e-2 * paper.mu * 1e-3, edge_kd=0.0,
+                      tri_ka=paper.lam, tri_kd=1e-5 * paper.mu, edge_kd=0.0,   # light membrane damping
                       particle_radius=0.5 * paper.thickness)
         if solver == "style3d":
             from newton.solvers import style3d

@@ -35,7 +35,7 @@ class PBD(Simulator):
             sim.getModel().cleanup()
         sim.initDefault()
         model = sim.getModel()
-        held, X0 = stream.targets(0)
+        held = stream.held
         X = stream.initial_positions(P)
         self.tm = model.addTriangleModel(list(_to_pbd(X)), F.ravel().tolist(), testMesh=False)
         self.pd = model.getParticles()

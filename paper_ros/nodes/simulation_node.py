@@ -43,6 +43,7 @@ fields of SoundConfig (``sound``, ``grid_spacing``, ``crumple_threshold``,
 """
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import fields
 
 import numpy as np
@@ -135,7 +136,6 @@ class SimulationNode(PaperNode):
         self.skipped = 0          # timer mode: handle messages superseded before a step (sequence gaps too)
         self.published = 0
         self._pending: Handles | None = None
-        from collections import deque
         self.handle_age_ms: deque = deque(maxlen=1000)
         self._last_stamp_ns = -1
         self._last_pos: dict[str, np.ndarray] = {}

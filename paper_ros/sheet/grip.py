@@ -86,16 +86,27 @@ def rotation_matrices(q: np.ndarray) -> np.ndarray:
                      np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], 1)
 
 
-def grip_targets(grips: list[Grip], positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Held vertices and their 3D targets: each finger's tangent plane carries
-    its vertices at their pattern offsets, rotated by its orientation. A vertex
-    claimed by two fingers stays with the first. Returns (vertices, targets)."""
-    if not grips:
-        return np.zeros(0, np.int64), np.zeros((0, 3))
+def grip_layout(grips: list[Grip]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(vertices, pattern offsets, owning grip index) of everything the grips
+    hold; a vertex claimed by two grips stays with the first."""
     verts = np.concatenate([g.vertices() for g in grips])
     offs = np.concatenate([g.pattern_offsets() for g in grips])
     owner = np.repeat(np.arange(len(grips)), [len(g.controls) + 1 for g in grips])
     keep = np.sort(np.unique(verts, return_index=True)[1])
+    return verts[keep], offs[keep], owner[keep]
+
+
+def held_offsets(offs: np.ndarray, owner: np.ndarray, quats: np.ndarray) -> np.ndarray:
+    """3D offsets of held vertices from their finger: each finger's tangent
+    plane carries its vertices at their pattern offsets, rotated by its orientation."""
     R = rotation_matrices(np.asarray(quats, float))
-    local = np.einsum("hij,hj->hi", R[owner[keep]][:, :, :2], offs[keep])
-    return verts[keep], np.asarray(positions, float)[owner[keep]] + local
+    return np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
+
+
+def grip_targets(grips: list[Grip], positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Held vertices and their 3D targets for fingers at ``positions`` with
+    orientations ``quats``. Returns (vertices, targets)."""
+    if not grips:
+        return np.zeros(0, np.int64), np.zeros((0, 3))
+    verts, offs, owner = grip_layout(grips)
+    return verts, np.asarray(positions, float)[owner] + held_offsets(offs, owner, quats)

@@ -21,7 +21,7 @@ import numpy as np
 from paper_ros.sheet import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.geometric_layer import GeometricLayer
-from paper_ros.sheet.grip import Grip, grip_at, rotation_matrices
+from paper_ros.sheet.grip import Grip, grip_at, grip_layout, held_offsets
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
@@ -197,17 +197,11 @@ class Sheet:
             return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3))
         if self._grip_layout is None:  # rebuilt only when grips change
             ids = list(self.grips)
-            verts = np.concatenate([np.r_[self.grips[i].vertex, self.grips[i].controls] for i in ids])
-            offs = np.concatenate([np.vstack([self.grips[i].vertex_offset[None], self.grips[i].offsets]) for i in ids])
-            owner = np.repeat(np.arange(len(ids)), [1 + len(self.grips[i].controls) for i in ids])
-            _, first = np.unique(verts, return_index=True)
-            keep = np.sort(first)
-            self._grip_layout = (ids, verts[keep], offs[keep], owner[keep])
+            self._grip_layout = (ids, *grip_layout([self.grips[i] for i in ids]))
         ids, verts, offs, owner = self._grip_layout
         end = np.array([self.handles[i].position for i in ids])
         start = np.array([self._prev_targets.get(i, self.handles[i].position) for i in ids])
-        R = rotation_matrices(np.array([self.handles[i].orientation for i in ids]))
-        local = np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
+        local = held_offsets(offs, owner, np.array([self.handles[i].orientation for i in ids]))
         return verts, start[owner] + local, end[owner] + local
 
     def _targets(self, s: float, held=None) -> tuple[np.ndarray, np.ndarray]:
