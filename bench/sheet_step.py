@@ -34,7 +34,8 @@ from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
-           "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal"]
+           "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal",
+           "tear_junction", "crumple_tear"]
 STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "tearing_ms": ("tearing_ms",),
           "remeshing_ms": ("junctions_ms", "remeshing_ms"), "cone_fitting_ms": ("cone_fitting_ms",),
           "isometry_ms": ("isometry_ms",)}
@@ -73,7 +74,7 @@ def run(name: str) -> dict:
         "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
         "remeshed_frames": int(sum(1 for r in reports if r.geometry and r.geometry.remeshed)),
         "newton_iterations_mean": round(float(np.mean(iters)), 2),
-        "singular_points": int(len(sheet.layer.sg.singular())) if sheet.layer is not None else 0,
+        "singular_points": int(len(sheet.singular_vertices())),
         **_tearing_figures(sheet, reports, sc.rate),
         "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
     }

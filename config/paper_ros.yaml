@@ -87,7 +87,7 @@ paper_simulation:
     contact_thickness: 0.0005
     contact_stiffness: 2000.0
     self_collision: true
-    # Tearing (Ch. 3) on the physical layer: needs geometric: false in this version
+    # Tearing (Ch. 3); with geometric: true it is coupled with the crumpling layer (Sec. 3.3.3)
     mode: sheet                # sheet, or two_hand: the procedural two-hand tear of Sec. 3.2
     two_hand_c: 0.02           # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: false
@@ -97,6 +97,7 @@ paper_simulation:
     tear_max_step: 0.004       # m ... at most this much
     tear_snap: 0.1             # a step passes through a vertex closer than this x the edge length
     eps_a: 0.1                 # rad: an outline corner sharper than pi + eps_a inward is a candidate
+    tear_gap: 0.0001           # m, width of a tear's notch in the pattern (geometric layer on)
     max_tears: 4
     fiber_pixel: 0.00025       # m, resolution of T_fibers and of the detail paths
     fiber_scale: 0.002         # m, feature size of the fibre noise

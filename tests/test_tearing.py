@@ -212,8 +212,25 @@ def test_tearing_is_deterministic(equidistant):
                for a, b in zip(sheet.tearing.tears, again.tearing.tears))
 
 
-def test_tearing_needs_the_physical_layer_alone():
+def test_the_tear_gap_is_checked():
     from paper_ros.sheet.config import SheetConfig
 
-    with pytest.raises(ValueError, match="tearing runs on the physical layer alone"):
-        SheetConfig.from_dict({"tearing": True})
+    SheetConfig.from_dict({"tearing": True})            # coupled with the geometric layer: allowed
+    for bad in (0.0, -1e-4, 0.01):
+        with pytest.raises(ValueError, match="tear_gap"):
+            SheetConfig.from_dict({"tearing": True, "tear_gap": bad})
+
+
+def test_tension_of_a_triangle_stretched_along_one_axis_only():
+    """s01 = 0 with s11 > s00: the first eigenvector formula vanishes (numba raised
+    ZeroDivisionError there); the force on the far vertex is the pull along y."""
+    from paper_ros.sheet.tear_forces import tension_forces
+
+    P = np.array([[0.0, 0.0], [1e-2, 0.0], [0.0, 1e-2]])
+    F = np.array([[0, 1, 2]], np.int32)
+    Di = np.linalg.inv(np.stack([P[1] - P[0], P[2] - P[0]], axis=1))
+    G = np.zeros((1, 3, 2))
+    G[0, 1], G[0, 2], G[0, 0] = Di[0], Di[1], -Di[0] - Di[1]
+    X = np.c_[P * [1.0, 1.01], np.zeros(3)]                  # 1 % along y, nothing along x
+    f3, f2 = tension_forces(X, P, F, G, np.array([5e-5]), 1e3, 0.0, np.array([0], np.int64), 2)
+    assert f2.shape == (1, 2) and abs(f2[0, 0]) < 1e-12 and f2[0, 1] < 0.0

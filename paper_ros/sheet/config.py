@@ -65,7 +65,7 @@ class SheetConfig:
     contact_thickness: float = 5e-4   # m, d̂ of the barriers: gap kept from the table and between layers
     contact_stiffness: float = 2e3    # N/m, κ of the table and self-contact barriers
     self_collision: bool = True
-    # Tearing (Ch. 3, Sec. 3.3); on S_P (geometric must be off in this version)
+    # Tearing (Ch. 3, Sec. 3.3); with the geometric layer on it is coupled with crumpling
     mode: str = "sheet"               # "sheet": the simulated sheet; "two_hand": the procedural tear of Sec. 3.2
     two_hand_c: float = 0.02          # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: bool = False
@@ -75,6 +75,7 @@ class SheetConfig:
     tear_max_step: float = 0.004      # m ... at most this much
     tear_snap: float = 0.1            # a tear step passes through a vertex closer than this × the edge length
     eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
+    tear_gap: float = 1e-4            # m, width of a tear's notch in the pattern (geometric layer on)
     max_tears: int = 4                # tears at once
     fiber_pixel: float = 2.5e-4       # m, resolution of T_fibers and of the detailed paths
     fiber_scale: float = 0.002        # m, feature size of the fibre noise
@@ -124,8 +125,8 @@ class SheetConfig:
             raise ValueError(f"sheet parameter 'mode' must be 'sheet' or 'two_hand', got {self.mode!r}")
         if not self.two_hand_c > 0:
             raise ValueError("sheet parameter 'two_hand_c' must be > 0")
-        if self.tearing and self.geometric:
-            raise ValueError("sheet parameters: tearing runs on the physical layer alone in this version; "
-                             "set geometric: false with tearing: true")
+        if not 0.0 < self.tear_gap < 0.25 / self.rho_bound:
+            raise ValueError(f"sheet parameter 'tear_gap' must be in (0, {0.25 / self.rho_bound:.3g}) m "
+                             f"(a quarter of the boundary spacing), got {self.tear_gap!r}")
         if self.theta_low > self.theta_high:
             raise ValueError("sheet parameters: theta_low must not exceed theta_high")

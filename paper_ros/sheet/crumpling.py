@@ -23,6 +23,7 @@ from paper_ros.sheet.remesh import (RemeshFailed, RulingTest, boundary_vertex, c
                                     insert_on_flat_edge, parallel_rulings)
 from paper_ros.sheet.structure import Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.tear_remesh import lips_crossed
 
 
 @dataclass
@@ -96,6 +97,10 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         try:
             case = remesh_from(sg, surf, rng, prm, t, _region_direction(sg, surf, t, ratio, prm.eps_c), spacing,
                                quota)
+            if len(sg.slits) and (not sg.tiles() or lips_crossed(sg)):
+                # A band or fan that a tear's tip pokes into: its rulings each pass the
+                # lips but a face between two of them overlaps the rest.
+                raise RemeshFailed("the new region overlaps another across a tear")
             log.regions += 1
             log.cases.append(case)
             log.singular += case[2]

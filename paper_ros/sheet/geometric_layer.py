@@ -36,6 +36,7 @@ from paper_ros.sheet.physical_builder import PhysicalLayout, build_physical
 from paper_ros.sheet.ruling_update import update_rulings
 from paper_ros.sheet.structure import BOUNDARY, COARSE, HANDLE, SINGULAR, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.tear_remesh import clear_lips, lips_crossed
 
 
 @dataclass
@@ -105,17 +106,21 @@ class GeometricLayer:
         sg.x = sheet.X[:sg.n].copy()
         surf = SurfaceMap.of(mesh, sheet.X, sheet.V, sg.loop)
         self._update_folds(sheet, surf)
-        rep.events["junctions"] = update_junctions(sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound,
-                                                   eps_c=cfg.ruling_compression, theta0=cfg.theta0)
+        rep.events["junctions"] = self._guarded(rep, "junctions", lambda: update_junctions(
+            sg, surf, cfg.theta_low, cfg.theta_high, cfg.rho_bound, eps_c=cfg.ruling_compression, theta0=cfg.theta0))
         t1 = time.perf_counter()
         eps_b = cfg.eps_blaschke_frac * cfg.l_paper
-        rep.events["cones"] = update_rulings(sg, surf, eps_b, cfg.rho_bound, cfg.align_tolerance / cfg.rho_bound)
+        rep.events["cones"] = self._guarded(rep, "cones", lambda: update_rulings(
+            sg, surf, eps_b, cfg.rho_bound, cfg.align_tolerance / cfg.rho_bound))
         t2 = time.perf_counter()
         if sg.version != self.built_version:
             sg.retriangulate()
         labels = sg.flat_regions()
         rep.events["flips"] = flip_edges(sg, labels, cfg.eps_c)
-        log = treat_compression(sg, surf, rng, self.prm, self.failed)
+        log = self._guarded(rep, "crumple", lambda: treat_compression(sg, surf, rng, self.prm, self.failed))
+        if log is None:
+            from paper_ros.sheet.crumpling import CrumpleLog
+            log = CrumpleLog()
         rep.new_singular = list(log.singular)
         rep.e_sing = list(log.e_sing)
         rep.events["crumple"] = {"regions": log.regions, "cases": [c[0] for c in log.cases], "skipped": log.skipped}
@@ -135,6 +140,31 @@ class GeometricLayer:
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
         return rep
+
+    def _guarded(self, rep: GeometryReport, stage: str, edit):
+        """Run one S_G edit; on a torn sheet, undo it if it leaves an edge across a
+        tear's lip or regions that no longer tile the pattern (a band, fan or
+        grown end that passes by a tip can do both). Returns edit's result, or
+        None when undone."""
+        sg = self.sg
+        if not len(sg.slits):
+            return edit()
+        import copy
+
+        snap = copy.deepcopy(sg)
+        try:
+            out = edit()
+            clear_lips(sg)
+            if sg.version != snap.version:
+                sg.retriangulate()
+            ok = sg.tiles() and not lips_crossed(sg)
+        except ValueError:              # crossing constraints in the triangulator
+            ok = False
+        if ok:
+            return out
+        sg.__dict__.update(snap.__dict__)
+        rep.events.setdefault("undone", []).append(stage)
+        return None
 
     def rebuild(self) -> PhysicalLayout:
         self.serial += 1          # names this S_P for caches (never id(): addresses are reused)

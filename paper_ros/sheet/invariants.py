@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import point_in_polygon, polygon_area
+from paper_ros.sheet.pattern2d import point_in_polygon
 from paper_ros.sheet.structure import BOUNDARY
 
 
@@ -29,14 +29,10 @@ def check_invariants(sheet, tol: float = 1e-9) -> None:
     n = sg.n
     if len(mesh.P) < n or not np.allclose(mesh.P[:n], sg.uv, atol=1e-12):
         raise InvariantError("S_G vertices are not the first S_P vertices")
-    area = abs(polygon_area(sg.loop.poly))
-    T = sg.flat_tris
-    a, b, c = sg.uv[T[:, 0]], sg.uv[T[:, 1]], sg.uv[T[:, 2]]
-    flat = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]).sum()
+    covered, area = sg.coverage()
     faces = sg.curved_faces()
-    curved = sum(abs(polygon_area(sg.uv[f])) for _, f in faces)
-    if abs(flat + curved - area) > 1e-6 * area:
-        raise InvariantError(f"regions cover {flat + curved:.9g} m² of a {area:.9g} m² sheet")
+    if abs(covered - area) > 1e-6 * area:
+        raise InvariantError(f"regions cover {covered:.9g} m² of a {area:.9g} m² sheet")
     if abs(float(mesh.area.sum()) - area) > 1e-6 * area:
         raise InvariantError(f"S_P covers {mesh.area.sum():.9g} m² of a {area:.9g} m² sheet")
     for s in sg.interior_obstacles():       # singular points and interior grips

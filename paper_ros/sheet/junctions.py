@@ -20,6 +20,7 @@ from paper_ros.sheet.pattern2d import locate, point_in_polygon
 from paper_ros.sheet.remesh import RulingTest, boundary_vertex
 from paper_ros.sheet.structure import BOUNDARY, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.tear_remesh import crosses_slit
 
 
 def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_high: float,
@@ -153,7 +154,7 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     a = c.apex if c.apex >= 0 else boundary_vertex(sg, pa, surf, snap)
     b = boundary_vertex(sg, pb, surf, snap)
     new = (a, b)
-    if a == b or edge_key(*new) == edge_key(*r0):
+    if a == b or edge_key(*new) == edge_key(*r0) or crosses_slit(sg, sg.uv[a], sg.uv[b]):
         return False
     trial = [new] + c.rulings if end == 0 else c.rulings + [new]
     sg.touch()

@@ -115,12 +115,13 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
 
 
 def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.ndarray,
-             new_P: np.ndarray, loop: OutlineLoop, boundary_loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+             new_P: np.ndarray, boundary_loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """3D positions and velocities for the vertices of a new S_P.
 
     A vertex at the pattern position of an old one keeps its state; a new
-    boundary vertex is placed by cubic (Catmull–Rom) interpolation along the
-    old S_P boundary curve (Sec. 2.4.2); an interior one by barycentric
+    vertex on the old S_P boundary (``boundary_loop``, ccw) is placed by cubic
+    (Catmull–Rom) interpolation along that boundary curve (Sec. 2.4.2); any
+    other one — inside, or on a lip a tear has just opened — by barycentric
     interpolation in the old triangle containing it.
     """
     X = np.zeros((len(new_P), 3))
@@ -135,21 +136,27 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     rest = np.nonzero(~done)[0]
     if not len(rest):
         return X, V
-    s_old = np.array([loop.param(old_P[v])[0] for v in boundary_loop])
-    order = np.argsort(s_old)
-    bl, s_sorted = boundary_loop[order], s_old[order]
+    bl = np.asarray(boundary_loop, np.int64)
+    old_loop = OutlineLoop(old_P[bl])
+    knots = old_loop.cum[:-1]
     on_b = []
     for i in rest:
-        s, d = loop.param(new_P[i])
+        s, d = old_loop.param(new_P[i])
         if d < 1e-9:
-            X[i], V[i] = _catmull_rom(s, s_sorted, old_X[bl], old_V[bl], loop.perimeter, old_P[bl])
+            X[i], V[i] = _catmull_rom(s, knots, old_X[bl], old_V[bl], old_loop.perimeter, old_P[bl])
             on_b.append(i)
-    inner = np.array([i for i in rest if i not in set(on_b)], np.int64)
+    inner = np.setdiff1d(rest, np.array(on_b, np.int64))
     if len(inner):
         tri, w = locate(new_P[inner], old_P, old_F)
         idx = old_F[tri]
         X[inner] = np.einsum("kj,kjd->kd", w, old_X[idx])
         V[inner] = np.einsum("kj,kjd->kd", w, old_V[idx])
+        # A point the old sheet did not cover (in a tear's gap, where a lip moved
+        # in) belongs to the lip on its own side: the nearest old boundary point.
+        out = inner[~inside_triangles(new_P[inner], old_P, old_F[tri], -1e-9)]
+        for i in out:
+            s, _ = old_loop.param(new_P[i])
+            X[i], V[i] = _catmull_rom(s, knots, old_X[bl], old_V[bl], old_loop.perimeter, old_P[bl])
     return X, V
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from paper_ros.sheet.pattern2d import inside_triangles, locate, point_in_polygon, point_segment_distance, segments_cross
 from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.tear_remesh import crosses_slit
 
 
 class RemeshFailed(RuntimeError):
@@ -51,6 +52,8 @@ class RulingTest:
             return False
         if sg.loop.param(0.5 * (p + q))[1] < 0.25 * self.spacing:
             return False   # runs along the boundary: not a ruling
+        if crosses_slit(sg, p, q):
+            return False   # across a tear's gap
         seg = self.seg
         if len(seg):
             keep = ~np.isin(seg, list(allowed)).any(axis=1) if allowed else np.ones(len(seg), bool)

@@ -22,6 +22,7 @@ from paper_ros.sheet.pattern2d import segments_cross
 from paper_ros.sheet.remesh import boundary_vertex
 from paper_ros.sheet.structure import Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.tear_remesh import crosses_slit
 
 
 def ruling_frame(sg: Structure, surf: SurfaceMap, rulings: list):
@@ -53,7 +54,7 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
                 if new is not None and _admissible(sg, c, new):
                     snap = (sg.n, list(c.rulings))
                     c.rulings = _materialise(sg, surf, new, spacing)
-                    if sg.region_consistent(c.rulings, c.apex):
+                    if sg.region_consistent(c.rulings, c.apex) and not sg.holds_obstacle(c):
                         sg.touch()
                         out["aligned"] += 1
                     else:          # faces would overlap: keep the old rulings (new vertices go at compaction)
@@ -155,6 +156,8 @@ def _admissible(sg: Structure, c, new: list) -> bool:
     ids = [tuple(v if isinstance(v, (int, np.integer)) else -1 for v in r) for r in new]
     pts = [(_pt(sg, a), _pt(sg, b)) for a, b in new]
     for i, ((pa, pb), r) in enumerate(zip(pts, ids)):
+        if crosses_slit(sg, pa, pb):
+            return False
         if len(seg):
             keep = ~np.isin(seg, [v for v in r if v >= 0]).any(axis=1)
             if segments_cross(pa, pb, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
@@ -194,7 +197,7 @@ def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
             else:
                 ma = _mid_param(sg, a0, a1) if a0 != a1 else None
                 na = a0 if ma is None else boundary_vertex(sg, sg.loop.point(ma), surf, 1e-9)
-            if na != nb and (na, nb) not in c.rulings:
+            if na != nb and (na, nb) not in c.rulings and not crosses_slit(sg, sg.uv[na], sg.uv[nb]):
                 trial = c.rulings[:k + 1] + [(na, nb)] + c.rulings[k + 1:]
                 if sg.region_consistent(trial, c.apex):
                     c.rulings = trial

@@ -60,6 +60,7 @@ class Sheet:
         self.cfg = cfg or SheetConfig()
         self.cfg.validate()
         self.outline = np.asarray(outline, float)
+        self.first_outline = self.outline.copy()     # before any tear (the torn outline is built from it)
         self.material = material(self.cfg.paper)
         z0 = self.cfg.table_height + self.cfg.contact_thickness
         if pattern_mesh is not None and self.cfg.geometric:
@@ -167,7 +168,7 @@ class Sheet:
         from paper_ros.sheet.plasticity import plastic_hinges
         old = self.mesh
         sg = self.layer.sg
-        X, V = transfer(old.P, old.F, self.X, self.V, layout.P, sg.loop, old.topo.boundary_loops[0])
+        X, V = transfer(old.P, old.F, self.X, self.V, layout.P, old.topo.boundary_loops[0])
         X[:sg.n] = sg.x
         self.mesh = PhysicalMesh.build(layout.P, layout.F, self.material.grammage,
                                        self.material.bending_stiffness * self.cfg.bend_scale)
@@ -279,6 +280,50 @@ class Sheet:
         report.tear_advances = advances
         self.frame += 1
         return report
+
+    def retear(self, outline: np.ndarray, steps: list) -> bool:
+        """Coupled tearing: the outline with its notches changed by the tear
+        ``steps`` [(s_t, s_{t+1}), …]; S_G is moved onto it (tear_remesh.retear)
+        and S_P rebuilt from S_G. False (nothing changed) if S_G cannot take it."""
+        import copy
+
+        from paper_ros.sheet.tear_remesh import retear
+
+        layer = self.layer
+        layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
+        snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
+        keep = set(layer.grip_vertex.values())
+        try:
+            remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
+                           snap=0.15 / self.cfg.rho_bound)
+            if remap is not None:
+                layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
+            layout = layer.rebuild()
+        except (ValueError, RuntimeError, IndexError) as exc:
+            layer.sg, layer.grip_vertex = snap
+            layer.sg.touch()
+            self.last_retear_error = f"{type(exc).__name__}: {exc}"
+            return False
+        self.outline = np.asarray(outline, float)
+        self.apply_layout(layout)
+        self._keep_structure()          # a failing geometric step falls back on the torn S_G
+        return True
+
+    def drop_geometry(self) -> None:
+        """Go on with the physical layer alone (a tear is about to split the
+        sheet, which S_G's single outline loop cannot hold). S_P keeps its
+        vertices, rest angles and damage: the creases stay, and so do the
+        singular points (S_P vertices, which later cuts keep)."""
+        if self.layer is not None:
+            self._frozen_singular = self.layer.sg.singular().copy()
+        self.layer = None
+
+    def singular_vertices(self) -> np.ndarray:
+        """S_P indices of the singular points (S_G's, or those it had when the
+        sheet went on with the physical layer alone)."""
+        if self.layer is not None:
+            return self.layer.sg.singular()
+        return getattr(self, "_frozen_singular", np.zeros(0, np.int64))
 
     def apply_cut(self, m) -> None:
         """Take S_P as cut by a tear (mesh_cut.MeshState): the same vertices

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import triangle
 
-from paper_ros.sheet.pattern2d import OutlineLoop, polygon_area
+from paper_ros.sheet.pattern2d import OutlineLoop, point_in_polygon, polygon_area
 
 BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE = 1, 2, 4, 8, 16
 
@@ -62,6 +62,8 @@ class Structure:
     next_rid: int = 0
     e_sing_log: list = field(default_factory=list)    # (singular vertex, e_sing pattern ends) as inserted
     failed_rulings: set = field(default_factory=set)  # (version, region, ruling) where no singular point fitted
+    first_loop: OutlineLoop | None = None             # the outline before any tear (lips are the rest)
+    slits: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))   # tear lips (tear_remesh.py)
     _cache: dict = field(default_factory=dict, repr=False)
 
     # ----------------------------------------------------------------- build
@@ -78,7 +80,7 @@ class Structure:
                 flags.append(BOUNDARY | COARSE | (CORNER if j == 0 else 0))
         s = np.array(params)
         uv = loop.point(s)
-        sg = cls(loop, uv, np.c_[uv, np.full(len(uv), z)], np.array(flags, np.int64), s)
+        sg = cls(loop, uv, np.c_[uv, np.full(len(uv), z)], np.array(flags, np.int64), s, first_loop=loop)
         sg.retriangulate()
         return sg
 
@@ -194,6 +196,17 @@ class Structure:
         if out and out[-1] == rulings[-1][side]:
             out = out[:-1]
         return [v for i, v in enumerate(out) if i == 0 or v != out[i - 1]]
+
+    def holds_obstacle(self, c: CurvedRegion) -> bool:
+        """Does an interior vertex other than c's apex (a singular point, an
+        interior grip) lie inside one of c's faces?"""
+        obs = [o for o in self.interior_obstacles() if o != c.apex]
+        if not obs:
+            return False
+        for f in self.region_faces(c):
+            if any(o not in f and point_in_polygon(self.uv[o], self.uv[f]) for o in obs):
+                return True
+        return False
 
     def curved_faces(self) -> list:
         """[(region index, polygon), ...] over all curved regions."""
@@ -325,6 +338,19 @@ class Structure:
         return remap
 
     # -------------------------------------------------------------- queries
+    def coverage(self) -> tuple[float, float]:
+        """(area of the flat triangles and curved faces, area of the outline):
+        equal when the regions tile the pattern."""
+        T = self.flat_tris
+        a, b, c = self.uv[T[:, 0]], self.uv[T[:, 1]], self.uv[T[:, 2]]
+        flat = 0.5 * float(np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]).sum())
+        curved = sum(abs(polygon_area(self.uv[f])) for _, f in self.curved_faces())
+        return flat + curved, abs(polygon_area(self.loop.poly))
+
+    def tiles(self, rel: float = 1e-6) -> bool:
+        covered, area = self.coverage()
+        return abs(covered - area) <= rel * area
+
     def singular(self) -> np.ndarray:
         return np.nonzero(self.flags & SINGULAR)[0]
 

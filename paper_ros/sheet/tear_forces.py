@@ -33,6 +33,7 @@ class TearTest:
     F_left: np.ndarray         # (2,) pattern forces of the two clusters
     F_right: np.ndarray
     iterations: int
+    kind: str = ""             # candidate kind (tearing.TIP, CORNER, FINGER, JUNCTION)
 
     @property
     def tears(self) -> bool:
@@ -67,11 +68,13 @@ def tension_forces(X, P, F, G, area, mu, lam, tris, v):
         if d < 1e-300:
             p00, p01, p11 = max(l1, 0.0), 0.0, max(l1, 0.0)
         else:
-            c, sn = (s00 - l2), s01          # eigenvector of l1: (s01, l1 - s00) or (l1 - s11, s01)
+            # eigenvector of l1: (l1 - s11, s01), or (s01, l1 - s00) when that one vanishes
+            # (s01 = 0 with s11 > s00: the first is (0, 0), the second (0, s11 - s00))
             vx, vy = l1 - s11, s01
             nv = np.sqrt(vx * vx + vy * vy)
             if nv < 1e-300:
-                vx, vy, nv = c, sn, np.sqrt(c * c + sn * sn)
+                vx, vy = s01, l1 - s00
+                nv = np.sqrt(vx * vx + vy * vy)
             vx, vy = vx / nv, vy / nv
             a1, a2 = max(l1, 0.0), max(l2, 0.0)
             p00 = a1 * vx * vx + a2 * vy * vy

@@ -15,6 +15,16 @@ Each frame, after the physics:
 
 A tear whose tip meets the boundary (the outline or another tear's lip)
 ends there: the sheet may fall into pieces, which go on simulating.
+
+With the geometric layer on (tearing coupled with crumpling), the junction
+points of S_G are candidates too, a tear step is the straight segment
+s_t → s_{t+1} of Sec. 3.3.3, and the outline itself changes: the tear is a
+notch of width ``tear_gap`` (torn_outline.py), S_G is moved onto it
+(tear_remesh.py: cases 1–3, the ε_a rule) and S_P rebuilt from S_G. S_G
+holds one outline loop, so a step that would reach the boundary (splitting
+the sheet) first hands the sheet over to the physical layer alone
+(``Sheet.drop_geometry``): its creases stay as S_P plasticity, the pieces
+go on simulating and tearing, S_G no longer changes.
 """
 from __future__ import annotations
 
@@ -26,8 +36,9 @@ from paper_ros.sheet.fibers import FibreTexture, detail_path
 from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
 from paper_ros.sheet.tear_forces import TearTest, tear_test
 
-TIP, CORNER, FINGER = "tip", "corner", "finger"
+TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
 MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
+START_COS = 0.5       # a new tear leaves within 60° of its candidate's bisector
 
 
 @dataclass
@@ -38,6 +49,7 @@ class Tear:
     detail: list = field(default_factory=list)   # detailed pattern polyline, s_0 … s_t
     tip: int = -1                    # S_P vertex at the tip (-1 once the tear reached the boundary)
     active: bool = True
+    outline_path: list = field(default_factory=list)   # geometric layer: s_0, turning points, tip (the notch)
 
     @property
     def length(self) -> float:
@@ -88,6 +100,7 @@ class Tearing:
         """(vertex, kind, expected tear direction in the pattern) of every candidate point."""
         mesh = sheet.mesh
         P = mesh.P
+        self._resolve_tips(sheet)
         tips = {t.tip: t for t in self.tears if t.active}
         out = []
         corner = np.zeros(len(P), bool)
@@ -97,6 +110,10 @@ class Tearing:
         for g in sheet.grips.values():
             held.add(int(g.vertex))
             held.update(int(v) for v in g.controls)
+        junction = set()
+        sg = sheet.layer.sg if sheet.layer is not None else None
+        if sg is not None:
+            junction = set(int(v) for v in sg.junctions())
         for loop in mesh.topo.boundary_loops:
             n = len(loop)
             for k in range(n):
@@ -104,15 +121,46 @@ class Tearing:
                 angle, bis = _interior_angle(P[prev], P[v], P[nxt])
                 if v in tips:
                     out.append((v, TIP, bis))
-                elif corner[v] and angle > np.pi + self.cfg.eps_a:
+                    continue
+                if sg is not None and not self._may_start(sg, P[v]):
+                    continue
+                if corner[v] and angle > np.pi + self.cfg.eps_a:
                     out.append((v, CORNER, bis))
+                elif v in junction:
+                    out.append((v, JUNCTION, bis))
                 elif v not in held and (prev in held or nxt in held):
                     out.append((v, FINGER, bis))
         return out
 
+    def _resolve_tips(self, sheet) -> None:
+        """With the geometric layer, S_P is rebuilt from S_G: find each tip's vertex by its pattern point."""
+        if sheet.layer is None:
+            return
+        from paper_ros.sheet.tear_remesh import vertex_at
+        for t in self.tears:
+            if t.active and t.outline_path:
+                t.tip = vertex_at(sheet.mesh.P, t.outline_path[-1])
+
+    def _may_start(self, sg, p: np.ndarray) -> bool:
+        """Coupled mode: a new tear starts on the first outline, clear of the mouths
+        of the tears there are (branching off a lip is left to the physical layer)."""
+        from paper_ros.sheet.tear_remesh import ON_LOOP
+        if sg.first_loop is None or sg.first_loop.param(p)[1] > ON_LOOP:
+            return False
+        clear = 4.0 * self.cfg.tear_max_step
+        return all(np.linalg.norm(p - t.pattern[0]) > clear for t in self.tears)
+
     # ------------------------------------------------------------------ step
     def step(self, sheet, dt: float) -> list[Advance]:
-        """Test every candidate on the current state; advance what tears. Edits sheet's S_P."""
+        """Test every candidate on the current state; advance what tears. Edits sheet's S_P
+        (and S_G with the geometric layer on)."""
+        if sheet.layer is not None:
+            return self._step_coupled(sheet, dt)
+        return self._step_mesh(sheet, dt)
+
+    def _tests(self, sheet) -> list[TearTest]:
+        """The tear test at every candidate; those that tear into the sheet, most
+        loaded (E_r / E_f) first."""
         c = self.cfg
         params = sheet._solver_params()
         mu, lam = params["mu"], params["lam"]
@@ -123,18 +171,30 @@ class Tearing:
         from paper_ros.sound.events import vertex_normals
 
         normals = vertex_normals(sheet.X, sheet.mesh.F)
-        tips = {t.tip: t for t in self.tears if t.active}
         go = []
         for v, kind, bis in cands:
             d_p = c.tear_damage if kind == TIP else 1.0
             E_f = c.tear_c * self.resistance(sheet.mesh.P[v]) * d_p
             test = tear_test(sheet.mesh, sheet.X, v, bis, normals[v], _to_world(sheet, v), mu, lam, E_f)
+            test.kind = kind
             self.tested.append(test)
-            if test.tears and test.direction @ bis > 0.0:    # into the sheet
+            # Into the sheet; a new tear within 60° of the bisector (one that grazes the
+            # boundary would cut a sliver off the edge, which the fibres do not allow).
+            if test.tears and test.direction @ bis > (0.0 if kind == TIP else START_COS):
                 go.append(test)
+        go.sort(key=lambda t: -t.E_r / max(t.E_f, 1e-300))
+        return go
+
+    def _step_mesh(self, sheet, dt: float, through: dict | None = None) -> list[Advance]:
+        """Physical layer alone: the step follows S_P's edges and S_P is cut along them.
+        ``through``: vertex → step length that carries its tear to the boundary
+        (the coupled mode's last step, see ``_hand_over``)."""
+        c = self.cfg
+        through = through or {}
+        go = self._tests(sheet)
         if not go:
             return []
-        go.sort(key=lambda t: -t.E_r / max(t.E_f, 1e-300))
+        tips = {t.tip: t for t in self.tears if t.active}
         m = MeshState.of(sheet.mesh.P, sheet.mesh.F, sheet.X, sheet.V)
         advances, used = [], set()
         for test in go:
@@ -144,7 +204,7 @@ class Tearing:
             tear = tips.get(v)
             if tear is None and len([t for t in self.tears if t.active]) >= c.max_tears:
                 continue
-            step = min(c.tear_speed * test.E_r, c.tear_max_step)
+            step = through.get(v, min(c.tear_speed * test.E_r, c.tear_max_step))
             if step < MIN_STEP:
                 continue                              # too short to cut without slivers: released later
             start = m.P[v].copy()
@@ -167,11 +227,99 @@ class Tearing:
             tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
             tear.tip = -1 if reached else chain[-1]
             tear.active = not reached
+            tear.outline_path = []
             length = float(np.linalg.norm(end - start))
             advances.append(Advance(tear.id, m.X[chain[-1]].copy(), length / dt, length, -1, test))
         if advances:
             sheet.apply_cut(m)
         return advances
+
+    def _step_coupled(self, sheet, dt: float) -> list[Advance]:
+        """Geometric layer on: straight steps s_t → s_{t+1}, the outline notched,
+        S_G moved onto it (tear_remesh.retear), S_P rebuilt (module docstring)."""
+        from paper_ros.sheet.torn_outline import extend_path, torn_outline
+
+        c = self.cfg
+        go = self._tests(sheet)
+        if not go:
+            return []
+        sg = sheet.layer.sg
+        tips = {t.tip: t for t in self.tears if t.active}
+        margin = 0.25 / c.rho_bound
+        moves, used = [], set()
+        for test in go:
+            v = test.vertex
+            if v in used:
+                continue
+            tear = tips.get(v)
+            if tear is None and len([t for t in self.tears if t.active]) + len(moves) >= c.max_tears:
+                continue
+            step = min(c.tear_speed * test.E_r, c.tear_max_step)
+            if step < MIN_STEP:
+                continue
+            start = np.asarray(tear.outline_path[-1] if tear else sheet.mesh.P[v], float)
+            d = test.direction
+            ahead = sg.loop.chord(start + 1e-7 * d, d)
+            if ahead is None:
+                continue
+            left = float(np.linalg.norm(ahead[1] - start))
+            if left <= step + margin:                 # this step splits the sheet: S_G has one loop
+                return self._hand_over(sheet, dt, {v: left + margin})
+            end = start + step * d
+            obs = sg.interior_obstacles()
+            if len(obs) and np.min(_segment_distance(sg.uv[obs], start, end)) < margin:
+                continue                              # a singular point or grip ahead: the tear waits
+            used.add(v)
+            moves.append((tear, v, start, end, test))
+        if not moves:
+            return []
+        live = [t for t in self.tears if t.active and t.outline_path]
+        paths = [list(t.outline_path) for t in live]
+        slot = {}
+        for tear, v, start, end, test in moves:
+            if tear is None:
+                slot[v] = len(paths)
+                paths.append([start, end])
+            else:
+                slot[v] = live.index(tear)
+                paths[slot[v]] = extend_path(paths[slot[v]], end, c.eps_a)
+        outline = torn_outline(sheet.first_outline, paths, c.tear_gap)
+        ends3 = [sheet._x_at(end) for _, _, _, end, _ in moves]
+        if not sheet.retear(outline, [(s0, s1) for _, _, s0, s1, _ in moves]):
+            return []                                 # S_G refused the new outline: no tear this frame
+        advances = []
+        for (tear, v, start, end, test), x3 in zip(moves, ends3):
+            if tear is None:
+                tear = Tear(len(self.tears), [], [start], [start])
+                self.tears.append(tear)
+            tear.outline_path = paths[slot[v]]
+            tear.pattern.append(end)
+            tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
+            length = float(np.linalg.norm(end - start))
+            advances.append(Advance(tear.id, x3, length / dt, length, -1, test))
+        self._resolve_tips(sheet)
+        return advances
+
+    def _hand_over(self, sheet, dt: float, through: dict) -> list[Advance]:
+        """Go on with the physical layer alone (see the module docstring); the
+        tear that reaches the boundary goes through this frame (a ligament
+        thinner than a quarter of the boundary spacing is not left standing)."""
+        self._resolve_tips(sheet)
+        poly = sheet.outline
+        tip_points = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
+        for k, p in enumerate(poly):        # the lips' inward corners stay candidates
+            angle, _ = _interior_angle(poly[k - 1], p, poly[(k + 1) % len(poly)])
+            if angle > np.pi + self.cfg.eps_a and not any(np.linalg.norm(p - q) < 1e-9 for q in tip_points):
+                self.corner_points.append(p.copy())
+        for t in self.tears:
+            t.chain = [t.tip] if t.active else []
+        sheet.drop_geometry()
+        return self._step_mesh(sheet, dt, through)
+
+
+def _segment_distance(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    from paper_ros.sheet.pattern2d import point_segment_distance
+    return point_segment_distance(P, a, b)
 
 
 def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:

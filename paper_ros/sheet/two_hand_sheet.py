@@ -102,3 +102,7 @@ class TwoHandSheet:
 
     def add_crease(self, *a) -> None:
         raise ValueError("two-hand mode: pre-set creases need the geometric layer")
+
+    def singular_vertices(self) -> np.ndarray:
+        """No crumpling in the procedural mode: no singular points."""
+        return np.zeros(0, np.int64)

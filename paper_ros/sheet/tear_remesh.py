@@ -1,0 +1,278 @@
+"""S_G kept consistent while a tear advances (Sec. 3.3.3, "Remeshing", Fig. 3.20–3.23).
+
+A tear step s_t → s_{t+1} changes the outline (torn_outline.py: a notch of
+small width whose lips are new boundary). ``retear`` moves S_G onto the new
+outline:
+
+* boundary vertices take their parameter on the new loop; one that the notch
+  leaves in its gap — the start point s_0, a straight tear's former tip s_t
+  (Fig. 3.20 left) — is removed, unless a ruling or crease ends there: that
+  end moves onto the lip on its own side;
+* every corner of the new outline (the mouth, the lips' turning points where
+  the path turns by more than ε_a — Fig. 3.20 right — and the tip) becomes an
+  S_G boundary vertex, so the tip and each inward corner are candidate points;
+* curved regions (cases 1–2): a ruling the step crosses is released and the
+  face the tip lands in is split, so the region divides at the tear into
+  parts that each keep ≥ 2 rulings (a part that no longer tiles its area
+  turns flat). A cone whose apex is the tip (case 1) does not arise: tips
+  are boundary vertices here, cones' apices interior ones;
+* flat regions (case 3): the coarse triangulation is redone over the new
+  outline; edges between flat regions (and pre-set creases) that the step
+  crosses are dropped.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.pattern2d import OutlineLoop, point_in_polygon, segments_cross
+from paper_ros.sheet.structure import BOUNDARY, CORNER, Structure, edge_key
+
+ON_LOOP = 1e-9       # m: a vertex this close to the outline lies on it
+
+
+def _samples(p: np.ndarray, q: np.ndarray, n: int = 9) -> np.ndarray:
+    f = np.linspace(0.05, 1.0, n)
+    return p + f[:, None] * (q - p)
+
+
+def _hits_polygon(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
+    """Does the segment p–q reach inside the polygon (crossing or ending in it)?"""
+    if any(point_in_polygon(s, poly) for s in _samples(p, q)):
+        return True
+    a, b = poly, np.roll(poly, -1, axis=0)
+    return bool(segments_cross(p, q, a, b).any())
+
+
+def _split_regions(sg: Structure, steps: list) -> list:
+    """For each curved region, (region, parts): its rulings cut where a step
+    crosses a ruling or runs into a face. Computed on the old outline."""
+    out = []
+    for c in sg.curved:
+        faces = sg.region_faces(c)
+        cross = np.zeros(len(c.rulings), bool)
+        cut_after = set()
+        R = np.array(c.rulings, np.int64)
+        for p, q in steps:
+            cross |= segments_cross(p, q, sg.uv[R[:, 0]], sg.uv[R[:, 1]])
+            for k, f in enumerate(faces):
+                if _hits_polygon(p, q, sg.uv[f]):
+                    cut_after.add(k)
+        if not cross.any() and not cut_after:
+            continue
+        parts, cur = [], []
+        for k, r in enumerate(c.rulings):
+            if cross[k]:
+                parts.append(cur)
+                cur = []
+                continue
+            cur.append(r)
+            if k in cut_after:
+                parts.append(cur)
+                cur = []
+        parts.append(cur)
+        out.append((c, [p for p in parts if len(p) >= 2]))
+    return out
+
+
+def _snap_to_corners(sg: Structure, snap: float, keep: set) -> dict:
+    """Merge boundary vertices that lie within ``snap`` (along the outline) of a
+    corner into that corner; rename them in creases and fold edges. Returns
+    the renaming (old vertex → corner) for the rulings."""
+    if snap <= 0.0:
+        return {}
+    corners = np.nonzero(sg.flags & CORNER)[0]
+    rename = {}
+    for i in np.nonzero(sg.flags & BOUNDARY)[0]:
+        if sg.flags[i] & CORNER or i in keep or not len(corners):
+            continue
+        d = np.abs(np.mod(sg.s[corners] - sg.s[i] + 0.5 * sg.loop.perimeter, sg.loop.perimeter)
+                   - 0.5 * sg.loop.perimeter)
+        k = int(np.argmin(d))
+        if d[k] < snap:
+            rename[int(i)] = int(corners[k])
+            sg.flags[corners[k]] |= sg.flags[i] & ~CORNER
+            sg.flags[i] = 0
+    if rename:
+        r = lambda e: edge_key(rename.get(e[0], e[0]), rename.get(e[1], e[1]))  # noqa: E731
+        sg.sharp = {r(e) for e in sg.sharp if r(e)[0] != r(e)[1]}
+        rest = {r(e): v for e, v in sg.crease_rest.items()}
+        sg.creases = {r(e) for e in sg.creases if r(e)[0] != r(e)[1]}
+        sg.crease_rest = {e: v for e, v in rest.items() if e in sg.creases}
+    return rename
+
+
+def _renamed(rulings: list, rename: dict) -> list:
+    """Rulings with merged vertices renamed; degenerate and repeated ones dropped."""
+    out = []
+    for a, b in rulings:
+        r = (rename.get(a, a), rename.get(b, b))
+        if r[0] != r[1] and (not out or r != out[-1]):
+            out.append(r)
+    return out
+
+
+def _lip_param(loop: OutlineLoop, p: np.ndarray, other: np.ndarray, steps: list, gap: float) -> float:
+    """Outline parameter for a ruling end p that a tear left in its gap: the
+    point of the lip on the side of the tear where the ruling's other end lies
+    (a ruling nearly along the tear would pick the wrong lip by distance alone)."""
+    k = int(np.argmin([float(np.linalg.norm(p - _closest(p, a, b))) for a, b in steps]))
+    a, b = steps[k]
+    d = (b - a) / max(float(np.linalg.norm(b - a)), 1e-300)
+    n = np.array([-d[1], d[0]])
+    side = 1.0 if n @ (other - p) >= 0.0 else -1.0
+    s, _ = loop.param(p + side * gap * n + 0.5 * gap * d)     # in the material on that side
+    return s
+
+
+def _closest(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    t = float(np.clip((p - a) @ ab / max(float(ab @ ab), 1e-300), 0.0, 1.0))
+    return a + t * ab
+
+
+def lips_crossed(sg: Structure) -> bool:
+    """Does any ruling, crease or fold edge of S_G cross a tear lip?"""
+    if not len(sg.slits):
+        return False
+    E = np.array(sg.rulings() + sorted(sg.creases) + sorted(sg.sharp), np.int64).reshape(-1, 2)
+    return any(crosses_slit(sg, sg.uv[a], sg.uv[b]) for a, b in E)
+
+
+def clear_lips(sg: Structure) -> bool:
+    """``_clear_lips`` when there are tears; True if S_G changed."""
+    if not len(sg.slits):
+        return False
+    before = (len(sg.sharp), len(sg.creases), [len(c.rulings) for c in sg.curved])
+    _clear_lips(sg)
+    after = (len(sg.sharp), len(sg.creases), [len(c.rulings) for c in sg.curved])
+    if before != after:
+        sg.touch()
+        return True
+    return False
+
+
+def _clear_lips(sg: Structure) -> None:
+    """No S_G edge may cross a lip once the lips have moved (an edge that ended at
+    the old tip, a ruling whose end went to a lip): sharp edges and creases that
+    do are dropped, a curved region is split at a ruling that does."""
+    for e in list(sg.sharp):
+        if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
+            sg.sharp.discard(e)
+    for e in list(sg.creases):
+        if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
+            sg.creases.discard(e)
+            sg.crease_rest.pop(e, None)
+    for c in list(sg.curved):
+        bad = [k for k, (a, b) in enumerate(c.rulings) if crosses_slit(sg, sg.uv[a], sg.uv[b])]
+        if not bad:
+            continue
+        sg.curved.remove(c)
+        cuts = [-1] + bad + [len(c.rulings)]
+        for k0, k1 in zip(cuts[:-1], cuts[1:]):
+            part = c.rulings[k0 + 1:k1]
+            if len(part) >= 2 and sg.region_consistent(part, c.apex):
+                sg.new_curved(part, apex=c.apex)
+
+
+def _ends(sg: Structure) -> dict:
+    """Boundary vertex → the other end of one ruling, crease or fold edge that ends there."""
+    other = {}
+    for r in sg.rulings() + sorted(sg.creases) + sorted(sg.sharp):
+        a, b = r
+        other.setdefault(a, b)
+        other.setdefault(b, a)
+    return other
+
+
+def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
+           keep: set = frozenset(), snap: float = 0.0) -> np.ndarray | None:
+    """Move S_G onto the torn ``outline`` after the tear ``steps`` [(s_t, s_{t+1}), …]
+    (pattern points). ``x_at(uv)`` gives the current surface point; a boundary
+    vertex closer than ``snap`` to a corner of the new outline (a mouth, a lip's
+    turn, a tip) merges into it, so no sliver edge is left beside a tear.
+    Returns the compaction's old → new vertex map (None when no vertex went)."""
+    split = _split_regions(sg, steps)
+    for c, parts in split:
+        sg.curved.remove(c)
+    for a, b in list(sg.sharp):
+        if any(segments_cross(p, q, sg.uv[[a]], sg.uv[[b]])[0] for p, q in steps):
+            sg.sharp.discard((a, b))
+    for e in list(sg.creases):
+        if any(segments_cross(p, q, sg.uv[[e[0]]], sg.uv[[e[1]]])[0] for p, q in steps):
+            sg.creases.discard(e)
+            sg.crease_rest.pop(e, None)
+
+    loop = OutlineLoop(np.asarray(outline, float))
+    sg.loop = loop
+    other = _ends(sg)
+    for c, parts in split:                      # the parts' ends count as ends too
+        for part in parts:
+            for a, b in part:
+                other.setdefault(a, b)
+                other.setdefault(b, a)
+    for i in np.nonzero(sg.flags & BOUNDARY)[0]:
+        sg.flags[i] &= ~CORNER                  # corners are the new outline's (added below)
+        s, d = loop.param(sg.uv[i])
+        if d > ON_LOOP:
+            if i in other:                      # onto the lip on the side of its ruling
+                s = _lip_param(loop, sg.uv[i], sg.uv[other[i]], steps, gap)
+                sg.uv[i] = loop.point(s)
+                sg.x[i] = x_at(sg.uv[i])
+            elif i in keep:                     # a grip on the torn edge: the nearest lip
+                sg.uv[i] = loop.point(s)
+                sg.x[i] = x_at(sg.uv[i])
+            else:
+                sg.flags[i] = 0                 # left in the gap: removed by compact()
+                continue
+        sg.s[i] = s
+    for p in loop.poly:
+        sg.add_vertex(p, x_at(p), BOUNDARY | CORNER, tol=ON_LOOP)
+    sg.slits = lip_edges(sg)
+    rename = _snap_to_corners(sg, snap, keep)
+    for c in list(sg.curved):
+        if any(v in rename for r in c.rulings for v in r):
+            c.rulings = _renamed(c.rulings, rename)
+            if not sg.region_consistent(c.rulings, c.apex):
+                sg.curved.remove(c)
+    for c, parts in split:
+        for part in parts:
+            part = _renamed(part, rename)
+            if sg.region_consistent(part, c.apex):
+                sg.new_curved(part, apex=c.apex)
+    _clear_lips(sg)
+    sg.touch()
+    remap = sg.compact(keep_extra=set(keep))
+    if remap is None:
+        sg.retriangulate()
+    return remap
+
+
+def lip_edges(sg: Structure) -> np.ndarray:
+    """(k, 2, 2) pattern segments of the outline that are tear lips (not on the
+    sheet's first outline): no new ruling may cross them (the gap is thin)."""
+    first = getattr(sg, "first_loop", None)
+    if first is None:
+        return np.zeros((0, 2, 2))
+    poly = sg.loop.poly
+    a, b = poly, np.roll(poly, -1, axis=0)
+    mid = 0.5 * (a + b)
+    lip = np.array([first.param(m)[1] > ON_LOOP for m in mid], bool)
+    return np.stack([a[lip], b[lip]], axis=1)
+
+
+def crosses_slit(sg: Structure, p: np.ndarray, q: np.ndarray) -> bool:
+    """Does the pattern segment p–q cross a tear lip?"""
+    L = getattr(sg, "slits", None)
+    if L is None or not len(L):
+        return False
+    return bool(segments_cross(p, q, L[:, 0], L[:, 1]).any())
+
+
+def vertex_at(P: np.ndarray, uv: np.ndarray, tol: float = ON_LOOP) -> int:
+    """Index of the vertex of P at pattern point uv, or −1."""
+    d = np.linalg.norm(P - np.asarray(uv, float), axis=1)
+    i = int(np.argmin(d))
+    return i if d[i] < tol else -1
+
+
+__all__ = ["retear", "lip_edges", "crosses_slit", "vertex_at", "edge_key"]

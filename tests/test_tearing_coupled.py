@@ -1,0 +1,161 @@
+"""Tearing coupled with crumpling (Sec. 3.3.3 with the geometric layer on):
+the torn outline, S_G moved onto it, junction points as candidates, the
+Fig. 3.26 scenario and the crumple-and-tear session."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+from paper_ros.core_run import run_scenario
+from paper_ros.sheet.outline import is_simple, rectangle, signed_area
+from paper_ros.sheet.pattern2d import OutlineLoop, segments_cross
+from paper_ros.sheet.structure import BOUNDARY, Structure
+from paper_ros.sheet.tear_remesh import lips_crossed, retear, vertex_at
+from paper_ros.sheet.tearing import JUNCTION
+from paper_ros.sheet.torn_outline import extend_path, torn_outline
+
+SCENARIOS = REPO / "config" / "scenarios"
+GAP = 1e-4
+
+
+def test_a_notch_keeps_the_outline_simple_and_removes_only_its_gap():
+    square = rectangle(0.1, 0.1)
+    path = [np.array([0.05, 0.1]), np.array([0.05, 0.07]), np.array([0.065, 0.05])]
+    poly = torn_outline(square, [path], GAP)
+    assert is_simple(poly) and signed_area(poly) > 0
+    # A band of the gap's width along the path, tapering over the last segment to the tip.
+    first, last = 0.03, float(np.hypot(0.015, 0.02))
+    assert signed_area(poly) == pytest.approx(0.01 - GAP * (first + 0.5 * last), rel=1e-6)
+    loop = OutlineLoop(poly)
+    assert loop.param(path[-1])[1] < 1e-12                       # the tip is on the outline
+    for p in (np.array([0.05, 0.09]), np.array([0.05, 0.075])):  # the path itself lies in the gap
+        assert loop.param(p)[1] == pytest.approx(0.5 * GAP, rel=1e-3)
+    # A second tear from another edge keeps it simple.
+    both = torn_outline(square, [path, [np.array([0.0, 0.03]), np.array([0.02, 0.03])]], GAP)
+    assert is_simple(both)
+
+
+def test_straight_tear_points_leave_the_path_and_turns_stay():
+    p = [np.array([0.0, 0.0]), np.array([0.01, 0.0])]
+    straight = extend_path(p, np.array([0.02, 0.0005]), eps_a=0.1)       # turns by 0.05 rad
+    assert len(straight) == 2 and np.allclose(straight[-1], [0.02, 0.0005])
+    turned = extend_path(p, np.array([0.015, 0.005]), eps_a=0.1)         # turns by 0.79 rad
+    assert len(turned) == 3 and np.allclose(turned[1], [0.01, 0.0])
+
+
+def _parallel_region(xs):
+    """S_G of a flat 10 cm square with one curved region of vertical rulings at xs."""
+    sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
+    rulings = []
+    for x in xs:
+        a = sg.add_vertex(np.array([x, 0.0]), np.array([x, 0.0, 0.0]), BOUNDARY)
+        b = sg.add_vertex(np.array([x, 0.1]), np.array([x, 0.1, 0.0]), BOUNDARY)
+        rulings.append((a, b))
+    sg.new_curved(rulings)
+    sg.retriangulate()
+    assert sg.tiles()
+    return sg
+
+
+def test_a_tear_into_a_curved_region_splits_it_at_the_tear():
+    xs = [0.03, 0.04, 0.05, 0.06, 0.07]
+    sg = _parallel_region(xs)
+    path = [np.array([0.0, 0.05]), np.array([0.045, 0.05])]          # crosses x = 0.03, 0.04; tip before 0.05
+    outline = torn_outline(rectangle(0.1, 0.1), [path], GAP)
+    retear(sg, outline, [(path[0], path[1])], lambda uv: np.r_[uv, 0.0], GAP)
+    assert sg.tiles(), "flat and curved regions tile the torn pattern"
+    assert not lips_crossed(sg)
+    left = sorted({round(float(sg.uv[a][0]), 6) for c in sg.curved for a, _ in c.rulings})
+    assert left == [0.05, 0.06, 0.07], "the crossed rulings and the face holding the tip go flat"
+    tip = vertex_at(sg.uv, path[-1])
+    assert tip >= 0 and sg.flags[tip] & BOUNDARY, "the tip is an S_G boundary vertex"
+    assert vertex_at(sg.uv, path[0]) < 0, "s_0 left S_G: the mouth's two corners replace it"
+
+
+def test_a_tear_inside_one_face_only_splits_that_face():
+    sg = _parallel_region([0.03, 0.04, 0.05, 0.06, 0.07])
+    path = [np.array([0.045, 0.0]), np.array([0.045, 0.02])]         # between the rulings at 0.04 and 0.05
+    retear(sg, torn_outline(rectangle(0.1, 0.1), [path], GAP), [(path[0], path[1])],
+           lambda uv: np.r_[uv, 0.0], GAP)
+    parts = sorted(sorted(round(float(sg.uv[a][0]), 6) for a, _ in c.rulings) for c in sg.curved)
+    assert parts == [[0.03, 0.04], [0.05, 0.06, 0.07]]
+    assert sg.tiles() and not lips_crossed(sg)
+
+
+# ----------------------------------------------------------------- scenarios
+def _record(name: str, **overrides):
+    log = {"frames": [], "reasons": [], "first": None, "singular_before": None}
+
+    def on_frame(k, sheet, r):
+        tr = sheet.tearing
+        coupled = sheet.layer is not None
+        if r.reason:
+            log["reasons"].append((k, r.reason))
+        if r.tear_advances and log["first"] is None:
+            a = r.tear_advances[0]
+            log["first"] = (k, a.test.kind, tr.tears[a.tear].pattern[0].copy())
+            log["singular_before"] = [sheet.layer.sg.uv[v].copy() for v in sheet.layer.sg.singular()] if coupled else []
+        entry = {"coupled": coupled, "c_mean": r.c_mean, "torn": sum(t.length for t in tr.tears)}
+        if coupled and tr.tears:
+            sg = sheet.layer.sg
+            entry["lips_crossed"] = lips_crossed(sg)
+            entry["tips_on_boundary"] = all(
+                t.tip >= 0 and sheet.mesh.topo.is_boundary[t.tip] for t in tr.tears if t.active)
+            entry["singular"] = [sg.uv[v].copy() for v in sg.singular()]
+        log["frames"].append(entry)
+
+    sheet, reports = run_scenario(SCENARIOS / f"{name}.yaml", on_frame=on_frame, debug_invariants=True, **overrides)
+    return sheet, reports, log
+
+
+@pytest.fixture(scope="module")
+def junction_tear():
+    return _record("tear_junction")
+
+
+def test_a_bent_sheet_flattened_tears_at_a_junction(junction_tear):
+    sheet, reports, log = junction_tear
+    assert log["first"] is not None, "the flattened border tears"
+    frame, kind, start = log["first"]
+    assert kind == JUNCTION, f"the first tear starts at a {kind} point"
+    assert start[1] in (0.0, 0.1), "on a border of the bent sheet"
+    # S_G's invariants held every frame (debug_invariants raises into the reason otherwise).
+    assert not [r for r in log["reasons"] if "geometric layer" in r[1]], log["reasons"][:3]
+    assert getattr(sheet, "last_retear_error", None) is None
+
+
+def test_coupled_tears_keep_sg_consistent_and_the_creases(junction_tear):
+    _, _, log = junction_tear
+    torn = [f for f in log["frames"] if f["coupled"] and f["torn"] > 0]
+    assert len(torn) >= 5
+    assert not any(f["lips_crossed"] for f in torn), "no S_G edge crosses a lip"
+    assert all(f["tips_on_boundary"] for f in torn), "each tip is an S_P boundary vertex"
+    before = log["singular_before"]
+    assert before, "the bend made singular points before the tear"
+    for f in torn:                                    # singular points persist through the tear
+        for s in before:
+            assert min(np.linalg.norm(np.asarray(f["singular"]) - s, axis=1)) < 1e-9
+
+
+def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
+    sheet, reports, log = _record("crumple_tear")
+    frame, kind, start = log["first"]
+    assert len(log["singular_before"]) >= 1, "crumpled (singular points) before it tears"
+    assert not [r for r in log["reasons"] if "geometric layer" in r[1]], log["reasons"][:3]
+    coupled = [f for f in log["frames"] if f["coupled"] and f["torn"] > 0]
+    assert coupled and max(f["torn"] for f in coupled) > 0.05, "more than 5 cm torn with S_G on"
+    # Isometry while it crumples (the pull past the sheet's length strains it afterwards: that is the load).
+    crumpling = log["frames"][:frame]
+    assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005
+    # A tear that reaches the border splits the sheet; the pieces go on with the physical layer.
+    assert not log["frames"][-1]["coupled"]
+    assert len(set(sheet.piece_ids().tolist())) >= 2
+    paths = [np.asarray(t.pattern) for t in sheet.tearing.tears]
+    for i, p in enumerate(paths):                     # tears never cross themselves or each other
+        for j, q in enumerate(paths):
+            for a in range(len(p) - 1):
+                for b in range(len(q) - 1):
+                    if i == j and abs(a - b) <= 1:
+                        continue
+                    assert not segments_cross(p[a], p[a + 1], q[b:b + 1], q[b + 1:b + 2])[0], (i, a, j, b)
