@@ -114,8 +114,8 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("demo", help="the main job: a scripted session through the nodes")
     s.add_argument("--out", default="out", help="output directory (default out/)")
-    s.add_argument("--scenario", default="first_sharp_feature",
-                   help="scenario name or YAML (default first_sharp_feature: a crumpling session)")
+    s.add_argument("--scenario", default="crumple_tear",
+                   help="scenario name or YAML (default crumple_tear: a session that crumples and tears)")
     return p
 
 

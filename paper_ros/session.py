@@ -80,10 +80,9 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
         for t in topics:
             consumers.append((rec, t) if t == HANDLES else (rec, t, snd) if t == AUDIO else (rec, t, sim))
         h.lockstep(script, consumers, on_frame=lambda n: times.append(sum(sim.last_report.stages_ms.values())))
-        layer = sim.sheet.layer
         out = {"frames": len(times), "scenario": script.scenario.name, "step_ms": np.array(times),
                "triangles": len(sim.sheet.mesh.F), "vertices": len(sim.sheet.X),
-               "singular_points": 0 if layer is None else int(len(layer.sg.singular())),
+               "singular_points": int(len(sim.sheet.singular_vertices())),
                "rejected": dict(sim.rejected), "dt": sim.cfg.frame_dt, "sound_events": sim.sound_events}
         if snd is not None:
             h.remove(snd)                     # rings out the last sounds into a final chunk
@@ -125,11 +124,12 @@ def same_messages(a: str | Path, b: str | Path, topics: list[str] | None = None)
     return ma == mb
 
 
-def demo(out: Path, scenario: str = "first_sharp_feature", tear_scenario: str | None = "tear_equidistant") -> dict:
-    """The main job. Writes out/demo.mcap (handles, mesh, markers, sound events,
-    audio), out/demo.wav, out/demo_resim.mcap (the bag's handles simulated
-    again) and out/demo.rrd (with the waveform, spectrogram and audio); then a
-    tearing session (``tear_scenario``) to out/demo_tear.{mcap,wav,rrd}."""
+def demo(out: Path, scenario: str = "crumple_tear", tear_scenario: str | None = None) -> dict:
+    """The main job: one session that crumples and tears (``crumple_tear``).
+    Writes out/demo.mcap (handles, mesh, markers, sound events, audio),
+    out/demo.wav, out/demo_resim.mcap (the bag's handles simulated again) and
+    out/demo.rrd (with the waveform, spectrogram and audio); with
+    ``tear_scenario``, a second session to out/demo_tear.{mcap,wav,rrd}."""
     import numpy as np
 
     from paper_ros.io.rerun_render import render_bag
@@ -157,11 +157,13 @@ def demo(out: Path, scenario: str = "first_sharp_feature", tear_scenario: str | 
         "files": {"mcap": str(bag), "resim_mcap": str(resim), "rrd": str(rrd), "wav": str(wav)},
         "sound_events": run["sound_events"], "audio": run["audio"],
         "render_errors": rendered["errors"],
+        **_tear_summary(bag),
     }
     print(f"paper_ros demo — scenario {summary['scenario']}")
     print(f"  script → simulation → recorder : {run['frames']} frames = {summary['sim_seconds']:.2f} s simulated "
           f"in {t1 - t0:.2f} s; sheet {run['vertices']} vertices / {run['triangles']} triangles, "
-          f"{run['singular_points']} singular points; "
+          f"{run['singular_points']} singular points; {summary['tears']} tear(s), {100 * summary['torn_m']:.1f} cm "
+          f"torn, {summary['pieces']} piece(s); "
           f"step {summary['step_ms_median']:.2f} ms median, {summary['step_ms_p95']:.2f} ms p95")
     a = run["audio"]
     print(f"  sound                          : {run['sound_events']} events, {a['units']} units "
@@ -193,19 +195,29 @@ def _demo_tear(out: Path, scenario: str) -> dict:
                             audio={"wav_path": str(wav)})
     t1 = time.perf_counter()
     render_bag(bag, rrd)
-    from rclpy.serialization import deserialize_message
-    from paper_msgs.msg import PaperMesh
+    tears = _tear_summary(bag)
+    a = run["audio"]
+    print(f"paper_ros demo — tearing scenario {run['scenario']}")
+    print(f"  script → simulation → audio   : {run['frames']} frames in {t1 - t0:.2f} s; {tears['tears']} tear(s), "
+          f"{100 * tears['torn_m']:.1f} cm torn, {tears['pieces']} piece(s); step {np.median(run['step_ms']):.2f} ms median")
+    print(f"  sound                          : {run['sound_events']} events → {a['seconds']:.2f} s of audio; {wav}")
+    print(f"  render                         : {rrd}")
+    return {"scenario": run["scenario"], "frames": run["frames"], **tears,
+            "files": {"mcap": str(bag), "wav": str(wav), "rrd": str(rrd)}}
 
-    last = [m for m in BagReader(bag).messages([MESH])][-1]
+
+def _tear_summary(bag: Path) -> dict:
+    """Tears, length torn (coarse paths) and pieces in the bag's last PaperMesh."""
+    import numpy as np
+    from paper_msgs.msg import PaperMesh
+    from rclpy.serialization import deserialize_message
+
+    last = None
+    for last in BagReader(bag).messages([MESH]):
+        pass
+    if last is None:
+        return {"tears": 0, "torn_m": 0.0, "pieces": 0}
     mesh = deserialize_message(last.data, PaperMesh)
     torn = sum(float(np.linalg.norm(np.diff(np.asarray(t.pattern_points).reshape(-1, 2), axis=0), axis=1).sum())
                for t in mesh.tears)
-    pieces = len(set(mesh.piece_ids))
-    a = run["audio"]
-    print(f"paper_ros demo — tearing scenario {run['scenario']}")
-    print(f"  script → simulation → audio   : {run['frames']} frames in {t1 - t0:.2f} s; {len(mesh.tears)} tear(s), "
-          f"{100 * torn:.1f} cm torn, {pieces} piece(s); step {np.median(run['step_ms']):.2f} ms median")
-    print(f"  sound                          : {run['sound_events']} events → {a['seconds']:.2f} s of audio; {wav}")
-    print(f"  render                         : {rrd}")
-    return {"scenario": run["scenario"], "frames": run["frames"], "tears": len(mesh.tears), "torn_m": torn,
-            "pieces": pieces, "files": {"mcap": str(bag), "wav": str(wav), "rrd": str(rrd)}}
+    return {"tears": len(mesh.tears), "torn_m": torn, "pieces": len(set(mesh.piece_ids))}

@@ -70,21 +70,30 @@ def test_node_subcommand_passes_ros_args(tmp_path):
 
 
 def test_demo_writes_its_outputs(tmp_path):
-    r = run("demo", "--out", tmp_path / "out")
+    r = run("demo", "--out", tmp_path / "out", timeout=900)
     assert r.returncode == 0, r.stderr
-    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav", "demo_tear.mcap", "demo_tear.wav",
-              "demo_tear.rrd"):
+    for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav"):
         assert (tmp_path / "out" / f).stat().st_size > 0
-    assert "1 tear(s)" in r.stdout and "2 piece(s)" in r.stdout      # the tearing part tears the sheet in two
-    assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "169 frames" in r.stdout
+    assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "211 frames" in r.stdout
     from paper_ros.io.wav import read_wav
 
     fs, x = read_wav(tmp_path / "out" / "demo.wav")
-    assert fs == 44100 and len(x) >= 169 * 735 and np.abs(x).max() > 0.01      # the session sounds
-    topics = {t: i.message_count for t, i in BagReader(tmp_path / "out" / "demo.mcap").topics().items()}
-    assert topics["/paper/sound_events"] == 169 and topics["/paper/audio"] == len(x) // 1024
+    assert fs == 44100 and len(x) >= 211 * 735 and np.abs(x).max() > 0.01      # the session sounds
+    bag = BagReader(tmp_path / "out" / "demo.mcap")
+    topics = {t: i.message_count for t, i in bag.topics().items()}
+    assert topics["/paper/sound_events"] == 211 and topics["/paper/audio"] == len(x) // 1024
+    # One session that crumples and tears: singular points, then tears that split the sheet, all heard.
     singular = int(re.search(r"(\d+) singular points", r.stdout).group(1))
-    assert singular >= 1, "the demo is a crumpling session"
+    tears = int(re.search(r"(\d+) tear\(s\)", r.stdout).group(1))
+    pieces = int(re.search(r"(\d+) piece\(s\)", r.stdout).group(1))
+    assert singular >= 1 and tears >= 1 and pieces >= 2, r.stdout
+    from paper_msgs.msg import SoundEvent, SoundEvents
+    from rclpy.serialization import deserialize_message
+
+    kinds = set()
+    for m in bag.messages(["/paper/sound_events"]):
+        kinds |= {e.kind for e in deserialize_message(m.data, SoundEvents).events}
+    assert {SoundEvent.KIND_CRUMPLE, SoundEvent.KIND_TEAR} <= kinds, kinds
     v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(tmp_path / "out" / "demo.rrd")],
                        capture_output=True, text=True)
     assert v.returncode == 0, v.stderr

@@ -77,7 +77,6 @@ def test_resume_without_a_checkpoint_starts_clean_and_says_so(harness, tmp_path)
 def test_a_restarted_audio_node_picks_the_stream_up_at_simulation_time(harness, tmp_path, scenarios_dir):
     from paper_msgs.msg import AudioChunk
 
-    from paper_ros.nodes.topics import AUDIO
     from test_audio_node import ChunkProbe
     sc = scenarios_dir / "first_sharp_feature.yaml"
     script = harness.add(ScriptNode, scenario=str(sc), lockstep=True)

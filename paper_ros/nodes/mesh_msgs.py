@@ -32,9 +32,10 @@ def mesh_message(sheet: Sheet, report: StepReport, stamp, frame_id: str) -> Pape
         m.junction_vertices = sg.junctions().astype(np.uint32).tolist()
         rulings = sg.rulings() + sorted(sg.creases)
         m.rulings = np.array(rulings, np.uint32).reshape(-1).tolist()
-    else:  # physics alone: one flat region
+    else:  # physics alone: one flat region (with the singular points S_G left, after a split)
         m.region_ids = [0] * T
         m.region_kinds = [PaperMesh.KIND_FLAT] * T
+        m.singular_vertices = sheet.singular_vertices().astype(np.uint32).tolist()
     m.piece_ids = sheet.piece_ids().astype(np.uint32).tolist() if sheet.tearing is not None else [0] * T
     m.tears = tear_messages(sheet)
     loops = mesh.topo.boundary_loops
@@ -94,6 +95,9 @@ def markers_message(sheet: Sheet, stamp, frame_id: str) -> MarkerArray:
                                    [sheet.X[v] for v in sg.singular()]))
         out.markers.append(_marker("paper/junctions", 4, Marker.SPHERE_LIST, stamp, frame_id, 0.002, (0.95, 0.85, 0.1),
                                    [sheet.X[v] for v in sg.junctions()]))
+    elif len(sheet.singular_vertices()):
+        out.markers.append(_marker("paper/singular", 3, Marker.SPHERE_LIST, stamp, frame_id, 0.003, (0.9, 0.1, 0.1),
+                                   [sheet.X[v] for v in sheet.singular_vertices()]))
     if sheet.tearing is not None:
         pts = []
         for t in tear_messages(sheet):
