@@ -18,7 +18,8 @@ from paper_ros.nodes.topics import MESH
 from paper_ros.session import resimulate, same_messages
 
 SCENARIOS = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
-             "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "two_hand_tear"]
+             "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal", "tear_junction",
+             "two_hand_tear"]
 TOLERANCE_M = 1e-3
 
 

@@ -102,10 +102,15 @@ class ImplicitEuler:
         g = (self.fr_lam * f1_over_y)[:, None] * u
         grad[self.fr_idx, :2] += g
         if want_hessian:
-            # PSD part: (f₁/y) on the tangent plane (the slip direction's f₁′ term is ≥ 0 below ε, 0 above).
-            w = self.fr_lam * f1_over_y
-            self.blocks[self.fr_idx, 0, 0] += w
-            self.blocks[self.fr_idx, 1, 1] += w
+            # The exact Hessian, PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε²
+            # below ε and 0 above. (Using (f₁/y)·I instead over-stiffens the slip direction by
+            # 1/y and made Newton converge linearly, ratio ≈ 0.75, on a sheet sliding on the table.)
+            f1p = np.where(small, 2.0 / eps - 2.0 * y / (eps * eps), 0.0)
+            uh = u / np.maximum(y, 1e-300)[:, None]
+            a = self.fr_lam * f1_over_y
+            b = self.fr_lam * f1p - a
+            blk = a[:, None, None] * np.eye(2)[None] + b[:, None, None] * (uh[:, :, None] * uh[:, None, :])
+            self.blocks[self.fr_idx, :2, :2] += blk
         return float(np.sum(self.fr_lam * f0))
 
     def _pair_energy(self, X, k):
