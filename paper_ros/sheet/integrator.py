@@ -103,8 +103,7 @@ class ImplicitEuler:
         grad[self.fr_idx, :2] += g
         if want_hessian:
             # The exact Hessian, PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε²
-            # below ε and 0 above. (Using (f₁/y)·I instead over-stiffens the slip direction by
-            # 1/y and made Newton converge linearly, ratio ≈ 0.75, on a sheet sliding on the table.)
+            # below ε and 0 above. ((f₁/y)·I instead over-stiffens the slip direction by 1/y.)
             f1p = np.where(small, 2.0 / eps - 2.0 * y / (eps * eps), 0.0)
             uh = u / np.maximum(y, 1e-300)[:, None]
             a = self.fr_lam * f1_over_y
