@@ -159,3 +159,31 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
                     if i == j and abs(a - b) <= 1:
                         continue
                     assert not segments_cross(p[a], p[a + 1], q[b:b + 1], q[b + 1:b + 2])[0], (i, a, j, b)
+
+
+def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
+    """Fig. 3.20 right: where the coupled tear turned by more than ε_a, one lip has
+    an inward corner; it is a candidate (the tear may branch there) and a branch
+    from it keeps the outline simple and S_G consistent."""
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    from paper_ros.sheet.tearing import CORNER, Tear
+
+    sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, debug_invariants=True))
+    path = [np.array([0.05, 0.1]), np.array([0.05, 0.07]), np.array([0.07, 0.055])]   # turns by 0.93 rad
+    tear = Tear(0, [], list(path), list(path), outline_path=list(path))
+    sheet.tearing.tears.append(tear)
+    assert sheet.retear(torn_outline(sheet.first_outline, [path], GAP), [(path[0], path[1]), (path[1], path[2])])
+    P = sheet.mesh.P
+    corners = [v for v, kind, _ in sheet.tearing.candidates(sheet) if kind == CORNER]
+    assert len(corners) == 1
+    c = P[corners[0]]
+    assert 0.4 * GAP < np.linalg.norm(c - path[1]) < 2 * GAP, "at the turn, on the lip of the inner side"
+    branch = [c.copy(), c + np.array([-0.01, -0.012])]
+    outline = torn_outline(sheet.first_outline, [path, branch], GAP)
+    assert is_simple(outline)
+    assert sheet.retear(outline, [(branch[0], branch[1])])
+    sg = sheet.layer.sg
+    assert sg.tiles() and not lips_crossed(sg)
+    from paper_ros.sheet.invariants import check_invariants
+    check_invariants(sheet)

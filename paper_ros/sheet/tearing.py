@@ -122,8 +122,13 @@ class Tearing:
                 if v in tips:
                     out.append((v, TIP, bis))
                     continue
-                if sg is not None and not self._may_start(sg, P[v]):
-                    continue
+                if sg is not None:
+                    start = self._may_start(sg, P[v], angle)
+                    if start is None:
+                        continue
+                    if start == CORNER:            # a lip's inward corner: a tear may branch there
+                        out.append((v, CORNER, bis))
+                        continue
                 if corner[v] and angle > np.pi + self.cfg.eps_a:
                     out.append((v, CORNER, bis))
                 elif v in junction:
@@ -141,14 +146,21 @@ class Tearing:
             if t.active and t.outline_path:
                 t.tip = vertex_at(sheet.mesh.P, t.outline_path[-1])
 
-    def _may_start(self, sg, p: np.ndarray) -> bool:
-        """Coupled mode: a new tear starts on the first outline, clear of the mouths
-        of the tears there are (branching off a lip is left to the physical layer)."""
+    def _may_start(self, sg, p: np.ndarray, angle: float) -> str | None:
+        """Coupled mode: where may a new tear start? On the first outline, clear of
+        the tears' mouths ("outline"); on a lip, only at an inward corner (the
+        path turned there by more than ε_a, Fig. 3.20 right) clear of the tips
+        (CORNER: the tear branches); elsewhere not (None)."""
         from paper_ros.sheet.tear_remesh import ON_LOOP
-        if sg.first_loop is None or sg.first_loop.param(p)[1] > ON_LOOP:
-            return False
         clear = 4.0 * self.cfg.tear_max_step
-        return all(np.linalg.norm(p - t.pattern[0]) > clear for t in self.tears)
+        if sg.first_loop is None:
+            return None
+        if sg.first_loop.param(p)[1] > ON_LOOP:
+            if angle <= np.pi + self.cfg.eps_a:
+                return None
+            tips = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
+            return CORNER if all(np.linalg.norm(p - q) > self.cfg.tear_max_step for q in tips) else None
+        return "outline" if all(np.linalg.norm(p - t.pattern[0]) > clear for t in self.tears) else None
 
     # ------------------------------------------------------------------ step
     def step(self, sheet, dt: float) -> list[Advance]:
