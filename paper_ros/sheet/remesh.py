@@ -186,7 +186,12 @@ def insert_on_flat_edge(sg: Structure, edge: tuple, rng: np.random.Generator, su
     a, b = edge
     pa, pb = sg.uv[a], sg.uv[b]
     L = float(np.linalg.norm(pb - pa))
-    margin = min(0.45, 0.5 * spacing / max(L, 1e-300))
+    if L < spacing:
+        # Singular points are kept for good: on a short edge each new one would land
+        # between the last two, halving the gap frame after frame (0.46 mm → 22 µm
+        # in five frames of progressive_crumple), a pile of slivers S_P cannot bend.
+        raise RemeshFailed("e_lim is shorter than the boundary spacing: no room for a singular point")
+    margin = min(0.45, 0.5 * spacing / L)
     for _ in range(20):
         t = rng.uniform()
         if margin <= t <= 1 - margin:
