@@ -74,14 +74,14 @@ def test_demo_writes_its_outputs(tmp_path):
     assert r.returncode == 0, r.stderr
     for f in ("demo.mcap", "demo_resim.mcap", "demo.rrd", "demo.wav"):
         assert (tmp_path / "out" / f).stat().st_size > 0
-    assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "211 frames" in r.stdout
+    assert "/paper/mesh and /paper/sound_events byte-identical: yes" in r.stdout and "271 frames" in r.stdout
     from paper_ros.io.wav import read_wav
 
     fs, x = read_wav(tmp_path / "out" / "demo.wav")
-    assert fs == 44100 and len(x) >= 211 * 735 and np.abs(x).max() > 0.01      # the session sounds
+    assert fs == 44100 and len(x) >= 271 * 735 and np.abs(x).max() > 0.01      # the session sounds
     bag = BagReader(tmp_path / "out" / "demo.mcap")
     topics = {t: i.message_count for t, i in bag.topics().items()}
-    assert topics["/paper/sound_events"] == 211 and topics["/paper/audio"] == len(x) // 1024
+    assert topics["/paper/sound_events"] == 271 and topics["/paper/audio"] == len(x) // 1024
     # One session that crumples and tears: singular points, then tears that split the sheet, all heard.
     singular = int(re.search(r"(\d+) singular points", r.stdout).group(1))
     tears = int(re.search(r"(\d+) tear\(s\)", r.stdout).group(1))

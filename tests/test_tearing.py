@@ -216,7 +216,7 @@ def test_the_tear_gap_is_checked():
     from paper_ros.sheet.config import SheetConfig
 
     SheetConfig.from_dict({"tearing": True})            # coupled with the geometric layer: allowed
-    for bad in (0.0, -1e-4, 0.01):
+    for bad in (0.0, -1e-4, 0.002):
         with pytest.raises(ValueError, match="tear_gap"):
             SheetConfig.from_dict({"tearing": True, "tear_gap": bad})
 

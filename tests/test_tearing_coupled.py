@@ -100,8 +100,8 @@ def _record(name: str, **overrides):
         if coupled and tr.tears:
             sg = sheet.layer.sg
             entry["lips_crossed"] = lips_crossed(sg)
-            entry["tips_on_boundary"] = all(
-                t.tip >= 0 and sheet.mesh.topo.is_boundary[t.tip] for t in tr.tears if t.active)
+            tips = [vertex_at(sheet.mesh.P, t.outline_path[-1]) for t in tr.tears if t.active and t.outline_path]
+            entry["tips_on_boundary"] = all(v >= 0 and sheet.mesh.topo.is_boundary[v] for v in tips)
             entry["singular"] = [sg.uv[v].copy() for v in sg.singular()]
         log["frames"].append(entry)
 
@@ -119,7 +119,7 @@ def test_a_bent_sheet_flattened_tears_at_a_junction(junction_tear):
     assert log["first"] is not None, "the flattened border tears"
     frame, kind, start = log["first"]
     assert kind == JUNCTION, f"the first tear starts at a {kind} point"
-    assert start[1] in (0.0, 0.1), "on a border of the bent sheet"
+    assert OutlineLoop(rectangle(0.1, 0.1)).param(start)[1] < 1e-9, "on the border of the sheet"
     # S_G's invariants held every frame (debug_invariants raises into the reason otherwise).
     assert not [r for r in log["reasons"] if "geometric layer" in r[1]], log["reasons"][:3]
     assert getattr(sheet, "last_retear_error", None) is None

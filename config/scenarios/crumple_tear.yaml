@@ -18,11 +18,11 @@ handles:
   - id: a
     pattern_point: [0.035, 0.085]
     keyframes: [{t: 0.0, position: [0.035, 0.085, 0.0005]}, {t: 2.0, position: [0.035, 0.085, 0.0005]},
-                {t: 3.5, position: [-0.005, 0.085, 0.0005]}]
+                {t: 4.5, position: [-0.005, 0.085, 0.0005]}]
   - id: b
     pattern_point: [0.065, 0.085]
     keyframes: [{t: 0.0, position: [0.065, 0.085, 0.0005]}, {t: 2.0, position: [0.065, 0.085, 0.0005]},
-                {t: 3.5, position: [0.105, 0.085, 0.0005]}]
+                {t: 4.5, position: [0.105, 0.085, 0.0005]}]
   - id: near_left
     pattern_point: [0.0, 0.0]
     keyframes: [{t: 0.0, position: [0.0, 0.0, 0.0005]}, {t: 1.0, position: [0.01, 0.0, 0.0005]},
@@ -30,4 +30,4 @@ handles:
   - id: near_right
     pattern_point: [0.1, 0.0]
     keyframes: [{t: 0.0, position: [0.1, 0.0, 0.0005]}, {t: 1.0, position: [0.09, 0.0, 0.0005]}]
-duration: 3.5
+duration: 4.5

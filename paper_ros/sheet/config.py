@@ -125,8 +125,7 @@ class SheetConfig:
             raise ValueError(f"sheet parameter 'mode' must be 'sheet' or 'two_hand', got {self.mode!r}")
         if not self.two_hand_c > 0:
             raise ValueError("sheet parameter 'two_hand_c' must be > 0")
-        if not 0.0 < self.tear_gap < 0.25 / self.rho_bound:
-            raise ValueError(f"sheet parameter 'tear_gap' must be in (0, {0.25 / self.rho_bound:.3g}) m "
-                             f"(a quarter of the boundary spacing), got {self.tear_gap!r}")
+        if not 0.0 < self.tear_gap <= 1e-3:
+            raise ValueError(f"sheet parameter 'tear_gap' must be in (0, 0.001] m, got {self.tear_gap!r}")
         if self.theta_low > self.theta_high:
             raise ValueError("sheet parameters: theta_low must not exceed theta_high")
