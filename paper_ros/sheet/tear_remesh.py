@@ -93,7 +93,8 @@ def _snap_to_corners(sg: Structure, snap: float, keep: set) -> dict:
             sg.flags[corners[k]] |= sg.flags[i] & ~CORNER
             sg.flags[i] = 0
     if rename:
-        r = lambda e: edge_key(rename.get(e[0], e[0]), rename.get(e[1], e[1]))  # noqa: E731
+        def r(e):
+            return edge_key(rename.get(e[0], e[0]), rename.get(e[1], e[1]))
         sg.sharp = {r(e) for e in sg.sharp if r(e)[0] != r(e)[1]}
         rest = {r(e): v for e, v in sg.crease_rest.items()}
         sg.creases = {r(e) for e in sg.creases if r(e)[0] != r(e)[1]}
@@ -275,4 +276,3 @@ def vertex_at(P: np.ndarray, uv: np.ndarray, tol: float = ON_LOOP) -> int:
     return i if d[i] < tol else -1
 
 
-__all__ = ["retear", "lip_edges", "crosses_slit", "vertex_at", "edge_key"]

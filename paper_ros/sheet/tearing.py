@@ -34,6 +34,7 @@ import numpy as np
 
 from paper_ros.sheet.fibers import FibreTexture, detail_path
 from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
+from paper_ros.sheet.pattern2d import point_segment_distance
 from paper_ros.sheet.tear_forces import TearTest, tear_test
 
 TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
@@ -197,28 +198,35 @@ class Tearing:
         go.sort(key=lambda t: -t.E_r / max(t.E_f, 1e-300))
         return go
 
-    def _step_mesh(self, sheet, dt: float, through: dict | None = None) -> list[Advance]:
-        """Physical layer alone: the step follows S_P's edges and S_P is cut along them.
-        ``through``: vertex → step length that carries its tear to the boundary
-        (the coupled mode's last step, see ``_hand_over``)."""
-        c = self.cfg
-        through = through or {}
-        go = self._tests(sheet)
-        if not go:
-            return []
+    def _admitted(self, go: list, used: set, pending_new, through: dict | None = None):
+        """(test, vertex, tear or None, step length) of each test that may move this
+        frame: one step per vertex (``used``), new tears within ``max_tears``
+        (``pending_new()``: the steps already planned, when tears are added after), steps of at least MIN_STEP
+        (shorter ones would leave slivers; the energy is released later)."""
         tips = {t.tip: t for t in self.tears if t.active}
-        m = MeshState.of(sheet.mesh.P, sheet.mesh.F, sheet.X, sheet.V)
-        advances, used = [], set()
         for test in go:
             v = test.vertex
             if v in used:
                 continue
             tear = tips.get(v)
-            if tear is None and len([t for t in self.tears if t.active]) >= c.max_tears:
+            active = sum(1 for t in self.tears if t.active)       # the mesh step adds tears as it goes
+            if tear is None and active + pending_new() >= self.cfg.max_tears:
                 continue
-            step = through.get(v, min(c.tear_speed * test.E_r, c.tear_max_step))
-            if step < MIN_STEP:
-                continue                              # too short to cut without slivers: released later
+            step = (through or {}).get(v, min(self.cfg.tear_speed * test.E_r, self.cfg.tear_max_step))
+            if step >= MIN_STEP:
+                yield test, v, tear, step
+
+    def _step_mesh(self, sheet, dt: float, through: dict | None = None) -> list[Advance]:
+        """Physical layer alone: the step follows S_P's edges and S_P is cut along them.
+        ``through``: vertex → step length that carries its tear to the boundary
+        (the coupled mode's last step, see ``_hand_over``)."""
+        c = self.cfg
+        go = self._tests(sheet)
+        if not go:
+            return []
+        m = MeshState.of(sheet.mesh.P, sheet.mesh.F, sheet.X, sheet.V)
+        advances, used = [], set()
+        for test, v, tear, step in self._admitted(go, used, lambda: 0, through):
             start = m.P[v].copy()
             chain, reached = insert_path(m, v, start + step * test.direction, snap=self.cfg.tear_snap)
             if len(chain) < 2 or _runs_along_boundary(m.F, chain):
@@ -256,19 +264,9 @@ class Tearing:
         if not go:
             return []
         sg = sheet.layer.sg
-        tips = {t.tip: t for t in self.tears if t.active}
         margin = 0.25 / c.rho_bound
         moves, used = [], set()
-        for test in go:
-            v = test.vertex
-            if v in used:
-                continue
-            tear = tips.get(v)
-            if tear is None and len([t for t in self.tears if t.active]) + len(moves) >= c.max_tears:
-                continue
-            step = min(c.tear_speed * test.E_r, c.tear_max_step)
-            if step < MIN_STEP:
-                continue
+        for test, v, tear, step in self._admitted(go, used, lambda: len(moves)):
             start = np.asarray(tear.outline_path[-1] if tear else sheet.mesh.P[v], float)
             d = test.direction
             ahead = sg.loop.chord(start + 1e-7 * d, d)
@@ -279,7 +277,7 @@ class Tearing:
                 return self._hand_over(sheet, dt, {v: left + margin})
             end = start + step * d
             obs = sg.interior_obstacles()
-            if len(obs) and np.min(_segment_distance(sg.uv[obs], start, end)) < margin:
+            if len(obs) and np.min(point_segment_distance(sg.uv[obs], start, end)) < margin:
                 continue                              # a singular point or grip ahead: the tear waits
             used.add(v)
             moves.append((tear, v, start, end, test))
@@ -327,11 +325,6 @@ class Tearing:
             t.chain = [t.tip] if t.active else []
         sheet.drop_geometry()
         return self._step_mesh(sheet, dt, through)
-
-
-def _segment_distance(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    from paper_ros.sheet.pattern2d import point_segment_distance
-    return point_segment_distance(P, a, b)
 
 
 def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
