@@ -234,3 +234,34 @@ def test_tension_of_a_triangle_stretched_along_one_axis_only():
     X = np.c_[P * [1.0, 1.01], np.zeros(3)]                  # 1 % along y, nothing along x
     f3, f2 = tension_forces(X, P, F, G, np.array([5e-5]), 1e3, 0.0, np.array([0], np.int64), 2)
     assert f2.shape == (1, 2) and abs(f2[0, 0]) < 1e-12 and f2[0, 1] < 0.0
+
+
+def test_no_curvature_is_measured_across_a_tear():
+    """The sound's curvature grid (Sec. 4.3.2) must not difference across a cut: the
+    two lips move apart and a stencil spanning them would hear a step, not a bend."""
+    from paper_ros.sound.events import CurvatureGrid
+    from paper_ros.sound.surface import SoundSurface
+
+    m = square_mesh(11)
+    chain, reached = insert_path(m, top_vertex(m, 0.05), np.array([0.05, 0.03]))
+    assert not reached
+    cut(m, chain)
+    F = np.asarray(m.F)
+    X = np.c_[m.P, np.zeros(len(m.P))]
+    # Lift everything on the right of the slit by its own rigid motion (a flap raised
+    # along x = 0.05 above y = 0.03): each side stays planar.
+    right = np.zeros(len(m.P), bool)
+    cen = m.P[F].mean(axis=1)
+    for t in np.nonzero((cen[:, 0] > 0.05) & (cen[:, 1] > 0.03))[0]:
+        right[F[t]] = True
+    right &= ~np.isin(np.arange(len(m.P)), [v for v in range(len(m.P)) if m.P[v, 0] < 0.05 - 1e-12])
+    X[right, 2] += 0.004 * (m.P[right, 1] - 0.03) / 0.07
+    s = SoundSurface(X, m.P, F, np.zeros(len(F), np.int64), np.zeros(len(F), np.int64))
+    grid = CurvatureGrid(0.004)
+    H, _ = grid.curvature(s)
+    uv = grid.origin + grid.h * np.stack(np.meshgrid(np.arange(grid.shape[0]), np.arange(grid.shape[1]),
+                                                     indexing="ij"), axis=-1)
+    near = (np.abs(uv[..., 0] - 0.05) < grid.h) & (uv[..., 1] > 0.035)
+    assert near.any() and not grid.valid[near].any(), "nodes whose stencil spans the slit have no H"
+    far = grid.valid & (np.abs(uv[..., 0] - 0.05) > 1.5 * grid.h) & (uv[..., 1] > 0.045)
+    assert far.any() and np.nanmax(np.abs(H[far])) < 1e-6, "each side on its own is flat"

@@ -61,6 +61,34 @@ def vertex_normals(X: np.ndarray, F: np.ndarray) -> np.ndarray:
     return acc / np.maximum(np.linalg.norm(acc, axis=1), 1e-300)[:, None]
 
 
+def _boundary_segments(F: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Endpoints (k, 2) of the mesh's boundary edges (half-edges without a twin)."""
+    half = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]).astype(np.int64)
+    n = int(half.max()) + 1 if len(half) else 1
+    code = half[:, 0] * n + half[:, 1]
+    twin = np.isin(half[:, 1] * n + half[:, 0], code)
+    b = half[~twin]
+    return P[b[:, 0]], P[b[:, 1]]
+
+
+def _crosses_any(p: np.ndarray, q: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """(…) mask: does segment p–q (…, 2) cross any segment A[k]–B[k]? An end of A–B
+    lying on p–q counts (a lip vertex on a grid line); collinear overlaps do not."""
+    shape = p.shape[:-1]
+    p, q = p.reshape(-1, 1, 2), q.reshape(-1, 1, 2)
+    if not len(A):
+        return np.zeros(shape, bool)
+
+    def orient(a, b, c):
+        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+
+    A, B = A[None], B[None]
+    d1, d2 = orient(p, q, A), orient(p, q, B)
+    d3, d4 = orient(A, B, p), orient(A, B, q)
+    hit = (d1 * d2 <= 0) & (d3 * d4 < 0)
+    return hit.any(axis=1).reshape(shape)
+
+
 class CurvatureGrid:
     """The pattern grid of Fig. 4.10 and its mean curvature, frame after frame."""
 
@@ -84,10 +112,17 @@ class CurvatureGrid:
         inside = inside_triangles(uv, s.P, s.F[tri], -1e-9)
         self.tri, self.w = tri, w
         self.inside = inside.reshape(nu, nv)
-        # A node has a curvature when it and its four direct neighbours lie on the sheet.
+        # A node has a curvature when it and its four direct neighbours lie on the sheet
+        # and no grid edge to them crosses the outline (a tear's lips: the two sides of a
+        # cut move apart, and a stencil across it measures the gap, not a bend).
         m = self.inside
+        pts = uv.reshape(nu, nv, 2)
+        A, B = _boundary_segments(s.F, s.P)
+        across_u = _crosses_any(pts[:-1], pts[1:], A, B)          # (nu-1, nv): (i, j)–(i+1, j)
+        across_v = _crosses_any(pts[:, :-1], pts[:, 1:], A, B)    # (nu, nv-1): (i, j)–(i, j+1)
         ok = np.zeros_like(m)
-        ok[1:-1, 1:-1] = m[1:-1, 1:-1] & m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+        ok[1:-1, 1:-1] = (m[1:-1, 1:-1] & m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+                          & ~across_u[:-1, 1:-1] & ~across_u[1:, 1:-1] & ~across_v[1:-1, :-1] & ~across_v[1:-1, 1:])
         self.valid = ok
         self._key = s.key()
 
