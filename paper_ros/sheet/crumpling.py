@@ -106,14 +106,14 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
             log.singular += case[2]
             log.e_sing += [(sg.uv[v].copy(), p, q) for v, p, q in sg.e_sing_log if v in case[2]]
         except Deferred:
-            _restore(sg, snapshot)
+            sg.restore(snapshot)
             break
         except RemeshFailed:
-            _restore(sg, snapshot)
+            sg.restore(snapshot)
             failed[keys[t]] = float(ratio[t])
             log.skipped += 1
         except ValueError:      # the triangulator refused: crossing constraints — keep the old structure
-            _restore(sg, snapshot)
+            sg.restore(snapshot)
             failed[keys[t]] = float(ratio[t])
             log.skipped += 1
     treat_ruling_compression(sg, surf, rng, prm, log)
@@ -163,7 +163,7 @@ def treat_ruling_compression(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleP
             log.regions += 1
             log.e_sing += [(sg.uv[v].copy(), p, q) for v, p, q in sg.e_sing_log]
         except (RemeshFailed, ValueError):
-            _restore(sg, snapshot)
+            sg.restore(snapshot)
             sg.failed_rulings.add((sg.version, ci, k))
             return
 
@@ -218,11 +218,6 @@ def _inside_any(pts: np.ndarray, uv: np.ndarray, tris: np.ndarray) -> np.ndarray
     w1 = (d[..., 0] * ac[..., 1] - d[..., 1] * ac[..., 0]) / det
     w2 = (ab[..., 0] * d[..., 1] - ab[..., 1] * d[..., 0]) / det
     return ((w1 > 1e-9) & (w2 > 1e-9) & (1 - w1 - w2 > 1e-9)).any(axis=1)
-
-
-def _restore(sg: Structure, snap: Structure) -> None:
-    """Back to the snapshot, version included: nothing changed."""
-    sg.__dict__.update(snap.__dict__)
 
 
 def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int, vperp: np.ndarray,

@@ -162,7 +162,7 @@ class GeometricLayer:
             ok = False
         if ok:
             return out
-        sg.__dict__.update(snap.__dict__)
+        sg.restore(snap)
         rep.events.setdefault("undone", []).append(stage)
         return None
 

@@ -94,6 +94,10 @@ class Structure:
         self.version += 1
         self._cache.clear()
 
+    def restore(self, snap: "Structure") -> None:
+        """Back to a deep copy taken earlier, version included: nothing changed."""
+        self.__dict__.update(snap.__dict__)
+
     def _cached(self, name, fn):
         if name not in self._cache:
             self._cache[name] = fn()

@@ -139,40 +139,36 @@ def lips_crossed(sg: Structure) -> bool:
     return any(crosses_slit(sg, sg.uv[a], sg.uv[b]) for a, b in E)
 
 
-def clear_lips(sg: Structure) -> bool:
-    """``_clear_lips`` when there are tears; True if S_G changed."""
-    if not len(sg.slits):
-        return False
-    before = (len(sg.sharp), len(sg.creases), [len(c.rulings) for c in sg.curved])
-    _clear_lips(sg)
-    after = (len(sg.sharp), len(sg.creases), [len(c.rulings) for c in sg.curved])
-    if before != after:
-        sg.touch()
-        return True
-    return False
-
-
-def _clear_lips(sg: Structure) -> None:
+def clear_lips(sg: Structure) -> None:
     """No S_G edge may cross a lip once the lips have moved (an edge that ended at
     the old tip, a ruling whose end went to a lip): sharp edges and creases that
-    do are dropped, a curved region is split at a ruling that does."""
+    do are dropped, a curved region is split at a ruling that does. Touches S_G
+    when it changes anything; a no-op on a sheet without tears."""
+    if not len(sg.slits):
+        return
+    changed = False
     for e in list(sg.sharp):
         if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
             sg.sharp.discard(e)
+            changed = True
     for e in list(sg.creases):
         if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
             sg.creases.discard(e)
             sg.crease_rest.pop(e, None)
+            changed = True
     for c in list(sg.curved):
         bad = [k for k, (a, b) in enumerate(c.rulings) if crosses_slit(sg, sg.uv[a], sg.uv[b])]
         if not bad:
             continue
+        changed = True
         sg.curved.remove(c)
         cuts = [-1] + bad + [len(c.rulings)]
         for k0, k1 in zip(cuts[:-1], cuts[1:]):
             part = c.rulings[k0 + 1:k1]
             if len(part) >= 2 and sg.region_consistent(part, c.apex):
                 sg.new_curved(part, apex=c.apex)
+    if changed:
+        sg.touch()
 
 
 def _ends(sg: Structure) -> dict:
@@ -240,7 +236,7 @@ def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
             part = _renamed(part, rename)
             if sg.region_consistent(part, c.apex):
                 sg.new_curved(part, apex=c.apex)
-    _clear_lips(sg)
+    clear_lips(sg)
     sg.touch()
     remap = sg.compact(keep_extra=set(keep))
     if remap is None:
