@@ -106,7 +106,8 @@ def main() -> None:
     t = time.perf_counter()
     bank = default_bank(44100, 2048)
     build_s = time.perf_counter() - t
-    synth(5, 1, 1.0)                          # warm up (numba, FFTW plans, caches)
+    for ch in (1, 2):                         # warm up (numba specialisations, FFTW plans, caches)
+        synth(5, ch, 1.0)
     results = [synth(n, ch, args.seconds) for n in (1, 10, 50) for ch in (1, 2)]
     results.append({"scenario": "default_bank", "bank_mb": bank.memory_bytes() / 1e6, "build_seconds": build_s,
                     "clips": sum(len(v) for v in bank.crumple.values()), "spectra": len(bank.friction)})

@@ -52,12 +52,10 @@ class SoundBank:
     def cell_rows(self, table: str, l_r: np.ndarray, l_c: np.ndarray) -> np.ndarray:
         """Vectorised ``cell`` (metres in; l_c = 0 is constrained):
         each resonator's row in ``cell_list(table)``."""
+        from paper_ros.sound.kernels import nearest_cells
+
         keys = self._keys_c if table == "crumple" else self._keys_f
-        l_r, l_c = np.asarray(l_r, float), np.asarray(l_c, float)
-        if not len(keys):
-            return np.zeros(len(l_r), np.int64)
-        d = (keys[None, :, 0] - 100.0 * l_r[:, None]) ** 2 + (keys[None, :, 1] - 100.0 * l_c[:, None]) ** 2
-        return np.where(l_c <= 0.0, 0, 1 + np.argmin(d, axis=1))
+        return nearest_cells(keys, np.atleast_1d(np.asarray(l_r, float)), np.atleast_1d(np.asarray(l_c, float)))
 
     def memory_bytes(self) -> int:
         clips = sum(c.nbytes for v in self.crumple.values() for c in v)

@@ -6,43 +6,47 @@ overlap-added at hop M/2. sin² + cos² = 1, so independent frames sum to a
 constant power (a Hann window would leave a ≈3 dB flutter at the hop rate),
 and the noise's expected periodogram is S (bank convention, bank.py).
 
-Phases of frame j come from a generator seeded by (seed, j // 64): any frame
-can be made on its own, so the stream does not depend on how it is cut into
-blocks. The iFFT is planned once (pyfftw).
+The phases of frame j are a counter-based hash of (seed, j, bin)
+(kernels.noise_spectrum): any frame can be made on its own, so the stream
+does not depend on how it is cut into blocks, and no generator is kept.
+The iFFT is planned once (pyfftw).
 """
 from __future__ import annotations
 
 import numpy as np
 import pyfftw
 
-STREAM_FRICTION = 1   # generator stream tag of the friction phases
-PHASE_BLOCK = 64      # frames whose phases one generator draws
-_PHASORS = np.exp(2j * np.pi * (np.arange(1 << 16) + 0.5) / (1 << 16) - 1j * np.pi)   # e^{iω}, ω ∈ (−π, π)
+from paper_ros.sound.kernels import noise_spectrum
+
+STREAM_FRICTION = 1   # hash stream tag of the friction phases
+_PHASORS = np.exp(2j * np.pi * (np.arange(1 << 12) + 0.5) / (1 << 12) - 1j * np.pi)   # e^{iω}, ω ∈ (−π, π), 64 KB
 
 
 class ColoredNoise:
     def __init__(self, M: int, channels: int, seed: int):
         self.M, self.hop, self.channels, self.seed = M, M // 2, channels, int(seed)
         self.window = np.sin(np.pi * (np.arange(M) + 0.5) / M)
-        self._block_id, self._block = None, None
         self._in = pyfftw.empty_aligned((channels, M // 2 + 1), dtype="complex128")
         self._ifft = pyfftw.builders.irfft(self._in, n=M, axis=-1, threads=1,
                                            planner_effort="FFTW_ESTIMATE")
 
+    def key(self, j: int) -> int:
+        """The hash key of frame j: (seed, stream, j) in one 63-bit word."""
+        return ((self.seed & 0x7FFFFFF) << 36) | (STREAM_FRICTION << 32) | ((int(j) + (1 << 31)) & 0xFFFFFFFF)
+
     def phases(self, j: int) -> np.ndarray:
-        """Unit phasors of frame j (bins,), the same for every channel (one source, several ears).
-        Drawn PHASE_BLOCK frames at a time from a generator seeded by (seed, block)."""
-        b, i = divmod(int(j), PHASE_BLOCK)
-        if self._block_id != b:
-            rng = np.random.default_rng([self.seed, STREAM_FRICTION, b & 0xFFFFFFFFFFFF])
-            # uniform phases on a 2^16-step circle: a table lookup instead of exp() per bin
-            self._block = _PHASORS[rng.integers(0, len(_PHASORS), (PHASE_BLOCK, self.M // 2 + 1))]
-            self._block[:, 0] = 0.0                                   # no DC
-            self._block[:, -1] = np.where(self._block[:, -1].real < 0, -1.0, 1.0)   # the Nyquist bin is real
-            self._block_id = b
-        return self._block[i]
+        """Unit phasors of frame j (bins,), the same for every channel (one source, several ears)."""
+        out = np.empty((1, self.M // 2 + 1), complex)
+        noise_spectrum(out, np.ones((1, self.M // 2 + 1)), 1.0, self.key(j), _PHASORS)
+        return out[0]
+
+    def raw(self, j: int, magnitude: np.ndarray) -> np.ndarray:
+        """Frame j (channels, M) before the window, for the amplitude spectrum √S
+        (channels, bins): the iFFT's own output array, valid until the next call."""
+        noise_spectrum(self._in, np.ascontiguousarray(magnitude, float).reshape(self.channels, -1),
+                       np.sqrt(self.M), self.key(j), _PHASORS)
+        return self._ifft()
 
     def frame(self, j: int, magnitude: np.ndarray) -> np.ndarray:
         """Windowed frame j (channels, M) for the amplitude spectrum √S (channels, bins)."""
-        self._in[:] = magnitude * np.sqrt(self.M) * self.phases(j)[None]
-        return self._ifft() * self.window[None]
+        return self.raw(j, magnitude) * self.window[None]

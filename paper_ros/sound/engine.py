@@ -29,6 +29,7 @@ Friction keeps the ``max_voices`` loudest resonators of a frame the same way.
 """
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +38,7 @@ from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.kernels import dipole_paths, friction_power, limit, mix_unit
+from paper_ros.sound.frame_kernels import add_grain, crumple_frame, friction_grain, take_block
 from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
@@ -61,12 +62,9 @@ class _Tear:
 
 @dataclass
 class _Friction:
-    """One frame's friction: its resonators' cells, weights and paths; the power is made when a grain needs it."""
+    """One frame's friction: its resonators' rows (AudioEngine._gather); the spectrum is made when a grain needs it."""
     start: int
-    keys: np.ndarray       # (N,) rows of the bank's spectrum matrix
-    w: np.ndarray          # (N,) (gain)²
-    g: np.ndarray          # (N, C, J) path gains
-    t: np.ndarray          # (N, C, J) path delays (s)
+    rows: np.ndarray
     magnitude: np.ndarray | None = None
 
 
@@ -89,19 +87,31 @@ class AudioEngine:
         self.planes = planes
         self.freqs = np.arange(self.M // 2 + 1) * self.fs / self.M
         self._fspectra = np.array([self.bank.friction[k] for k in self.bank.cell_list("friction")], float)
-        self._clips = [self.bank.crumple[k] for k in self.bank.cell_list("crumple")]
-        self._n_clips = np.array([len(c) for c in self._clips], np.int64)
+        # Every clip in one int16 pool (mix_units reads them by offset): cell row r holds
+        # variants _first[r] … _first[r] + _n_clips[r] − 1.
+        cells = [self.bank.crumple[k] for k in self.bank.cell_list("crumple")]
+        clips = [c for v in cells for c in v]
+        self._n_clips = np.array([len(v) for v in cells], np.int64)
+        self._first = np.r_[0, np.cumsum(self._n_clips)[:-1]].astype(np.int64)
+        self._clip_len = np.array([len(c) for c in clips], np.int64)
+        self._clip_off = np.r_[0, np.cumsum(self._clip_len)[:-1]].astype(np.int64)
+        self._pool = np.concatenate(clips).astype(np.int16)
+        self._longest_clip = int(self._clip_len.max())
+        self._keys_c = np.array(self.bank.cell_list("crumple")[1:], float).reshape(-1, 2)
+        self._keys_f = np.array(self.bank.cell_list("friction")[1:], float).reshape(-1, 2)
         self.noise = ColoredNoise(self.M, self.channels, cfg.seed)
         self.crackle = CrackleSource(cfg.tear_alpha, cfg.seed)
         # Crumpling units are mixed, whole, into this buffer as they start; buf[:, 0] is sample buf_start.
-        self._buf = np.zeros((self.channels, 1 << 15))
+        # rows 0…C−1 hold the crumpling units, rows C…2C−1 the friction grains (apart, so that each
+        # sample's sum is made in one order whatever the block size); float32 halves the mixing cost.
+        self._buf = np.zeros((2 * self.channels, 1 << 15), np.float32)
         self._buf_start = 0
         self._ends = np.zeros(0, np.int64)      # end samples of the crumpling units admitted
         self.tears: list[_Tear] = []
         self.tear_phase = 0.0
         self.friction: list[_Friction | None] = []
         self._friction_starts: list[int] = []
-        self._grains: dict[int, np.ndarray | None] = {}
+        self._next_grain = -1        # friction grains before this one are in the buffer (grain −1 ends at M/2)
         self.rendered = 0            # next sample to render
         self.known = 0               # events are known for samples < known
         self._origin: int | None = None
@@ -142,80 +152,68 @@ class AudioEngine:
             start, end = start + shift, end + shift
         self.stats["frames"] += 1
         self.stats["events"] += len(events)
-        self._add_crumples(start, [e for e in events if e.kind == CRUMPLE])
-        self._set_friction(start, [e for e in events if e.kind == FRICTION])
-        self._add_tears(start, end, [e for e in events if e.kind == TEAR])
+        by_kind: dict[int, list] = {CRUMPLE: [], FRICTION: [], TEAR: []}
+        for e in events:
+            same = by_kind.get(e.kind)
+            if same is not None:
+                same.append(e)
+        self._add_crumples(start, by_kind[CRUMPLE])
+        self._set_friction(start, by_kind[FRICTION])
+        self._add_tears(start, end, by_kind[TEAR])
         self.known = max(self.known, end)
         return start
 
     def _gather(self, events: list, gain: float) -> np.ndarray:
         """(N, 10) rows [gain·amplitude, centre, normal, size, l_r, l_c] of the events' resonators."""
-        res = [r for e in events for r in e.resonators]
-        if not res:
+        rows = [r.packed for e in events for r in e.resonators]
+        if not rows:
             return np.zeros((0, 10))
-        R = np.empty((len(res), 10))
-        R[:, 0] = np.minimum([gain * e.amplitude for e in events for _ in e.resonators], self.cfg.max_unit_gain)
-        R[:, 1:4] = np.concatenate([r.center for r in res]).reshape(-1, 3)
-        R[:, 4:7] = np.concatenate([r.normal for r in res]).reshape(-1, 3)
-        R[:, 7:] = [(r.size, r.l_r, r.l_c) for r in res]
+        R = np.empty((len(rows), 10))
+        R[:, 1:] = np.frombuffer(b"".join(rows), float).reshape(-1, 9)
+        cap = self.cfg.max_unit_gain
+        if len(events) == 1:
+            R[:, 0] = min(gain * events[0].amplitude, cap)
+        else:
+            R[:, 0] = [min(gain * e.amplitude, cap) for e in events for _ in e.resonators]
         return R
-
-    def _paths(self, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Gains and delays (N, C, J) of the gathered resonators (kernels.dipole_paths)."""
-        c = self.cfg
-        return dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], self.listeners, self._plane_pts, self._plane_nrm,
-                            c.reference_size, c.reference_distance, c.speed_of_sound)
 
     def _add_crumples(self, start: int, events: list) -> None:
         R = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
         if not len(R):
             return
-        g, t = self._paths(R)
-        level = R[:, 0] * np.abs(g).sum(axis=2).max(axis=1)
-        self._ends = self._ends[self._ends > start]
-        free = max(self.cfg.max_voices - len(self._ends), 0)
-        order = np.argsort(-level, kind="stable")[:free]
-        self.stats["dropped_units"] += len(R) - len(order)
-        if not len(order):
-            return
-        rows = self.bank.cell_rows("crumple", R[order, 8], R[order, 9])
-        variants = self.rng.integers(0, self._n_clips[rows])
-        ends = np.empty(len(order), np.int64)
-        for u, i in enumerate(order):
-            clip = self._clips[rows[u]][variants[u]]
-            d = (t[i] - t[i, :, 0].min()) * self.fs           # delays relative to the nearest direct path
-            n = len(clip) + int(d.max()) + 4
-            mix_unit(self._buf, self._reserve(start, n), clip, R[i, 0] / 32767.0, g[i], d)
-            ends[u] = start + n
-        self._ends = np.r_[self._ends, ends]
-        self.stats["units"] += len(order)
+        u01 = self.rng.random(len(R))
+        need = self._longest_clip + 64          # room for most units; crumple_frame says when not
+        while need:
+            col = self._reserve(start, need)
+            c = self.cfg
+            self._ends, admitted, need = crumple_frame(
+                R, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size, c.reference_distance,
+                c.speed_of_sound, float(self.fs), c.max_voices, self._ends, start, self._keys_c, self._first,
+                self._n_clips, self._clip_off, self._clip_len, u01, self._pool, self._buf[:self.channels], col)
+        self.stats["dropped_units"] += len(R) - admitted
+        self.stats["units"] += admitted
 
     def _reserve(self, start: int, n: int) -> int:
         """Column of sample ``start`` in the buffer, grown or compacted so n columns fit."""
         if start - self._buf_start > self._buf.shape[1] // 2:        # drop what is rendered
             cut = self.rendered - self._buf_start
-            self._buf = np.concatenate([self._buf[:, cut:], np.zeros((self.channels, cut))], axis=1)
+            self._buf = np.concatenate([self._buf[:, cut:], np.zeros((2 * self.channels, cut), np.float32)], axis=1)
             self._buf_start = self.rendered
         need = start - self._buf_start + n
         if need > self._buf.shape[1]:
             extra = max(need - self._buf.shape[1], self._buf.shape[1])
-            self._buf = np.concatenate([self._buf, np.zeros((self.channels, extra))], axis=1)
+            self._buf = np.concatenate([self._buf, np.zeros((2 * self.channels, extra), np.float32)], axis=1)
         return start - self._buf_start
 
     def _set_friction(self, start: int, events: list) -> None:
+        """Keep the frame's friction rows; their spectrum is made when a grain reads it."""
         R = self._gather(events, self.cfg.friction_gain / FRICTION_REF)
         entry = None
         if len(R):
-            g, t = self._paths(R)
-            w = R[:, 0] ** 2                                  # (gain ∝ sliding speed)², capped by _gather
-            keep = slice(None)
-            if len(R) > self.cfg.max_voices:
-                level = w * (g ** 2).sum(axis=2).max(axis=1)
-                keep = np.sort(np.argsort(-level, kind="stable")[: self.cfg.max_voices])
-                self.stats["dropped_units"] += len(R) - len(keep)
-            Rk = R[keep]
-            self.stats["units"] += len(Rk)
-            entry = _Friction(start, self.bank.cell_rows("friction", Rk[:, 8], Rk[:, 9]), w[keep], g[keep], t[keep])
+            kept = min(len(R), self.cfg.max_voices)
+            self.stats["dropped_units"] += len(R) - kept
+            self.stats["units"] += kept
+            entry = _Friction(start, R)
         if self._friction_starts and self._friction_starts[-1] == start:
             self.friction[-1] = entry
         else:
@@ -245,48 +243,46 @@ class AudioEngine:
     def render(self, n: int) -> np.ndarray:
         """The next n samples, (n, channels) float32, master gain applied."""
         a, b = self.rendered, self.rendered + n
-        out = np.zeros((self.channels, n))
-        c0 = a - self._buf_start
-        c1 = min(b - self._buf_start, self._buf.shape[1])
-        if c1 > c0:
-            out[:, : c1 - c0] += self._buf[:, c0:c1]
-            self._buf[:, c0:c1] = 0.0
-        self._mix_friction(out, a, b)
-        self._mix_tears(out, a, b)
+        self._add_grains(b)
+        c0 = self._reserve(a, n)
+        if self.tears:
+            self._mix_tears(self._buf[:self.channels, c0:c0 + n], a, b)
+        y, limited = take_block(self._buf, c0, n, self.channels, float(self.cfg.master_gain), self._env,
+                                LIMIT_THRESHOLD, self._release, bool(self.cfg.limiter))
+        self.stats["limited_samples"] += limited
         self.rendered = b
-        y = out.T * self.cfg.master_gain
-        if self.cfg.limiter:
-            self.stats["limited_samples"] += limit(y, self._env, LIMIT_THRESHOLD, self._release)
-        return y.astype(np.float32)
+        return y
 
     def _magnitude_at(self, sample: int):
         """√(friction power) (channels, bins) of the frame holding ``sample``, or None when silent."""
         if not self.friction:
             return None
-        i = max(int(np.searchsorted(self._friction_starts, max(sample, 0), side="right")) - 1, 0)
+        i = max(bisect_right(self._friction_starts, max(sample, 0)) - 1, 0)
         e = self.friction[i]
         if e is None:
             return None
         if e.magnitude is None:
-            e.magnitude = np.sqrt(friction_power(self._fspectra, e.keys, e.w, e.g, e.t, self.fs / self.M))
+            c = self.cfg
+            e.magnitude = friction_grain(e.rows, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size,
+                                         c.reference_distance, c.speed_of_sound, c.max_voices, self._keys_f,
+                                         self._fspectra, self.fs / self.M)
         return e.magnitude
 
-    def _mix_friction(self, out, a, b) -> None:
+    def _add_grains(self, b: int) -> None:
+        """Overlap-add into the buffer every friction grain that starts before sample b
+        (grain j spans j·hop … j·hop + M; its spectrum is the frame's at j·hop)."""
         hop, M = self.noise.hop, self.M
-        for j in range((a - M) // hop + 1, (b - 1) // hop + 1):
-            if j not in self._grains:
-                mag = self._magnitude_at(j * hop)
-                self._grains[j] = None if mag is None else self.noise.frame(j, mag)
-            grain = self._grains[j]
-            if grain is None:
+        while self._next_grain * hop < b:
+            j = self._next_grain
+            self._next_grain += 1
+            mag = self._magnitude_at(j * hop)
+            if mag is None:
                 continue
-            g0 = j * hop
-            s0, s1 = max(a, g0), min(b, g0 + M)
-            out[:, s0 - a:s1 - a] += grain[:, s0 - g0:s1 - g0]
-        # forget what no later block needs
-        for j in [j for j in self._grains if j * hop + M <= b]:
-            del self._grains[j]
-        first_needed = ((b - M) // hop + 1) * hop
+            skip = max(self.rendered - j * hop, 0)           # the part of grain −1 before sample 0
+            col = self._reserve(j * hop + skip, M - skip)
+            add_grain(self._buf[self.channels:], col, self.noise.raw(j, mag), self.noise.window, skip)
+        # forget the frames no later grain reads
+        first_needed = self._next_grain * hop
         while len(self._friction_starts) > 1 and self._friction_starts[1] <= first_needed:
             self._friction_starts.pop(0)
             self.friction.pop(0)

@@ -2,11 +2,14 @@
 
 * ``dipole_paths``: gains a³·cosθ/R and delays R/c of every resonator's
   direct dipole and its mirror images, at every listening position;
-* ``mix_unit``: one crumpling clip added into the output buffer as
+* ``mix_units``: a frame's crumpling clips added into the output buffer as
   Σ_j g_j·A(t − τ_j) (Eq. 4.11), fractional delays by 4-point Lagrange;
-* ``friction_power``: Σ_i w_i·S_i(ω)·|Σ_j g_ij e^{−iωτ_ij}|² (Eq. 4.12),
-  expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)), the cosines of
-  successive bins by rotating (cos kx, sin kx) by x (no cos per bin).
+* ``friction_magnitude``: √ of Σ_i w_i·S_i(ω)·|Σ_j g_ij e^{−iωτ_ij}|²
+  (Eq. 4.12), expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)), the
+  cosines of successive bins by rotating (cos kx, sin kx) by x (no cos per bin);
+* ``nearest_cells``: the bank cell of each resonator;
+* ``noise_spectrum``: a colored-noise frame's random-phase spectrum, phases
+  from a counter-based hash (any frame on its own, no generator state).
 """
 from __future__ import annotations
 
@@ -50,83 +53,205 @@ def dipole_paths(centers, normals, sizes, listeners, plane_pts, plane_nrms, ref_
     return g, t
 
 
+@numba.njit(cache=True)
+def _fir4_at(x, i, w0, w1, w2, w3):
+    """w0·x[i] + w1·x[i−1] + w2·x[i−2] + w3·x[i−3], x zero outside its range."""
+    L = x.shape[0]
+    acc = 0.0
+    if 0 <= i < L:
+        acc += w0 * x[i]
+    if 0 <= i - 1 < L:
+        acc += w1 * x[i - 1]
+    if 0 <= i - 2 < L:
+        acc += w2 * x[i - 2]
+    if 0 <= i - 3 < L:
+        acc += w3 * x[i - 3]
+    return acc
+
+
 @numba.njit(cache=True, fastmath=True)
-def _axpy_into(row, start, clip, a):
-    """row[start + n] += a·clip[n], skipping indices before 0 (one tap of a fractional delay)."""
-    n0 = max(0, -start)
-    dst = row[start + n0: start + clip.shape[0]]
-    src = clip[n0:]
-    for i in range(dst.shape[0]):        # plain indices: numba vectorises this loop
-        dst[i] += a * src[i]
+def _fir4_into(row, off, x, w0, w1, w2, w3):
+    """row[o] += Σ_q w_q·x[o − off − q] (q = 0…3) for o >= 0 (off >= −3): the four
+    Lagrange taps of one path in one pass. The bulk, where every tap is inside x,
+    runs over unit-stride views from 0 so that numba vectorises it."""
+    L = x.shape[0]
+    if L > 3:
+        r = row[off + 3: off + L]
+        b0, b1, b2, b3 = x[3:L], x[2:L - 1], x[1:L - 2], x[0:L - 3]
+        for i in range(r.shape[0]):
+            r[i] += w0 * b0[i] + w1 * b1[i] + w2 * b2[i] + w3 * b3[i]
+        edges = (max(0, off), off + 3, off + L, off + L + 3)
+    else:
+        edges = (max(0, off), off + L + 3, off + L + 3, off + L + 3)
+    for o in range(edges[0], edges[1]):
+        row[o] += _fir4_at(x, o - off, w0, w1, w2, w3)
+    for o in range(edges[2], edges[3]):
+        row[o] += _fir4_at(x, o - off, w0, w1, w2, w3)
+
+
+@numba.njit(cache=True, fastmath=True)
+def _axpy_into(row, off, x, a):
+    """row[off + m] += a·x[m] (off >= 0): a path on a whole-sample delay."""
+    dst = row[off: off + x.shape[0]]
+    for i in range(dst.shape[0]):
+        dst[i] += a * x[i]
 
 
 @numba.njit(cache=True)
-def mix_unit(buf, col0, clip, scale, g, d):
-    """buf[:, col0 + m] += Σ_j g[ch, j]·scale·clip(m − d[ch, j]) for an int16 clip;
-    d >= 0 in samples (4-point Lagrange taps at offsets k−1 … k+2, k = ⌊d⌋; one
-    tap when d is whole). Writes at most len(clip) + ⌊max d⌋ + 3 columns from col0."""
-    C, J = g.shape
-    for ch in range(C):
-        row = buf[ch]
-        for j in range(J):
-            k = int(np.floor(d[ch, j]))
-            f = d[ch, j] - k
-            w = (-f * (f - 1.0) * (f - 2.0) / 6.0, (f + 1.0) * (f - 1.0) * (f - 2.0) / 2.0,
-                 -(f + 1.0) * f * (f - 2.0) / 2.0, (f + 1.0) * f * (f - 1.0) / 6.0)
-            a = g[ch, j] * scale
-            for tap in range(4):
-                if w[tap] != 0.0:
-                    _axpy_into(row[col0:], k - 1 + tap, clip, w[tap] * a)
+def unit_extents(lens, t, fs):
+    """Columns each unit writes (U,): its clip (lens), its largest path delay after
+    its nearest direct path (t (U, C, J) s, ``fs`` Hz), and 3 taps."""
+    U, C, J = t.shape
+    out = np.empty(U, np.int64)
+    for u in range(U):
+        t0 = t[u, 0, 0]
+        for ch in range(C):
+            t0 = min(t0, t[u, ch, 0])
+        dmax = 0.0
+        for ch in range(C):
+            for j in range(J):
+                dmax = max(dmax, (t[u, ch, j] - t0) * fs)
+        out[u] = lens[u] + int(dmax) + 4
+    return out
+
+
+@numba.njit(cache=True, fastmath=True)
+def mix_units(buf, col0, pool, offs, lens, scales, g, t, fs):
+    """Mix a frame's crumpling units into ``buf`` (C, n), float32: unit u is the int16
+    clip pool[offs[u]: offs[u] + lens[u]] × scales[u], heard along each path j as
+    Σ_j g[u, ch, j]·clip(m − d_j) from column col0 (Eq. 4.11), d_j the path's
+    delay after the unit's nearest direct path in samples; a fractional delay
+    by 4-point Lagrange taps at k−1 … k+2, k = ⌊d⌋, a whole one by one tap."""
+    U = offs.shape[0]
+    C, J = g.shape[1], g.shape[2]
+    for u in range(U):
+        x = pool[offs[u]: offs[u] + lens[u]]
+        t0 = t[u, 0, 0]
+        for ch in range(C):
+            t0 = min(t0, t[u, ch, 0])
+        for ch in range(C):
+            row = buf[ch][col0:]
+            for j in range(J):
+                d = max((t[u, ch, j] - t0) * fs, 0.0)    # >= 0: t0 is the earliest direct path
+                k = int(np.floor(d))
+                f = d - k
+                a = g[u, ch, j] * scales[u]
+                if f == 0.0:
+                    _axpy_into(row, k, x, np.float32(a))
+                else:
+                    _fir4_into(row, k - 1, x,
+                               np.float32(a * -f * (f - 1.0) * (f - 2.0) / 6.0),
+                               np.float32(a * (f + 1.0) * (f - 1.0) * (f - 2.0) / 2.0),
+                               np.float32(a * -(f + 1.0) * f * (f - 2.0) / 2.0),
+                               np.float32(a * (f + 1.0) * f * (f - 1.0) / 6.0))
     return buf
 
 
-LANES = 8
+COMB_BLOCK = 32   # bins per block of the comb factor's two-level rotation
 
 
 @numba.njit(cache=True, fastmath=True)
-def _add_cosines(h, amp, x):
-    """h[k] += amp·cos(k·x) for every k: LANES interleaved rotations by LANES·x
-    (independent chains, so the loop vectorises; no cos per bin)."""
-    c = np.empty(LANES)
-    s = np.empty(LANES)
-    for r in range(LANES):
-        c[r] = np.cos(r * x)
-        s[r] = np.sin(r * x)
-    cl, sl = np.cos(LANES * x), np.sin(LANES * x)
-    for b in range(0, h.shape[0], LANES):
-        blk = h[b:b + LANES]
-        for r in range(LANES):
-            blk[r] += amp * c[r]
-            cn = c[r] * cl - s[r] * sl
-            s[r] = s[r] * cl + c[r] * sl
-            c[r] = cn
+def _add_comb(out, S, base_amp, amp, x):
+    """out[k] += S[k]·(base_amp + amp·cos(k·x)) for every bin k, without a cos per bin:
+    cos((b + r)x) = cos(bx)cos(rx) − sin(bx)sin(rx) with r < COMB_BLOCK from one
+    short rotation chain and b = 0, COMB_BLOCK, … from another; the pass over
+    the bins has no loop-carried dependency, so numba vectorises it."""
+    F = out.shape[0]
+    cr = np.empty(COMB_BLOCK)
+    sr = np.empty(COMB_BLOCK)
+    c1, s1 = np.cos(x), np.sin(x)
+    c, s = 1.0, 0.0
+    for r in range(COMB_BLOCK):
+        cr[r] = amp * c
+        sr[r] = amp * s
+        c, s = c * c1 - s * s1, s * c1 + c * s1
+    cb, sb = 1.0, 0.0                     # (c, s) is now the rotation by COMB_BLOCK·x
+    for base in range(0, F, COMB_BLOCK):
+        ob = out[base: base + COMB_BLOCK]
+        Sb = S[base: base + COMB_BLOCK]
+        for r in range(ob.shape[0]):
+            ob[r] += Sb[r] * (base_amp + cb * cr[r] - sb * sr[r])
+        cb, sb = cb * c - sb * s, sb * c + cb * s
 
 
 @numba.njit(cache=True, fastmath=True)
-def _add_product(dst, a, b):
-    for k in range(dst.shape[0]):
-        dst[k] += a[k] * b[k]
-
-
-@numba.njit(cache=True)
-def friction_power(spectra, keys, w, g, t, df):
-    """(C, F) power: Σ_i w_i·spectra[keys_i]·|Σ_j g_ij e^{−iωτ_ij}|², ω = 2π·k·df."""
+def friction_magnitude(spectra, keys, w, g, t, df):
+    """(C, F) amplitude √P of the friction power
+    P = Σ_i w_i·spectra[keys_i]·|Σ_j g_ij e^{−iωτ_ij}|², ω = 2π·k·df (Eq. 4.12),
+    |·|² expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)): one fused
+    pass over the bins per resonator and pair of paths (_add_comb)."""
     N, C, J = g.shape
     F = spectra.shape[1]
     out = np.zeros((C, F))
-    h = np.empty(((F + LANES - 1) // LANES) * LANES)
     for ch in range(C):
+        o = out[ch]
         for i in range(N):
             b = 0.0
             for j in range(J):
                 b += g[i, ch, j] * g[i, ch, j]
-            h[:] = w[i] * b
+            S = spectra[keys[i]]
+            if J == 1:
+                _add_comb(o, S, w[i] * b, 0.0, 0.0)
             for j in range(J):
                 for l in range(j + 1, J):
-                    _add_cosines(h, 2.0 * w[i] * g[i, ch, j] * g[i, ch, l],
-                                 2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l]))
-            _add_product(out[ch], spectra[keys[i]], h[:F])
+                    _add_comb(o, S, w[i] * b if (j == 0 and l == 1) else 0.0,
+                              2.0 * w[i] * g[i, ch, j] * g[i, ch, l], 2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l]))
+        for f in range(F):
+            o[f] = np.sqrt(max(o[f], 0.0))
     return out
+
+
+@numba.njit(cache=True)
+def friction_power(spectra, keys, w, g, t, df):
+    """(C, F) power of ``friction_magnitude`` (the square of it)."""
+    m = friction_magnitude(spectra, keys, w, g, t, df)
+    return m * m
+
+
+@numba.njit(cache=True)
+def nearest_cells(keys, l_r, l_c):
+    """Row of each resonator (metres) in a table whose row 0 is the constrained
+    cell and rows 1… are ``keys`` (K, 2) in cm: 0 when l_c <= 0, else 1 + the
+    nearest key."""
+    out = np.zeros(l_r.shape[0], np.int64)
+    for i in range(l_r.shape[0]):
+        if l_c[i] <= 0.0 or keys.shape[0] == 0:
+            continue
+        best, arg = np.inf, 0
+        a, b = 100.0 * l_r[i], 100.0 * l_c[i]
+        for k in range(keys.shape[0]):
+            d = (keys[k, 0] - a) ** 2 + (keys[k, 1] - b) ** 2
+            if d < best:
+                best, arg = d, k
+        out[i] = 1 + arg
+    return out
+
+
+@numba.njit(cache=True)
+def _mix64(z):
+    """splitmix64's finaliser: a well-mixed 64-bit word from a counter."""
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@numba.njit(cache=True)
+def noise_spectrum(out, magnitude, scale, key, phasors):
+    """out (C, F) = scale·magnitude·e^{iφ_k}, φ_k uniform on the circle of ``phasors``
+    (a power-of-two table) from hash(key, k), the same for every channel (one
+    source, several ears); no DC, and a real Nyquist bin of random sign."""
+    C, F = magnitude.shape
+    shift = np.uint64(64 - int(np.log2(phasors.shape[0])))
+    base = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
+    for k in range(F):
+        h = _mix64(base + np.uint64(k) * np.uint64(0xD1B54A32D192ED03))
+        p = phasors[int(h >> shift)]
+        if k == 0:
+            p = 0j
+        elif k == F - 1:
+            p = 1.0 + 0j if (h & np.uint64(1)) else -1.0 + 0j
+        for ch in range(C):
+            out[ch, k] = scale * magnitude[ch, k] * p
 
 
 @numba.njit(cache=True)

@@ -34,6 +34,16 @@ class Resonator:
     size: float                # m, a
     triangles: np.ndarray      # S_P triangles of the resonator
 
+    def __post_init__(self) -> None:
+        # The engine reads a frame's resonators as rows of one array, joined from these bytes
+        # (72: centre, normal, size, l_r, l_c as float64). A resonator is a value, built once
+        # per frame, so its row is made here; not a dataclass field.
+        row = np.empty(9)
+        row[:3] = self.center
+        row[3:6] = self.normal
+        row[6:] = (self.size, self.l_r, self.l_c)
+        self.packed = row.tobytes()
+
     @property
     def constrained(self) -> bool:
         return self.l_c <= 0.0

@@ -1,0 +1,132 @@
+"""numba kernels that do one audio-engine step in one call (engine.py drives them).
+
+Each replaces a dozen small numpy operations whose call overhead, at 60
+frames and 43 blocks a second, cost more than the arithmetic:
+
+* ``crumple_frame``: a frame's crumpling units: dipole paths, voice
+  admission (loudest path gain first, stable), bank cell, variant, mixing;
+* ``friction_grain``: a frame's friction spectrum: paths, the loudest
+  ``max_voices`` resonators kept (in their order), bank cells, weights
+  (gain²), the power summed (Eq. 4.12);
+* ``add_grain``: a windowed friction grain overlap-added into the buffer;
+* ``take_block``: a block out of the buffer (units + grains), master gain,
+  peak limiter, the buffer's columns cleared.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from paper_ros.sound.kernels import dipole_paths, friction_magnitude, mix_units, nearest_cells, unit_extents
+
+
+@numba.njit(cache=True)
+def _loudest(level, n):
+    """Indices of the n largest levels, loudest first, ties in input order."""
+    return np.argsort(-level, kind="mergesort")[:n]
+
+
+@numba.njit(cache=True)
+def crumple_frame(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs, max_voices, ends, start,
+                  keys, first, n_clips, clip_off, clip_len, u01, pool, buf, col):
+    """Admit and mix a frame's crumpling units (R: engine._gather rows) starting at
+    stream sample ``start``, column ``col`` of ``buf`` (C, n) float32. ``ends``: end
+    samples of the units admitted before; a voice is free when its unit ended by
+    ``start``. ``u01`` (N,) uniform draws pick the variants. Returns (the ends
+    still sounding and those of the units admitted, admitted, needed): when
+    ``needed`` > 0 nothing was mixed, the buffer must hold ``needed`` columns from
+    ``col`` (and ends is returned unchanged)."""
+    N = R.shape[0]
+    live = ends[ends > start]
+    free = max_voices - live.shape[0]
+    g, t = dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
+    if N > free:
+        level = np.empty(N)
+        for i in range(N):
+            m = 0.0
+            for ch in range(g.shape[1]):
+                s = 0.0
+                for j in range(g.shape[2]):
+                    s += abs(g[i, ch, j])
+                m = max(m, s)
+            level[i] = R[i, 0] * m
+        order = _loudest(level, max(free, 0))
+    else:
+        order = np.arange(N)
+    U = order.shape[0]
+    rows = nearest_cells(keys, R[order, 8], R[order, 9])
+    ids = np.empty(U, np.int64)
+    for u in range(U):
+        ids[u] = first[rows[u]] + min(int(u01[u] * n_clips[rows[u]]), n_clips[rows[u]] - 1)
+    lens = clip_len[ids]
+    go, to = g[order], t[order]
+    extents = unit_extents(lens, to, fs)
+    need = col + (extents.max() if U else 0)
+    if need > buf.shape[1]:
+        return ends, 0, need - col
+    mix_units(buf, col, pool, clip_off[ids], lens, R[order, 0] / 32767.0, go, to, fs)
+    return np.concatenate((live, start + extents)), U, 0
+
+
+@numba.njit(cache=True)
+def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df):
+    """Amplitude spectrum (C, F) of one frame's friction (R: engine._gather rows):
+    paths, the ``max_voices`` loudest resonators kept, bank cells, weights gain²,
+    then kernels.friction_magnitude. Made only for frames a grain reads."""
+    N = R.shape[0]
+    g, t = dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
+    w = R[:, 0] * R[:, 0]
+    if N > max_voices:
+        level = np.empty(N)
+        for i in range(N):
+            m = 0.0
+            for ch in range(g.shape[1]):
+                s = 0.0
+                for j in range(g.shape[2]):
+                    s += g[i, ch, j] * g[i, ch, j]
+                m = max(m, s)
+            level[i] = w[i] * m
+        keep = np.sort(_loudest(level, max_voices))
+        g, t, w, R = g[keep], t[keep], w[keep], R[keep]
+    cells = nearest_cells(keys, R[:, 8].copy(), R[:, 9].copy())
+    return friction_magnitude(spectra, cells, w, g, t, df)
+
+
+@numba.njit(cache=True, fastmath=True)
+def add_grain(buf, col, raw, window, skip):
+    """buf[ch, col + m − skip] += raw[ch, m]·window[m] for m >= skip (raw: an unwindowed
+    iFFT frame (C, M), buf the C rows of the friction grains)."""
+    C, M = raw.shape
+    for ch in range(C):
+        dst = buf[ch][col: col + M - skip]
+        src = raw[ch][skip:]
+        win = window[skip:]
+        for m in range(dst.shape[0]):
+            dst[m] += src[m] * win[m]
+
+
+@numba.njit(cache=True)
+def take_block(buf, c0, n, C, gain, env, threshold, release, limiter):
+    """The block buf[:C] + buf[C:2C] at columns c0 … c0+n−1 as (n, C) float32, × gain,
+    through the peak limiter (kernels.limit: envelope jumps to a peak, decays by
+    ``release`` a sample, gain min(1, threshold/envelope)) when ``limiter``;
+    the columns are cleared. Returns (block, samples whose gain was < 1)."""
+    y = np.empty((n, C), np.float32)
+    e = env[0]
+    limited = 0
+    for i in range(n):
+        peak = 0.0
+        for ch in range(C):
+            v = np.float32((buf[ch, c0 + i] + buf[C + ch, c0 + i]) * gain)
+            y[i, ch] = v
+            buf[ch, c0 + i] = 0.0
+            buf[C + ch, c0 + i] = 0.0
+            peak = max(peak, abs(v))
+        if limiter:
+            e = max(peak, e * release)
+            if e > threshold:
+                limited += 1
+                for ch in range(C):
+                    y[i, ch] = np.float32(y[i, ch] * (threshold / e))
+    env[0] = e
+    return y, limited
