@@ -52,15 +52,18 @@ def synth(n_live: int, channels: int, seconds: float) -> dict:
     eng = AudioEngine(cfg)
     rng = np.random.default_rng(1)
     pool = resonators(n_live, rng)
+    # The engine's work starts at add_frame: the events are built once (they are values the
+    # engine never changes) and a unit that ended is re-triggered with the same event.
+    crumples = [Event(CRUMPLE, 0.002, r.center, np.zeros(0, int), resonators=[r]) for r in pool]
+    friction = Event(FRICTION, 0.05, pool[0].center, np.zeros(0, int), resonators=pool)
     chunk = cfg.chunk_size
     pending, latency, live = [], [], []
     frames = int(seconds / DT)
     t0 = time.perf_counter()
     for k in range(frames):
         sounding = eng.sounding(eng.known)          # frames follow each other: this one starts where events end
-        new = [Event(CRUMPLE, 0.002, r.center, np.zeros(0, int), resonators=[r])
-               for r in pool[: max(n_live - sounding, 0)]]
-        events = new + [Event(FRICTION, 0.05, pool[0].center, np.zeros(0, int), resonators=pool)]
+        new = crumples[: max(n_live - sounding, 0)]
+        events = new + [friction]
         start = eng.add_frame(k, DT, events)
         live.append(sounding + len(new))
         if new:

@@ -19,7 +19,7 @@ import pyfftw
 from paper_ros.sound.kernels import noise_spectrum
 
 STREAM_FRICTION = 1   # hash stream tag of the friction phases
-_PHASORS = np.exp(2j * np.pi * (np.arange(1 << 12) + 0.5) / (1 << 12) - 1j * np.pi)   # e^{iω}, ω ∈ (−π, π), 64 KB
+PHASORS = np.exp(2j * np.pi * (np.arange(1 << 12) + 0.5) / (1 << 12) - 1j * np.pi)   # e^{iω}, ω ∈ (−π, π), 64 KB
 
 
 class ColoredNoise:
@@ -37,15 +37,31 @@ class ColoredNoise:
     def phases(self, j: int) -> np.ndarray:
         """Unit phasors of frame j (bins,), the same for every channel (one source, several ears)."""
         out = np.empty((1, self.M // 2 + 1), complex)
-        noise_spectrum(out, np.ones((1, self.M // 2 + 1)), 1.0, self.key(j), _PHASORS)
+        noise_spectrum(out, np.ones((1, self.M // 2 + 1)), 1.0, self.key(j), PHASORS)
         return out[0]
+
+    @property
+    def spectrum(self) -> np.ndarray:
+        """The iFFT's input (channels, bins) complex: write a frame's spectrum here, then ``transform``
+        (which destroys it: a complex-to-real FFTW plan works in its input)."""
+        return self._ifft.input_array
+
+    @property
+    def scale(self) -> float:
+        """√M/M: the √(M·S) of the module doc, over the M that the unnormalised FFTW inverse multiplies by."""
+        return float(1.0 / np.sqrt(self.M))
+
+    def transform(self) -> np.ndarray:
+        """irfft of ``spectrum`` (channels, M): the iFFT's own output array, valid until the next call."""
+        self._ifft.execute()
+        return self._ifft.output_array
 
     def raw(self, j: int, magnitude: np.ndarray) -> np.ndarray:
         """Frame j (channels, M) before the window, for the amplitude spectrum √S
         (channels, bins): the iFFT's own output array, valid until the next call."""
-        noise_spectrum(self._in, np.ascontiguousarray(magnitude, float).reshape(self.channels, -1),
-                       np.sqrt(self.M), self.key(j), _PHASORS)
-        return self._ifft()
+        noise_spectrum(self.spectrum, np.ascontiguousarray(magnitude, float).reshape(self.channels, -1),
+                       self.scale, self.key(j), PHASORS)
+        return self.transform()
 
     def frame(self, j: int, magnitude: np.ndarray) -> np.ndarray:
         """Windowed frame j (channels, M) for the amplitude spectrum √S (channels, bins)."""

@@ -29,13 +29,14 @@ Friction keeps the ``max_voices`` loudest resonators of a frame the same way.
 """
 from __future__ import annotations
 
+import math
 from bisect import bisect_right
 from dataclasses import dataclass
 
 import numpy as np
 
 from paper_ros.sound.bank import SoundBank
-from paper_ros.sound.colored_noise import ColoredNoise
+from paper_ros.sound.colored_noise import PHASORS, ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
 from paper_ros.sound.frame_kernels import add_grain, crumple_frame, friction_grain, take_block
@@ -48,6 +49,7 @@ MAX_GAP = 1.0          # s: a longer jump in the frame count is not filled with 
 MAX_PITCH = 16.0       # the tear crackle's speed-up (and gain) saturates here
 LIMIT_THRESHOLD = 0.9  # the mix's peak limiter (cfg.limiter) holds samples under this
 LIMIT_RELEASE = 0.05   # s, its release time
+UNIFORM_BLOCK = 4096   # uniform draws made at a time for the variant choice
 TEAR_LEVEL = 0.005     # RMS of the tear crackle at tear_ref_speed, 1 m away (its bursts peak ~20× higher)
 
 
@@ -80,13 +82,14 @@ class AudioEngine:
                              f"the engine {self.fs} Hz / M={self.M}")
         self.channels = cfg.channels
         self.rng = np.random.default_rng([cfg.seed, 0])         # unit choice (variants)
+        self._u01, self._u01_next = np.zeros(0), 0
         self.listeners = ears(cfg.listener, cfg.listener_right, cfg.channels, cfg.ear_distance)
         planes = planes_of(cfg.table_reflection, cfg.table_height, cfg.walls)
         self._plane_pts = np.array([p for p, _ in planes], float).reshape(-1, 3)
         self._plane_nrm = np.array([n for _, n in planes], float).reshape(-1, 3)
         self.planes = planes
         self.freqs = np.arange(self.M // 2 + 1) * self.fs / self.M
-        self._fspectra = np.array([self.bank.friction[k] for k in self.bank.cell_list("friction")], float)
+        self._fspectra = np.array([self.bank.friction[k] for k in self.bank.cell_list("friction")], np.float32)  # half the cache
         # Every clip in one int16 pool (mix_units reads them by offset): cell row r holds
         # variants _first[r] … _first[r] + _n_clips[r] − 1.
         cells = [self.bank.crumple[k] for k in self.bank.cell_list("crumple")]
@@ -129,7 +132,7 @@ class AudioEngine:
     def add_frame(self, frame: int, frame_dt: float, events: list) -> int:
         """The events of simulation frame ``frame`` (lasting ``frame_dt`` s).
         Returns the stream sample where they start (after any late or jump shift)."""
-        if not (np.isfinite(frame_dt) and 0 < frame_dt <= 1.0):
+        if not (math.isfinite(frame_dt) and 0 < frame_dt <= 1.0):
             raise ValueError(f"frame_dt must be in (0, 1] s, got {frame_dt!r}")
         if self._origin is None:
             self._origin = frame
@@ -181,7 +184,7 @@ class AudioEngine:
         R = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
         if not len(R):
             return
-        u01 = self.rng.random(len(R))
+        u01 = self._uniforms(len(R))
         need = self._longest_clip + 64          # room for most units; crumple_frame says when not
         while need:
             col = self._reserve(start, need)
@@ -192,6 +195,14 @@ class AudioEngine:
                 self._n_clips, self._clip_off, self._clip_len, u01, self._pool, self._buf[:self.channels], col)
         self.stats["dropped_units"] += len(R) - admitted
         self.stats["units"] += admitted
+
+    def _uniforms(self, n: int) -> np.ndarray:
+        """The next n uniform draws of the engine's generator (drawn UNIFORM_BLOCK at a time)."""
+        if self._u01_next + n > len(self._u01):
+            self._u01 = np.concatenate((self._u01[self._u01_next:], self.rng.random(max(UNIFORM_BLOCK, n))))
+            self._u01_next = 0
+        self._u01_next += n
+        return self._u01[self._u01_next - n: self._u01_next]
 
     def _reserve(self, start: int, n: int) -> int:
         """Column of sample ``start`` in the buffer, grown or compacted so n columns fit."""
@@ -253,20 +264,23 @@ class AudioEngine:
         self.rendered = b
         return y
 
-    def _magnitude_at(self, sample: int):
-        """√(friction power) (channels, bins) of the frame holding ``sample``, or None when silent."""
+    def _grain(self, j: int):
+        """Friction grain j before its window (channels, M), or None when silent: the
+        spectrum of the frame holding sample j·hop (made once per frame), random phases, iFFT."""
         if not self.friction:
             return None
-        i = max(bisect_right(self._friction_starts, max(sample, 0)) - 1, 0)
+        i = max(bisect_right(self._friction_starts, max(j * self.noise.hop, 0)) - 1, 0)
         e = self.friction[i]
         if e is None:
             return None
-        if e.magnitude is None:
-            c = self.cfg
-            e.magnitude = friction_grain(e.rows, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size,
-                                         c.reference_distance, c.speed_of_sound, c.max_voices, self._keys_f,
-                                         self._fspectra, self.fs / self.M)
-        return e.magnitude
+        if e.magnitude is not None:
+            return self.noise.raw(j, e.magnitude)
+        c = self.cfg
+        e.magnitude = friction_grain(e.rows, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size,
+                                     c.reference_distance, c.speed_of_sound, c.max_voices, self._keys_f,
+                                     self._fspectra, self.fs / self.M, self.noise.spectrum, self.noise.scale,
+                                     self.noise.key(j), PHASORS)
+        return self.noise.transform()
 
     def _add_grains(self, b: int) -> None:
         """Overlap-add into the buffer every friction grain that starts before sample b
@@ -275,12 +289,12 @@ class AudioEngine:
         while self._next_grain * hop < b:
             j = self._next_grain
             self._next_grain += 1
-            mag = self._magnitude_at(j * hop)
-            if mag is None:
+            raw = self._grain(j)
+            if raw is None:
                 continue
             skip = max(self.rendered - j * hop, 0)           # the part of grain −1 before sample 0
             col = self._reserve(j * hop + skip, M - skip)
-            add_grain(self._buf[self.channels:], col, self.noise.raw(j, mag), self.noise.window, skip)
+            add_grain(self._buf[self.channels:], col, raw, self.noise.window, skip)
         # forget the frames no later grain reads
         first_needed = self._next_grain * hop
         while len(self._friction_starts) > 1 and self._friction_starts[1] <= first_needed:

@@ -17,7 +17,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from paper_ros.sound.kernels import dipole_paths, friction_magnitude, mix_units, nearest_cells, unit_extents
+from paper_ros.sound.kernels import (dipole_paths, friction_magnitude, limit, mix_units, nearest_cells,
+                                     noise_spectrum, unit_extents)
 
 
 @numba.njit(cache=True)
@@ -69,10 +70,13 @@ def crumple_frame(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs,
 
 
 @numba.njit(cache=True)
-def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df):
+def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df,
+                   spectrum, scale, key, phasors):
     """Amplitude spectrum (C, F) of one frame's friction (R: engine._gather rows):
     paths, the ``max_voices`` loudest resonators kept, bank cells, weights gain²,
-    then kernels.friction_magnitude. Made only for frames a grain reads."""
+    then kernels.friction_magnitude; made only for frames a grain reads. The
+    grain's random-phase spectrum (kernels.noise_spectrum with ``scale``, ``key``,
+    ``phasors``) is written into ``spectrum`` (C, F) complex, ready for the iFFT."""
     N = R.shape[0]
     g, t = dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
     w = R[:, 0] * R[:, 0]
@@ -89,7 +93,9 @@ def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, ma
         keep = np.sort(_loudest(level, max_voices))
         g, t, w, R = g[keep], t[keep], w[keep], R[keep]
     cells = nearest_cells(keys, R[:, 8].copy(), R[:, 9].copy())
-    return friction_magnitude(spectra, cells, w, g, t, df)
+    mag = friction_magnitude(spectra, cells, w, g, t, df)
+    noise_spectrum(spectrum, mag, scale, key, phasors)
+    return mag
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -105,6 +111,19 @@ def add_grain(buf, col, raw, window, skip):
             dst[m] += src[m] * win[m]
 
 
+@numba.njit(cache=True, fastmath=True)
+def _sum_rows(y, buf, c0, C, gain):
+    """y[i, ch] = (buf[ch, c0 + i] + buf[C + ch, c0 + i])·gain; those columns cleared."""
+    n = y.shape[0]
+    for ch in range(C):
+        u = buf[ch][c0: c0 + n]
+        f = buf[C + ch][c0: c0 + n]
+        for i in range(n):
+            y[i, ch] = (u[i] + f[i]) * gain
+            u[i] = 0.0
+            f[i] = 0.0
+
+
 @numba.njit(cache=True)
 def take_block(buf, c0, n, C, gain, env, threshold, release, limiter):
     """The block buf[:C] + buf[C:2C] at columns c0 … c0+n−1 as (n, C) float32, × gain,
@@ -112,21 +131,6 @@ def take_block(buf, c0, n, C, gain, env, threshold, release, limiter):
     ``release`` a sample, gain min(1, threshold/envelope)) when ``limiter``;
     the columns are cleared. Returns (block, samples whose gain was < 1)."""
     y = np.empty((n, C), np.float32)
-    e = env[0]
-    limited = 0
-    for i in range(n):
-        peak = 0.0
-        for ch in range(C):
-            v = np.float32((buf[ch, c0 + i] + buf[C + ch, c0 + i]) * gain)
-            y[i, ch] = v
-            buf[ch, c0 + i] = 0.0
-            buf[C + ch, c0 + i] = 0.0
-            peak = max(peak, abs(v))
-        if limiter:
-            e = max(peak, e * release)
-            if e > threshold:
-                limited += 1
-                for ch in range(C):
-                    y[i, ch] = np.float32(y[i, ch] * (threshold / e))
-    env[0] = e
+    _sum_rows(y, buf, c0, C, np.float32(gain))
+    limited = limit(y, env, threshold, release) if limiter else 0
     return y, limited

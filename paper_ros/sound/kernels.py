@@ -155,10 +155,12 @@ def _add_comb(out, S, base_amp, amp, x):
     """out[k] += S[k]·(base_amp + amp·cos(k·x)) for every bin k, without a cos per bin:
     cos((b + r)x) = cos(bx)cos(rx) − sin(bx)sin(rx) with r < COMB_BLOCK from one
     short rotation chain and b = 0, COMB_BLOCK, … from another; the pass over
-    the bins has no loop-carried dependency, so numba vectorises it."""
+    the bins has no loop-carried dependency, so numba vectorises it. The pass
+    runs in out's precision (float32 in the engine: twice the lanes)."""
     F = out.shape[0]
-    cr = np.empty(COMB_BLOCK)
-    sr = np.empty(COMB_BLOCK)
+    cr = np.empty(COMB_BLOCK, out.dtype)
+    sr = np.empty(COMB_BLOCK, out.dtype)
+    k = np.empty(3, out.dtype)            # the block's scalars, in out's precision
     c1, s1 = np.cos(x), np.sin(x)
     c, s = 1.0, 0.0
     for r in range(COMB_BLOCK):
@@ -166,11 +168,14 @@ def _add_comb(out, S, base_amp, amp, x):
         sr[r] = amp * s
         c, s = c * c1 - s * s1, s * c1 + c * s1
     cb, sb = 1.0, 0.0                     # (c, s) is now the rotation by COMB_BLOCK·x
+    k[0] = base_amp
     for base in range(0, F, COMB_BLOCK):
         ob = out[base: base + COMB_BLOCK]
         Sb = S[base: base + COMB_BLOCK]
+        k[1], k[2] = cb, sb
+        a0, kc, ks = k[0], k[1], k[2]
         for r in range(ob.shape[0]):
-            ob[r] += Sb[r] * (base_amp + cb * cr[r] - sb * sr[r])
+            ob[r] += Sb[r] * (a0 + kc * cr[r] - ks * sr[r])
         cb, sb = cb * c - sb * s, sb * c + cb * s
 
 
@@ -179,12 +184,14 @@ def friction_magnitude(spectra, keys, w, g, t, df):
     """(C, F) amplitude √P of the friction power
     P = Σ_i w_i·spectra[keys_i]·|Σ_j g_ij e^{−iωτ_ij}|², ω = 2π·k·df (Eq. 4.12),
     |·|² expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)): one fused
-    pass over the bins per resonator and pair of paths (_add_comb)."""
+    pass over the bins per resonator and pair of paths (_add_comb), in the
+    spectra's precision; the amplitude is float64."""
     N, C, J = g.shape
     F = spectra.shape[1]
-    out = np.zeros((C, F))
+    acc = np.zeros((C, F), spectra.dtype)
+    out = np.empty((C, F))
     for ch in range(C):
-        o = out[ch]
+        o = acc[ch]
         for i in range(N):
             b = 0.0
             for j in range(J):
@@ -197,7 +204,7 @@ def friction_magnitude(spectra, keys, w, g, t, df):
                     _add_comb(o, S, w[i] * b if (j == 0 and l == 1) else 0.0,
                               2.0 * w[i] * g[i, ch, j] * g[i, ch, l], 2.0 * np.pi * df * (t[i, ch, j] - t[i, ch, l]))
         for f in range(F):
-            o[f] = np.sqrt(max(o[f], 0.0))
+            out[ch, f] = np.sqrt(max(o[f], 0.0))
     return out
 
 
