@@ -12,7 +12,7 @@
 * ``detect``: per-frame cost of the event detection and resonators in the
   simulation node (``detect_ms`` median/p95) on thesis scenarios.
 
-    .venv/bin/python bench/audio.py [--seconds 10]
+    .venv/bin/python bench/audio.py [--seconds 10] [--repeats 5] [--skip-detection]
 """
 from __future__ import annotations
 
@@ -81,6 +81,15 @@ def synth(n_live: int, channels: int, seconds: float) -> dict:
             "dropped_units": eng.stats["dropped_units"]}
 
 
+def repeated(n_live: int, channels: int, seconds: float, repeats: int) -> dict:
+    """``synth`` run ``repeats`` times: the median run, with every run's realtime factor
+    (this VM's speed varies by up to 3× from one minute to the next)."""
+    runs = sorted((synth(n_live, channels, seconds) for _ in range(repeats)), key=lambda r: r["realtime_factor"])
+    out = dict(runs[len(runs) // 2])
+    out["realtime_factor_runs"] = [round(r["realtime_factor"], 1) for r in runs]
+    return out
+
+
 def detection(name: str) -> dict:
     from paper_ros.core_run import run_scenario
     from paper_ros.sound.frame_events import SoundEventSource
@@ -103,18 +112,24 @@ def detection(name: str) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seconds", type=float, default=10.0, help="audio per configuration (default 10 s)")
+    ap.add_argument("--seconds", type=float, default=10.0, help="audio per configuration run (default 10 s)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="runs per configuration; the median run is reported, with the spread (default 5)")
+    ap.add_argument("--skip-detection", action="store_true", help="synthesis and bank only")
     args = ap.parse_args()
+    if args.repeats < 1 or args.seconds <= 0:
+        ap.error("--repeats must be >= 1 and --seconds > 0")
     core = pin_to_one_core()
     t = time.perf_counter()
     bank = default_bank(44100, 2048)
     build_s = time.perf_counter() - t
     for ch in (1, 2):                         # warm up (numba specialisations, FFTW plans, caches)
         synth(5, ch, 1.0)
-    results = [synth(n, ch, args.seconds) for n in (1, 10, 50) for ch in (1, 2)]
+    results = [repeated(n, ch, args.seconds, args.repeats) for n in (1, 10, 50) for ch in (1, 2)]
     results.append({"scenario": "default_bank", "bank_mb": bank.memory_bytes() / 1e6, "build_seconds": build_s,
                     "clips": sum(len(v) for v in bank.crumple.values()), "spectra": len(bank.friction)})
-    results += [detection(n) for n in ("first_sharp_feature", "cylinder_bend", "progressive_crumple")]
+    if not args.skip_detection:
+        results += [detection(n) for n in ("first_sharp_feature", "cylinder_bend", "progressive_crumple")]
     for r in results:
         print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in r.items()}, file=sys.stderr)
     print(json.dumps({"bench": "audio", "machine": machine(core), "results": results}))

@@ -26,6 +26,13 @@ loudest first while voices are free; the others are dropped
 (``stats['dropped_units']``). A sounding unit is never cut (no click): it is
 mixed, whole and spatialized, into the output buffer when it starts.
 Friction keeps the ``max_voices`` loudest resonators of a frame the same way.
+
+Layout (for speed; frame_kernels.py does each step in one numba call): one
+float32 buffer, rows 0…C−1 the crumpling units (mixed when they start),
+rows C…2C−1 the friction grains (overlap-added when a block first reaches
+them; a frame's friction spectrum is made only if a grain reads it). A
+block is the sum of the two, taken and cleared. Resonators arrive as packed
+rows (Resonator.packed), joined into one array per frame.
 """
 from __future__ import annotations
 

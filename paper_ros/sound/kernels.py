@@ -147,28 +147,38 @@ def mix_units(buf, col0, pool, offs, lens, scales, g, t, fs):
     return buf
 
 
-COMB_BLOCK = 32   # bins per block of the comb factor's two-level rotation
+COMB_BLOCK = 64   # bins per block of the comb factor's two-level rotation (a power of two)
 
 
 @numba.njit(cache=True, fastmath=True)
 def _add_comb(out, S, base_amp, amp, x):
     """out[k] += S[k]·(base_amp + amp·cos(k·x)) for every bin k, without a cos per bin:
-    cos((b + r)x) = cos(bx)cos(rx) − sin(bx)sin(rx) with r < COMB_BLOCK from one
-    short rotation chain and b = 0, COMB_BLOCK, … from another; the pass over
-    the bins has no loop-carried dependency, so numba vectorises it. The pass
-    runs in out's precision (float32 in the engine: twice the lanes)."""
+    cos((b + r)x) = cos(bx)cos(rx) − sin(bx)sin(rx) with r < COMB_BLOCK from a table
+    built by doubling (rows r < n rotated by n·x give rows n … 2n−1, each step a
+    vectorised loop) and b = 0, COMB_BLOCK, … from a rotation chain; the pass over
+    the bins has no loop-carried dependency, so numba vectorises it. The pass runs
+    in out's precision (float32 in the engine: twice the lanes)."""
     F = out.shape[0]
+    c = np.empty(COMB_BLOCK)
+    s = np.empty(COMB_BLOCK)
+    c[0], s[0] = 1.0, 0.0
+    cn, sn = np.cos(x), np.sin(x)
+    n = 1
+    while n < COMB_BLOCK:                 # (cn, sn) is the rotation by n·x
+        lo_c, lo_s, hi_c, hi_s = c[:n], s[:n], c[n:2 * n], s[n:2 * n]
+        for r in range(n):
+            hi_c[r] = lo_c[r] * cn - lo_s[r] * sn
+            hi_s[r] = lo_s[r] * cn + lo_c[r] * sn
+        cn, sn = cn * cn - sn * sn, 2.0 * sn * cn
+        n *= 2
     cr = np.empty(COMB_BLOCK, out.dtype)
     sr = np.empty(COMB_BLOCK, out.dtype)
-    k = np.empty(3, out.dtype)            # the block's scalars, in out's precision
-    c1, s1 = np.cos(x), np.sin(x)
-    c, s = 1.0, 0.0
     for r in range(COMB_BLOCK):
-        cr[r] = amp * c
-        sr[r] = amp * s
-        c, s = c * c1 - s * s1, s * c1 + c * s1
-    cb, sb = 1.0, 0.0                     # (c, s) is now the rotation by COMB_BLOCK·x
+        cr[r] = amp * c[r]
+        sr[r] = amp * s[r]
+    k = np.empty(3, out.dtype)            # the block's scalars, in out's precision
     k[0] = base_amp
+    cb, sb = 1.0, 0.0                     # (cn, sn) is now the rotation by COMB_BLOCK·x
     for base in range(0, F, COMB_BLOCK):
         ob = out[base: base + COMB_BLOCK]
         Sb = S[base: base + COMB_BLOCK]
@@ -176,7 +186,7 @@ def _add_comb(out, S, base_amp, amp, x):
         a0, kc, ks = k[0], k[1], k[2]
         for r in range(ob.shape[0]):
             ob[r] += Sb[r] * (a0 + kc * cr[r] - ks * sr[r])
-        cb, sb = cb * c - sb * s, sb * c + cb * s
+        cb, sb = cb * cn - sb * sn, sb * cn + cb * sn
 
 
 @numba.njit(cache=True, fastmath=True)
