@@ -126,3 +126,22 @@ def test_bank_built_from_recordings(tmp_path):
     (src / "mystery.wav").write_bytes((src / "clac_1.wav").read_bytes())
     with pytest.raises(BankError, match="cannot tell what mystery.wav is"):
         build_bank(src, tmp_path / "bank2")
+
+
+def test_grid_lookup_finds_the_same_cells_as_trying_every_key():
+    from paper_ros.sound.kernels import cell_index, nearest_cells
+
+    bank = default_bank(44100, 2048)
+    keys = np.array(bank.cell_list("crumple")[1:], float)
+    grid = cell_index(keys)
+    assert len(grid[1]) == 9 and len(grid[2]) == 9                 # the default bank is the thesis' full grid
+    brute = (grid[0], np.zeros(0), np.zeros(0), np.zeros((0, 0), np.int64))
+    rng = np.random.default_rng(4)
+    l_r, l_c = rng.uniform(0.0, 0.4, 5000), rng.uniform(-0.05, 0.4, 5000)
+    assert np.array_equal(nearest_cells(grid, l_r, l_c), nearest_cells(brute, l_r, l_c))
+    # not a full grid (one cell missing): every key is tried, as numpy's argmin does
+    partial = cell_index(keys[1:])
+    assert len(partial[1]) == 0
+    d = ((keys[1:, None, :] - 100.0 * np.stack([l_r, l_c], 1)[None]) ** 2).sum(axis=2)
+    expected = np.where(l_c <= 0.0, 0, 1 + np.argmin(d, axis=0))
+    assert np.array_equal(nearest_cells(partial, l_r, l_c), expected)

@@ -189,8 +189,9 @@ def test_limiter_holds_the_mix_under_its_threshold_and_unit_gains_saturate():
     assert np.array_equal(quiet, render_frames(session_frames(40), SoundConfig(crumple_gain=0.2, friction_gain=0.2,
                                                                             limiter=False)))
     eng = AudioEngine(SoundConfig(max_unit_gain=8.0))
-    R = eng._gather([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002)
-    assert R[0, 0] == 8.0                                   # 500 × the reference amplitude plays at ×8
+    rows, gains = eng._gather([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002)
+    assert gains[0] == 8.0                                  # 500 × the reference amplitude plays at ×8
+    assert rows[0, 7:].tolist() == [0.1, 0.2]               # l_r, l_c
 
 
 def test_same_seed_same_samples_other_seed_other_samples():

@@ -34,6 +34,7 @@ class SoundBank:
     def __post_init__(self) -> None:
         self._keys_c = np.array([k for k in self.crumple if k != CONSTRAINED], float).reshape(-1, 2)
         self._keys_f = np.array([k for k in self.friction if k != CONSTRAINED], float).reshape(-1, 2)
+        self._index: dict[str, tuple] = {}
 
     @property
     def bins(self) -> int:
@@ -54,8 +55,16 @@ class SoundBank:
         each resonator's row in ``cell_list(table)``."""
         from paper_ros.sound.kernels import nearest_cells
 
-        keys = self._keys_c if table == "crumple" else self._keys_f
-        return nearest_cells(keys, np.atleast_1d(np.asarray(l_r, float)), np.atleast_1d(np.asarray(l_c, float)))
+        return nearest_cells(self.cell_index(table), np.atleast_1d(np.asarray(l_r, float)),
+                             np.atleast_1d(np.asarray(l_c, float)))
+
+    def cell_index(self, table: str) -> tuple:
+        """kernels.cell_index of a table's keys (made once)."""
+        from paper_ros.sound.kernels import cell_index
+
+        if table not in self._index:
+            self._index[table] = cell_index(self._keys_c if table == "crumple" else self._keys_f)
+        return self._index[table]
 
     def memory_bytes(self) -> int:
         clips = sum(c.nbytes for v in self.crumple.values() for c in v)

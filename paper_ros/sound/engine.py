@@ -71,9 +71,10 @@ class _Tear:
 
 @dataclass
 class _Friction:
-    """One frame's friction: its resonators' rows (AudioEngine._gather); the spectrum is made when a grain needs it."""
+    """One frame's friction: its resonators' rows and gains (AudioEngine._gather); the spectrum is made when a grain needs it."""
     start: int
     rows: np.ndarray
+    gains: np.ndarray
     magnitude: np.ndarray | None = None
 
 
@@ -107,8 +108,8 @@ class AudioEngine:
         self._clip_off = np.r_[0, np.cumsum(self._clip_len)[:-1]].astype(np.int64)
         self._pool = np.concatenate(clips).astype(np.int16)
         self._longest_clip = int(self._clip_len.max())
-        self._keys_c = np.array(self.bank.cell_list("crumple")[1:], float).reshape(-1, 2)
-        self._keys_f = np.array(self.bank.cell_list("friction")[1:], float).reshape(-1, 2)
+        self._cells_c = self.bank.cell_index("crumple")
+        self._cells_f = self.bank.cell_index("friction")
         self.noise = ColoredNoise(self.M, self.channels, cfg.seed)
         self.crackle = CrackleSource(cfg.tear_alpha, cfg.seed)
         # Crumpling units are mixed, whole, into this buffer as they start; buf[:, 0] is sample buf_start.
@@ -162,45 +163,47 @@ class AudioEngine:
             start, end = start + shift, end + shift
         self.stats["frames"] += 1
         self.stats["events"] += len(events)
-        by_kind: dict[int, list] = {CRUMPLE: [], FRICTION: [], TEAR: []}
+        crumples, friction, tears = [], [], []
         for e in events:
-            same = by_kind.get(e.kind)
-            if same is not None:
-                same.append(e)
-        self._add_crumples(start, by_kind[CRUMPLE])
-        self._set_friction(start, by_kind[FRICTION])
-        self._add_tears(start, end, by_kind[TEAR])
+            if e.kind == CRUMPLE:
+                crumples.append(e)
+            elif e.kind == FRICTION:
+                friction.append(e)
+            elif e.kind == TEAR:
+                tears.append(e)
+        self._add_crumples(start, crumples)
+        self._set_friction(start, friction)
+        self._add_tears(start, end, tears)
         self.known = max(self.known, end)
         return start
 
-    def _gather(self, events: list, gain: float) -> np.ndarray:
-        """(N, 10) rows [gain·amplitude, centre, normal, size, l_r, l_c] of the events' resonators."""
-        rows = [r.packed for e in events for r in e.resonators]
-        if not rows:
-            return np.zeros((0, 10))
-        R = np.empty((len(rows), 10))
-        R[:, 1:] = np.frombuffer(b"".join(rows), float).reshape(-1, 9)
+    def _gather(self, events: list, gain: float):
+        """(rows (N, 9): centre, normal, size, l_r, l_c; gains (N,): gain·amplitude, capped)
+        of the events' resonators, or None when they have none."""
+        packed = [r.packed for e in events for r in e.resonators]
+        if not packed:
+            return None
+        rows = np.frombuffer(b"".join(packed), float).reshape(-1, 9)
         cap = self.cfg.max_unit_gain
         if len(events) == 1:
-            R[:, 0] = min(gain * events[0].amplitude, cap)
-        else:
-            R[:, 0] = [min(gain * e.amplitude, cap) for e in events for _ in e.resonators]
-        return R
+            return rows, np.full(len(rows), min(gain * events[0].amplitude, cap))
+        return rows, np.array([min(gain * e.amplitude, cap) for e in events for _ in e.resonators])
 
     def _add_crumples(self, start: int, events: list) -> None:
-        R = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
-        if not len(R):
+        gathered = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
+        if gathered is None:
             return
-        u01 = self._uniforms(len(R))
+        rows, gains = gathered
+        u01 = self._uniforms(len(rows))
         need = self._longest_clip + 64          # room for most units; crumple_frame says when not
         while need:
             col = self._reserve(start, need)
             c = self.cfg
             self._ends, admitted, need = crumple_frame(
-                R, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size, c.reference_distance,
-                c.speed_of_sound, float(self.fs), c.max_voices, self._ends, start, self._keys_c, self._first,
+                rows, gains, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size, c.reference_distance,
+                c.speed_of_sound, float(self.fs), c.max_voices, self._ends, start, self._cells_c, self._first,
                 self._n_clips, self._clip_off, self._clip_len, u01, self._pool, self._buf[:self.channels], col)
-        self.stats["dropped_units"] += len(R) - admitted
+        self.stats["dropped_units"] += len(rows) - admitted
         self.stats["units"] += admitted
 
     def _uniforms(self, n: int) -> np.ndarray:
@@ -225,13 +228,14 @@ class AudioEngine:
 
     def _set_friction(self, start: int, events: list) -> None:
         """Keep the frame's friction rows; their spectrum is made when a grain reads it."""
-        R = self._gather(events, self.cfg.friction_gain / FRICTION_REF)
+        gathered = self._gather(events, self.cfg.friction_gain / FRICTION_REF)
         entry = None
-        if len(R):
-            kept = min(len(R), self.cfg.max_voices)
-            self.stats["dropped_units"] += len(R) - kept
+        if gathered is not None:
+            n = len(gathered[0])
+            kept = min(n, self.cfg.max_voices)
+            self.stats["dropped_units"] += n - kept
             self.stats["units"] += kept
-            entry = _Friction(start, R)
+            entry = _Friction(start, *gathered)
         if self._friction_starts and self._friction_starts[-1] == start:
             self.friction[-1] = entry
         else:
@@ -283,8 +287,8 @@ class AudioEngine:
         if e.magnitude is not None:
             return self.noise.raw(j, e.magnitude)
         c = self.cfg
-        e.magnitude = friction_grain(e.rows, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size,
-                                     c.reference_distance, c.speed_of_sound, c.max_voices, self._keys_f,
+        e.magnitude = friction_grain(e.rows, e.gains, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size,
+                                     c.reference_distance, c.speed_of_sound, c.max_voices, self._cells_f,
                                      self._fspectra, self.fs / self.M, self.noise.spectrum, self.noise.scale,
                                      self.noise.key(j), PHASORS)
         return self.noise.transform()

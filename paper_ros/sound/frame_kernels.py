@@ -28,19 +28,20 @@ def _loudest(level, n):
 
 
 @numba.njit(cache=True)
-def crumple_frame(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs, max_voices, ends, start,
+def crumple_frame(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs, max_voices, ends, start,
                   keys, first, n_clips, clip_off, clip_len, u01, pool, buf, col):
-    """Admit and mix a frame's crumpling units (R: engine._gather rows) starting at
+    """Admit and mix a frame's crumpling units (rows and gains: engine._gather) starting at
     stream sample ``start``, column ``col`` of ``buf`` (C, n) float32. ``ends``: end
     samples of the units admitted before; a voice is free when its unit ended by
-    ``start``. ``u01`` (N,) uniform draws pick the variants. Returns (the ends
+    ``start``. ``u01`` (N,) uniform draws pick the variants; ``keys`` is the bank's
+    kernels.cell_index of the crumpling table. Returns (the ends
     still sounding and those of the units admitted, admitted, needed): when
     ``needed`` > 0 nothing was mixed, the buffer must hold ``needed`` columns from
     ``col`` (and ends is returned unchanged)."""
-    N = R.shape[0]
+    N = rows.shape[0]
     live = ends[ends > start]
     free = max_voices - live.shape[0]
-    g, t = dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
+    g, t = dipole_paths(rows[:, 0:3], rows[:, 3:6], rows[:, 6], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
     if N > free:
         level = np.empty(N)
         for i in range(N):
@@ -50,36 +51,36 @@ def crumple_frame(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs,
                 for j in range(g.shape[2]):
                     s += abs(g[i, ch, j])
                 m = max(m, s)
-            level[i] = R[i, 0] * m
+            level[i] = gains[i] * m
         order = _loudest(level, max(free, 0))
     else:
         order = np.arange(N)
     U = order.shape[0]
-    rows = nearest_cells(keys, R[order, 8], R[order, 9])
+    cells = nearest_cells(keys, rows[order, 7], rows[order, 8])
     ids = np.empty(U, np.int64)
     for u in range(U):
-        ids[u] = first[rows[u]] + min(int(u01[u] * n_clips[rows[u]]), n_clips[rows[u]] - 1)
+        ids[u] = first[cells[u]] + min(int(u01[u] * n_clips[cells[u]]), n_clips[cells[u]] - 1)
     lens = clip_len[ids]
     go, to = g[order], t[order]
     extents = unit_extents(lens, to, fs)
     need = col + (extents.max() if U else 0)
     if need > buf.shape[1]:
         return ends, 0, need - col
-    mix_units(buf, col, pool, clip_off[ids], lens, R[order, 0] / 32767.0, go, to, fs)
+    mix_units(buf, col, pool, clip_off[ids], lens, gains[order] / 32767.0, go, to, fs)
     return np.concatenate((live, start + extents)), U, 0
 
 
 @numba.njit(cache=True)
-def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df,
+def friction_grain(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df,
                    spectrum, scale, key, phasors):
-    """Amplitude spectrum (C, F) of one frame's friction (R: engine._gather rows):
+    """Amplitude spectrum (C, F) of one frame's friction (rows and gains: engine._gather):
     paths, the ``max_voices`` loudest resonators kept, bank cells, weights gain²,
     then kernels.friction_magnitude; made only for frames a grain reads. The
     grain's random-phase spectrum (kernels.noise_spectrum with ``scale``, ``key``,
     ``phasors``) is written into ``spectrum`` (C, F) complex, ready for the iFFT."""
-    N = R.shape[0]
-    g, t = dipole_paths(R[:, 1:4], R[:, 4:7], R[:, 7], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
-    w = R[:, 0] * R[:, 0]
+    N = rows.shape[0]
+    g, t = dipole_paths(rows[:, 0:3], rows[:, 3:6], rows[:, 6], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
+    w = gains * gains
     if N > max_voices:
         level = np.empty(N)
         for i in range(N):
@@ -91,8 +92,8 @@ def friction_grain(R, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, ma
                 m = max(m, s)
             level[i] = w[i] * m
         keep = np.sort(_loudest(level, max_voices))
-        g, t, w, R = g[keep], t[keep], w[keep], R[keep]
-    cells = nearest_cells(keys, R[:, 8].copy(), R[:, 9].copy())
+        g, t, w, rows = g[keep], t[keep], w[keep], rows[keep]
+    cells = nearest_cells(keys, rows[:, 7].copy(), rows[:, 8].copy())
     mag = friction_magnitude(spectra, cells, w, g, t, df)
     noise_spectrum(spectrum, mag, scale, key, phasors)
     return mag

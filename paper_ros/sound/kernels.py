@@ -7,7 +7,7 @@
 * ``friction_magnitude``: √ of Σ_i w_i·S_i(ω)·|Σ_j g_ij e^{−iωτ_ij}|²
   (Eq. 4.12), expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)), the
   cosines of successive bins by rotating (cos kx, sin kx) by x (no cos per bin);
-* ``nearest_cells``: the bank cell of each resonator;
+* ``nearest_cells``: the bank cell of each resonator (``cell_index`` says where to look);
 * ``noise_spectrum``: a colored-noise frame's random-phase spectrum, phases
   from a counter-based hash (any frame on its own, no generator state).
 """
@@ -225,17 +225,48 @@ def friction_power(spectra, keys, w, g, t, df):
     return m * m
 
 
+def cell_index(keys: np.ndarray) -> tuple:
+    """What ``nearest_cells`` searches, for a table whose rows 1… are ``keys`` (K, 2)
+    in cm: (keys, axis_r, axis_c, rows) where, when the keys are every pair of their
+    distinct l_r and l_c values (the bank's grid), rows[i, j] is the table row of
+    (axis_r[i], axis_c[j]) and the nearest cell is found axis by axis; otherwise
+    the axes are empty and every key is tried."""
+    keys = np.ascontiguousarray(keys, float).reshape(-1, 2)
+    ar, ac = np.unique(keys[:, 0]), np.unique(keys[:, 1])
+    rows = np.zeros((len(ar), len(ac)), np.int64)
+    if len(keys) == len(ar) * len(ac) and len(keys):
+        rows[np.searchsorted(ar, keys[:, 0]), np.searchsorted(ac, keys[:, 1])] = 1 + np.arange(len(keys))
+    if not len(keys) or rows.min() == 0:
+        ar, ac, rows = np.zeros(0), np.zeros(0), np.zeros((0, 0), np.int64)
+    return keys, ar, ac, rows
+
+
 @numba.njit(cache=True)
-def nearest_cells(keys, l_r, l_c):
+def _nearest(axis, v):
+    """Index of the value of the sorted ``axis`` nearest to v (the lower one on a tie)."""
+    best, arg = np.inf, 0
+    for i in range(axis.shape[0]):
+        d = abs(axis[i] - v)
+        if d < best:
+            best, arg = d, i
+    return arg
+
+
+@numba.njit(cache=True)
+def nearest_cells(index, l_r, l_c):
     """Row of each resonator (metres) in a table whose row 0 is the constrained
-    cell and rows 1… are ``keys`` (K, 2) in cm: 0 when l_c <= 0, else 1 + the
-    nearest key."""
+    cell and rows 1… the keys of ``index`` (cell_index): 0 when l_c <= 0, else
+    the nearest key (axis by axis on a full grid, where it is the same cell)."""
+    keys, ar, ac, rows = index
     out = np.zeros(l_r.shape[0], np.int64)
     for i in range(l_r.shape[0]):
         if l_c[i] <= 0.0 or keys.shape[0] == 0:
             continue
-        best, arg = np.inf, 0
         a, b = 100.0 * l_r[i], 100.0 * l_c[i]
+        if ar.shape[0]:
+            out[i] = rows[_nearest(ar, a), _nearest(ac, b)]
+            continue
+        best, arg = np.inf, 0
         for k in range(keys.shape[0]):
             d = (keys[k, 0] - a) ** 2 + (keys[k, 1] - b) ** 2
             if d < best:
@@ -244,31 +275,28 @@ def nearest_cells(keys, l_r, l_c):
     return out
 
 
-@numba.njit(cache=True)
-def _mix64(z):
-    """splitmix64's finaliser: a well-mixed 64-bit word from a counter."""
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return z ^ (z >> np.uint64(31))
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def noise_spectrum(out, magnitude, scale, key, phasors):
     """out (C, F) = scale·magnitude·e^{iφ_k}, φ_k uniform on the circle of ``phasors``
     (a power-of-two table) from hash(key, k), the same for every channel (one
-    source, several ears); no DC, and a real Nyquist bin of random sign."""
+    source, several ears); no DC, and a real Nyquist bin of random sign.
+    Two passes: the hashes alone (integer ops only, so numba vectorises them),
+    then the table look-ups."""
     C, F = magnitude.shape
     shift = np.uint64(64 - int(np.log2(phasors.shape[0])))
     base = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
-    for k in range(F):
-        h = _mix64(base + np.uint64(k) * np.uint64(0xD1B54A32D192ED03))
-        p = phasors[int(h >> shift)]
-        if k == 0:
-            p = 0j
-        elif k == F - 1:
-            p = 1.0 + 0j if (h & np.uint64(1)) else -1.0 + 0j
-        for ch in range(C):
-            out[ch, k] = scale * magnitude[ch, k] * p
+    h = np.empty(F, np.uint64)
+    for k in range(F):                    # splitmix64's finaliser of base + k·(odd constant)
+        z = base + np.uint64(k) * np.uint64(0xD1B54A32D192ED03)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        h[k] = z ^ (z >> np.uint64(31))
+    for ch in range(C):
+        o, m = out[ch], magnitude[ch]
+        for k in range(1, F - 1):
+            o[k] = scale * m[k] * phasors[h[k] >> shift]
+        o[0] = 0j
+        o[F - 1] = scale * m[F - 1] * (1.0 if (h[F - 1] & np.uint64(1)) else -1.0)
 
 
 @numba.njit(cache=True)
