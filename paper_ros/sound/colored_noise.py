@@ -26,6 +26,8 @@ class ColoredNoise:
     def __init__(self, M: int, channels: int, seed: int):
         self.M, self.hop, self.channels, self.seed = M, M // 2, channels, int(seed)
         self.window = np.sin(np.pi * (np.arange(M) + 0.5) / M)
+        # √M/M: the √(M·S) of the module doc, over the M that the unnormalised FFTW inverse multiplies by
+        self.scale = float(1.0 / np.sqrt(M))
         self._in = pyfftw.empty_aligned((channels, M // 2 + 1), dtype="complex128")
         self._ifft = pyfftw.builders.irfft(self._in, n=M, axis=-1, threads=1,
                                            planner_effort="FFTW_ESTIMATE")
@@ -45,11 +47,6 @@ class ColoredNoise:
         """The iFFT's input (channels, bins) complex: write a frame's spectrum here, then ``transform``
         (which destroys it: a complex-to-real FFTW plan works in its input)."""
         return self._ifft.input_array
-
-    @property
-    def scale(self) -> float:
-        """√M/M: the √(M·S) of the module doc, over the M that the unnormalised FFTW inverse multiplies by."""
-        return float(1.0 / np.sqrt(self.M))
 
     def transform(self) -> np.ndarray:
         """irfft of ``spectrum`` (channels, M): the iFFT's own output array, valid until the next call."""

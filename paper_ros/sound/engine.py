@@ -186,7 +186,9 @@ class AudioEngine:
         rows = np.frombuffer(b"".join(packed), float).reshape(-1, 9)
         cap = self.cfg.max_unit_gain
         if len(events) == 1:
-            return rows, np.full(len(rows), min(gain * events[0].amplitude, cap))
+            gains = np.empty(len(rows))
+            gains.fill(min(gain * events[0].amplitude, cap))
+            return rows, gains
         return rows, np.array([min(gain * e.amplitude, cap) for e in events for _ in e.resonators])
 
     def _add_crumples(self, start: int, events: list) -> None:
@@ -216,6 +218,9 @@ class AudioEngine:
 
     def _reserve(self, start: int, n: int) -> int:
         """Column of sample ``start`` in the buffer, grown or compacted so n columns fit."""
+        col = start - self._buf_start
+        if col + n <= self._buf.shape[1] and col <= self._buf.shape[1] // 2:
+            return col                                                 # fits as it is
         if start - self._buf_start > self._buf.shape[1] // 2:        # drop what is rendered
             cut = self.rendered - self._buf_start
             self._buf = np.concatenate([self._buf[:, cut:], np.zeros((2 * self.channels, cut), np.float32)], axis=1)
