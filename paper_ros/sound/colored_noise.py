@@ -31,10 +31,12 @@ class ColoredNoise:
         self._in = pyfftw.empty_aligned((channels, M // 2 + 1), dtype="complex128")
         self._ifft = pyfftw.builders.irfft(self._in, n=M, axis=-1, threads=1,
                                            planner_effort="FFTW_ESTIMATE")
+        self._out = self._ifft.output_array
+        self._key_prefix = ((self.seed & 0x7FFFFFF) << 36) | (STREAM_FRICTION << 32)
 
     def key(self, j: int) -> int:
         """The hash key of frame j: (seed, stream, j) in one 63-bit word."""
-        return ((self.seed & 0x7FFFFFF) << 36) | (STREAM_FRICTION << 32) | ((int(j) + (1 << 31)) & 0xFFFFFFFF)
+        return self._key_prefix | ((int(j) + (1 << 31)) & 0xFFFFFFFF)
 
     def phases(self, j: int) -> np.ndarray:
         """Unit phasors of frame j (bins,), the same for every channel (one source, several ears)."""
@@ -51,7 +53,7 @@ class ColoredNoise:
     def transform(self) -> np.ndarray:
         """irfft of ``spectrum`` (channels, M): the iFFT's own output array, valid until the next call."""
         self._ifft.execute()
-        return self._ifft.output_array
+        return self._out
 
     def raw(self, j: int, magnitude: np.ndarray) -> np.ndarray:
         """Frame j (channels, M) before the window, for the amplitude spectrum √S
