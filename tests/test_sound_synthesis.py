@@ -279,3 +279,16 @@ def test_a_jump_in_the_frame_count_is_not_rendered_as_silence():
     assert np.abs(y[round(DT * FS):]).max() > 0           # the event sounds right after the first frame
     eng.add_frame(2 ** 40 + 3, DT, [])                     # a short gap stays silence, in time
     assert eng.available() == 3 * round(DT * FS)
+
+
+def test_voices_go_to_the_loudest_resonators_first():
+    from paper_ros.sound.frame_kernels import _levels, _loudest
+
+    rng = np.random.default_rng(3)
+    g, w = rng.normal(size=(20, 2, 3)), rng.uniform(size=20)
+    peak = w * np.abs(g).sum(axis=2).max(axis=1)            # a clip: its loudest ear's summed path gains
+    power = w * (g ** 2).sum(axis=2).max(axis=1)            # a spectrum: its loudest ear's power
+    assert np.allclose(_levels(g, w, False), peak) and np.allclose(_levels(g, w, True), power)
+    assert list(_loudest(peak, 5)) == list(np.argsort(-peak, kind="stable")[:5])
+    tied = np.array([1.0, 2.0, 2.0, 0.5])
+    assert list(_loudest(tied, 3)) == [1, 2, 0]              # ties keep their order

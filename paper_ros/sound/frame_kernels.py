@@ -28,6 +28,23 @@ def _loudest(level, n):
 
 
 @numba.njit(cache=True)
+def _levels(g, weights, power):
+    """weights[i] × the loudest listening position's Σ_j |g_ij| (a clip's peak), or
+    Σ_j g_ij² when ``power`` (a spectrum's power): how a resonator ranks for a voice."""
+    N, C, J = g.shape
+    level = np.empty(N)
+    for i in range(N):
+        m = 0.0
+        for ch in range(C):
+            s = 0.0
+            for j in range(J):
+                s += g[i, ch, j] * g[i, ch, j] if power else abs(g[i, ch, j])
+            m = max(m, s)
+        level[i] = weights[i] * m
+    return level
+
+
+@numba.njit(cache=True)
 def crumple_frame(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs, max_voices, ends, start,
                   keys, first, n_clips, clip_off, clip_len, u01, pool, buf, col):
     """Admit and mix a frame's crumpling units (rows and gains: engine._gather) starting at
@@ -43,16 +60,7 @@ def crumple_frame(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_di
     free = max_voices - live.shape[0]
     g, t = dipole_paths(rows[:, 0:3], rows[:, 3:6], rows[:, 6], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
     if N > free:
-        level = np.empty(N)
-        for i in range(N):
-            m = 0.0
-            for ch in range(g.shape[1]):
-                s = 0.0
-                for j in range(g.shape[2]):
-                    s += abs(g[i, ch, j])
-                m = max(m, s)
-            level[i] = gains[i] * m
-        order = _loudest(level, max(free, 0))
+        order = _loudest(_levels(g, gains, False), max(free, 0))
     else:
         order = np.arange(N)
     U = order.shape[0]
@@ -82,16 +90,7 @@ def friction_grain(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_d
     g, t = dipole_paths(rows[:, 0:3], rows[:, 3:6], rows[:, 6], listeners, plane_pts, plane_nrm, ref_size, ref_dist, c)
     w = gains * gains
     if N > max_voices:
-        level = np.empty(N)
-        for i in range(N):
-            m = 0.0
-            for ch in range(g.shape[1]):
-                s = 0.0
-                for j in range(g.shape[2]):
-                    s += g[i, ch, j] * g[i, ch, j]
-                m = max(m, s)
-            level[i] = w[i] * m
-        keep = np.sort(_loudest(level, max_voices))
+        keep = np.sort(_loudest(_levels(g, w, True), max_voices))
         g, t, w, rows = g[keep], t[keep], w[keep], rows[keep]
     cells = nearest_cells(keys, rows[:, 7].copy(), rows[:, 8].copy())
     mag = friction_magnitude(spectra, cells, w, g, t, df)
