@@ -6,7 +6,7 @@
   Σ_j g_j·A(t − τ_j) (Eq. 4.11), fractional delays by 4-point Lagrange;
 * ``friction_magnitude``: √ of Σ_i w_i·S_i(ω)·|Σ_j g_ij e^{−iωτ_ij}|²
   (Eq. 4.12), expanded as Σ_j g_j² + 2Σ_{j<l} g_j g_l cos(ω(τ_j − τ_l)), the
-  cosines of successive bins by rotating (cos kx, sin kx) by x (no cos per bin);
+  cosines of the bins from two small rotation tables (no cos per bin);
 * ``nearest_cells``: the bank cell of each resonator (``cell_index`` says where to look);
 * ``noise_spectrum``: a colored-noise frame's random-phase spectrum, phases
   from a counter-based hash (any frame on its own, no generator state).

@@ -56,6 +56,6 @@ def paths(center: np.ndarray, normal: np.ndarray, size: float, listeners: np.nda
 
 def spectrum_factor(g: np.ndarray, t: np.ndarray, freqs: np.ndarray) -> np.ndarray:
     """|Σ_j g_j e^{−iωτ_j}|² per channel (channels, bins), Eq. 4.12 as written
-    (the engine's kernels.friction_power expands it into cosines)."""
+    (the engine's kernels.friction_magnitude expands it into cosines)."""
     ph = np.exp(-2j * np.pi * freqs[None, None, :] * t[:, :, None])
     return np.abs(np.sum(g[:, :, None] * ph, axis=1)) ** 2
