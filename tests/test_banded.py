@@ -1,0 +1,44 @@
+"""The banded Cholesky of the Newton systems against LAPACK's, and its refusal of an indefinite matrix."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+from paper_ros.sheet.banded import NUMBA_BAND, band_cholesky_solve
+
+
+def band_matrix(n: int, u: int, rng, shift: float) -> tuple[np.ndarray, np.ndarray]:
+    """A random symmetric band matrix (n, u super-diagonals) + shift·I, dense and in upper band storage."""
+    A = np.zeros((n, n))
+    for k in range(u + 1):
+        v = rng.normal(size=n - k)
+        A += np.diag(v, k) + (np.diag(v, -k) if k else 0.0)
+    A += shift * np.eye(n)
+    ab = np.zeros((u + 1, n))
+    for k in range(u + 1):
+        ab[u - k, k:] = np.diag(A, k)
+    return A, ab
+
+
+@pytest.mark.parametrize("n,u", [(1, 0), (7, 3), (30, 29), (270, 30), (600, NUMBA_BAND)])
+def test_band_solve_matches_lapack(n, u):
+    rng = np.random.default_rng(n + u)
+    A, ab = band_matrix(n, u, rng, 6.0 * (u + 1))
+    b = rng.normal(size=n)
+    x, ok = band_cholesky_solve(ab, b)
+    assert ok
+    ref = cho_solve_banded((cholesky_banded(ab, lower=False), False), b)
+    assert np.allclose(x, ref, rtol=1e-12, atol=1e-14)
+    assert np.allclose(A @ x, b, rtol=1e-10, atol=1e-12)
+
+
+def test_band_solve_refuses_an_indefinite_matrix():
+    rng = np.random.default_rng(1)
+    _, ab = band_matrix(50, 5, rng, 0.0)
+    ab[-1, 20] = -1.0                       # a negative diagonal: not positive definite
+    _, ok = band_cholesky_solve(ab, np.ones(50))
+    assert not ok
+    ab[-1, 20] = np.nan
+    _, ok = band_cholesky_solve(ab, np.ones(50))
+    assert not ok
