@@ -6,11 +6,12 @@ is narrower) the Hessian has a narrow band, factored in O(n b²), several
 times faster here than a general sparse LU. The ordering and the place of
 every assembled COO value in the band are computed once per topology.
 
-Up to NUMBA_BAND the factor and the two triangular solves are our own
-(``band_cholesky_solve``, right-looking, vectorised rows): 5–6× faster than
-LAPACK's dpbtrf/dpbtrs at S_P's sizes (3n ≈ 300–900, band 30–60), whose
-unblocked path pays a BLAS call per column. Wider bands (the dense
-baseline) go to LAPACK through scipy, which wins from a band of ~85 on.
+For narrow bands the factor and the two triangular solves are our own
+(``band_cholesky_solve``, right-looking, vectorised rows): LAPACK's dpbtrf
+takes its unblocked path up to a band of 64 (a BLAS call per column), where
+ours is 3–6× faster at S_P's sizes (3n ≈ 200–900), and ours still wins
+just above it on small systems (1.2–1.7× at 3n ≈ 300, band 65–70). Beyond
+that LAPACK's blocked path is faster (``_ours``).
 """
 from __future__ import annotations
 
@@ -21,7 +22,13 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
-NUMBA_BAND = 80   # widest band (super-diagonals) solved by band_cholesky_solve; LAPACK above
+NUMBA_BAND = 64      # band (super-diagonals) up to which band_cholesky_solve always wins
+NUMBA_WORK = 2.0e6   # above NUMBA_BAND it still wins while n·band² stays under this
+
+
+def _ours(n: int, u: int) -> bool:
+    """Is band_cholesky_solve the faster way for this size (measured on this machine kind)?"""
+    return u <= NUMBA_BAND or n * u * u <= NUMBA_WORK
 
 
 class BandedSystem:
@@ -64,7 +71,7 @@ class BandedSystem:
         b = np.zeros(self.n)
         b[self.dof_perm] = rhs
         b[fixed_q] = 0.0
-        if self.u <= NUMBA_BAND:
+        if _ours(self.n, self.u):
             x, ok = band_cholesky_solve(self.ab, b)
             if not ok:
                 raise np.linalg.LinAlgError("the banded matrix is not positive definite")
