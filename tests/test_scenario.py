@@ -88,6 +88,14 @@ def test_orientation_slerp_and_rpy():
     assert np.isclose(2 * np.arctan2(q[2], q[3]), 0.5)  # half the yaw at half time
 
 
+def test_a_huge_quaternion_is_normalised_not_zeroed():
+    """|q| of [0, 0, 1e200, 1e200] overflows to inf; q/|q| would be the zero quaternion."""
+    data = _with("handles.0.keyframes", [{"t": 0.0, "position": [0, 0, 0], "orientation": [0, 0, 1e200, 1e200]},
+                                          {"t": 1.0, "position": [0, 0, 0]}])
+    q = Timeline(parse_scenario(data)).at(0.0)[0].orientation
+    assert np.allclose(q, [0, 0, np.sqrt(0.5), np.sqrt(0.5)])
+
+
 @pytest.mark.parametrize("path,value,field,expected", [
     ("rate", -5, "rate", "a number > 0.0"),
     ("rate", "fast", "rate", "a finite number"),

@@ -290,10 +290,11 @@ def _orientation(c: _Checker, k: dict, where: str) -> np.ndarray:
         c.fail(where, "either orientation or rpy, not both")
     if "orientation" in k:
         q = c.vector(k["orientation"], f"{where}.orientation", 4)
-        n = float(np.linalg.norm(q))
+        m = float(np.max(np.abs(q)))            # scaled first: |q| of a huge q would overflow to inf
+        n = float(np.linalg.norm(q / m)) * m if m > 0 else 0.0
         if n < 1e-6:
             c.fail(f"{where}.orientation", "a non-zero quaternion [x, y, z, w]", q.tolist())
-        return q / n
+        return (q / m) / (n / m)
     if "rpy" in k:
         from scipy.spatial.transform import Rotation
 
