@@ -39,6 +39,19 @@ def test_band_solve_refuses_an_indefinite_matrix():
     ab[-1, 20] = -1.0                       # a negative diagonal: not positive definite
     _, ok = band_cholesky_solve(ab, np.ones(50))
     assert not ok
-    ab[-1, 20] = np.nan
-    _, ok = band_cholesky_solve(ab, np.ones(50))
-    assert not ok
+
+
+def test_the_newton_system_refuses_what_it_cannot_factor():
+    """BandedSystem.solve raises LinAlgError (the integrator's cue to retry smaller steps)."""
+    from paper_ros.sheet.banded import BandedSystem
+
+    rows, cols = np.meshgrid(np.arange(6), np.arange(6), indexing="ij")
+    system = BandedSystem(rows.ravel(), cols.ravel(), 2)
+    vals = np.eye(6).ravel()
+    fixed = np.zeros(6, bool)
+    assert np.allclose(system.solve(vals, np.zeros(6), fixed, np.arange(6.0)), np.arange(6.0))
+    for bad in (-1.0, np.nan):
+        v = vals.copy()
+        v[0] = bad
+        with pytest.raises(np.linalg.LinAlgError):
+            system.solve(v, np.zeros(6), fixed, np.ones(6))

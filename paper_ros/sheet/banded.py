@@ -72,6 +72,8 @@ class BandedSystem:
         b[self.dof_perm] = rhs
         b[fixed_q] = 0.0
         if _ours(self.n, self.u):
+            if not (np.isfinite(self.ab).all() and np.isfinite(b).all()):
+                raise np.linalg.LinAlgError("the Newton system is not finite")
             x, ok = band_cholesky_solve(self.ab, b)
             if not ok:
                 raise np.linalg.LinAlgError("the banded matrix is not positive definite")
@@ -109,14 +111,15 @@ def _fix(ab, u, fixed):
                 ab[i, j] = 1.0 if r == j else 0.0
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def band_cholesky_solve(ab, b):
     """Solve A x = b for A symmetric positive definite in upper band storage
     (ab[u + i − j, j] = A[i, j], i <= j, as LAPACK and scipy keep it). A = UᵀU
     right-looking: row j of U, then the trailing triangle loses its outer
     product; rows are contiguous (W[i, d] = U[i, i + d]), so every inner loop is
     a vectorised axpy or dot. Returns (x, True), or (b, False) when a pivot is
-    not positive (A is not positive definite)."""
+    not positive (A is not positive definite). A and b must be finite: fastmath
+    assumes no NaN or inf (BandedSystem.solve checks before calling)."""
     u1, n = ab.shape
     u = u1 - 1
     W = np.zeros((n, u1))
@@ -126,7 +129,7 @@ def band_cholesky_solve(ab, b):
             W[i, d] = src[i + d]
     for j in range(n):
         p = W[j, 0]
-        if not p > 0.0:                      # also catches NaN
+        if not p > 0.0:
             return b, False
         p = np.sqrt(p)
         wj = W[j]
