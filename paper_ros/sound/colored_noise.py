@@ -38,12 +38,6 @@ class ColoredNoise:
         """The hash key of frame j: (seed, stream, j) in one 63-bit word."""
         return self._key_prefix | ((int(j) + (1 << 31)) & 0xFFFFFFFF)
 
-    def phases(self, j: int) -> np.ndarray:
-        """Unit phasors of frame j (bins,), the same for every channel (one source, several ears)."""
-        out = np.empty((1, self.M // 2 + 1), complex)
-        noise_spectrum(out, np.ones((1, self.M // 2 + 1)), 1.0, self.key(j), PHASORS)
-        return out[0]
-
     @property
     def spectrum(self) -> np.ndarray:
         """The iFFT's input (channels, bins) complex: write a frame's spectrum here, then ``transform``

@@ -98,15 +98,23 @@ def _axpy_into(row, off, x, a):
 
 
 @numba.njit(cache=True)
+def _earliest_direct(t, u):
+    """Delay (s) of unit u's nearest direct path, over the listening positions: the
+    unit's sample 0 (every path's delay is counted from it)."""
+    t0 = t[u, 0, 0]
+    for ch in range(t.shape[1]):
+        t0 = min(t0, t[u, ch, 0])
+    return t0
+
+
+@numba.njit(cache=True)
 def unit_extents(lens, t, fs):
     """Columns each unit writes (U,): its clip (lens), its largest path delay after
     its nearest direct path (t (U, C, J) s, ``fs`` Hz), and 3 taps."""
     U, C, J = t.shape
     out = np.empty(U, np.int64)
     for u in range(U):
-        t0 = t[u, 0, 0]
-        for ch in range(C):
-            t0 = min(t0, t[u, ch, 0])
+        t0 = _earliest_direct(t, u)
         dmax = 0.0
         for ch in range(C):
             for j in range(J):
@@ -126,9 +134,7 @@ def mix_units(buf, col0, pool, offs, lens, scales, g, t, fs):
     C, J = g.shape[1], g.shape[2]
     for u in range(U):
         x = pool[offs[u]: offs[u] + lens[u]]
-        t0 = t[u, 0, 0]
-        for ch in range(C):
-            t0 = min(t0, t[u, ch, 0])
+        t0 = _earliest_direct(t, u)
         for ch in range(C):
             row = buf[ch][col0:]
             for j in range(J):
