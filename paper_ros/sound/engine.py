@@ -46,7 +46,7 @@ from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import PHASORS, ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.frame_kernels import add_grain, crumple_frame, friction_grain, take_block
+from paper_ros.sound.frame_kernels import add_grain, count_after, crumple_frame, friction_grain, take_block
 from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
@@ -180,16 +180,20 @@ class AudioEngine:
     def _gather(self, events: list, gain: float):
         """(rows (N, 9): centre, normal, size, l_r, l_c; gains (N,): gain·amplitude, capped)
         of the events' resonators, or None when they have none."""
-        packed = [r.packed for e in events for r in e.resonators]
-        if not packed:
-            return None
-        rows = np.frombuffer(b"".join(packed), float).reshape(-1, 9)
         cap = self.cfg.max_unit_gain
         if len(events) == 1:
+            rows = events[0].resonator_rows()
+            if not len(rows):
+                return None
             gains = np.empty(len(rows))
             gains.fill(min(gain * events[0].amplitude, cap))
             return rows, gains
-        return rows, np.array([min(gain * e.amplitude, cap) for e in events for _ in e.resonators])
+        tables = [e.resonator_rows() for e in events]
+        counts = [len(t) for t in tables]
+        if not sum(counts):
+            return None
+        amps = np.minimum(gain * np.array([e.amplitude for e in events]), cap)
+        return np.concatenate(tables), np.repeat(amps, counts)
 
     def _add_crumples(self, start: int, events: list) -> None:
         gathered = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
@@ -260,7 +264,7 @@ class AudioEngine:
 
     def sounding(self, sample: int) -> int:
         """Crumpling units still sounding at ``sample``."""
-        return int(np.count_nonzero(self._ends > sample))
+        return count_after(self._ends, sample)
 
     # --------------------------------------------------------------- rendering
     def available(self) -> int:

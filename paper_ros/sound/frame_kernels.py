@@ -98,6 +98,15 @@ def friction_grain(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_d
     return mag
 
 
+@numba.njit(cache=True)
+def count_after(ends, sample):
+    """How many of ``ends`` are after ``sample`` (the units still sounding then)."""
+    n = 0
+    for e in ends:
+        n += e > sample
+    return n
+
+
 @numba.njit(cache=True, fastmath=True)
 def add_grain(buf, col, raw, window, skip):
     """buf[ch, col + m − skip] += raw[ch, m]·window[m] for m >= skip (raw: an unwindowed
