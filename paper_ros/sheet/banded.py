@@ -60,6 +60,13 @@ class BandedSystem:
               blocks: np.ndarray | None = None) -> np.ndarray:
         """Solve (H + diag(diag_add) + blockdiag(blocks)) x = rhs with fixed DOFs held at 0
         (all in original order; blocks (n_vertices, 3, 3) symmetric)."""
+        self.factor(vals, diag_add, fixed, blocks)
+        return self.apply(rhs)
+
+    def factor(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray,
+               blocks: np.ndarray | None = None) -> None:
+        """Factor the matrix of ``solve`` and keep it (and the fixed set) for ``apply``.
+        Raises LinAlgError when it is not finite or not positive definite."""
         flat = self.ab.reshape(-1)
         _fill(vals, self.where, flat)
         flat[self.diag_pos] += diag_add
@@ -68,18 +75,26 @@ class BandedSystem:
         fixed_q = np.zeros(self.n, np.bool_)
         fixed_q[self.dof_perm[fixed]] = True
         _fix(self.ab, self.u, fixed_q)
-        b = np.zeros(self.n)
-        b[self.dof_perm] = rhs
-        b[fixed_q] = 0.0
+        self._fixed_q = fixed_q
         if _ours(self.n, self.u):
-            if not (np.isfinite(self.ab).all() and np.isfinite(b).all()):
+            if not np.isfinite(self.ab).all():
                 raise np.linalg.LinAlgError("the Newton system is not finite")
-            x, ok = band_cholesky_solve(self.ab, b)
+            W, ok = band_cholesky_factor(self.ab)
             if not ok:
                 raise np.linalg.LinAlgError("the banded matrix is not positive definite")
+            self._factor = ("ours", W)
         else:
-            c = cholesky_banded(self.ab, lower=False, check_finite=False)
-            x = cho_solve_banded((c, False), b, check_finite=False)
+            self._factor = ("lapack", cholesky_banded(self.ab, lower=False, check_finite=False))
+
+    def apply(self, rhs: np.ndarray) -> np.ndarray:
+        """The solution for ``rhs`` (original order) with the last factor."""
+        b = np.zeros(self.n)
+        b[self.dof_perm] = rhs
+        b[self._fixed_q] = 0.0
+        if not np.isfinite(b).all():
+            raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+        kind, f = self._factor
+        x = band_cholesky_apply(f, b) if kind == "ours" else cho_solve_banded((f, False), b, check_finite=False)
         return x[self.dof_perm]
 
 
@@ -101,25 +116,35 @@ def _fill(vals, where, flat, clear=True):
 
 @njit(cache=True)
 def _fix(ab, u, fixed):
+    """Rows and columns of the fixed DOFs set to the identity's (band storage)."""
     n = ab.shape[1]
-    for j in range(n):
-        for i in range(u + 1):
-            r = j - u + i
-            if r < 0:
-                continue
-            if fixed[r] or fixed[j]:
-                ab[i, j] = 1.0 if r == j else 0.0
+    for r in range(n):
+        if not fixed[r]:
+            continue
+        for j in range(r, min(r + u, n - 1) + 1):        # row r, upper part: A[r, j]
+            ab[u + r - j, j] = 0.0
+        for i in range(max(r - u, 0), r + 1):             # column r: A[i, r]
+            ab[u + i - r, r] = 0.0
+        ab[u, r] = 1.0
+
+
+def band_cholesky_solve(ab: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Solve A x = b for A symmetric positive definite in upper band storage
+    (ab[u + i − j, j] = A[i, j], i <= j, as LAPACK and scipy keep it). Returns
+    (x, True), or (b, False) when A is not positive definite. A and b must be
+    finite (band_cholesky_factor)."""
+    W, ok = band_cholesky_factor(ab)
+    return (band_cholesky_apply(W, b), True) if ok else (b, False)
 
 
 @njit(cache=True, fastmath=True, error_model="numpy")
-def band_cholesky_solve(ab, b):
-    """Solve A x = b for A symmetric positive definite in upper band storage
-    (ab[u + i − j, j] = A[i, j], i <= j, as LAPACK and scipy keep it). A = UᵀU
-    right-looking: row j of U, then the trailing triangle loses its outer
-    product; rows are contiguous (W[i, d] = U[i, i + d]), so every inner loop is
-    a vectorised axpy or dot. Returns (x, True), or (b, False) when a pivot is
-    not positive (A is not positive definite). A and b must be finite: fastmath
-    assumes no NaN or inf (BandedSystem.solve checks before calling)."""
+def band_cholesky_factor(ab):
+    """A = UᵀU for A in upper band storage (band_cholesky_solve), right-looking:
+    row j of U, then the trailing triangle loses its outer product; rows are
+    contiguous (W[i, d] = U[i, i + d]), so every inner loop is a vectorised axpy.
+    Returns (W, True), or (W, False) when a pivot is not positive (A is not
+    positive definite). A must be finite: fastmath assumes no NaN or inf
+    (BandedSystem checks before calling)."""
     u1, n = ab.shape
     u = u1 - 1
     W = np.zeros((n, u1))
@@ -130,7 +155,7 @@ def band_cholesky_solve(ab, b):
     for j in range(n):
         p = W[j, 0]
         if not p > 0.0:
-            return b, False
+            return W, False
         p = np.sqrt(p)
         wj = W[j]
         wj[0] = p
@@ -146,6 +171,14 @@ def band_cholesky_solve(ab, b):
             dst = W[j + d1][0: m + 1 - d1]
             for k in range(dst.shape[0]):
                 dst[k] -= a * src[k]
+    return W, True
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def band_cholesky_apply(W, b):
+    """x with UᵀU x = b, U from band_cholesky_factor (two band triangular solves)."""
+    n, u1 = W.shape
+    u = u1 - 1
     y = b.copy()
     for j in range(n):                       # Uᵀ y = b
         y[j] /= W[j, 0]
@@ -163,4 +196,4 @@ def band_cholesky_solve(ab, b):
         for k in range(m):
             s -= wi[k] * seg[k]
         y[i] = s / W[i, 0]
-    return y, True
+    return y

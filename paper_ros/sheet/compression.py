@@ -12,6 +12,7 @@
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.structure import Structure, edge_key
@@ -41,12 +42,51 @@ def min_compression_direction(C: np.ndarray) -> np.ndarray:
 def stretch_analysis(uv: np.ndarray, x: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per triangle: compression ratio 1 − λ_min(U) (≤ 0 when not compressed)
     and the unit pattern direction v⊥ of minimal compression. (m,), (m, 2)."""
-    C = metric_tensors(uv, x, T)                                                     # FᵀF
-    w, vec = np.linalg.eigh(C)                                                       # ascending
-    lam = np.sqrt(np.clip(w[:, 0], 0.0, None))
-    v = vec[:, :, 0]                                                                 # max compression
-    vperp = np.stack([-v[:, 1], v[:, 0]], axis=1)
-    return 1.0 - lam, vperp
+    T = np.ascontiguousarray(T, np.int64).reshape(-1, 3)
+    return _stretch(np.ascontiguousarray(uv, float), np.ascontiguousarray(x, float), T)
+
+
+@numba.njit(cache=True)
+def _stretch(uv, x, T):
+    """stretch_analysis per triangle, closed form: C = Ē⁻ᵀ (EᵀE) Ē⁻¹ (2×2, symmetric),
+    λ_min(C) = (a+d)/2 − √(((a−d)/2)² + b²), its eigenvector v (the direction of
+    maximal compression) and v⊥ = (−v_y, v_x). When C is isotropic any v serves;
+    (1, 0) is taken, as LAPACK does."""
+    m = T.shape[0]
+    ratio = np.empty(m)
+    vperp = np.empty((m, 2))
+    for k in range(m):
+        i, j, l = T[k, 0], T[k, 1], T[k, 2]
+        p, r = uv[j, 0] - uv[i, 0], uv[j, 1] - uv[i, 1]          # ē0
+        q, s = uv[l, 0] - uv[i, 0], uv[l, 1] - uv[i, 1]          # ē1
+        g00 = g01 = g11 = 0.0
+        for c in range(3):
+            f0, f1 = x[j, c] - x[i, c], x[l, c] - x[i, c]
+            g00 += f0 * f0
+            g01 += f0 * f1
+            g11 += f1 * f1
+        det = p * s - q * r
+        # Ē⁻¹ = [[s, −q], [−r, p]] / det
+        i00, i01, i10, i11 = s / det, -q / det, -r / det, p / det
+        m00, m01 = g00 * i00 + g01 * i10, g00 * i01 + g01 * i11   # M = G Ē⁻¹
+        m10, m11 = g01 * i00 + g11 * i10, g01 * i01 + g11 * i11
+        a = i00 * m00 + i10 * m10                                 # C = Ē⁻ᵀ M
+        b = i00 * m01 + i10 * m11
+        d = i01 * m01 + i11 * m11
+        h = 0.5 * (a - d)
+        rad = np.sqrt(h * h + b * b)
+        lam = 0.5 * (a + d) - rad
+        ratio[k] = 1.0 - np.sqrt(max(lam, 0.0))
+        # eigenvector of λ_min from the row of C − λI with the larger entries (stable)
+        if rad == 0.0:
+            vx, vy = 1.0, 0.0
+        elif h <= 0.0:            # a <= d: v near the x axis
+            vx, vy = rad - h, -b
+        else:
+            vx, vy = -b, rad + h
+        nv = np.sqrt(vx * vx + vy * vy)
+        vperp[k, 0], vperp[k, 1] = vy / nv, -vx / nv          # the sign LAPACK gives (eigh)
+    return ratio, vperp
 
 
 def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int = 64) -> int:
@@ -55,13 +95,12 @@ def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int =
     flips = 0
     locked = sg.sharp | sg.creases
     for _ in range(max_flips):
-        E, _ = sg.flat_edge_dihedrals()
+        E = sg.flat_edges()
         T = sg.flat_tris
         done = False
-        for a, b, t0, t1 in E:
+        hot = edge_compression(sg.uv, sg.x, E[:, 0], E[:, 1]) > eps_c if len(E) else np.zeros(0, bool)
+        for a, b, t0, t1 in E[hot]:
             if labels[t0] != labels[t1] or edge_key(a, b) in locked:
-                continue
-            if edge_compression(sg.uv, sg.x, a, b) <= eps_c:
                 continue
             c = int(next(v for v in T[t0] if v not in (a, b)))
             d = int(next(v for v in T[t1] if v not in (a, b)))

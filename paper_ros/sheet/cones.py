@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 FAR = 10.0   # an apex farther than FAR × the rulings' extent is at infinity (a cylinder)
@@ -43,20 +44,33 @@ def blaschke_apex(normals: np.ndarray, w: np.ndarray, extent: float | None = Non
     cylinder with axis a. A finite apex is then the least-squares solution of
     Eq. 2.3 proper. The error is the RMS plane–apex distance (for a cylinder,
     the planes' tilt from the axis times extent)."""
-    N = np.asarray(normals, float)
-    w = np.asarray(w, float)
-    c = np.zeros(3) if centre is None else np.asarray(centre, float)
+    N = np.ascontiguousarray(normals, float).reshape(-1, 3)
+    w = np.ascontiguousarray(w, float).reshape(-1)
+    c = np.zeros(3) if centre is None else np.ascontiguousarray(centre, float)
     L = 1.0 if extent is None else float(extent)
-    M = np.c_[N, (w + N @ c) / L]
-    _, _, Vt = np.linalg.svd(M, full_matrices=True)
-    a, a0 = Vt[-1, :3], Vt[-1, 3]
-    if abs(a0) * FAR <= np.linalg.norm(a) and len(w) >= 2:
-        axis = a / np.linalg.norm(a)
-        res = (N @ axis * L) ** 2
-        return ConeFit(None, axis, float(np.sqrt(res.mean())), res)
-    apex, *_ = np.linalg.lstsq(N, -w, rcond=None)
-    res = (N @ apex + w) ** 2
-    return ConeFit(apex, None, float(np.sqrt(res.mean())), res)
+    cyl, v, res = _blaschke(N, w, c, L)
+    err = float(np.sqrt(res.mean()))
+    return ConeFit(None, v, err, res) if cyl else ConeFit(v, None, err, res)
+
+
+@numba.njit(cache=True)
+def _blaschke(N, w, c, L):
+    """blaschke_apex's arithmetic: (is a cylinder, its axis or the apex, the
+    squared distances (N,)). The homogeneous problem's solution is the last
+    right singular vector of [N | (w + N·c)/L]."""
+    M = np.empty((N.shape[0], 4))
+    M[:, :3] = N
+    M[:, 3] = (w + N @ c) / L
+    _, _, Vt = np.linalg.svd(M)
+    a, a0 = Vt[-1, :3].copy(), Vt[-1, 3]
+    na = np.sqrt(a @ a)
+    if abs(a0) * FAR <= na and w.shape[0] >= 2:
+        axis = a / na
+        r = N @ axis * L
+        return True, axis, r * r
+    apex = np.linalg.lstsq(N, -w)[0]
+    r = N @ apex + w
+    return False, apex, r * r
 
 
 def planes_of(points: np.ndarray, normals: np.ndarray) -> np.ndarray:

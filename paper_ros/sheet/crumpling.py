@@ -63,9 +63,7 @@ def bending_compression(sg: Structure, surf: SurfaceMap, raw=None) -> tuple[np.n
     if not np.any(ratio > 0.0):
         return ratio, vperp       # nothing compressed: the membrane part can only lower it
     sp_ratio = surf.membrane_compression()
-    cen = surf.centroids()
-    tri, w = locate(cen, sg.uv, sg.flat_tris)
-    inside = w.min(axis=1) > 1e-9
+    tri, inside = surf.faces_in(sg.uv, sg.flat_tris)
     own = np.zeros(len(sg.flat_tris))
     np.maximum.at(own, tri[inside], np.clip(sp_ratio[inside], 0.0, None))
     return ratio - own, vperp

@@ -25,6 +25,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.compression import flip_edges, stretch_analysis
@@ -37,6 +38,28 @@ from paper_ros.sheet.ruling_update import update_rulings
 from paper_ros.sheet.structure import BOUNDARY, COARSE, HANDLE, SINGULAR, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import clear_lips, lips_crossed
+
+
+@numba.njit(cache=True)
+def _unit_normal(X, a, b, c):
+    e0, e1 = X[b] - X[a], X[c] - X[a]
+    n = np.array([e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]])
+    return n / np.sqrt(n @ n)
+
+
+@numba.njit(cache=True)
+def _normal_spread(x, T, X, F, tri, inside):
+    """Per coarse triangle T[i] (positions x): the largest angle between its normal
+    and the normal of an S_P face F[f] (positions X) inside it (tri[f] = i, inside[f])."""
+    spread = np.zeros(T.shape[0])
+    for f in range(F.shape[0]):
+        if not inside[f]:
+            continue
+        i = tri[f]
+        nc = _unit_normal(x, T[i, 0], T[i, 1], T[i, 2])
+        ns = _unit_normal(X, F[f, 0], F[f, 1], F[f, 2])
+        spread[i] = max(spread[i], np.arccos(min(max(ns @ nc, -1.0), 1.0)))
+    return spread
 
 
 @dataclass
@@ -197,7 +220,7 @@ class GeometricLayer:
                 changed = True
         cand = np.nonzero(ang > cfg.theta_high)[0]
         if len(cand):
-            spread = self._planarity(sheet)
+            spread = self._planarity(sheet, surf)
             ratio, _ = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
             for k in cand:
                 a, b, t0, t1 = E[k]
@@ -211,25 +234,15 @@ class GeometricLayer:
         if changed:
             sg.touch()
 
-    def _planarity(self, sheet) -> np.ndarray:
+    def _planarity(self, sheet, surf: SurfaceMap) -> np.ndarray:
         """Per flat S_G triangle: the largest angle between an S_P triangle
         normal inside it and the coarse triangle's normal."""
         sg, m = self.sg, sheet.mesh
         T = sg.flat_tris
         X = sheet.X
-        key = (sg.version, self.serial)
-        if getattr(self, "_plan_key", None) != key:      # the pattern map changes with topology only
-            tri, w = locate(m.P[m.F].mean(axis=1), sg.uv, T)
-            self._plan_key, self._plan = key, (tri, w.min(axis=1) > 1e-9)
-        tri, inside = self._plan
-        nc = np.cross(sg.x[T[:, 1]] - sg.x[T[:, 0]], sg.x[T[:, 2]] - sg.x[T[:, 0]])
-        nc /= np.linalg.norm(nc, axis=1, keepdims=True)
-        ns = np.cross(X[m.F[:, 1]] - X[m.F[:, 0]], X[m.F[:, 2]] - X[m.F[:, 0]])
-        ns /= np.linalg.norm(ns, axis=1, keepdims=True)
-        ang = np.arccos(np.clip(np.einsum("ij,ij->i", ns, nc[tri]), -1.0, 1.0))
-        spread = np.zeros(len(T))
-        np.maximum.at(spread, tri[inside], ang[inside])
-        return spread
+        tri, inside = surf.faces_in(sg.uv, T)
+        return _normal_spread(np.ascontiguousarray(sg.x, float), np.ascontiguousarray(T, np.int64),
+                              np.ascontiguousarray(X, float), m.F, tri, inside)
 
     # ------------------------------------------------------------- queries
     def triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:

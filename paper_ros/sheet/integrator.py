@@ -23,9 +23,45 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
 from paper_ros.sheet.self_contact import contact_terms
+
+
+@njit(cache=True)
+def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
+    """The lagged friction potential of ImplicitEuler._friction_terms: energy returned,
+    gradient added to grad, Hessian blocks to blocks (n, 3, 3) when asked. The exact
+    Hessian is PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε² below ε
+    and 0 above ((f₁/y)·I instead would over-stiffen the slip direction by 1/y)."""
+    e = 0.0
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        u0, u1 = X[i, 0] - x0[k, 0], X[i, 1] - x0[k, 1]
+        y = np.sqrt(u0 * u0 + u1 * u1)
+        if y < eps:
+            f0 = -y ** 3 / (3 * eps * eps) + y * y / eps + eps / 3.0
+            f1y = 2.0 / eps - y / (eps * eps)
+            f1p = 2.0 / eps - 2.0 * y / (eps * eps)
+        else:
+            f0 = y
+            f1y = 1.0 / max(y, 1e-300)
+            f1p = 0.0
+        e += lam[k] * f0
+        a = lam[k] * f1y
+        grad[i, 0] += a * u0
+        grad[i, 1] += a * u1
+        if want_hessian:
+            r = max(y, 1e-300)
+            h0, h1 = u0 / r, u1 / r
+            b = lam[k] * f1p - a
+            blocks[i, 0, 0] += a + b * h0 * h0
+            blocks[i, 0, 1] += b * h0 * h1
+            blocks[i, 1, 0] += b * h1 * h0
+            blocks[i, 1, 1] += a + b * h1 * h1
+    return e
 
 
 @dataclass
@@ -93,24 +129,7 @@ class ImplicitEuler:
 
     def _friction_terms(self, X, grad, want_hessian) -> float:
         """D = Σ μλ f₀(‖u‖), f₀′ = f₁, f₁(y) = 2y/ε − y²/ε² below ε = ε_v h, 1 above (IPC)."""
-        u = X[self.fr_idx, :2] - self.fr_x0
-        y = np.linalg.norm(u, axis=1)
-        eps = self.fr_eps
-        small = y < eps
-        f0 = np.where(small, -y ** 3 / (3 * eps * eps) + y * y / eps + eps / 3.0, y)
-        f1_over_y = np.where(small, 2.0 / eps - y / (eps * eps), 1.0 / np.maximum(y, 1e-300))
-        g = (self.fr_lam * f1_over_y)[:, None] * u
-        grad[self.fr_idx, :2] += g
-        if want_hessian:
-            # The exact Hessian, PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε²
-            # below ε and 0 above. ((f₁/y)·I instead over-stiffens the slip direction by 1/y.)
-            f1p = np.where(small, 2.0 / eps - 2.0 * y / (eps * eps), 0.0)
-            uh = u / np.maximum(y, 1e-300)[:, None]
-            a = self.fr_lam * f1_over_y
-            b = self.fr_lam * f1p - a
-            blk = a[:, None, None] * np.eye(2)[None] + b[:, None, None] * (uh[:, :, None] * uh[:, None, :])
-            self.blocks[self.fr_idx, :2, :2] += blk
-        return float(np.sum(self.fr_lam * f0))
+        return _friction(X, self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps, grad, want_hessian, self.blocks)
 
     def _pair_energy(self, X, k):
         grad = np.zeros_like(X)

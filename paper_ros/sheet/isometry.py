@@ -10,35 +10,62 @@ Two phases, iterated:
 
 The phase-2 matrix DᵀD + μI depends only on the mesh and the fixed set; its
 Cholesky factor is computed once and reused across iterations and frames.
+The products with D and Dᵀ run over the edges (numba), not as matrices.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.sparse as sp
-from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg import cho_factor
+from scipy.linalg.lapack import dpotrs
+
+
+@numba.njit(cache=True)
+def _worst_error(X, edges, rest):
+    """max_e |‖x_b − x_a‖ / l̄_e − 1|."""
+    w = 0.0
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        d0, d1, d2 = X[b, 0] - X[a, 0], X[b, 1] - X[a, 1], X[b, 2] - X[a, 2]
+        w = max(w, abs(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / rest[e] - 1.0))
+    return w
+
+
+@numba.njit(cache=True)
+def _scatter_targets(X, edges, rest, out):
+    """out = Dᵀ t with t_e = l̄_e (x_b − x_a)/‖x_b − x_a‖ (phase 1), or Dᵀ D X when
+    ``rest`` is empty (the edge vectors themselves)."""
+    out[:] = 0.0
+    unit = rest.shape[0] > 0
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        d0, d1, d2 = X[b, 0] - X[a, 0], X[b, 1] - X[a, 1], X[b, 2] - X[a, 2]
+        f = rest[e] / max(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2), 1e-300) if unit else 1.0
+        out[b, 0] += f * d0
+        out[b, 1] += f * d1
+        out[b, 2] += f * d2
+        out[a, 0] -= f * d0
+        out[a, 1] -= f * d1
+        out[a, 2] -= f * d2
 
 
 class IsometricProjection:
     def __init__(self, edges: np.ndarray, rest: np.ndarray, n: int, mu: float = 1e-2):
-        self.edges, self.rest, self.n, self.mu = edges, rest, n, mu
+        self.edges = np.ascontiguousarray(edges, np.int64).reshape(-1, 2)
+        self.rest, self.n, self.mu = np.ascontiguousarray(rest, float), n, mu
         self._key = None
         self._fac = None
-        m = len(edges)
+        m = len(self.edges)
         rows = np.repeat(np.arange(m), 2)
-        # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a.
-        self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, edges.ravel())), shape=(m, n))
-        if n < 600:               # small meshes: dense products beat sparse call overhead
-            self.D = self.D.toarray()
-            self.DT = np.ascontiguousarray(self.D.T)
-        else:
-            self.DT = self.D.T.tocsr()
+        # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a; only DᵀD is formed from it.
+        self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, self.edges.ravel())), shape=(m, n))
 
     def _factor(self, fixed: np.ndarray):
         key = fixed.tobytes()
         if key == self._key:
             return
-        A = self.DT @ self.D
-        A = A.toarray() if sp.issparse(A) else A
+        A = (self.D.T @ self.D).toarray()
         free = np.nonzero(~fixed)[0]
         self._free = free
         self._fac = cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free)))
@@ -47,6 +74,7 @@ class IsometricProjection:
     def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4, tol: float = 1e-4) -> np.ndarray:
         """Positions with edge lengths closer to the pattern's; fixed rows unchanged.
         Stops early once every edge is within ``tol`` (relative) of its length."""
+        X = np.ascontiguousarray(X, float)
         if self._worst(X) < tol:
             return X.copy()
         self._factor(fixed)
@@ -54,17 +82,20 @@ class IsometricProjection:
         X0 = X
         X = X.copy()
         Xf = np.where(fixed[:, None], X, 0.0)
+        acc = np.empty_like(X)
         # The fixed vertices' part of DᵀD x, moved to the right-hand side (constant).
-        lap_fixed = (self.DT @ (self.D @ Xf))[free]
+        _scatter_targets(Xf, self.edges, np.zeros(0), acc)
+        rhs0 = self.mu * X0[free] - acc[free]
+        c, lower = self._fac
         for _ in range(iterations):
-            d = self.D @ X
-            t = d * (self.rest / np.maximum(np.linalg.norm(d, axis=1), 1e-300))[:, None]
-            b = (self.DT @ t)[free] - lap_fixed + self.mu * X0[free]
-            X[free] = cho_solve(self._fac, b)
+            _scatter_targets(X, self.edges, self.rest, acc)
+            x, info = dpotrs(c, acc[free] + rhs0, lower=lower)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"isometric projection: dpotrs info {info}")
+            X[free] = x
             if self._worst(X) < tol:
                 break
         return X
 
     def _worst(self, X: np.ndarray) -> float:
-        d = self.D @ X
-        return float(np.max(np.abs(np.linalg.norm(d, axis=1) / self.rest - 1.0))) if len(d) else 0.0
+        return float(_worst_error(X, self.edges, self.rest)) if len(self.edges) else 0.0

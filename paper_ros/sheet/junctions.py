@@ -14,6 +14,8 @@ If every ruling of C is under θ_low, C becomes flat.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from paper_ros.sheet.pattern2d import locate, point_in_polygon
@@ -46,13 +48,14 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
             return True
         if eps_c is None:
             return False
-        if len(sg.uv) <= max(r):
+        if len(uv) <= max(r):          # a vertex made this step: S_P has no position for it yet
             return False
         a, b = r
-        rest = float(np.linalg.norm(sg.uv[b] - sg.uv[a]))
-        comp = (rest - float(np.linalg.norm(surf.X[b] - surf.X[a]))) / rest
+        rest = math.dist(uv[a], uv[b])
+        comp = (rest - math.dist(X[a], X[b])) / rest
         return comp > eps_c and surf.edge_angle(*r) < theta0
 
+    uv, X = sg.uv.tolist(), surf.X[:len(sg.uv)].tolist()    # as lists: no numpy call per ruling
     out = {"flattened": 0, "shrunk": 0, "grown": 0, "split": 0}
     spacing = 1.0 / rho_bound
     for c in list(sg.curved):

@@ -6,6 +6,7 @@ where the sheet is flat and lengths are exact; these are its tools.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -70,15 +71,30 @@ def segments_cross(p: np.ndarray, q: np.ndarray, A: np.ndarray, B: np.ndarray, t
     endpoint does not count)?"""
     if not len(A):
         return np.zeros(0, bool)
-    r, s = q - p, B - A
-    den = cross2(r, s)
-    ok = np.abs(den) > 1e-18
-    pa = A - p
-    t = np.where(ok, cross2(pa, s) / np.where(ok, den, 1.0), -1.0)
-    u = np.where(ok, cross2(pa, r) / np.where(ok, den, 1.0), -1.0)
-    lt = tol / max(np.linalg.norm(r), 1e-300)
-    lu = tol / np.maximum(np.linalg.norm(s, axis=1), 1e-300)
-    return ok & (t > lt) & (t < 1 - lt) & (u > lu) & (u < 1 - lu)
+    f = np.ascontiguousarray
+    return _cross_mask(f(p, float).reshape(2), f(q, float).reshape(2), f(A, float).reshape(-1, 2),
+                       f(B, float).reshape(-1, 2), float(tol))
+
+
+@numba.njit(cache=True)
+def _cross_mask(p, q, A, B, tol):
+    """segments_cross, one segment at a time: p + t r meets A_i + u s_i with both
+    t and u strictly inside (0, 1) by more than tol (in length)."""
+    k = A.shape[0]
+    out = np.zeros(k, np.bool_)
+    r0, r1 = q[0] - p[0], q[1] - p[1]
+    lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
+    for i in range(k):
+        s0, s1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
+        den = r0 * s1 - r1 * s0
+        if not abs(den) > 1e-18:
+            continue
+        pa0, pa1 = A[i, 0] - p[0], A[i, 1] - p[1]
+        t = (pa0 * s1 - pa1 * s0) / den
+        u = (pa0 * r1 - pa1 * r0) / den
+        lu = tol / max(np.sqrt(s0 * s0 + s1 * s1), 1e-300)
+        out[i] = (t > lt) & (t < 1 - lt) & (u > lu) & (u < 1 - lu)
+    return out
 
 
 def point_segment_distance(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -147,10 +147,10 @@ def _already_aligned(sg, sub, kind, val, tol) -> bool:
 def _admissible(sg: Structure, c, new: list) -> bool:
     """New rulings cross neither each other nor any other S_G edge."""
     others = set()
-    for o in sg.curved:
-        if o is not c:
-            for _, f in [(0, f) for f in sg.region_faces(o)]:
-                others |= {edge_key(f[i - 1], f[i]) for i in range(len(f))}
+    k_c = next(k for k, o in enumerate(sg.curved) if o is c)
+    for k, f in sg.curved_faces():
+        if k != k_c:
+            others |= {edge_key(f[i - 1], f[i]) for i in range(len(f))}
     others |= sg.creases | sg.sharp
     seg = np.array(sorted(others), np.int64).reshape(-1, 2)
     ids = [tuple(v if isinstance(v, (int, np.integer)) else -1 for v in r) for r in new]

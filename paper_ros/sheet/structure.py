@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import triangle
 
@@ -289,11 +290,7 @@ class Structure:
         E = self.flat_edges()
         if not len(E):
             return E, np.zeros(0)
-        X = self.x
-        n = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])
-        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-        cos = np.clip(np.einsum("ij,ij->i", n[E[:, 2]], n[E[:, 3]]), -1.0, 1.0)
-        return E, np.arccos(cos)
+        return E, _edge_dihedrals(np.ascontiguousarray(self.x, float), np.ascontiguousarray(T, np.int64), E)
 
     def flat_regions(self) -> np.ndarray:
         """(m,) region label per flat triangle: components across non-sharp, non-crease edges (cached)."""
@@ -369,6 +366,23 @@ class Structure:
     def interior_obstacles(self) -> np.ndarray:
         """Interior vertices no new ruling may pass through: singular points and grips."""
         return np.nonzero(~(self.flags & BOUNDARY).astype(bool))[0]
+
+
+@numba.njit(cache=True)
+def _edge_dihedrals(X, T, E):
+    """Unsigned angle between the unit normals of triangles E[:, 2] and E[:, 3]."""
+    n = np.zeros((T.shape[0], 3))
+    for t in range(T.shape[0]):
+        a, b, c = T[t, 0], T[t, 1], T[t, 2]
+        e0, e1 = X[b] - X[a], X[c] - X[a]
+        n0, n1, n2 = e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]
+        r = max(np.sqrt(n0 * n0 + n1 * n1 + n2 * n2), 1e-300)
+        n[t, 0], n[t, 1], n[t, 2] = n0 / r, n1 / r, n2 / r
+    out = np.empty(E.shape[0])
+    for k in range(E.shape[0]):
+        p, q = E[k, 2], E[k, 3]
+        out[k] = np.arccos(min(max(n[p, 0] * n[q, 0] + n[p, 1] * n[q, 1] + n[p, 2] * n[q, 2], -1.0), 1.0))
+    return out
 
 
 def _ccw(uv: np.ndarray, T: np.ndarray) -> np.ndarray:

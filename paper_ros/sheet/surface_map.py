@@ -8,6 +8,7 @@ barycentric interpolation in the S_P triangle that contains them
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.bending import dihedrals
@@ -28,6 +29,7 @@ class SurfaceMap:
             static["bl"], static["bs"] = boundary_loop[order], s[order]
             static["hinge"] = {(min(a, b), max(a, b)): k for k, (a, b, _, _) in enumerate(hinges.tolist())}
         self._bl, self._bs, self._hinge = static["bl"], static["bs"], static["hinge"]
+        self._static = static
         self.hinges = hinges
 
     @classmethod
@@ -83,6 +85,19 @@ class SurfaceMap:
     def centroids(self) -> np.ndarray:
         return self.P[self.F].mean(axis=1)
 
+    def faces_in(self, uv: np.ndarray, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For every S_P face: the triangle of (uv, T) holding its pattern centroid
+        and whether it lies strictly inside. Both meshes are fixed in the pattern
+        between topology changes, so this is kept for this S_P while uv and T
+        are the same (compared by content: S_G edits can be undone)."""
+        key = (uv.tobytes(), np.asarray(T).tobytes())
+        hit = self._static.get("faces_in")
+        if hit is None or hit[0] != key:
+            tri, w = locate(self.centroids(), uv, T)
+            hit = (key, tri, w.min(axis=1) > 1e-9)
+            self._static["faces_in"] = hit
+        return hit[1], hit[2]
+
     def x_at(self, uv: np.ndarray) -> np.ndarray:
         tri, w = locate(np.asarray(uv, float)[None], self.P, self.F)
         return w[0] @ self.X[self.F[tri[0]]]
@@ -104,12 +119,30 @@ class SurfaceMap:
         ks = [self._hinge.get((min(a, b), max(a, b))) for a, b in edges]
         if any(k is None for k in ks):
             return None
-        h = self.hinges[ks]
-        X = self.X
-        n1 = np.cross(X[h[:, 1]] - X[h[:, 0]], X[h[:, 2]] - X[h[:, 0]])
-        n2 = np.cross(X[h[:, 3]] - X[h[:, 0]], X[h[:, 1]] - X[h[:, 0]])
-        n = n1 / np.linalg.norm(n1, axis=1, keepdims=True) + n2 / np.linalg.norm(n2, axis=1, keepdims=True)
-        nn = np.linalg.norm(n, axis=1, keepdims=True)
-        if np.any(nn < 1e-12):
-            return None
-        return n / nn
+        n = _hinge_normals(np.ascontiguousarray(self.X, float), self.hinges[ks])
+        return None if np.isnan(n).any() else n
+
+
+@numba.njit(cache=True)
+def _cross_into(out, a, b):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@numba.njit(cache=True)
+def _hinge_normals(X, h):
+    """(k, 3) normalised sum of the unit normals of the two triangles (h0, h1, h2)
+    and (h0, h3, h1) of each hinge; NaN rows where the sum vanishes."""
+    out = np.empty((h.shape[0], 3))
+    n1, n2 = np.empty(3), np.empty(3)
+    for k in range(h.shape[0]):
+        a, b, c, d = h[k, 0], h[k, 1], h[k, 2], h[k, 3]
+        e = X[b] - X[a]
+        _cross_into(n1, e, X[c] - X[a])
+        _cross_into(n2, X[d] - X[a], e)
+        n = n1 / np.sqrt(n1 @ n1) + n2 / np.sqrt(n2 @ n2)
+        nn = np.sqrt(n @ n)
+        for i in range(3):
+            out[k, i] = n[i] / nn if nn >= 1e-12 else np.nan
+    return out
