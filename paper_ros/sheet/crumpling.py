@@ -12,6 +12,7 @@ region exists is left to the physics (the thesis' "rare cases").
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -135,8 +136,8 @@ def treat_ruling_compression(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleP
             for k, (a, b) in enumerate(c.rulings):
                 if surf.edge_angle(a, b) <= prm.theta0:
                     continue
-                rest = float(np.linalg.norm(sg.uv[b] - sg.uv[a]))
-                comp = (rest - float(np.linalg.norm(surf.X[b] - surf.X[a]))) / rest
+                rest = math.dist(sg.uv[a], sg.uv[b])
+                comp = (rest - math.dist(surf.X[a], surf.X[b])) / rest
                 if comp > prm.ruling_compression and (best is None or comp > best[0]):
                     best = (comp, ci, k)
         if best is None or failed_ruling(sg, best):

@@ -200,7 +200,7 @@ class GeometricLayer:
         m = sheet.mesh
         if self.iso is None:
             self.iso = IsometricProjection(m.edges, m.rest_length, len(m.P), self.cfg.isometry_weight)
-        fixed, _ = sheet._targets(1.0)
+        fixed = sheet.held_mask()
         X = self.iso.project(sheet.X, fixed, iterations)
         if self.cfg.table:
             floor = self.cfg.table_height + 0.5 * self.cfg.contact_thickness

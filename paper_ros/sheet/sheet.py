@@ -196,14 +196,25 @@ class Sheet:
         """
         if not self.grips:
             return np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3))
-        if self._grip_layout is None:  # rebuilt only when grips change
-            ids = list(self.grips)
-            self._grip_layout = (ids, *grip_layout([self.grips[i] for i in ids]))
-        ids, verts, offs, owner = self._grip_layout
+        ids, verts, offs, owner = self._layout()
         end = np.array([self.handles[i].position for i in ids])
         start = np.array([self._prev_targets.get(i, self.handles[i].position) for i in ids])
         local = held_offsets(offs, owner, np.array([self.handles[i].orientation for i in ids]))
         return verts, start[owner] + local, end[owner] + local
+
+    def _layout(self) -> tuple:
+        """(handle ids, held vertices, their pattern offsets, owning handle) of the grips."""
+        if self._grip_layout is None:  # rebuilt only when grips change
+            ids = list(self.grips)
+            self._grip_layout = (ids, *grip_layout([self.grips[i] for i in ids]))
+        return self._grip_layout
+
+    def held_mask(self) -> np.ndarray:
+        """(n,) bool: the vertices the handles hold (what _targets fixes)."""
+        fixed = np.zeros(len(self.X), bool)
+        if self.grips:
+            fixed[self._layout()[1]] = True
+        return fixed
 
     def _targets(self, s: float, held=None) -> tuple[np.ndarray, np.ndarray]:
         """Fixed mask and targets at fraction s of the frame."""

@@ -111,7 +111,9 @@ class SurfaceMap:
         k = self._hinge.get((min(a, b), max(a, b)))
         if k is None:
             return 0.0
-        return abs(float(self.angles[k]))
+        if getattr(self, "_abs_angles", None) is None:       # a list: no numpy scalar per query
+            self._abs_angles = np.abs(self.angles).tolist()
+        return self._abs_angles[k]
 
     def edge_normals(self, edges: list) -> np.ndarray | None:
         """(k, 3) mean unit normals of the two S_P triangles at each edge (the

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.fibers import FibreTexture, detail_path
@@ -37,16 +38,35 @@ def rigid(p_from: np.ndarray, q_from: np.ndarray, p_to: np.ndarray, q_to: np.nda
     return lambda x: (np.asarray(x) - p_from) @ R.T + p_to
 
 
-def hermite(p0, p1, t0, t1, n: int) -> np.ndarray:
-    """n points of the cubic Hermite curve p0 → p1 with end tangents t0, t1."""
+def _basis(n: int) -> np.ndarray:
+    """(4, n, 1) cubic Hermite basis h00, h10, h01, h11 at n parameters 0 … 1."""
     u = np.linspace(0.0, 1.0, n)[:, None]
-    h00, h10 = 2 * u ** 3 - 3 * u ** 2 + 1, u ** 3 - 2 * u ** 2 + u
-    h01, h11 = -2 * u ** 3 + 3 * u ** 2, u ** 3 - u ** 2
-    return h00 * p0 + h10 * t0 + h01 * p1 + h11 * t1
+    return np.stack([2 * u ** 3 - 3 * u ** 2 + 1, u ** 3 - 2 * u ** 2 + u, -2 * u ** 3 + 3 * u ** 2, u ** 3 - u ** 2])
 
 
-def _length(c: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum())
+@numba.njit(cache=True)
+def _lift(th1, mid, T, half, basis, iterations):
+    """Height h of m = mid + h·ẑ at which the Hermite half th1 → m (tangents T) is
+    ``half`` long, by bisection on [0, 2·half] (its length grows with h)."""
+    n = basis.shape[1]
+    lo, hi = 0.0, 2.0 * half
+    h = 0.0
+    for _ in range(iterations):
+        h = 0.5 * (lo + hi)
+        L = 0.0
+        px, py, pz = th1[0], th1[1], th1[2]
+        for i in range(1, n):
+            b0, b1, b2, b3 = basis[0, i, 0], basis[1, i, 0], basis[2, i, 0], basis[3, i, 0]
+            x = b0 * th1[0] + b1 * T[0] + b2 * mid[0] + b3 * T[0]
+            y = b0 * th1[1] + b1 * T[1] + b2 * mid[1] + b3 * T[1]
+            z = b0 * th1[2] + b1 * T[2] + b2 * (mid[2] + h) + b3 * T[2]
+            L += np.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2)
+            px, py, pz = x, y, z
+        if L < half:
+            lo = h
+        else:
+            hi = h
+    return h
 
 
 def directrix(th1: np.ndarray, th2: np.ndarray, d_T: float, s: np.ndarray, ms_len: float,
@@ -59,26 +79,21 @@ def directrix(th1: np.ndarray, th2: np.ndarray, d_T: float, s: np.ndarray, ms_le
     T = tangent * d_T * e
     mid = 0.5 * (th1 + th2)
     up = np.array([0.0, 0.0, 1.0])
+    basis = _basis(n)
 
     def curve(h: float, phi: float = 0.0) -> np.ndarray:
         m = mid + h * up
-        c = np.vstack([hermite(th1, m, T, T, n), hermite(m, th2, T, T, n)[1:]])
+        h00, h10, h01, h11 = basis
+        c = np.vstack([h00 * th1 + h10 * T + h01 * m + h11 * T, (h00 * m + h10 * T + h01 * th2 + h11 * T)[1:]])
         if phi:
             # turn about the thumbs' axis (Rodrigues)
             v = c - th1
             c = th1 + v * np.cos(phi) + np.cross(e, v) * np.sin(phi) + np.outer(v @ e, e) * (1 - np.cos(phi))
         return c
 
-    if chord >= d_T:
-        h = 0.0
-    else:                                  # lift m until each half is d_T / 2 long (bisection)
-        lo, hi = 0.0, d_T
-        for _ in range(60):
-            h = 0.5 * (lo + hi)
-            if _length(curve(h)[:n]) < 0.5 * d_T:
-                lo = h
-            else:
-                hi = h
+    # lift m until each half is d_T / 2 long (60 halvings of [0, d_T]: below 1e-18 m)
+    h = 0.0 if chord >= d_T else float(_lift(np.asarray(th1, float), np.asarray(mid, float), T, 0.5 * d_T,
+                                             basis, 60))
     # turn C about the thumbs' axis so |m − s| keeps its pattern length (m stays above the table)
     phi = np.linspace(-np.pi / 3, np.pi / 3, 241)
     v = mid + h * up - th1
