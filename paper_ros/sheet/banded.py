@@ -6,12 +6,13 @@ is narrower) the Hessian has a narrow band, factored in O(n b²), several
 times faster here than a general sparse LU. The ordering and the place of
 every assembled COO value in the band are computed once per topology.
 
-For narrow bands the factor and the two triangular solves are our own
-(``band_cholesky_solve``, right-looking, vectorised rows): LAPACK's dpbtrf
+The factor and the two triangular solves are our own (``band_cholesky_solve``,
+right-looking, vectorised rows, zero multipliers skipped): LAPACK's dpbtrf
 takes its unblocked path up to a band of 64 (a BLAS call per column), where
-ours is 3–6× faster at S_P's sizes (3n ≈ 200–900), and ours still wins
-just above it on small systems (1.2–1.7× at 3n ≈ 300, band 65–70). Beyond
-that LAPACK's blocked path is faster (``_ours``).
+ours is 3–6× faster at S_P's sizes, and above it ours still wins on S_P's
+systems because the factor's nonzeros stay inside the matrix's envelope,
+20–80 % of the band, which ours skips and LAPACK does not. Only a nearly
+full band at large n goes to LAPACK's blocked path (``_ours``).
 """
 from __future__ import annotations
 
@@ -23,12 +24,26 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
 NUMBA_BAND = 64      # band (super-diagonals) up to which band_cholesky_solve always wins
-NUMBA_WORK = 2.0e6   # above NUMBA_BAND it still wins while n·band² stays under this
+NUMBA_WORK = 2.0e7   # above NUMBA_BAND it wins on S_P's Newton systems up to this n·band² …
+FULL_BAND = 0.9      # … and beyond it still while the envelope fills less than this share of the band
 
 
-def _ours(n: int, u: int) -> bool:
-    """Is band_cholesky_solve the faster way for this size (measured on this machine kind)?"""
-    return u <= NUMBA_BAND or n * u * u <= NUMBA_WORK
+def _ours(n: int, u: int, envelope: float = 1.0) -> bool:
+    """Is band_cholesky_solve the faster way for this size (measured on this machine kind)?
+    ``envelope``: the share of the band inside the matrix's envelope (its skyline),
+    where the factor has nonzeros; ours skips the zeros outside it, LAPACK does not.
+    On S_P's systems (envelope 0.2–0.8) ours won at every size measured, 2790 DOFs
+    with band 203 included (12 vs 15 ms); on a full random band LAPACK's blocked
+    path is 1.2–1.8× faster from n·band² ≈ 1e7 on."""
+    return u <= NUMBA_BAND or n * u * u <= NUMBA_WORK or envelope < FULL_BAND
+
+
+def envelope_share(qr: np.ndarray, qc: np.ndarray, n: int, u: int) -> float:
+    """Share of the band (u super-diagonals, n columns) between each column's first
+    nonzero row (pattern qr, qc in band order) and its diagonal."""
+    top = np.arange(n)
+    np.minimum.at(top, np.maximum(qr, qc), np.minimum(qr, qc))
+    return float(np.sum(np.arange(n) - top + 1)) / max(n * (u + 1), 1)
 
 
 class BandedSystem:
@@ -47,6 +62,7 @@ class BandedSystem:
         qr, qc = self.dof_perm[rows], self.dof_perm[cols]
         self.n = 3 * n_vertices
         self.u = int(np.max(np.abs(qr - qc))) if len(qr) else 0
+        self.envelope = envelope_share(qr, qc, self.n, self.u)
         keep = qr <= qc
         self.where = np.where(keep, (self.u + qr - qc) * self.n + qc, -1).astype(np.int64)
         self.ab = np.zeros((self.u + 1, self.n))
@@ -76,7 +92,7 @@ class BandedSystem:
         fixed_q[self.dof_perm[fixed]] = True
         _fix(self.ab, self.u, fixed_q)
         self._fixed_q = fixed_q
-        if _ours(self.n, self.u):
+        if _ours(self.n, self.u, self.envelope):
             if not np.isfinite(self.ab).all():
                 raise np.linalg.LinAlgError("the Newton system is not finite")
             W, ok = band_cholesky_factor(self.ab)
