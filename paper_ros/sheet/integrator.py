@@ -31,6 +31,43 @@ from paper_ros.sheet.self_contact import contact_terms
 
 
 @njit(cache=True)
+def _inertia(X, Xt, mass, w):
+    """½ w Σ_i m_i ‖x_i − x̃_i‖², the inertial part of Φ."""
+    s = 0.0
+    for i in range(X.shape[0]):
+        d0, d1, d2 = X[i, 0] - Xt[i, 0], X[i, 1] - Xt[i, 1], X[i, 2] - Xt[i, 2]
+        s += mass[i] * (d0 * d0 + d1 * d1 + d2 * d2)
+    return 0.5 * w * s
+
+
+@njit(cache=True, error_model="numpy")
+def _residual(X, Xt, grad, w, mass, fixed):
+    """∇Φ per DOF, w m_i (x_i − x̃_i) + ∇E, zero on fixed vertices (3n,), and
+    max_i |g_i| / (w m_i), the bound on the Newton step's size."""
+    n = X.shape[0]
+    g = np.empty(3 * n)
+    bound = 0.0
+    for i in range(n):
+        for c in range(3):
+            v = 0.0 if fixed[i] else w * mass[i] * (X[i, c] - Xt[i, c]) + grad[i, c]
+            g[3 * i + c] = v
+            bound = max(bound, abs(v) / (w * mass[i]))
+    return g, bound
+
+
+@njit(cache=True)
+def _slope(g, dx):
+    """(every dx finite, g·dx, max |dx|)."""
+    s, m = 0.0, 0.0
+    for k in range(dx.shape[0]):
+        if not np.isfinite(dx[k]):
+            return False, 0.0, np.inf
+        s += g[k] * dx[k]
+        m = max(m, abs(dx[k]))
+    return True, s, m
+
+
+@njit(cache=True)
 def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
     """The lagged friction potential of ImplicitEuler._friction_terms: energy returned,
     gradient added to grad, Hessian blocks to blocks (n, 3, 3) when asked. The exact
@@ -138,8 +175,7 @@ class ImplicitEuler:
 
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
-        d = (X - Xt).ravel()
-        return 0.5 * w * float(np.dot(self.mass3 * d, d)) + e
+        return _inertia(X, Xt, self.mesh.mass, w) + e
 
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
              contacts: tuple[np.ndarray, np.ndarray] | None = None) -> StepResult:
@@ -172,10 +208,9 @@ class ImplicitEuler:
             phi = self.potential(X, Xt, w)
         for it in range(1, p["iterations"] + 1):
             e, grad = self._energy(X, True)
-            g = (w * self.mass3 * (X - Xt).ravel() + grad.ravel())
-            g[fixed3] = 0.0
+            g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
             # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
-            if np.max(np.abs(g) / diag) < p["tolerance"]:
+            if bound < p["tolerance"]:
                 it -= 1
                 break
             try:
@@ -183,10 +218,11 @@ class ImplicitEuler:
                                        self.blocks if len(self.pairs) or len(self.fr_idx) else None)
             except np.linalg.LinAlgError as exc:  # not positive definite
                 return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
-            if not np.all(np.isfinite(dx)):
+            finite, slope, dx_max = _slope(g, dx)
+            if not finite:
                 return StepResult(False, X0, V0, it, e, "non-finite Newton step")
             dx = dx.reshape(-1, 3)
-            alpha, slope = 1.0, float(np.dot(g, dx.ravel()))
+            alpha = 1.0
             if slope >= 0.0:
                 break  # no descent left: converged as far as the PSD model allows
             while True:
@@ -198,12 +234,12 @@ class ImplicitEuler:
                 if alpha < 1e-8:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")
             X, phi = Xn, phin
-            if alpha * np.max(np.abs(dx)) < p["tolerance"]:
+            if alpha * dx_max < p["tolerance"]:
                 break
         else:
             converged = False
         if not np.all(np.isfinite(X)):
             return StepResult(False, X0, V0, it, phi, "non-finite positions")
         V = (X - X0) / h
-        e, _ = self._energy(X, False)
-        return StepResult(True, X, V, it, e, "", converged)
+        # phi is the potential at X throughout: its elastic part without another assembly
+        return StepResult(True, X, V, it, phi - _inertia(X, Xt, self.mesh.mass, w), "", converged)
