@@ -188,12 +188,12 @@ class AudioEngine:
             gains = np.empty(len(rows))
             gains.fill(min(gain * events[0].amplitude, cap))
             return rows, gains
-        tables = [e.resonator_rows() for e in events]
-        counts = [len(t) for t in tables]
-        if not sum(counts):
+        packed = b"".join([e.resonator_bytes() for e in events])
+        if not packed:
             return None
-        amps = np.minimum(gain * np.array([e.amplitude for e in events]), cap)
-        return np.concatenate(tables), np.repeat(amps, counts)
+        counts = [len(e.resonators) for e in events]
+        return (np.frombuffer(packed, float).reshape(-1, 9),
+                np.repeat([min(gain * e.amplitude, cap) for e in events], counts))
 
     def _add_crumples(self, start: int, events: list) -> None:
         gathered = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)

@@ -35,14 +35,18 @@ class Event:
     tear_speed: float = 0.0            # m/s
     resonators: list = field(default_factory=list)
 
+    def resonator_bytes(self) -> bytes:
+        """The resonators' packed rows (Resonator.packed) joined, made on first use and
+        kept: an event is a value (a list grown since is re-read)."""
+        cached = self.__dict__.get("_packed")
+        if cached is None or cached[0] != len(self.resonators):
+            cached = (len(self.resonators), b"".join([r.packed for r in self.resonators]))
+            self._packed = cached
+        return cached[1]
+
     def resonator_rows(self) -> np.ndarray:
-        """The resonators as rows (N, 9) of centre, normal, size, l_r, l_c (Resonator.packed),
-        made on first use and kept: an event is a value (a list grown since is re-read)."""
-        rows = self.__dict__.get("_rows")
-        if rows is None or len(rows) != len(self.resonators):
-            rows = np.frombuffer(b"".join([r.packed for r in self.resonators]), float).reshape(-1, 9)
-            self._rows = rows
-        return rows
+        """The resonators as rows (N, 9) of centre, normal, size, l_r, l_c."""
+        return np.frombuffer(self.resonator_bytes(), float).reshape(-1, 9)
 
 
 @dataclass
