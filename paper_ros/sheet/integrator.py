@@ -43,16 +43,19 @@ def _inertia(X, Xt, mass, w):
 @njit(cache=True, error_model="numpy")
 def _residual(X, Xt, grad, w, mass, fixed):
     """∇Φ per DOF, w m_i (x_i − x̃_i) + ∇E, zero on fixed vertices (3n,), and
-    max_i |g_i| / (w m_i), the bound on the Newton step's size."""
+    max_i |g_i| / (w m_i), the bound on the Newton step's size (inf when any g_i is
+    not finite: the solve then refuses the system)."""
     n = X.shape[0]
     g = np.empty(3 * n)
     bound = 0.0
+    finite = True
     for i in range(n):
         for c in range(3):
             v = 0.0 if fixed[i] else w * mass[i] * (X[i, c] - Xt[i, c]) + grad[i, c]
             g[3 * i + c] = v
+            finite &= np.isfinite(v)
             bound = max(bound, abs(v) / (w * mass[i]))
-    return g, bound
+    return g, bound if finite else np.inf
 
 
 @njit(cache=True)
