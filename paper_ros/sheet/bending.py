@@ -109,12 +109,16 @@ def dihedral_gradient_into(x4, g):
 
 
 @njit(cache=True)
-def hinge_stiffness(pa, pb, pc, pd, kb):
-    """k_e = kb · ‖ē‖²/(Ā₁+Ā₂) from pattern positions (2D)."""
-    e = pb - pa
-    a1 = 0.5 * abs(e[0] * (pc - pa)[1] - e[1] * (pc - pa)[0])
-    a2 = 0.5 * abs(e[0] * (pd - pa)[1] - e[1] * (pd - pa)[0])
-    return kb * (e @ e) / (a1 + a2)
+def hinge_stiffnesses(P, hinges, kb):
+    """k_e = kb · ‖ē‖²/(Ā₁+Ā₂) of every hinge (a, b, c, d; edge a–b) from the pattern P (n, 2)."""
+    out = np.empty(hinges.shape[0])
+    for h in range(hinges.shape[0]):
+        pa, pb, pc, pd = P[hinges[h, 0]], P[hinges[h, 1]], P[hinges[h, 2]], P[hinges[h, 3]]
+        e = pb - pa
+        a1 = 0.5 * abs(e[0] * (pc - pa)[1] - e[1] * (pc - pa)[0])
+        a2 = 0.5 * abs(e[0] * (pd - pa)[1] - e[1] * (pd - pa)[0])
+        out[h] = kb * (e @ e) / (a1 + a2)
+    return out
 
 
 @njit(cache=True)

@@ -17,11 +17,12 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
+import numba
 import numpy as np
 import triangle
 
 from paper_ros.sheet.mesh import hex_lattice
-from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate, point_segment_distance
+from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
 from paper_ros.sheet.structure import Structure, _ccw
 
 
@@ -37,6 +38,32 @@ class PhysicalLayout:
 def _lattice(outline_key: bytes, n: int, rho_int: float) -> np.ndarray:
     outline = np.frombuffer(outline_key).reshape(n, 2)
     return hex_lattice(outline, rho_int)
+
+
+@numba.njit(cache=True)
+def _clear_of(lat, keep, V, segs, r):
+    """keep, cleared where a lattice point lies within r of a segment V[a]–V[b] of
+    segs or of a vertex of V (pattern2d.point_segment_distance's arithmetic)."""
+    for i in range(lat.shape[0]):
+        if not keep[i]:
+            continue
+        px, py = lat[i, 0], lat[i, 1]
+        for k in range(segs.shape[0]):
+            ax, ay = V[segs[k, 0], 0], V[segs[k, 0], 1]
+            bx, by = V[segs[k, 1], 0] - ax, V[segs[k, 1], 1] - ay
+            t = min(max(((px - ax) * bx + (py - ay) * by) / max(bx * bx + by * by, 1e-300), 0.0), 1.0)
+            dx, dy = ax + t * bx - px, ay + t * by - py
+            if np.sqrt(dx * dx + dy * dy) < r:
+                keep[i] = False
+                break
+        if not keep[i]:
+            continue
+        for v in range(V.shape[0]):
+            dx, dy = px - V[v, 0], py - V[v, 1]
+            if np.sqrt(dx * dx + dy * dy) < r:
+                keep[i] = False
+                break
+    return keep
 
 
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
@@ -85,16 +112,9 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         spacing_ = math.sqrt(2.0 / (math.sqrt(3.0) * rho_int))
         tri, w = locate(lat, sg.uv, sg.flat_tris)
         inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
-        keep = inside.copy()
         edge_pts = np.vstack(pts)
-        for a, b in set(map(tuple, segs)):
-            near = point_segment_distance(lat[keep], edge_pts[a], edge_pts[b]) < 0.45 * spacing_
-            idx = np.nonzero(keep)[0]
-            keep[idx[near]] = False
-        if keep.any():
-            d = np.min(np.linalg.norm(lat[keep][:, None] - edge_pts[None], axis=2), axis=1)
-            idx = np.nonzero(keep)[0]
-            keep[idx[d < 0.45 * spacing_]] = False
+        seg_arr = np.array(sorted(set(map(tuple, segs))), np.int64).reshape(-1, 2)
+        keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), edge_pts, seg_arr, 0.45 * spacing_)
         pts.append(lat[keep])
     P = np.vstack(pts)
     seg = np.unique(np.sort(np.array(segs, np.int64), axis=1), axis=0)

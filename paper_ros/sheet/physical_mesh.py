@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_ros.sheet.bending import hinge_stiffness
-from paper_ros.sheet.stretching import rest_data
+from paper_ros.sheet.bending import hinge_stiffnesses
+from paper_ros.sheet.stretching import rest_data_all
 from paper_ros.sheet.topology import Topology, build_topology
 
 
@@ -38,10 +38,7 @@ class PhysicalMesh:
         P = np.ascontiguousarray(P, float)
         F = np.ascontiguousarray(F, np.int64)
         topo = build_topology(F, len(P))
-        G = np.zeros((len(F), 3, 2))
-        area = np.zeros(len(F))
-        for t, (i, j, k) in enumerate(F):
-            G[t], area[t] = rest_data(P[i], P[j], P[k])
+        G, area = rest_data_all(P, F)
         if np.any(area <= 0):
             raise ValueError("degenerate triangle in the pattern mesh")
         mass = np.zeros(len(P))
@@ -57,9 +54,10 @@ class PhysicalMesh:
         """Per-hinge θ̄ and damage d; stiffness becomes k_b/(1+d) (Sec. 2.3.3)."""
         self.rest_angle = np.ascontiguousarray(rest_angle, float)
         self.damage = np.ascontiguousarray(damage, float)
-        P = self.P
-        self.kh = np.array([hinge_stiffness(P[a], P[b], P[c], P[d], self.bending_stiffness) / (1.0 + dmg)
-                            for (a, b, c, d), dmg in zip(self.hinges, self.damage)])
+        if getattr(self, "_kh0", None) is None:        # the undamaged stiffness: the pattern's only
+            P, h = np.ascontiguousarray(self.P, float), np.ascontiguousarray(self.hinges, np.int64)
+            self._kh0 = hinge_stiffnesses(P, h, float(self.bending_stiffness))
+        self.kh = self._kh0 / (1.0 + self.damage)
 
     def edge_strain(self, X: np.ndarray) -> np.ndarray:
         """(l − l̄)/l̄ per edge: negative under compression."""

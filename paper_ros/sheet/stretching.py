@@ -32,6 +32,16 @@ def rest_data(p0, p1, p2):
 
 
 @njit(cache=True)
+def rest_data_all(P, F):
+    """rest_data of every triangle: G (T, 3, 2) and A₀ (T,)."""
+    G = np.empty((F.shape[0], 3, 2))
+    area = np.empty(F.shape[0])
+    for t in range(F.shape[0]):
+        G[t], area[t] = rest_data(P[F[t, 0]], P[F[t, 1]], P[F[t, 2]])
+    return G, area
+
+
+@njit(cache=True)
 def _deformation(x3, G):
     F = np.zeros((3, 2))
     for a in range(3):
