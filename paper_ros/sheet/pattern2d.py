@@ -146,4 +146,37 @@ def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
 
 
 def polygon_area(poly: np.ndarray) -> float:
-    return 0.5 * float(np.sum(cross2(poly, np.roll(poly, -1, axis=0))))
+    """Signed area (ccw positive), the shoelace sum added as numpy's np.sum adds it."""
+    poly = np.ascontiguousarray(poly, float)
+    if len(poly) > 128:
+        return 0.5 * float(np.sum(cross2(poly, np.roll(poly, -1, axis=0))))
+    return 0.5 * _shoelace(poly)
+
+
+@numba.njit(cache=True)
+def _shoelace(poly):
+    """Σ_i p_i × p_{i+1} for up to 128 vertices, summed in numpy's pairwise order
+    (below 8 terms one after the other; else eight running sums combined as
+    ((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7)), then the rest), so the area is the
+    same bits as np.sum over the same terms."""
+    n = poly.shape[0]
+    c = np.empty(n)
+    for i in range(n):
+        j = i + 1 if i + 1 < n else 0
+        c[i] = poly[i, 0] * poly[j, 1] - poly[i, 1] * poly[j, 0]
+    if n < 8:
+        s = 0.0
+        for i in range(n):
+            s += c[i]
+        return s
+    r = c[:8].copy()
+    i = 8
+    while i + 8 <= n:
+        for k in range(8):
+            r[k] += c[i + k]
+        i += 8
+    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        s += c[i]
+        i += 1
+    return s

@@ -143,10 +143,8 @@ class Structure:
         or neither does)."""
         ids = self.boundary_ids()
         sp, sq = self.s[p], self.s[q]
-        fwd = ids[self.loop.between(self.s[ids], sp, sq)]
-        bwd = ids[self.loop.between(self.s[ids], sq, sp)]
-        fwd = list(fwd[np.argsort(np.mod(self.s[fwd] - sp, self.loop.perimeter))])
-        bwd = list(bwd[np.argsort(np.mod(sp - self.s[bwd], self.loop.perimeter))])
+        fwd, bwd = _arcs(ids, self.s[ids], float(sp), float(sq), float(self.loop.perimeter))
+        fwd, bwd = fwd.tolist(), bwd.tolist()
         av = [a for a in avoid if a not in (p, q)]
         f_bad = any(a in fwd for a in av)
         b_bad = any(a in bwd for a in av)
@@ -366,6 +364,41 @@ class Structure:
     def interior_obstacles(self) -> np.ndarray:
         """Interior vertices no new ruling may pass through: singular points and grips."""
         return np.nonzero(~(self.flags & BOUNDARY).astype(bool))[0]
+
+
+@numba.njit(cache=True)
+def _mod(a, b):
+    """a mod b with the sign of b, as np.mod computes it (same bits)."""
+    m = np.fmod(a, b)
+    if m != 0.0:
+        if (b < 0.0) != (m < 0.0):
+            m += b
+    else:
+        m = math.copysign(0.0, b)
+    return m
+
+
+@numba.njit(cache=True)
+def _arcs(ids, s, sp, sq, per):
+    """Boundary vertices strictly inside the ccw arc sp → sq (by OutlineLoop.between's
+    rule, 1e-12 margins) ordered from sp, and those strictly inside sq → sp ordered
+    back from sp: Structure.boundary_chain's two candidates."""
+    n = ids.shape[0]
+    fwd_len, bwd_len = _mod(sq - sp, per), _mod(sp - sq, per)
+    f_key, f_id, b_key, b_id = np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
+    nf = nb = 0
+    for i in range(n):
+        d = _mod(s[i] - sp, per)
+        if d > 1e-12 and d < fwd_len - 1e-12:
+            f_key[nf], f_id[nf] = d, ids[i]
+            nf += 1
+        d = _mod(s[i] - sq, per)
+        if d > 1e-12 and d < bwd_len - 1e-12:
+            b_key[nb], b_id[nb] = _mod(sp - s[i], per), ids[i]
+            nb += 1
+    fwd = f_id[:nf][np.argsort(f_key[:nf])]
+    bwd = b_id[:nb][np.argsort(b_key[:nb])]
+    return fwd, bwd
 
 
 @numba.njit(cache=True)
