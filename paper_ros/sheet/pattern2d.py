@@ -30,11 +30,8 @@ class OutlineLoop:
 
     def param(self, p: np.ndarray) -> tuple[float, float]:
         """(s, distance) of the closest point of the outline to p (2,)."""
-        ab = self.b - self.a
-        t = np.clip(np.einsum("ij,ij->i", p - self.a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
-        d = np.linalg.norm(self.a + t[:, None] * ab - p, axis=1)
-        i = int(np.argmin(d))
-        return float(np.mod(self.cum[i] + t[i] * self.seg_len[i], self.perimeter)), float(d[i])
+        s, d = _param(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.asarray(p, float))
+        return float(s), float(d)
 
     def arc(self, s0: float, s1: float) -> float:
         """Length of the ccw arc from s0 to s1."""
@@ -60,6 +57,31 @@ class OutlineLoop:
         if not len(neg) or not len(pos):
             return None
         return c + neg.max() * d, c + pos.min() * d
+
+
+@numba.njit(cache=True)
+def _param(A, B, cum, seg_len, perimeter, p):
+    """OutlineLoop.param: the nearest point of each side (parameter clipped to the
+    side), the first nearest side, its outline parameter wrapped (np.mod's rule)."""
+    best, i_best, t_best = np.inf, 0, 0.0
+    for i in range(A.shape[0]):
+        ab0, ab1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
+        t = ((p[0] - A[i, 0]) * ab0 + (p[1] - A[i, 1]) * ab1) / (ab0 * ab0 + ab1 * ab1)
+        t = min(max(t, 0.0), 1.0) if not np.isnan(t) else t
+        dx, dy = A[i, 0] + t * ab0 - p[0], A[i, 1] + t * ab1 - p[1]
+        d = np.sqrt(dx * dx + dy * dy)
+        if d < best or (np.isnan(d) and not np.isnan(best)):
+            best, i_best, t_best = d, i, t
+            if np.isnan(d):
+                break
+    v = cum[i_best] + t_best * seg_len[i_best]
+    m = np.fmod(v, perimeter)
+    if m != 0.0:
+        if (perimeter < 0.0) != (m < 0.0):
+            m += perimeter
+    else:
+        m = 0.0
+    return m, best
 
 
 def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -111,18 +133,42 @@ def locate(points: np.ndarray, V: np.ndarray, F: np.ndarray, tol: float = 1e-9) 
     (the closest in barycentric terms), weights clipped and renormalised.
     Returns (tri (k,), w (k, 3)).
     """
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    det = cross2(b - a, c - a)                           # (T,)
-    d = points[:, None, :] - a[None]                     # (k, T, 2)
-    w1 = cross2(d, (c - a)[None]) / det[None]
-    w2 = cross2((b - a)[None], d) / det[None]
-    w0 = 1.0 - w1 - w2
-    worst = np.minimum(np.minimum(w0, w1), w2)
-    tri = np.argmax(worst, axis=1)
-    k = np.arange(len(points))
-    w = np.stack([w0[k, tri], w1[k, tri], w2[k, tri]], axis=1)
-    w = np.clip(w, 0.0, None)
-    w /= w.sum(axis=1, keepdims=True)
+    return _locate(np.ascontiguousarray(points, float).reshape(-1, 2), np.ascontiguousarray(V, float),
+                   np.ascontiguousarray(F, np.int64).reshape(-1, 3))
+
+
+@numba.njit(cache=True)
+def _locate(points, V, F):
+    """locate, point by point: the barycentric weights in every triangle, the first
+    triangle with the largest smallest weight (a NaN counts as largest, as np.argmax
+    takes it), weights clipped at 0 and divided by their sum."""
+    k, T = points.shape[0], F.shape[0]
+    tri = np.zeros(k, np.int64)
+    w = np.zeros((k, 3))
+    for i in range(k):
+        px, py = points[i, 0], points[i, 1]
+        best, arg = -np.inf, 0
+        b0 = b1 = b2 = 0.0
+        for t in range(T):
+            ax, ay = V[F[t, 0], 0], V[F[t, 0], 1]
+            ex, ey = V[F[t, 1], 0] - ax, V[F[t, 1], 1] - ay
+            fx, fy = V[F[t, 2], 0] - ax, V[F[t, 2], 1] - ay
+            det = ex * fy - ey * fx
+            dx, dy = px - ax, py - ay
+            w1 = (dx * fy - dy * fx) / det
+            w2 = (ex * dy - ey * dx) / det
+            w0 = 1.0 - w1 - w2
+            worst = np.nan if (np.isnan(w0) or np.isnan(w1) or np.isnan(w2)) else min(min(w0, w1), w2)
+            if np.isnan(worst) or worst > best:
+                best, arg, b0, b1, b2 = worst, t, w0, w1, w2
+                if np.isnan(worst):
+                    break
+        tri[i] = arg
+        b0 = b0 if (b0 > 0.0 or np.isnan(b0)) else 0.0
+        b1 = b1 if (b1 > 0.0 or np.isnan(b1)) else 0.0
+        b2 = b2 if (b2 > 0.0 or np.isnan(b2)) else 0.0
+        tot = (b0 + b1) + b2
+        w[i, 0], w[i, 1], w[i, 2] = b0 / tot, b1 / tot, b2 / tot
     return tri, w
 
 

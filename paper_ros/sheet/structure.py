@@ -22,6 +22,7 @@ does (physical_builder.py).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -94,6 +95,28 @@ class Structure:
         Every edit of vertices, rulings, creases, sharp edges or flat_tris calls it."""
         self.version += 1
         self._cache.clear()
+
+    def __deepcopy__(self, memo) -> "Structure":
+        """A snapshot for undoing edits: arrays, regions and their lists, sets and
+        dicts copied; the outline loops shared (they are replaced, never changed);
+        derived queries (the cache) recomputed on demand. copy.deepcopy's generic
+        walk took ~2 ms a snapshot."""
+        out = object.__new__(type(self))
+        for k, v in self.__dict__.items():
+            if isinstance(v, np.ndarray):
+                v = v.copy()
+            elif isinstance(v, OutlineLoop):
+                pass
+            elif k == "_cache":
+                v = {}
+            elif k == "curved":
+                v = [CurvedRegion(list(c.rulings), c.apex, c.rid, list(c.settle), list(c.blocked)) for c in v]
+            elif isinstance(v, (set, dict, list)):
+                v = copy.copy(v)          # of tuples, numbers and arrays no edit changes in place
+            else:
+                v = copy.deepcopy(v, memo)
+            out.__dict__[k] = v
+        return out
 
     def restore(self, snap: "Structure") -> None:
         """Back to a deep copy taken earlier, version included: nothing changed."""
