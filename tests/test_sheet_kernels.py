@@ -1,0 +1,173 @@
+"""The geometric layer's numba kernels against the numpy formulations they
+replaced: same bits where the replacement promised them (point location, the
+outline parameter, polygon areas, boundary arcs, lattice clearing), the same
+maths to rounding elsewhere (stretch tensors, the isometric projection), and
+S_G snapshots that do not share what an edit changes."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import scipy.sparse as sp
+import triangle
+
+from paper_ros.sheet import pattern2d
+from paper_ros.sheet.banded import _ours, envelope_share
+from paper_ros.sheet.compression import metric_tensors, stretch_analysis
+from paper_ros.sheet.isometry import IsometricProjection
+from paper_ros.sheet.outline import rectangle
+from paper_ros.sheet.physical_builder import _clear_of
+from paper_ros.sheet.structure import BOUNDARY, CurvedRegion, Structure
+
+cross2 = pattern2d.cross2
+
+
+def random_mesh(rng, n=15):
+    V = rng.random((n, 2))
+    F = np.asarray(triangle.triangulate({"vertices": V}, "Q")["triangles"], np.int64)
+    return V, F
+
+
+def numpy_locate(points, V, F):
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    det = cross2(b - a, c - a)
+    d = points[:, None, :] - a[None]
+    w1 = cross2(d, (c - a)[None]) / det[None]
+    w2 = cross2((b - a)[None], d) / det[None]
+    w0 = 1.0 - w1 - w2
+    tri = np.argmax(np.minimum(np.minimum(w0, w1), w2), axis=1)
+    k = np.arange(len(points))
+    w = np.clip(np.stack([w0[k, tri], w1[k, tri], w2[k, tri]], axis=1), 0.0, None)
+    return tri, w / w.sum(axis=1, keepdims=True)
+
+
+def test_locate_is_the_numpy_formulation_bit_for_bit():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        V, F = random_mesh(rng)
+        pts = rng.normal(size=(12, 2)) * 0.6 + 0.5          # inside and outside the mesh
+        tri, w = pattern2d.locate(pts, V, F)
+        tri0, w0 = numpy_locate(pts, V, F)
+        assert np.array_equal(tri, tri0) and np.array_equal(w, w0)
+
+
+def test_outline_parameter_is_the_numpy_formulation_bit_for_bit():
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        ang = np.sort(rng.random(rng.integers(3, 9))) * 2 * np.pi
+        loop = pattern2d.OutlineLoop(np.c_[np.cos(ang), np.sin(ang)] * 0.1)
+        ab = loop.b - loop.a
+        for p in rng.normal(size=(10, 2)) * 0.1:
+            t = np.clip(np.einsum("ij,ij->i", p - loop.a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
+            d = np.linalg.norm(loop.a + t[:, None] * ab - p, axis=1)
+            i = int(np.argmin(d))
+            assert loop.param(p) == (float(np.mod(loop.cum[i] + t[i] * loop.seg_len[i], loop.perimeter)),
+                                     float(d[i]))
+
+
+def test_polygon_area_sums_like_np_sum():
+    rng = np.random.default_rng(2)
+    for n in range(3, 140):
+        P = rng.random((n, 2))
+        assert pattern2d.polygon_area(P) == 0.5 * float(np.sum(cross2(P, np.roll(P, -1, axis=0))))
+    assert pattern2d.polygon_area(rectangle(0.2, 0.1)) > 0        # ccw outlines are positive
+
+
+def test_boundary_chain_is_the_numpy_formulation():
+    sg = Structure.initial(rectangle(0.1, 0.07), 60.0, 0.0)
+    loop, ids = sg.loop, sg.boundary_ids()
+    for p in ids:
+        for q in ids:
+            if p == q:
+                continue
+            fwd = ids[loop.between(sg.s[ids], sg.s[p], sg.s[q])]
+            bwd = ids[loop.between(sg.s[ids], sg.s[q], sg.s[p])]
+            fwd = list(fwd[np.argsort(np.mod(sg.s[fwd] - sg.s[p], loop.perimeter))])
+            bwd = list(bwd[np.argsort(np.mod(sg.s[p] - sg.s[bwd], loop.perimeter))])
+            short = fwd if loop.arc(sg.s[p], sg.s[q]) <= loop.arc(sg.s[q], sg.s[p]) else bwd
+            assert sg.boundary_chain(p, q) == short
+            if fwd and bwd:                          # a vertex to avoid picks the other arc
+                assert sg.boundary_chain(p, q, avoid=(fwd[0],)) == bwd
+                assert sg.boundary_chain(p, q, avoid=(bwd[0],)) == fwd
+
+
+def test_lattice_clearing_is_the_per_segment_numpy_loop():
+    rng = np.random.default_rng(3)
+    V = rng.random((20, 2))
+    segs = rng.integers(0, 20, (30, 2))
+    segs = segs[segs[:, 0] != segs[:, 1]]
+    lat = rng.random((300, 2))
+    r = 0.03
+    keep = np.ones(len(lat), bool)
+    for a, b in segs:
+        keep &= pattern2d.point_segment_distance(lat, V[a], V[b]) >= r
+    keep &= np.min(np.linalg.norm(lat[:, None] - V[None], axis=2), axis=1) >= r
+    assert np.array_equal(_clear_of(lat, np.ones(len(lat), bool), V, segs, r), keep)
+    assert 0 < keep.sum() < len(lat)
+
+
+def test_stretch_analysis_matches_the_eigendecomposition():
+    rng = np.random.default_rng(4)
+    uv = rng.random((40, 2))
+    x = np.c_[uv * rng.uniform(0.9, 1.05, (40, 2)), rng.random(40) * 0.01]
+    T = np.array([rng.choice(40, 3, replace=False) for _ in range(200)])
+    ratio, vperp = stretch_analysis(uv, x, T)
+    C = metric_tensors(uv, x, T)
+    w, vec = np.linalg.eigh(C)
+    assert np.allclose(ratio, 1.0 - np.sqrt(np.clip(w[:, 0], 0.0, None)), atol=1e-12)
+    # v⊥ is the eigenvector of the larger eigenvalue, with the sign LAPACK gives it
+    assert np.allclose(np.einsum("mij,mj->mi", C, vperp), w[:, 1:] * vperp, atol=1e-10)
+    assert np.allclose(vperp, np.stack([-vec[:, 1, 0], vec[:, 0, 0]], axis=1), atol=1e-9)
+
+
+def test_isometric_projection_is_the_sparse_least_squares_it_describes():
+    rng = np.random.default_rng(5)
+    V, F = random_mesh(rng, 25)
+    E = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    X0 = np.c_[V, np.zeros(len(V))] * 0.1
+    rest = np.linalg.norm(X0[E[:, 1]] - X0[E[:, 0]], axis=1)
+    X = X0 + rng.normal(size=X0.shape) * 1e-3
+    fixed = np.zeros(len(V), bool)
+    fixed[:3] = True
+    mu = 1e-2
+    Y = IsometricProjection(E, rest, len(V), mu).project(X, fixed, iterations=1, tol=0.0)
+    # One round by hand: t_e = l̄ d/|d|, then min Σ‖D y − t‖² + μ‖y − x‖² over the free rows.
+    D = sp.csr_matrix((np.tile([-1.0, 1.0], len(E)), (np.repeat(np.arange(len(E)), 2), E.ravel())),
+                      shape=(len(E), len(V))).toarray()
+    d = D @ X
+    t = d * (rest / np.linalg.norm(d, axis=1))[:, None]
+    free = ~fixed
+    A = D[:, free].T @ D[:, free] + mu * np.eye(free.sum())
+    b = D[:, free].T @ (t - D[:, fixed] @ X[fixed]) + mu * X[free]
+    want = X.copy()
+    want[free] = np.linalg.solve(A, b)
+    assert np.allclose(Y, want, atol=1e-12) and np.array_equal(Y[fixed], X[fixed])
+
+
+def test_envelope_share_and_the_solver_rule():
+    n = 10
+    # Column j's first nonzero row: j − 1 (a tridiagonal pattern): 2 of u + 1 = 4 band rows inside.
+    rows = np.r_[np.arange(n), np.arange(1, n)]
+    cols = np.r_[np.arange(n), np.arange(n - 1)]
+    assert abs(envelope_share(rows, cols, n, 3) - (2 * n - 1) / (4 * n)) < 1e-12
+    assert _ours(3000, 200, 0.8) and not _ours(3000, 200, 0.95) and _ours(300, 60)
+
+
+def test_a_structure_snapshot_shares_nothing_an_edit_changes():
+    sg = Structure.initial(rectangle(0.1, 0.1), 40.0, 0.0)
+    b = [int(v) for v in np.nonzero(sg.flags & BOUNDARY)[0][:4]]
+    sg.curved.append(CurvedRegion([(b[0], b[1]), (b[2], b[3])], -1, 7))
+    sg.sharp.add((b[0], b[2]))
+    snap = copy.deepcopy(sg)
+    sg.curved[0].rulings.pop()
+    sg.curved[0].settle[0] = 5
+    sg.flags[b[0]] = 0
+    sg.flat_tris[0] = sg.flat_tris[1]
+    sg.sharp.clear()
+    sg.x[:] = 1.0
+    assert snap.curved[0].rulings == [(b[0], b[1]), (b[2], b[3])] and snap.curved[0].settle == [0, 0]
+    assert snap.flags[b[0]] & BOUNDARY and (b[0], b[2]) in snap.sharp and not np.any(snap.x == 1.0)
+    assert not np.array_equal(snap.flat_tris[0], snap.flat_tris[1])
+    assert snap.loop is sg.loop                      # outlines are replaced, never edited: shared
+    sg.restore(snap)
+    assert sg.curved[0].rulings == [(b[0], b[1]), (b[2], b[3])]
