@@ -77,6 +77,7 @@ paper_simulation:
     substeps: 1
     newton_iterations: 40
     newton_tolerance: 1.0e-06
+    exact_hessian: false       # Newton: exact stretching Hessian where positive definite, else projected
     grip_radius: 0.015
     max_substep_halvings: 3
     energy_jump: 1000.0

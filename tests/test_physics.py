@@ -220,3 +220,44 @@ def test_same_inputs_same_frames():
         return np.array(out)
 
     assert np.array_equal(run(), run())
+
+
+def _squeeze(exact: bool, frames: int = 60):
+    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen: the sheet,
+    the iterations a frame, and how many times the exact Hessian was refused."""
+    import paper_ros.sheet.banded as banded
+    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact)
+    s = Sheet.rectangle(W, W, cfg)
+    s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
+    refused = [0]
+    solve = banded.BandedSystem.solve
+
+    def counting(self, *a, **k):
+        try:
+            return solve(self, *a, **k)
+        except np.linalg.LinAlgError:
+            refused[0] += 1
+            raise
+
+    banded.BandedSystem.solve = counting
+    try:
+        its = []
+        for k in range(frames):
+            s.set_handles(_edge_handles(s, 0.05 * W * min(k / 40, 1.0)))
+            r = s.step()
+            assert r.ok, r.reason
+            its.append(r.newton_iterations)
+    finally:
+        banded.BandedSystem.solve = solve
+    return s, float(np.mean(its)), refused[0]
+
+
+def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():
+    """exact_hessian: the exact stretching Hessian where it is positive definite (refused
+    and replaced by the projected one where compression makes it indefinite): the
+    same equilibria, fewer Newton iterations."""
+    s0, it0, refused0 = _squeeze(False)
+    s1, it1, refused1 = _squeeze(True)
+    assert refused0 == 0 and refused1 > 0          # the fallback was exercised
+    assert it1 < it0
+    assert np.max(np.abs(s1.X - s0.X)) < 1e-5      # m: both solve to 1 µm steps

@@ -53,6 +53,8 @@ class SheetConfig:
     substeps: int = 1                 # implicit Euler steps per frame
     newton_iterations: int = 40       # at most, per step
     newton_tolerance: float = 1e-6    # m, largest vertex update to stop
+    exact_hessian: bool = False       # Newton tries the exact stretching Hessian first, the projected one if
+                                      # it is not positive definite (false: always the projected one)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles

@@ -7,7 +7,9 @@ One step of length h minimises the incremental potential
 (c: mass-proportional damping), then vₙ₊₁ = (x − xₙ)/h. Handles are hard
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
-(assembly.py) and a banded Cholesky (banded.py); a backtracking line search on Φ
+(assembly.py) — or, with ``exact_hessian``, the exact stretching Hessian
+wherever it is positive definite (_newton_step) — and a banded Cholesky
+(banded.py); a backtracking line search on Φ
 keeps every iteration a descent step. Self-contact pairs tracked for the
 step (self_contact.py) add their barrier to Φ, so no iterate takes a vertex
 through a face. At most ``iterations`` Newton steps
@@ -136,11 +138,12 @@ class ImplicitEuler:
         self.sides = np.zeros(0)
         self.blocks = np.zeros((n, 3, 3))
         self.fr_idx = np.zeros(0, np.int64)      # table-friction vertices of the current step
+        self._psd = True                         # the stretching Hessian _energy assembles: projected or exact
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
         e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
-                           p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], True, want_hessian,
+                           p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], self._psd, want_hessian,
                            self.vals, self.held)
         if len(self.pairs) or len(self.fr_idx):
             self.blocks[:] = 0.0
@@ -180,6 +183,24 @@ class ImplicitEuler:
         e, _ = self._energy(X, False)
         return _inertia(X, Xt, self.mesh.mass, w) + e
 
+    def _newton_step(self, X, diag, fixed3, g) -> np.ndarray:
+        """Solve H Δ = −g with the Hessian _energy last assembled. When that was the exact
+        one and it is not positive definite (compressed elements near buckling), the
+        projected one is assembled and used instead. Near a stable equilibrium the exact
+        Hessian is positive definite and Newton converges quadratically; the projected
+        one alone converges linearly there (its geometric stiffness drops the
+        compressive stresses)."""
+        blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
+        try:
+            return self.system.solve(self.vals, diag, fixed3, -g, blocks)
+        except np.linalg.LinAlgError:
+            if self._psd:
+                raise
+        self._psd = True
+        self._energy(X, True)                     # the same gradient; the projected Hessian's values
+        blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
+        return self.system.solve(self.vals, diag, fixed3, -g, blocks)
+
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
              contacts: tuple[np.ndarray, np.ndarray] | None = None) -> StepResult:
         """fixed: (n,) bool vertices held by handles; targets: (n, 3) their positions at the step's end;
@@ -209,7 +230,9 @@ class ImplicitEuler:
             keep = np.array([np.isfinite(self._pair_energy(X, k)) for k in range(len(self.pairs))], bool)
             self.pairs, self.sides = self.pairs[keep], self.sides[keep]
             phi = self.potential(X, Xt, w)
+        exact = bool(p.get("exact_hessian", False))
         for it in range(1, p["iterations"] + 1):
+            self._psd = not exact
             e, grad = self._energy(X, True)
             g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
             # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
@@ -217,8 +240,7 @@ class ImplicitEuler:
                 it -= 1
                 break
             try:
-                dx = self.system.solve(self.vals, diag, fixed3, -g,
-                                       self.blocks if len(self.pairs) or len(self.fr_idx) else None)
+                dx = self._newton_step(X, diag, fixed3, g)
             except np.linalg.LinAlgError as exc:  # not positive definite
                 return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
             finite, slope, dx_max = _slope(g, dx)

@@ -109,7 +109,8 @@ class Sheet:
                 "gravity": c.gravity, "damping": c.damping, "table": c.table,
                 "ztable": c.table_height, "dhat": c.contact_thickness, "kc": c.contact_stiffness,
                 "friction": c.friction,
-                "iterations": c.newton_iterations, "tolerance": c.newton_tolerance}
+                "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
+                "exact_hessian": c.exact_hessian}
 
     # ------------------------------------------------------------------ handles
     def set_handles(self, handles: list[HandleState]) -> None:
