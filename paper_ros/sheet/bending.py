@@ -23,21 +23,17 @@ import numpy as np
 from numba import njit
 
 from paper_ros.sheet import hyperdual as hd
-
-
-@njit(cache=True)
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+from paper_ros.sheet.vec3 import cross3
 
 
 @njit(cache=True)
 def dihedral(xa, xb, xc, xd):
     """Signed dihedral angle at edge a→b between triangles (a,b,c) and (b,a,d)."""
     e = xb - xa
-    n1 = _cross(e, xc - xa)
-    n2 = _cross(xd - xa, e)
+    n1 = cross3(e, xc - xa)
+    n2 = cross3(xd - xa, e)
     le = np.sqrt(e @ e)
-    s = (_cross(n1, n2) @ e) / le
+    s = (cross3(n1, n2) @ e) / le
     return np.arctan2(s, n1 @ n2)
 
 
@@ -55,11 +51,11 @@ def dihedral_gradient(xa, xb, xc, xd):
     """(θ, ∇θ) with ∇θ as (4, 3): rows for a, b, c, d (BMF03 closed form)."""
     e = xb - xa
     le = np.sqrt(e @ e)
-    n1 = _cross(e, xc - xa)
-    n2 = _cross(xd - xa, e)
+    n1 = cross3(e, xc - xa)
+    n2 = cross3(xd - xa, e)
     n1sq = n1 @ n1
     n2sq = n2 @ n2
-    s = (_cross(n1, n2) @ e) / le
+    s = (cross3(n1, n2) @ e) / le
     theta = np.arctan2(s, n1 @ n2)
     g = np.zeros((4, 3))
     g[2] = -le / n1sq * n1

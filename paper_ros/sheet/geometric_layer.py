@@ -38,13 +38,7 @@ from paper_ros.sheet.ruling_update import update_rulings
 from paper_ros.sheet.structure import BOUNDARY, COARSE, HANDLE, SINGULAR, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import clear_lips, lips_crossed
-
-
-@numba.njit(cache=True)
-def _unit_normal(X, a, b, c):
-    e0, e1 = X[b] - X[a], X[c] - X[a]
-    n = np.array([e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]])
-    return n / np.sqrt(n @ n)
+from paper_ros.sheet.vec3 import unit_normal
 
 
 @numba.njit(cache=True)
@@ -56,8 +50,8 @@ def _normal_spread(x, T, X, F, tri, inside):
         if not inside[f]:
             continue
         i = tri[f]
-        nc = _unit_normal(x, T[i, 0], T[i, 1], T[i, 2])
-        ns = _unit_normal(X, F[f, 0], F[f, 1], F[f, 2])
+        nc = unit_normal(x, T[i, 0], T[i, 1], T[i, 2])
+        ns = unit_normal(X, F[f, 0], F[f, 1], F[f, 2])
         spread[i] = max(spread[i], np.arccos(min(max(ns @ nc, -1.0), 1.0)))
     return spread
 

@@ -6,6 +6,8 @@ where the sheet is flat and lengths are exact; these are its tools.
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -74,14 +76,19 @@ def _param(A, B, cum, seg_len, perimeter, p):
             best, i_best, t_best = d, i, t
             if np.isnan(d):
                 break
-    v = cum[i_best] + t_best * seg_len[i_best]
-    m = np.fmod(v, perimeter)
+    return np_mod(cum[i_best] + t_best * seg_len[i_best], perimeter), best
+
+
+@numba.njit(cache=True)
+def np_mod(a, b):
+    """a mod b with the sign of b, as np.mod computes it (same bits)."""
+    m = np.fmod(a, b)
     if m != 0.0:
-        if (perimeter < 0.0) != (m < 0.0):
-            m += perimeter
+        if (b < 0.0) != (m < 0.0):
+            m += b
     else:
-        m = 0.0
-    return m, best
+        m = math.copysign(0.0, b)
+    return m
 
 
 def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:

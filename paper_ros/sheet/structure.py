@@ -30,7 +30,8 @@ import numba
 import numpy as np
 import triangle
 
-from paper_ros.sheet.pattern2d import OutlineLoop, point_in_polygon, polygon_area
+from paper_ros.sheet.pattern2d import OutlineLoop, np_mod, point_in_polygon, polygon_area
+from paper_ros.sheet.vec3 import unit_normal
 
 BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE = 1, 2, 4, 8, 16
 
@@ -390,34 +391,22 @@ class Structure:
 
 
 @numba.njit(cache=True)
-def _mod(a, b):
-    """a mod b with the sign of b, as np.mod computes it (same bits)."""
-    m = np.fmod(a, b)
-    if m != 0.0:
-        if (b < 0.0) != (m < 0.0):
-            m += b
-    else:
-        m = math.copysign(0.0, b)
-    return m
-
-
-@numba.njit(cache=True)
 def _arcs(ids, s, sp, sq, per):
     """Boundary vertices strictly inside the ccw arc sp → sq (by OutlineLoop.between's
     rule, 1e-12 margins) ordered from sp, and those strictly inside sq → sp ordered
     back from sp: Structure.boundary_chain's two candidates."""
     n = ids.shape[0]
-    fwd_len, bwd_len = _mod(sq - sp, per), _mod(sp - sq, per)
+    fwd_len, bwd_len = np_mod(sq - sp, per), np_mod(sp - sq, per)
     f_key, f_id, b_key, b_id = np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
     nf = nb = 0
     for i in range(n):
-        d = _mod(s[i] - sp, per)
+        d = np_mod(s[i] - sp, per)
         if d > 1e-12 and d < fwd_len - 1e-12:
             f_key[nf], f_id[nf] = d, ids[i]
             nf += 1
-        d = _mod(s[i] - sq, per)
+        d = np_mod(s[i] - sq, per)
         if d > 1e-12 and d < bwd_len - 1e-12:
-            b_key[nb], b_id[nb] = _mod(sp - s[i], per), ids[i]
+            b_key[nb], b_id[nb] = np_mod(sp - s[i], per), ids[i]
             nb += 1
     fwd = f_id[:nf][np.argsort(f_key[:nf])]
     bwd = b_id[:nb][np.argsort(b_key[:nb])]
@@ -429,11 +418,7 @@ def _edge_dihedrals(X, T, E):
     """Unsigned angle between the unit normals of triangles E[:, 2] and E[:, 3]."""
     n = np.zeros((T.shape[0], 3))
     for t in range(T.shape[0]):
-        a, b, c = T[t, 0], T[t, 1], T[t, 2]
-        e0, e1 = X[b] - X[a], X[c] - X[a]
-        n0, n1, n2 = e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]
-        r = max(np.sqrt(n0 * n0 + n1 * n1 + n2 * n2), 1e-300)
-        n[t, 0], n[t, 1], n[t, 2] = n0 / r, n1 / r, n2 / r
+        n[t] = unit_normal(X, T[t, 0], T[t, 1], T[t, 2])
     out = np.empty(E.shape[0])
     for k in range(E.shape[0]):
         p, q = E[k, 2], E[k, 3]

@@ -14,6 +14,7 @@ import numpy as np
 from paper_ros.sheet.bending import dihedrals
 from paper_ros.sheet.pattern2d import OutlineLoop, locate
 from paper_ros.sheet.physical_builder import _catmull_rom
+from paper_ros.sheet.vec3 import cross3
 
 
 class SurfaceMap:
@@ -126,23 +127,15 @@ class SurfaceMap:
 
 
 @numba.njit(cache=True)
-def _cross_into(out, a, b):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-
-
-@numba.njit(cache=True)
 def _hinge_normals(X, h):
     """(k, 3) normalised sum of the unit normals of the two triangles (h0, h1, h2)
     and (h0, h3, h1) of each hinge; NaN rows where the sum vanishes."""
     out = np.empty((h.shape[0], 3))
-    n1, n2 = np.empty(3), np.empty(3)
     for k in range(h.shape[0]):
         a, b, c, d = h[k, 0], h[k, 1], h[k, 2], h[k, 3]
         e = X[b] - X[a]
-        _cross_into(n1, e, X[c] - X[a])
-        _cross_into(n2, X[d] - X[a], e)
+        n1 = cross3(e, X[c] - X[a])
+        n2 = cross3(X[d] - X[a], e)
         n = n1 / np.sqrt(n1 @ n1) + n2 / np.sqrt(n2 @ n2)
         nn = np.sqrt(n @ n)
         for i in range(3):
