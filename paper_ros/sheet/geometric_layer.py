@@ -45,14 +45,16 @@ from paper_ros.sheet.vec3 import unit_normal
 def _normal_spread(x, T, X, F, tri, inside):
     """Per coarse triangle T[i] (positions x): the largest angle between its normal
     and the normal of an S_P face F[f] (positions X) inside it (tri[f] = i, inside[f])."""
+    nc = np.empty((T.shape[0], 3))
+    for i in range(T.shape[0]):
+        nc[i] = unit_normal(x, T[i, 0], T[i, 1], T[i, 2])
     spread = np.zeros(T.shape[0])
     for f in range(F.shape[0]):
         if not inside[f]:
             continue
         i = tri[f]
-        nc = unit_normal(x, T[i, 0], T[i, 1], T[i, 2])
         ns = unit_normal(X, F[f, 0], F[f, 1], F[f, 2])
-        spread[i] = max(spread[i], np.arccos(min(max(ns @ nc, -1.0), 1.0)))
+        spread[i] = max(spread[i], np.arccos(min(max(ns @ nc[i], -1.0), 1.0)))
     return spread
 
 
@@ -73,7 +75,6 @@ class GeometricLayer:
         self.grip_vertex: dict = {}
         self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
         self.built_version = self.sg.version
-        self.serial = 0
         self.iso: IsometricProjection | None = None
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
                                   theta_low=cfg.theta_low, ruling_compression=cfg.ruling_compression)
@@ -184,7 +185,6 @@ class GeometricLayer:
         return None
 
     def rebuild(self) -> PhysicalLayout:
-        self.serial += 1          # names this S_P for caches (never id(): addresses are reused)
         self.layout = build_physical(self.sg, self.cfg.rho_bound, self.cfg.rho_int)
         self.built_version = self.sg.version
         self.iso = None

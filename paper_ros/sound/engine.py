@@ -57,7 +57,6 @@ MAX_PITCH = 16.0       # the tear crackle's speed-up (and gain) saturates here
 LIMIT_THRESHOLD = 0.9  # the mix's peak limiter (cfg.limiter) holds samples under this
 LIMIT_RELEASE = 0.05   # s, its release time
 UNIFORM_BLOCK = 4096   # uniform draws made at a time for the variant choice
-ROW_BYTES = 72         # a resonator's packed row (Resonator.packed): 9 float64
 TEAR_LEVEL = 0.005     # RMS of the tear crackle at tear_ref_speed, 1 m away (its bursts peak ~20× higher)
 
 
@@ -189,12 +188,11 @@ class AudioEngine:
             gains = np.empty(len(rows))
             gains.fill(min(gain * events[0].amplitude, cap))
             return rows, gains
-        chunks = [e.resonator_bytes() for e in events]
-        packed = b"".join(chunks)
+        packed = b"".join([e.resonator_bytes() for e in events])
         if not packed:
             return None
         amps = np.array([min(gain * e.amplitude, cap) for e in events])
-        counts = [len(c) // ROW_BYTES for c in chunks]
+        counts = [len(e.resonators) for e in events]
         return (np.frombuffer(packed, float).reshape(-1, 9),
                 amps if min(counts) == max(counts) == 1 else np.repeat(amps, counts))
 
