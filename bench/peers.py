@@ -40,6 +40,7 @@ import sys
 import time
 from pathlib import Path
 
+import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
 HERE = Path(__file__).resolve().parent

@@ -23,6 +23,7 @@ import os
 import platform
 import time
 
+import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
 from paper_ros.sheet.config import SheetConfig
@@ -74,10 +75,23 @@ def run(name: str, cfg: SheetConfig, frames: int) -> dict:
     }
 
 
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo): machines of one kind differ, and so do their figures."""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
 def machine(core: int) -> dict:
     """The "machine" record of the benchmark convention (design.md)."""
-    return {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-            "python": platform.python_version(), "threads": 1, "pinned_core": core}
+    from paper_ros import numerics
+    return {"cpu": platform.processor() or platform.machine(), "cpu_model": cpu_model(), "cores": os.cpu_count(),
+            "python": platform.python_version(), "threads": 1, "pinned_core": core,
+            "numerics_pinned": numerics.status()["pinned"]}
 
 
 def pin_to_one_core() -> int:

@@ -16,6 +16,7 @@ import os
 import platform
 import time
 
+import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
 from paper_ros.ros_env import ensure_ros_environment

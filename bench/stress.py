@@ -36,6 +36,7 @@ import sys
 import time
 from pathlib import Path
 
+import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine  # noqa: E402
 

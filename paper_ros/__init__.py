@@ -6,4 +6,8 @@ Layers (see README and ../shared/design.md):
   io/     file formats: scenarios, MCAP bags, rerun, WAV, sound banks
   nodes/  thin rclpy nodes that convert messages and call the core
 """
+from paper_ros import numerics as _numerics
+
+_numerics.pin()          # before numpy, scipy or numba load (numerics.py: the same sums on every CPU)
+
 __version__ = "0.1.0"
