@@ -11,13 +11,19 @@ singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
 stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
 median.
 
-    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...]
+    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...]
+
+With --seeds, each scenario runs once per seed (one result each, with its
+"seed"): where the sheet buckles the sessions are chaotic, and one seed's
+figures are one trajectory's (free_play's remeshed frames range 45–143 over
+five seeds, NOTES "Session 8").
 
 The process pins itself to one core (the last one it may use).
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -42,8 +48,10 @@ STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "t
           "isometry_ms": ("isometry_ms",)}
 
 
-def run(name: str) -> dict:
+def run(name: str, seed: int | None = None) -> dict:
     sc = load_scenario(SCENARIOS / f"{name}.yaml")
+    if seed is not None:
+        sc = dataclasses.replace(sc, seed=seed)
     sheet = sheet_for(sc)
     total, stages, tris, iters = [], {k: [] for k in STAGES}, [], []
 
@@ -69,7 +77,7 @@ def run(name: str) -> dict:
     c = np.array([r.c_mean for r in reports])
     n = np.array([r.n_comp for r in reports])
     return {
-        "scenario": name, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
+        "scenario": name, "seed": sc.seed, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
         "median_ms": round(float(np.median(total)), 3), "p95_ms": round(float(np.percentile(total, 95)), 3),
         "stages": {k: round(float(np.median(v)), 3) for k, v in stages.items()},
         "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
@@ -93,13 +101,16 @@ def _tearing_figures(sheet, reports, rate: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenarios", nargs="*", default=DEFAULT)
+    ap.add_argument("--seeds", nargs="*", type=int, default=None,
+                    help="run each scenario once per seed (default: the scenario's own seed); the "
+                         "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
     args = ap.parse_args()
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
-    results = [run(n) for n in args.scenarios]
+    results = [run(n, s) for n in args.scenarios for s in (args.seeds or [None])]
     for r in results:
-        print(f"{r['scenario']:>22}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
+        print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
               f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}")
     print(json.dumps({"bench": "sheet_step", "machine": machine(core), "results": results}))

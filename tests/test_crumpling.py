@@ -349,3 +349,52 @@ def test_a_failing_geometric_step_is_survived_and_the_structure_restored(monkeyp
     sheet, reports = run_scenario(sc, sheet=sheet, start=98, frames=110,
                                   on_frame=lambda k, s, r: check_invariants(s))
     assert all(r.ok and r.geometry and "error" not in r.geometry.events for r in reports)
+
+
+def test_an_end_that_keeps_giving_way_waits_twice_as_long_each_time(monkeypatch):
+    """Junction hysteresis (Sec. 2.5.1) with the settle back-off: an end that grew
+    is left settle_frames frames, and each time it shrank before, twice as long —
+    so a border that cannot hold its bend no longer grows back every 11 frames."""
+    from paper_ros.sheet import junctions
+    from paper_ros.sheet.junctions import MAX_BACKOFF, SETTLE_FRAMES
+
+    s = bent_sheet()
+    sg = s.layer.sg
+    add_rulings(sg, [0.04, 0.05, 0.06, 0.07])
+    rebuild(s)
+    c = sg.curved[0]
+    angles = {}
+
+    class Surf:                       # the S_P angle at each ruling, as the test sets it
+        X = surface(s).X
+
+        @staticmethod
+        def edge_angle(a, b):
+            return angles.get(tuple(sorted((a, b))), 0.05)
+
+    grown = []
+    monkeypatch.setattr(junctions, "_grow", lambda sg_, surf, c_, end, th, sp: grown.append(end) or True)
+    lo, hi = 1e-3, 1e-2
+
+    def frame():
+        return junctions.update_junctions(sg, Surf, lo, hi, 120.0)
+
+    first = tuple(sorted(c.rulings[0]))
+    settles = []
+    for cycle in range(3):
+        angles.clear()
+        angles[tuple(sorted(c.rulings[-1]))] = 0.005     # the other end: neither grows nor shrinks
+        angles[tuple(sorted(c.rulings[0]))] = 0.05       # bent: the first end grows (stubbed)
+        n_grown = len(grown)
+        frame()
+        assert len(grown) == n_grown + 1 and grown[-1] == 0
+        settles.append(c.settle[0])
+        angles[tuple(sorted(c.rulings[0]))] = 0.0        # the bend falls back: it may give way ...
+        waited = 0
+        while frame()["shrunk"] == 0:                      # ... only once its settle has run out
+            waited += 1
+            assert waited <= SETTLE_FRAMES << MAX_BACKOFF
+        assert waited == settles[-1] - 1
+        c.rulings.insert(0, first)                         # the stub grew nothing: put the ruling back
+    assert settles == [SETTLE_FRAMES, 2 * SETTLE_FRAMES, 4 * SETTLE_FRAMES]
+    assert c.swings[0] == 3

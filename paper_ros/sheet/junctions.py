@@ -24,9 +24,12 @@ from paper_ros.sheet.structure import BOUNDARY, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import crosses_slit
 
+SETTLE_FRAMES = 10   # frames a grown end is left before it may shrink (doubled per earlier shrink)
+MAX_BACKOFF = 5      # an end's settle is at most settle_frames · 2^MAX_BACKOFF frames
+
 
 def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_high: float,
-                     rho_bound: float, settle_frames: int = 10, eps_c: float | None = None,
+                     rho_bound: float, settle_frames: int = SETTLE_FRAMES, eps_c: float | None = None,
                      theta0: float | None = None) -> dict:
     """Returns counts {'flattened', 'shrunk', 'grown', 'split'}; sg is edited.
 
@@ -34,7 +37,11 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
     shrink again: the new border ruling lies where S_P was flat, so its angle
     starts under θ_low and the simulation needs a few steps to spread the
     bend onto it ("enabling subsequent simulation steps to smooth out this
-    angle"); without the wait the junction oscillates grow/shrink.
+    angle"); without the wait the junction oscillates grow/shrink. The wait
+    doubles each time that end has shrunk before (up to 2^MAX_BACKOFF): where
+    the bend does not spread onto the new ruling (it stays compressed, or its
+    angle falls back under θ_low), the end would otherwise give way and grow
+    back every settle_frames + 1 frames, rebuilding S_P twice a cycle.
 
     With ``eps_c`` and ``theta0``, a border ruling that S_P compresses by more
     than ε_c while it is bent less than θ0 is released too: a ruling is a
@@ -85,6 +92,7 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
                 c.rulings.pop(end)
                 changed = True
             if changed:
+                c.swings[side] += 1
                 out["shrunk"] += 1
                 sg.retriangulate()
                 continue
@@ -92,7 +100,7 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
             if theta_cf > theta_high and c.blocked[side] != sg.version:
                 grown = _grow(sg, surf, c, end, theta_cf, spacing)
                 if grown:
-                    c.settle[side] = settle_frames
+                    c.settle[side] = settle_frames << min(c.swings[side], MAX_BACKOFF)
                     out["grown"] += 1
                     sg.retriangulate()   # the next test must see this region's new extent
                 elif grown is False:

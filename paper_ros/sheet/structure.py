@@ -43,6 +43,7 @@ class CurvedRegion:
     rid: int = -1            # stable id (for colours and the audio side)
     settle: list = field(default_factory=lambda: [0, 0])  # frames each end (first, last) may not shrink
     blocked: list = field(default_factory=lambda: [-1, -1])  # S_G version at which growing that end failed
+    swings: list = field(default_factory=lambda: [0, 0])  # times each end has shrunk (junctions.py: its settle doubles)
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
@@ -111,7 +112,8 @@ class Structure:
             elif k == "_cache":
                 v = {}
             elif k == "curved":
-                v = [CurvedRegion(list(c.rulings), c.apex, c.rid, list(c.settle), list(c.blocked)) for c in v]
+                v = [CurvedRegion(list(c.rulings), c.apex, c.rid, list(c.settle), list(c.blocked), list(c.swings))
+                     for c in v]
             elif isinstance(v, (set, dict, list)):
                 v = copy.copy(v)          # of tuples, numbers and arrays no edit changes in place
             else:
