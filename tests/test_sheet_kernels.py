@@ -171,3 +171,30 @@ def test_a_structure_snapshot_shares_nothing_an_edit_changes():
     assert snap.loop is sg.loop                      # outlines are replaced, never edited: shared
     sg.restore(snap)
     assert sg.curved[0].rulings == [(b[0], b[1]), (b[2], b[3])]
+
+
+def test_region_faces_memo_is_what_a_fresh_computation_gives_across_edits():
+    """The faces between two rulings are memoised while the boundary stays; an edit
+    elsewhere keeps them, a new boundary vertex between the rulings' ends replaces them."""
+    sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
+    rulings = []
+    for x in (0.04, 0.05, 0.06):
+        a = sg.add_vertex(np.array([x, 0.0]), np.array([x, 0.0, 0.0]), BOUNDARY)
+        b = sg.add_vertex(np.array([x, 0.1]), np.array([x, 0.1, 0.0]), BOUNDARY)
+        rulings.append((a, b))
+    c = sg.new_curved(rulings)
+
+    def fresh():
+        return [f for f in (sg._face_between(a0, b0, a1, b1)
+                            for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:])) if f is not None]
+
+    first = sg.region_faces(c)
+    assert first == fresh() and len(first) == 2 and all(len(f) == 4 for f in first)
+    sg.add_vertex(np.array([0.02, 0.05]), np.array([0.02, 0.05, 0.0]), 2)   # an interior vertex elsewhere
+    again = sg.region_faces(c)
+    assert again == first and all(a is b for a, b in zip(again, first))      # reused, not recomputed
+    v = sg.add_vertex(np.array([0.045, 0.0]), np.array([0.045, 0.0, 0.0]), BOUNDARY)  # between two ends
+    faces = sg.region_faces(c)
+    assert faces == fresh() and v in faces[0] and len(faces[0]) == 5
+    snap = copy.deepcopy(sg)
+    assert snap.region_faces(snap.curved[0]) == faces

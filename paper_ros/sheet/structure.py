@@ -69,6 +69,7 @@ class Structure:
     first_loop: OutlineLoop | None = None             # the outline before any tear (lips are the rest)
     slits: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))   # tear lips (tear_remesh.py)
     _cache: dict = field(default_factory=dict, repr=False)
+    _faces: dict = field(default_factory=dict, repr=False)   # region_faces' memo (_face_memo)
 
     # ----------------------------------------------------------------- build
     @classmethod
@@ -181,19 +182,44 @@ class Structure:
     # ---------------------------------------------------------------- faces
     def region_faces(self, c: CurvedRegion) -> list:
         """Polygons (vertex id lists, ccw in the pattern) between consecutive rulings."""
+        memo = self._face_memo()
         out = []
         for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:]):
-            others = (b0, b1)
-            side_a = [a0] if a0 == a1 else [a0] + self.boundary_chain(a0, a1, others) + [a1]
-            side_b = [b1] if b0 == b1 else [b1] + self.boundary_chain(b1, b0, (a0, a1)) + [b0]
-            poly = side_a + side_b
-            poly = [v for i, v in enumerate(poly) if v != poly[i - 1]] if len(poly) > 1 else poly
-            if len(poly) < 3:
-                continue
-            if polygon_area(self.uv[poly]) < 0:
-                poly = poly[::-1]
-            out.append(poly)
+            key = (a0, b0, a1, b1)
+            poly = memo.get(key, False)
+            if poly is False:
+                poly = memo[key] = self._face_between(a0, b0, a1, b1)
+            if poly is not None:
+                out.append(poly)
         return out
+
+    def _face_between(self, a0: int, b0: int, a1: int, b1: int) -> list | None:
+        """The face between rulings (a0, b0) and (a1, b1), ccw; None when it is degenerate."""
+        side_a = [a0] if a0 == a1 else [a0] + self.boundary_chain(a0, a1, (b0, b1)) + [a1]
+        side_b = [b1] if b0 == b1 else [b1] + self.boundary_chain(b1, b0, (a0, a1)) + [b0]
+        poly = side_a + side_b
+        poly = [v for i, v in enumerate(poly) if v != poly[i - 1]] if len(poly) > 1 else poly
+        if len(poly) < 3:
+            return None
+        return poly[::-1] if polygon_area(self.uv[poly]) < 0 else poly
+
+    def _face_memo(self) -> dict:
+        """Faces by ruling pair. A face depends only on its two rulings, the boundary (its
+        vertices in order, their outline parameters and pattern positions, the outline) and
+        the pattern position of an apex, so the memo outlives edits elsewhere (touch()) while
+        the boundary stays. Interior vertices never move in the pattern and keep their ids
+        until compact(), which clears the memo."""
+        memo = self._cache.get("face_memo")
+        if memo is None:
+            ids = self.boundary_ids()
+            sig = (ids.tobytes(), self.s[ids].tobytes(), self.uv[ids].tobytes())
+            if self._faces.get("loop") is self.loop and self._faces.get("sig") == sig:
+                memo = self._faces["faces"]
+            else:
+                memo = {}
+                self._faces = {"loop": self.loop, "sig": sig, "faces": memo}
+            self._cache["face_memo"] = memo
+        return memo
 
     def region_consistent(self, rulings: list, apex: int = -1) -> bool:
         """Do these rulings make faces that tile their region without overlap?
@@ -350,6 +376,7 @@ class Structure:
             return None
         remap = -np.ones(self.n, np.int64)
         remap[keep] = np.arange(int(keep.sum()))
+        self._faces = {}                  # ids change meaning: the face memo goes
         self.uv, self.x, self.flags, self.s = self.uv[keep], self.x[keep], self.flags[keep], self.s[keep]
         for c in self.curved:
             c.rulings = [(int(remap[a]), int(remap[b])) for a, b in c.rulings]
