@@ -47,12 +47,15 @@ def envelope_share(qr: np.ndarray, qc: np.ndarray, n: int, u: int) -> float:
 
 
 class BandedSystem:
-    """rows, cols: COO pattern over 3n DOFs (vertex-major). Symmetric values assumed."""
+    """rows, cols: COO pattern over 3n DOFs (vertex-major) made of full 3×3 vertex blocks, as
+    assembly.coo_pattern writes it. Symmetric values assumed."""
 
     def __init__(self, rows: np.ndarray, cols: np.ndarray, n_vertices: int, coords: np.ndarray | None = None):
         # Order vertices by the coupling the values actually have (hinges couple
         # the two opposite vertices too, which doubles the band if ignored).
-        vr, vc = rows // 3, cols // 3
+        # Every coupling is a full 3×3 block: one DOF pair per block gives the vertex graph.
+        first = (rows % 3 == 0) & (cols % 3 == 0)
+        vr, vc = rows[first] // 3, cols[first] // 3
         adj = sp.coo_matrix((np.ones(len(vr)), (vr, vc)), shape=(n_vertices,) * 2).tocsr()
         candidates = [reverse_cuthill_mckee(adj + adj.T, symmetric_mode=True)]
         if coords is not None:  # sweeps along the pattern axes often beat RCM on sheets

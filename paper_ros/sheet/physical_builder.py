@@ -148,9 +148,9 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     V = np.zeros((len(new_P), 3))
     done = np.zeros(len(new_P), bool)
     # Exact matches.
-    key = {tuple(np.round(p, 10)): i for i, p in enumerate(old_P)}
-    for i, p in enumerate(new_P):
-        j = key.get(tuple(np.round(p, 10)))
+    key = {tuple(p): i for i, p in enumerate(np.round(old_P, 10).tolist())}
+    for i, p in enumerate(np.round(new_P, 10).tolist()):
+        j = key.get(tuple(p))
         if j is not None:
             X[i], V[i], done[i] = old_X[j], old_V[j], True
     rest = np.nonzero(~done)[0]

@@ -23,9 +23,10 @@ class Topology:
 
 def build_topology(F: np.ndarray, n_vertices: int) -> Topology:
     half = {}
-    for t, (i, j, k) in enumerate(F):
-        for a, b, c in ((i, j, k), (j, k, i), (k, i, j)):
-            half[(int(a), int(b))] = int(c)
+    for i, j, k in np.asarray(F).tolist():       # Python ints: no numpy scalar per vertex
+        half[(i, j)] = k
+        half[(j, k)] = i
+        half[(k, i)] = j
     edges, hinges, bnd = set(), [], []
     for (a, b), c in half.items():
         edges.add((min(a, b), max(a, b)))
