@@ -68,8 +68,8 @@ class FibreTexture:
         self.T = (T - lo_t) / max(hi_t - lo_t, 1e-12)
 
     def pixel_of(self, uv) -> tuple[int, int]:
-        ij = np.round((np.asarray(uv, float) - self.lo) / self.pixel).astype(int)
-        return int(np.clip(ij[0], 0, self.shape[0] - 1)), int(np.clip(ij[1], 0, self.shape[1] - 1))
+        i, j = np.round((np.asarray(uv, float) - self.lo) / self.pixel).astype(int).tolist()
+        return min(max(i, 0), self.shape[0] - 1), min(max(j, 0), self.shape[1] - 1)
 
     def point_of(self, ij) -> np.ndarray:
         return self.lo + self.pixel * np.asarray(ij, float)

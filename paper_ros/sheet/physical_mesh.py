@@ -59,6 +59,18 @@ class PhysicalMesh:
             self._kh0 = hinge_stiffnesses(P, h, float(self.bending_stiffness))
         self.kh = self._kh0 / (1.0 + self.damage)
 
+    def vertex_triangles(self, v: int) -> np.ndarray:
+        """The triangles holding vertex v, ascending (as np.nonzero((F == v).any(axis=1))[0]),
+        from an incidence list made once per mesh (the tear tests ask for every candidate)."""
+        inc = getattr(self, "_incidence", None)
+        if inc is None:
+            flat = self.F.ravel()
+            order = np.argsort(flat, kind="stable")
+            starts = np.searchsorted(flat[order], np.arange(len(self.P) + 1))
+            inc = self._incidence = (order // 3, starts)
+        tris, starts = inc
+        return tris[starts[v]:starts[v + 1]]
+
     def edge_strain(self, X: np.ndarray) -> np.ndarray:
         """(l − l̄)/l̄ per edge: negative under compression."""
         e = self.edges

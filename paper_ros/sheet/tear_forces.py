@@ -142,7 +142,7 @@ def tear_test(mesh, X: np.ndarray, v: int, t_pattern: np.ndarray, normal: np.nda
     the pattern (the first split plane); to_world (3, 2): pattern → 3D map at v;
     tris: v's triangles (found when not given)."""
     if tris is None:
-        tris = np.nonzero((mesh.F == v).any(axis=1))[0]
+        tris = mesh.vertex_triangles(v)
     forces, pf = tension_forces(X, mesh.P, mesh.F, mesh.G, mesh.area, mu, lam, np.asarray(tris, np.int64), v)
     zero = np.zeros(2)
     if len(forces) < 2:

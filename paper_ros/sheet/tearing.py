@@ -117,8 +117,12 @@ class Tearing:
             junction = set(int(v) for v in sg.junctions())
         for loop in mesh.topo.boundary_loops:
             n = len(loop)
+            loop = loop.tolist()
             for k in range(n):
-                v, prev, nxt = int(loop[k]), int(loop[k - 1]), int(loop[(k + 1) % n])
+                v, prev, nxt = loop[k], loop[k - 1], loop[(k + 1) % n]
+                if sg is None and not (v in tips or corner[v] or v in junction
+                                       or (v not in held and (prev in held or nxt in held))):
+                    continue                       # no candidate: skip its angle
                 angle, bis = _interior_angle(P[prev], P[v], P[nxt])
                 if v in tips:
                     out.append((v, TIP, bis))
@@ -348,7 +352,7 @@ def _interior_angle(p_prev, p, p_next) -> tuple[float, np.ndarray]:
 def _to_world(sheet, v: int) -> np.ndarray:
     """(3, 2) map pattern → 3D at vertex v (from one of its triangles)."""
     F = sheet.mesh.F
-    t = int(np.nonzero((F == v).any(axis=1))[0][0])
+    t = int(sheet.mesh.vertex_triangles(v)[0])
     ids = F[t]
     Ds = np.stack([sheet.X[ids[1]] - sheet.X[ids[0]], sheet.X[ids[2]] - sheet.X[ids[0]]], axis=1)
     Dm = np.stack([sheet.mesh.P[ids[1]] - sheet.mesh.P[ids[0]], sheet.mesh.P[ids[2]] - sheet.mesh.P[ids[0]]], axis=1)
