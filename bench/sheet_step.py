@@ -53,11 +53,11 @@ def run(name: str, seed: int | None = None) -> dict:
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
     sheet = sheet_for(sc)
-    total, stages, tris, iters = [], {k: [] for k in STAGES}, [], []
+    total, stages, tris, iters, failed = [], {k: [] for k in STAGES}, [], [], []
 
     def on_frame(k, s, r):
-        if not r.ok:
-            raise RuntimeError(f"{name}: frame {k} failed: {r.reason}")
+        if not r.ok:            # a rolled-back frame is counted and reported, not fatal (NOTES)
+            failed.append((k, r.reason))
         tris.append(len(s.mesh.F))
         iters.append(r.newton_iterations)
         for key, parts in STAGES.items():
@@ -83,6 +83,7 @@ def run(name: str, seed: int | None = None) -> dict:
         "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
         "remeshed_frames": int(sum(1 for r in reports if r.geometry and r.geometry.remeshed)),
         "newton_iterations_mean": round(float(np.mean(iters)), 2),
+        "failed_frames": len(failed), **({"first_failure": f"frame {failed[0][0]}: {failed[0][1]}"} if failed else {}),
         "singular_points": int(len(sheet.singular_vertices())),
         **_tearing_figures(sheet, reports, sc.rate),
         "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
@@ -112,7 +113,8 @@ def main() -> None:
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
-              f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}")
+              f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}"
+              + (f"  FAILED {r['failed_frames']} frames" if r['failed_frames'] else ""))
     print(json.dumps({"bench": "sheet_step", "machine": machine(core), "results": results}))
 
 
