@@ -181,7 +181,8 @@ class Structure:
 
     # ---------------------------------------------------------------- faces
     def region_faces(self, c: CurvedRegion) -> list:
-        """Polygons (vertex id lists, ccw in the pattern) between consecutive rulings."""
+        """Polygons (vertex id lists, ccw in the pattern) between consecutive rulings.
+        The lists are the memo's own (_face_memo): read them, do not edit them."""
         memo = self._face_memo()
         out = []
         for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:]):
