@@ -265,3 +265,28 @@ def test_no_curvature_is_measured_across_a_tear():
     assert near.any() and not grid.valid[near].any(), "nodes whose stencil spans the slit have no H"
     far = grid.valid & (np.abs(uv[..., 0] - 0.05) > 1.5 * grid.h) & (uv[..., 1] > 0.045)
     assert far.any() and np.nanmax(np.abs(H[far])) < 1e-6, "each side on its own is flat"
+
+
+def test_a_tear_the_load_has_left_does_not_hold_a_new_one_back():
+    """max_tears bounds the tears propagating at once: a tear whose tip has not moved for
+    IDLE_FRAMES frames stays (its tip is still a candidate) but no longer keeps a new tear
+    from starting where the load now is — before, four stalled tears let crumple_tear
+    overstretch on seeds 2 and 3 while inward corners passed the Griffith test 300-fold."""
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.tear_forces import TearTest
+    from paper_ros.sheet.tearing import IDLE_FRAMES, Tear, Tearing
+
+    cfg = SheetConfig(tearing=True, max_tears=1)
+    t = Tearing(cfg, np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]), np.random.default_rng(0))
+    old = Tear(0, [3], [np.zeros(2)], tip=3, moved=1)
+    t.tears.append(old)
+    new = TearTest(7, 100.0, 1.0, np.array([0.0, -1.0]), np.zeros(2), np.zeros(2), 1)
+
+    def admitted():
+        return [v for _, v, _, _ in t._admitted([new], set(), lambda: 0)]
+
+    t.frame = 1 + IDLE_FRAMES
+    assert t._propagating() == 1 and admitted() == []        # the old tear still counts
+    t.frame = 2 + IDLE_FRAMES
+    assert t._propagating() == 0 and admitted() == [7]       # idle: the new one may start
+    assert old.active and old.tip == 3                       # ... and the old one is still a tear

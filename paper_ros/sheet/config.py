@@ -78,7 +78,7 @@ class SheetConfig:
     tear_snap: float = 0.1            # a tear step passes through a vertex closer than this × the edge length
     eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
     tear_gap: float = 1e-4            # m, width of a tear's notch in the pattern (geometric layer on)
-    max_tears: int = 4                # tears at once
+    max_tears: int = 4                # tears propagating at once (one idle for tearing.IDLE_FRAMES does not count)
     fiber_pixel: float = 2.5e-4       # m, resolution of T_fibers and of the detailed paths
     fiber_scale: float = 0.002        # m, feature size of the fibre noise
     fiber_blend: float = 0.5          # p of Eq. 3.2: stress field against fibres

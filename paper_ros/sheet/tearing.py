@@ -39,6 +39,7 @@ from paper_ros.sheet.tear_forces import TearTest, tear_test
 
 TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
 MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
+IDLE_FRAMES = 30      # a tear whose tip has not moved for this many frames no longer counts toward max_tears
 START_COS = 0.5       # a new tear leaves within 60° of its candidate's bisector
 
 
@@ -51,6 +52,7 @@ class Tear:
     tip: int = -1                    # S_P vertex at the tip (-1 once the tear reached the boundary)
     active: bool = True
     outline_path: list = field(default_factory=list)   # geometric layer: s_0, turning points, tip (the notch)
+    moved: int = 0                   # Tearing.frame of the tear's last advance
 
     @property
     def length(self) -> float:
@@ -77,6 +79,7 @@ class Tearing:
         self._tex_box = (lo, hi)
         self._texture: FibreTexture | None = None
         self.tears: list[Tear] = []
+        self.frame = 0                       # steps taken (the tears' idle clock)
         self.tested: list[TearTest] = []     # last frame's tests (for the viewer and the tests)
         # Pattern points that may be inward corners: the outline's own reflex corners, and the
         # points where a tear's path turns by more than ε_a (Fig. 3.20); all S_P copies there qualify.
@@ -171,9 +174,16 @@ class Tearing:
     def step(self, sheet, dt: float) -> list[Advance]:
         """Test every candidate on the current state; advance what tears. Edits sheet's S_P
         (and S_G with the geometric layer on)."""
+        self.frame += 1
         if sheet.layer is not None:
             return self._step_coupled(sheet, dt)
         return self._step_mesh(sheet, dt)
+
+    def _propagating(self) -> int:
+        """Tears at once (what ``max_tears`` bounds): active tears whose tip moved in the last
+        IDLE_FRAMES frames. A tear the load has left stays a tear (its tip is still a candidate)
+        but no longer keeps a new one from starting where the load now is."""
+        return sum(1 for t in self.tears if t.active and self.frame - t.moved <= IDLE_FRAMES)
 
     def _tests(self, sheet) -> list[TearTest]:
         """The tear test at every candidate; those that tear into the sheet, most
@@ -213,7 +223,7 @@ class Tearing:
             if v in used:
                 continue
             tear = tips.get(v)
-            active = sum(1 for t in self.tears if t.active)       # the mesh step adds tears as it goes
+            active = self._propagating()                            # the mesh step adds tears as it goes
             if tear is None and active + pending_new() >= self.cfg.max_tears:
                 continue
             step = (through or {}).get(v, min(self.cfg.tear_speed * test.E_r, self.cfg.tear_max_step))
@@ -248,6 +258,7 @@ class Tearing:
                 if turn > c.eps_a:
                     self.corner_points.append(start)
             tear.pattern.append(end)
+            tear.moved = self.frame
             tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
             tear.tip = -1 if reached else chain[-1]
             tear.active = not reached
@@ -308,6 +319,7 @@ class Tearing:
                 self.tears.append(tear)
             tear.outline_path = paths[slot[v]]
             tear.pattern.append(end)
+            tear.moved = self.frame
             tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
             length = float(np.linalg.norm(end - start))
             advances.append(Advance(tear.id, x3, length / dt, length, -1, test))
