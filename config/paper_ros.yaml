@@ -99,7 +99,7 @@ paper_simulation:
     tear_snap: 0.1             # a step passes through a vertex closer than this x the edge length
     eps_a: 0.1                 # rad: an outline corner sharper than pi + eps_a inward is a candidate
     tear_gap: 0.0001           # m, width of a tear's notch in the pattern (geometric layer on)
-    max_tears: 4
+    max_tears: 4               # tears propagating at once (one idle for 30 frames does not count)
     fiber_pixel: 0.00025       # m, resolution of T_fibers and of the detail paths
     fiber_scale: 0.002         # m, feature size of the fibre noise
     fiber_blend: 0.5           # p of Eq. 3.2
