@@ -19,13 +19,11 @@ def test_the_test_process_is_pinned():
     """conftest imports paper_ros before anything loads numpy: the pin is in force here."""
     s = numerics.status()
     assert s["pinned"], s
-    import numpy as np
     from numba.core import config
+    from numpy._core._multiarray_umath import __cpu_features__
     assert config.CPU_NAME == "haswell" and config.CPU_FEATURES == ""
     # NumPy's AVX-512 targets are off even where the CPU has them
-    from numpy._core._multiarray_umath import __cpu_baseline__, __cpu_dispatch__  # noqa: F401
-    assert "X86_V4" in os.environ["NPY_DISABLE_CPU_FEATURES"].split()
-    assert np.ones(3).sum() == 3.0
+    assert not __cpu_features__.get("X86_V4", False) and not __cpu_features__.get("AVX512_ICL", False)
 
 
 def _status_in_child(code: str, env: dict | None = None) -> dict:
