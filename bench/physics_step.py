@@ -8,8 +8,9 @@ closer over 1.5 s and are held 0.5 s; gravity and the table on. Run at the
 thesis' mesh scale (~150 triangles, default densities) and on a dense mesh
 (~1700 triangles). Figures per run: median and p95 ms per frame (physics +
 collisions), the physics stage alone, Newton iterations per frame, mean
-edge strain |l−l̄|/l̄ (c_mean_pct) and share of edges compressed > 1 %
-(n_comp_pct) at the end, out-of-plane rise of the middle.
+edge compression max(0, (l̄−l)/l̄) (c_mean_pct, Table 2.4), mean |l−l̄|/l̄
+(strain_mean_pct) and share of edges compressed > 1 % (n_comp_pct) at the
+end, out-of-plane rise of the middle.
 
     .venv/bin/python bench/physics_step.py [--frames N]
 
@@ -69,7 +70,8 @@ def run(name: str, cfg: SheetConfig, frames: int) -> dict:
         "stages": {"physics_ms": round(float(np.median(physics)), 3),
                    "collisions_ms": round(float(np.median(np.array(total) - np.array(physics))), 3)},
         "newton_iterations_mean": round(float(np.mean(iters)), 2),
-        "c_mean_pct": round(100 * float(np.mean(np.abs(strain))), 4),
+        "c_mean_pct": round(100 * float(np.mean(np.maximum(-strain, 0.0))), 4),
+        "strain_mean_pct": round(100 * float(np.mean(np.abs(strain))), 4),
         "n_comp_pct": round(100 * float(np.mean(strain < -0.01)), 3),
         "rise_mm": round(1000 * float(np.max(sheet.X[mid, 2]) - 0.0005), 2),
     }

@@ -6,8 +6,9 @@ of each stage — physics integration, collisions, remeshing (junctions,
 edge flips, compression and singular points, S_P rebuild), cone fitting,
 isometry; Table 2.5's columns — plus triangles (mean over frames),
 singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
-(Table 2.4: mean |l − l̄|/l̄ over the edges, share of edges compressed over
-1 %, both averaged over the frames); for the tearing scenarios the tearing
+(Table 2.4: mean compression max(0, (l̄ − l)/l̄) over the edges, share of
+edges compressed over 1 %, both averaged over the frames), strain_mean_pct
+(mean |l − l̄|/l̄: stretch counted too; what c_mean_pct was up to session 8); for the tearing scenarios the tearing
 stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
 median.
 
@@ -76,6 +77,7 @@ def run(name: str, seed: int | None = None) -> dict:
     sheet, reports = run_scenario(sc, sheet=sheet, on_frame=on_frame)
     c = np.array([r.c_mean for r in reports])
     n = np.array([r.n_comp for r in reports])
+    a = np.array([r.strain_mean for r in reports])
     return {
         "scenario": name, "seed": sc.seed, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
         "median_ms": round(float(np.median(total)), 3), "p95_ms": round(float(np.percentile(total, 95)), 3),
@@ -87,6 +89,7 @@ def run(name: str, seed: int | None = None) -> dict:
         "singular_points": int(len(sheet.singular_vertices())),
         **_tearing_figures(sheet, reports, sc.rate),
         "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
+        "strain_mean_pct": round(100 * float(a.mean()), 3),
     }
 
 
@@ -113,7 +116,8 @@ def main() -> None:
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
-              f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  remeshed {r['remeshed_frames']}/{r['frames']}"
+              f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  |strain| {r['strain_mean_pct']} %  "
+              f"remeshed {r['remeshed_frames']}/{r['frames']}"
               + (f"  FAILED {r['failed_frames']} frames" if r['failed_frames'] else ""))
     print(json.dumps({"bench": "sheet_step", "machine": machine(core), "results": results}))
 

@@ -200,6 +200,15 @@ def run(name, **kw):
     return run_scenario(SCENARIOS / f"{name}.yaml", debug_invariants=True, **kw)
 
 
+def test_length_measures_are_table_2_4s_compression_and_the_plain_strain():
+    from paper_ros.sheet.sheet import length_measures
+    c_mean, n_comp, strain = length_measures(np.array([-0.02, 0.03, 0.0, -0.005]))
+    assert c_mean == pytest.approx(0.025 / 4)             # the stretched edge is no compression ...
+    assert n_comp == pytest.approx(0.25)                  # ... one edge compressed by more than 1 %
+    assert strain == pytest.approx(0.055 / 4)             # |strain| counts the stretch as error too
+    assert length_measures(np.zeros(0)) == (0.0, 0.0, 0.0)
+
+
 def test_a_smooth_cylinder_bend_makes_no_singular_point_and_keeps_isometry():
     sheet, reports = run("cylinder_bend")
     sg = sheet.layer.sg
@@ -211,8 +220,10 @@ def test_a_smooth_cylinder_bend_makes_no_singular_point_and_keeps_isometry():
         assert abs(d[0]) / np.linalg.norm(d) < 0.1
     c_mean = np.mean([r.c_mean for r in reports])
     n_comp = np.mean([r.n_comp for r in reports])
-    print(f"cylinder_bend: c_mean {100 * c_mean:.3f} %, n_comp {100 * n_comp:.3f} %")
+    strain = np.mean([r.strain_mean for r in reports])
+    print(f"cylinder_bend: c_mean {100 * c_mean:.3f} %, n_comp {100 * n_comp:.3f} %, |strain| {100 * strain:.3f} %")
     assert c_mean <= 0.005 and n_comp <= 0.02
+    assert strain <= 0.005                                 # stretch too, not only compression
 
 
 def test_an_orthogonal_second_bend_creates_singular_points():
@@ -327,6 +338,10 @@ def test_a_pre_set_crease_is_a_damaged_folded_edge():
 def test_the_other_thesis_scenarios_run_with_every_invariant_holding(name):
     sheet, reports = run(name, frames=150)
     assert all(r.ok for r in reports)
+    if name in ("twisted_strip", "newspaper"):             # smooth: Table 2.4's isometry targets hold
+        assert np.mean([r.c_mean for r in reports]) <= 0.005
+        assert np.mean([r.n_comp for r in reports]) <= 0.02
+        assert np.mean([r.strain_mean for r in reports]) <= 0.005
 
 
 def test_a_failing_geometric_step_is_survived_and_the_structure_restored(monkeypatch):

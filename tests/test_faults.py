@@ -101,7 +101,7 @@ def test_a_huge_time_step_keeps_the_sheet_finite_and_unstretched():
     for k in range(4):
         r = lift(s, 0.02 * k)
         assert np.all(np.isfinite(s.X)) and (r.ok or r.reason)
-        assert r.c_mean < 0.05
+        assert r.strain_mean < 0.05
 
 
 def test_inverted_triangles_do_not_break_the_step():
@@ -113,7 +113,7 @@ def test_inverted_triangles_do_not_break_the_step():
     s.X[right, 0] = 0.1 - s.X[right, 0]          # the right half mirrored onto the left: every triangle flipped
     for _ in range(3):
         r = lift(s, 0.0005)
-        assert r.ok and np.all(np.isfinite(s.X)) and r.c_mean < 0.05
+        assert r.ok and np.all(np.isfinite(s.X)) and r.strain_mean < 0.05
 
 
 def test_a_diverging_step_is_retried_with_more_substeps_then_rolled_back():

@@ -96,7 +96,8 @@ def _record(name: str, **overrides):
             a = r.tear_advances[0]
             log["first"] = (k, a.test.kind, tr.tears[a.tear].pattern[0].copy())
             log["singular_before"] = [sheet.layer.sg.uv[v].copy() for v in sheet.layer.sg.singular()] if coupled else []
-        entry = {"coupled": coupled, "c_mean": r.c_mean, "torn": sum(t.length for t in tr.tears)}
+        entry = {"coupled": coupled, "c_mean": r.c_mean, "strain": r.strain_mean,
+                 "torn": sum(t.length for t in tr.tears)}
         if coupled and tr.tears:
             sg = sheet.layer.sg
             entry["lips_crossed"] = lips_crossed(sg)
@@ -148,6 +149,7 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     # Isometry while it crumples (the pull past the sheet's length strains it afterwards: that is the load).
     crumpling = log["frames"][:frame]
     assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005
+    assert float(np.median([f["strain"] for f in crumpling])) <= 0.005
     # A tear that reaches the border splits the sheet; the pieces go on with the physical layer.
     assert not log["frames"][-1]["coupled"]
     assert len(set(sheet.piece_ids().tolist())) >= 2

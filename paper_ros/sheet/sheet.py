@@ -41,8 +41,8 @@ class StepReport:
     substeps: int
     newton_iterations: int
     energy: float
-    c_mean: float
-    n_comp: float
+    c_mean: float            # Table 2.4: mean compression max(0, (l̄ − l)/l̄) over the edges
+    n_comp: float            # Table 2.4: share of edges compressed by more than 1 %
     table_contacts: np.ndarray
     self_contacts: np.ndarray
     stages_ms: dict = field(default_factory=dict)
@@ -50,6 +50,18 @@ class StepReport:
     converged: bool = True   # False: Newton hit its iteration cap on some substep (step still accepted)
     geometry: object = None  # GeometryReport of the S_G step (None with the geometric layer off)
     tear_advances: list = field(default_factory=list)   # tearing.Advance of each tip that moved
+    strain_mean: float = 0.0 # mean |l − l̄|/l̄ over the edges: stretch counted too (stricter than c_mean)
+
+
+def length_measures(strain: np.ndarray) -> tuple[float, float, float]:
+    """(c_mean, n_comp, strain_mean) of per-edge strains (l − l̄)/l̄. c_mean and
+    n_comp are Table 2.4's: E_length = (l̄ − l)/l̄ is the compression, and a
+    stretched edge counts as no compression (not as negative compression, which
+    would let stretch cancel it); strain_mean counts stretch as error too."""
+    if not len(strain):
+        return 0.0, 0.0, 0.0
+    return (float(np.mean(np.maximum(-strain, 0.0))), float(np.mean(strain < -0.01)),
+            float(np.mean(np.abs(strain))))
 
 
 class Sheet:
@@ -282,12 +294,12 @@ class Sheet:
                 check_invariants(self)
         z0 = self.cfg.table_height + self.cfg.contact_thickness
         table = np.nonzero(self.X[:, 2] < z0)[0] if self.cfg.table else np.zeros(0, np.int64)
-        strain = self.mesh.edge_strain(self.X)
-        report = StepReport(self.frame, ok, n_sub, iters, energy, float(np.mean(np.abs(strain))),
-                            float(np.mean(strain < -0.01)), table, self_contacts,
+        c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
+        report = StepReport(self.frame, ok, n_sub, iters, energy, c_mean, n_comp, table, self_contacts,
                             {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3,
                              **({"tearing_ms": tear_ms} if self.tearing is not None else {}),
-                             **(geo.stages_ms if geo else {})}, reason, ok and converged)
+                             **(geo.stages_ms if geo else {})}, reason, ok and converged,
+                            strain_mean=strain_mean)
         report.geometry = geo
         report.tear_advances = advances
         self.frame += 1

@@ -58,7 +58,7 @@ class TwoHandSheet:
                      for s in ("left", "right"))
 
     def step(self, dt: float | None = None):
-        from paper_ros.sheet.sheet import StepReport
+        from paper_ros.sheet.sheet import StepReport, length_measures
         from paper_ros.sheet.tearing import Advance
 
         dt = self.cfg.frame_dt if dt is None else dt
@@ -88,10 +88,10 @@ class TwoHandSheet:
                                                   active=True, length=float(np.linalg.norm(
                                                       np.diff(np.array(m.path), axis=0), axis=1).sum())
                                                   if len(m.path) > 1 else 0.0)]
-        strain = self.mesh.edge_strain(self.X)
-        report = StepReport(self.frame, True, 1, 0, 0.0, float(np.mean(np.abs(strain))),
-                            float(np.mean(strain < -0.01)), np.nonzero(np.abs(self.X[:, 2]) < 1e-9)[0],
-                            np.zeros(0, np.int64), {"two_hand_ms": (time.perf_counter() - t0) * 1e3}, reason)
+        c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
+        report = StepReport(self.frame, True, 1, 0, 0.0, c_mean, n_comp, np.nonzero(np.abs(self.X[:, 2]) < 1e-9)[0],
+                            np.zeros(0, np.int64), {"two_hand_ms": (time.perf_counter() - t0) * 1e3}, reason,
+                            strain_mean=strain_mean)
         report.tear_advances = advances
         self.frame += 1
         return report
