@@ -2,13 +2,16 @@
 # the tear (a small notch between them) are pulled apart on the table; the
 # tear runs down the perpendicular bisector of the two points (x = 5 cm) and
 # splits the sheet in two. Tearing on the physical layer (geometric off).
+# exact_hessian: the pulled sheet is in tension, where the exact stretching
+# Hessian is positive definite and Newton needs a third fewer iterations
+# (NOTES, session 9); with the geometric layer on it stays off (NOTES).
 name: tear_equidistant
 description: two pulling points equidistant from a notch tear the sheet along their bisector
 seed: 0
 sheet:
   outline: [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.052, 0.1], [0.05, 0.097], [0.048, 0.1], [0.0, 0.1]]
   paper: printer
-  params: {geometric: false, tearing: true}
+  params: {geometric: false, tearing: true, exact_hessian: true}
 rate: 60
 interpolation: linear
 handles:
