@@ -75,6 +75,28 @@ def test_bending_gradient_and_exact_hessian(fold):
     assert _rel(H, fdH) < 1e-5 and np.allclose(H, H.T)
 
 
+def test_a_wing_squashed_flat_has_a_bounded_bending_gradient():
+    """A 3D triangle collapsed onto its hinge edge (area strain −100 %) made ∇θ ~ 1/height
+    and the Newton matrix unfactorisable; under H_MIN of its pattern area the wing's
+    normal is floored. A sound wing gives the same gradient, floor or not."""
+    from paper_ros.sheet.bending import H_MIN, dihedral_gradient_into, wing_floors
+    P = np.array([[0, 0], [0.01, 0], [0.004, 0.009], [0.006, -0.008]], float)
+    floors = wing_floors(P, np.array([[0, 1, 2, 3]], np.int64))[0]
+    assert np.allclose(floors, (H_MIN * np.array([0.01 * 0.009, 0.01 * 0.008])) ** 2)
+    sound = np.c_[P, [0.0, 0.0, 0.001, -0.002]]
+    g0, g1 = np.zeros(12), np.zeros(12)
+    assert dihedral_gradient_into(sound, g0) == dihedral_gradient_into(sound, g1, *floors)
+    assert np.array_equal(g0, g1)
+    squashed = sound.copy()
+    squashed[2] = [0.004, 1e-13, 0.0]                 # c on the edge's line: the wing is a segment
+    raw, capped = np.zeros(12), np.zeros(12)
+    dihedral_gradient_into(squashed, raw)
+    dihedral_gradient_into(squashed, capped, *floors)
+    height_floor = H_MIN * 0.009                        # its pattern height, times H_MIN
+    assert np.abs(raw).max() > 1e9
+    assert np.all(np.isfinite(capped)) and np.abs(capped[6:9]).max() <= 1.0 / height_floor * (1 + 1e-9)
+
+
 def test_dihedral_sign_and_flat():
     x4 = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0]], float)
     assert abs(dihedral(*x4)) < 1e-15
@@ -108,7 +130,7 @@ def test_assembled_sheet_gradient_and_hessian():
 
     def total(y, hess=False, psd=False):
         return assemble(y.reshape(-1, 3), m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle + 0.1,
-                        m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals,
+                        m.wing, m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals,
                         np.zeros(len(m.mass), np.bool_))
 
     e, grad = total(X)

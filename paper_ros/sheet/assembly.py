@@ -52,7 +52,7 @@ def table_barrier(d, dhat, kappa):
 
 
 @njit(cache=True)
-def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, ztable, dhat, kc, psd,
+def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, table_on, ztable, dhat, kc, psd,
              want_hessian, vals, held):
     """Total energy, gradient (n, 3) and (if want_hessian) COO values into vals.
 
@@ -89,7 +89,7 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, mass, gravity, table_on, 
         for a in range(4):
             for i in range(3):
                 x4[a, i] = X[hinges[h, a], i]
-        theta = dihedral_gradient_into(x4, g12)
+        theta = dihedral_gradient_into(x4, g12, wing[h, 0], wing[h, 1])
         d = theta - rest[h]
         k = kh[h]
         energy += k * d * d

@@ -25,6 +25,14 @@ from numba import njit
 from paper_ros.sheet import hyperdual as hd
 from paper_ros.sheet.vec3 import cross3
 
+# A wing whose area is under H_MIN of its pattern area is a triangle squashed flat in 3D
+# (area strain below −99.9 %): its normal, so θ, is undefined and ∇θ ~ 1/height blew the
+# Newton matrix up past what a Cholesky survives (entries of 1e22, crumple_tear seed 3,
+# session 9). The gradient takes that area as its floor (``wing_floors``); every sound
+# triangle is above it, and there nothing changes. The floor is relative to the wing's own
+# pattern area: S_P's curved regions hold long slivers (height 0.2 % of a 12 cm ruling).
+H_MIN = 1e-3
+
 
 @njit(cache=True)
 def dihedral(xa, xb, xc, xd):
@@ -72,8 +80,23 @@ def dihedral_gradient(xa, xb, xc, xd):
 
 
 @njit(cache=True)
-def dihedral_gradient_into(x4, g):
-    """θ, with ∇θ written into g (12,) (same closed form as dihedral_gradient)."""
+def wing_floors(P, hinges):
+    """(H, 2): (H_MIN · 2Ā)² of each hinge's two wings (a, b, c) and (b, a, d), Ā the
+    pattern area: the least |n|² dihedral_gradient_into divides by."""
+    out = np.empty((hinges.shape[0], 2))
+    for h in range(hinges.shape[0]):
+        pa, pb = P[hinges[h, 0]], P[hinges[h, 1]]
+        e = pb - pa
+        for w in range(2):
+            q = P[hinges[h, 2 + w]] - pa
+            out[h, w] = (H_MIN * (e[0] * q[1] - e[1] * q[0])) ** 2
+    return out
+
+
+@njit(cache=True)
+def dihedral_gradient_into(x4, g, floor1=0.0, floor2=0.0):
+    """θ, with ∇θ written into g (12,) (same closed form as dihedral_gradient);
+    |n1|², |n2|² taken as at least floor1, floor2 (``wing_floors``)."""
     ax, ay, az = x4[0, 0], x4[0, 1], x4[0, 2]
     ex, ey, ez = x4[1, 0] - ax, x4[1, 1] - ay, x4[1, 2] - az
     cx, cy, cz = x4[2, 0] - ax, x4[2, 1] - ay, x4[2, 2] - az
@@ -82,8 +105,8 @@ def dihedral_gradient_into(x4, g):
     n1x, n1y, n1z = ey * cz - ez * cy, ez * cx - ex * cz, ex * cy - ey * cx
     n2x, n2y, n2z = dy * ez - dz * ey, dz * ex - dx * ez, dx * ey - dy * ex
     le = np.sqrt(ex * ex + ey * ey + ez * ez)
-    n1sq = n1x * n1x + n1y * n1y + n1z * n1z
-    n2sq = n2x * n2x + n2y * n2y + n2z * n2z
+    n1sq = max(n1x * n1x + n1y * n1y + n1z * n1z, floor1)
+    n2sq = max(n2x * n2x + n2y * n2y + n2z * n2z, floor2)
     mx, my, mz = n1y * n2z - n1z * n2y, n1z * n2x - n1x * n2z, n1x * n2y - n1y * n2x
     theta = np.arctan2((mx * ex + my * ey + mz * ez) / le, n1x * n2x + n1y * n2y + n1z * n2z)
     ux, uy, uz = ex / le, ey / le, ez / le

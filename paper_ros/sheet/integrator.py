@@ -142,7 +142,7 @@ class ImplicitEuler:
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
-        e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.mass,
+        e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
                            p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], self._psd, want_hessian,
                            self.vals, self.held)
         if len(self.pairs) or len(self.fr_idx):

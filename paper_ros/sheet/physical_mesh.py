@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_ros.sheet.bending import hinge_stiffnesses
+from paper_ros.sheet.bending import hinge_stiffnesses, wing_floors
 from paper_ros.sheet.stretching import rest_data_all
 from paper_ros.sheet.topology import Topology, build_topology
 
@@ -58,6 +58,14 @@ class PhysicalMesh:
             P, h = np.ascontiguousarray(self.P, float), np.ascontiguousarray(self.hinges, np.int64)
             self._kh0 = hinge_stiffnesses(P, h, float(self.bending_stiffness))
         self.kh = self._kh0 / (1.0 + self.damage)
+
+    @property
+    def wing(self) -> np.ndarray:
+        """(H, 2) least |n|² of each hinge's wings in the bending gradient (bending.wing_floors), made once."""
+        w = getattr(self, "_wing", None)
+        if w is None:
+            w = self._wing = wing_floors(np.ascontiguousarray(self.P, float), np.ascontiguousarray(self.hinges, np.int64))
+        return w
 
     def vertex_triangles(self, v: int) -> np.ndarray:
         """The triangles holding vertex v, ascending (as np.nonzero((F == v).any(axis=1))[0]),
