@@ -55,3 +55,52 @@ def test_the_newton_system_refuses_what_it_cannot_factor():
         v[0] = bad
         with pytest.raises(np.linalg.LinAlgError):
             system.solve(v, np.zeros(6), fixed, np.ones(6))
+
+
+def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
+    """BandedSystem.apply_low_rank, on both factor paths (ours and LAPACK's)."""
+    import paper_ros.sheet.banded as banded
+    from paper_ros.sheet.banded import BandedSystem
+
+    rng = np.random.default_rng(3)
+    n = 30                                         # vertices of a chain: DOF blocks coupled to the next
+    rows, cols = [], []
+    for v in range(n - 1):
+        for i in range(6):
+            for j in range(6):
+                rows.append(3 * v + i)
+                cols.append(3 * v + j)
+    rows, cols = np.array(rows), np.array(cols)
+    P = np.c_[np.linspace(0, 1, n), np.zeros(n)]
+    vals = rng.normal(size=len(rows))
+    A = np.zeros((3 * n, 3 * n))
+    np.add.at(A, (rows, cols), vals)
+    A = A + A.T
+    sym = A[rows, cols] / np.bincount(rows * 3 * n + cols, minlength=9 * n * n)[rows * 3 * n + cols]
+    diag = np.full(3 * n, 40.0)
+    fixed = np.zeros(3 * n, bool)
+    fixed[:3] = True
+    k = 3
+    idx = np.array([[4, 20, 21, 29], [0, 5, 15, 28], [2, 9, -1, 25]])
+    val = rng.normal(size=(k, 4, 3)) * 5.0
+    M = A + np.diag(diag)
+    for j in range(k):
+        u = np.zeros(3 * n)
+        for a in range(4):
+            if idx[j, a] >= 0:
+                u[3 * idx[j, a]:3 * idx[j, a] + 3] = val[j, a]
+        M += np.outer(u, u)
+    rhs = rng.normal(size=3 * n)
+    ref = np.zeros(3 * n)
+    ref[~fixed] = np.linalg.solve(M[np.ix_(~fixed, ~fixed)], rhs[~fixed])
+    for ours in (True, False):
+        s = BandedSystem(rows, cols, 3 * n // 3, P)
+        real = banded._ours
+        banded._ours = lambda *a, o=ours: o
+        try:
+            s.factor(sym, diag, fixed)
+        finally:
+            banded._ours = real
+        x = s.apply_low_rank(rhs, idx, val, k)
+        assert np.allclose(x, ref, rtol=1e-9, atol=1e-12), ours
+        assert np.all(x[fixed] == 0.0)

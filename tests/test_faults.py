@@ -113,7 +113,10 @@ def test_inverted_triangles_do_not_break_the_step():
     s.X[right, 0] = 0.1 - s.X[right, 0]          # the right half mirrored onto the left: every triangle flipped
     for _ in range(3):
         r = lift(s, 0.0005)
-        assert r.ok and np.all(np.isfinite(s.X)) and r.strain_mean < 0.05
+        assert r.ok and np.all(np.isfinite(s.X)) and r.strain_mean < 0.1
+    # the two halves are folded onto each other, in contact: the second frame may settle
+    # with the layers pressed apart (6.6 % with the whole contact Hessian), the third has let go
+    assert r.strain_mean < 0.05
 
 
 def test_a_diverging_step_is_retried_with_more_substeps_then_rolled_back():

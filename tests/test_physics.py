@@ -4,6 +4,8 @@ and is deterministic — physics alone (geometric=False): the geometric layer
 is tested in test_crumpling.py."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -230,16 +232,16 @@ def _squeeze(exact: bool, frames: int = 60):
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
     refused = [0]
-    solve = banded.BandedSystem.solve
+    factor = banded.BandedSystem.factor
 
     def counting(self, *a, **k):
         try:
-            return solve(self, *a, **k)
+            return factor(self, *a, **k)
         except np.linalg.LinAlgError:
             refused[0] += 1
             raise
 
-    banded.BandedSystem.solve = counting
+    banded.BandedSystem.factor = counting
     try:
         its = []
         for k in range(frames):
@@ -248,7 +250,7 @@ def _squeeze(exact: bool, frames: int = 60):
             assert r.ok, r.reason
             its.append(r.newton_iterations)
     finally:
-        banded.BandedSystem.solve = solve
+        banded.BandedSystem.factor = factor
     return s, float(np.mean(its)), refused[0]
 
 
@@ -261,3 +263,61 @@ def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():
     assert refused0 == 0 and refused1 > 0          # the fallback was exercised
     assert it1 < it0
     assert np.max(np.abs(s1.X - s0.X)) < 1e-5      # m: both solve to 1 µm steps
+
+
+def test_the_contact_hessian_enters_the_newton_solve_whole():
+    """Touching self-contact pairs add their rank-one Gauss–Newton Hessians u uᵀ
+    (vertex and face corners coupled, anywhere in the band order) to the banded
+    solve by Woodbury: the result is the dense solve of A + Σ u uᵀ."""
+    from scipy.sparse import coo_matrix
+
+    from paper_ros.sheet.assembly import coo_pattern
+
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
+    s.set_handles([H("a", [0.0, 0.0], [0.0, 0.0, 0.0005])])
+    s.step()
+    sol, m = s._solver, s.mesh
+    n = len(s.X)
+    X = s.X + 1e-4 * np.random.default_rng(0).standard_normal(s.X.shape)
+    sol.held = s.held_mask()
+    sol._energy(X, True)
+    rng = np.random.default_rng(1)
+    k = 4
+    sol._u_idx = rng.choice(n, size=(k, 4), replace=False)
+    sol._u_idx[0, 1] = -1                                   # a held corner: no entries
+    sol._u_val = rng.standard_normal((k, 4, 3)) * 30.0
+    sol._u_count = k
+    fixed3 = np.repeat(sol.held, 3)
+    diag = 3600.0 * sol.mass3
+    rhs = rng.standard_normal(3 * n)
+    x = sol._solve(diag, fixed3, rhs, None)
+    rows, cols = coo_pattern(m.F, m.hinges, n)
+    A = coo_matrix((sol.vals, (rows, cols)), shape=(3 * n, 3 * n)).toarray() + np.diag(diag)
+    for j in range(k):
+        u = np.zeros(3 * n)
+        for a in range(4):
+            if sol._u_idx[j, a] >= 0:
+                u[3 * sol._u_idx[j, a]:3 * sol._u_idx[j, a] + 3] = sol._u_val[j, a]
+        A += np.outer(u, u)
+    free = ~fixed3
+    ref = np.zeros(3 * n)
+    ref[free] = np.linalg.solve(A[np.ix_(free, free)], rhs[free])
+    assert np.allclose(x, ref, rtol=1e-8, atol=1e-12 * np.abs(ref).max())
+    assert np.all(x[fixed3] == 0.0)
+
+
+def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
+    """The per-vertex blocks alone stiffen a touching pair against moving together (a
+    torn flap carrying its contact along converged linearly); with the rank-one terms
+    the pulled, torn sheet of tear_unequal needs a fifth fewer iterations."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.integrator import ImplicitEuler
+
+    scenario = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_unequal.yaml"
+    its = {}
+    for whole in (False, True):
+        monkeypatch.setattr(ImplicitEuler, "RANK_ONE_CONTACT", whole)
+        _, reports = run_scenario(scenario, frames=60)
+        assert all(r.ok for r in reports)
+        its[whole] = sum(r.newton_iterations for r in reports)
+    assert its[True] <= 0.9 * its[False], its

@@ -105,6 +105,25 @@ class BandedSystem:
         else:
             self._factor = ("lapack", cholesky_banded(self.ab, lower=False, check_finite=False))
 
+    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int) -> np.ndarray:
+        """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
+        3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury:
+        x = y − Z (I + UᵀZ)⁻¹ Uᵀy, y = A⁻¹rhs, Z = A⁻¹U. Fixed DOFs stay 0."""
+        b = np.zeros(self.n)
+        b[self.dof_perm] = rhs
+        b[self._fixed_q] = 0.0
+        if not np.isfinite(b).all():
+            raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+        Uq = _columns(self.dof_perm, self._fixed_q, idx, val, k)
+        kind, f = self._factor
+        if kind == "ours":
+            x = _woodbury(f, b, Uq)
+        else:
+            y = cho_solve_banded((f, False), b, check_finite=False)
+            Z = cho_solve_banded((f, False), Uq.T, check_finite=False)
+            x = y - Z @ np.linalg.solve(np.eye(k) + Uq @ Z, Uq @ y)
+        return x[self.dof_perm]
+
     def apply(self, rhs: np.ndarray) -> np.ndarray:
         """The solution for ``rhs`` (original order) with the last factor."""
         b = np.zeros(self.n)
@@ -216,3 +235,32 @@ def band_cholesky_apply(W, b):
             s -= wi[k] * seg[k]
         y[i] = s / W[i, 0]
     return y
+
+
+@njit(cache=True)
+def _columns(perm, fixed_q, idx, val, k):
+    """The rank-one factors as rows of Uq (k, n), in the factor's DOF order, 0 on fixed DOFs."""
+    Uq = np.zeros((k, perm.shape[0]))
+    for j in range(k):
+        for a in range(4):
+            v = idx[j, a]
+            if v < 0:
+                continue
+            for c in range(3):
+                q = perm[3 * v + c]
+                if not fixed_q[q]:
+                    Uq[j, q] = val[j, a, c]
+    return Uq
+
+
+@njit(cache=True)
+def _woodbury(W, b, Uq):
+    """(UᵀU + Uqᵀ Uq)⁻¹ b with W the band Cholesky factor (Woodbury; k = rows of Uq)."""
+    k = Uq.shape[0]
+    y = band_cholesky_apply(W, b)
+    Z = np.empty_like(Uq)
+    for j in range(k):
+        Z[j] = band_cholesky_apply(W, Uq[j])
+    C = np.eye(k) + Uq @ Z.T
+    s = np.linalg.solve(C, Uq @ y)
+    return y - Z.T @ s

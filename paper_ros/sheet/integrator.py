@@ -29,7 +29,7 @@ from numba import njit
 
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
-from paper_ros.sheet.self_contact import contact_terms
+from paper_ros.sheet.self_contact import contact_rank_one, contact_terms
 
 
 @njit(cache=True)
@@ -106,6 +106,19 @@ def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
     return e
 
 
+@njit(cache=True)
+def _blocks_from_factors(idx, val, k, blocks):
+    """Add the per-vertex diagonal blocks u_a u_aᵀ of k rank-one factors (self_contact's blocks)."""
+    for j in range(k):
+        for a in range(4):
+            v = idx[j, a]
+            if v < 0:
+                continue
+            for r in range(3):
+                for c in range(3):
+                    blocks[v, r, c] += val[j, a, r] * val[j, a, c]
+
+
 @dataclass
 class StepResult:
     ok: bool
@@ -139,6 +152,12 @@ class ImplicitEuler:
         self.blocks = np.zeros((n, 3, 3))
         self.fr_idx = np.zeros(0, np.int64)      # table-friction vertices of the current step
         self._psd = True                         # the stretching Hessian _energy assembles: projected or exact
+        # Touching self-contact pairs' rank-one Hessians u uᵀ (self_contact.py), added to the
+        # banded solve by Woodbury (_solve): vertices (k, 4) and values (k, 4, 3), the first _u_count.
+        self._u_idx, self._u_val, self._u_count = np.zeros((0, 4), np.int64), np.zeros((0, 4, 3)), 0
+
+    RANK_ONE_CONTACT = True                      # False: contact Hessian as per-vertex blocks only (A/B, NOTES)
+    RANK_ONE_MAX = 4                             # more touching pairs than this: their blocks instead (cost)
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
@@ -148,8 +167,22 @@ class ImplicitEuler:
         if len(self.pairs) or len(self.fr_idx):
             self.blocks[:] = 0.0
         if len(self.pairs):
+            rank_one = self.RANK_ONE_CONTACT
             e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
-                               grad, self.blocks)
+                               grad, self.blocks, not rank_one)
+            if want_hessian and rank_one:
+                k = len(self.pairs)
+                if len(self._u_idx) < k:
+                    self._u_idx, self._u_val = np.zeros((k, 4), np.int64), np.zeros((k, 4, 3))
+                self._u_count = contact_rank_one(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held,
+                                                 self._u_idx, self._u_val)
+                if self._u_count > self.RANK_ONE_MAX:
+                    # Each pair costs a banded back-substitution per Newton step in _solve; a crumpled
+                    # sheet touching itself in many places keeps the per-vertex blocks instead.
+                    _blocks_from_factors(self._u_idx, self._u_val, self._u_count, self.blocks)
+                    self._u_count = 0
+        elif want_hessian:
+            self._u_count = 0
         if len(self.fr_idx):
             e += self._friction_terms(X, grad, want_hessian)
         return e, grad
@@ -192,14 +225,26 @@ class ImplicitEuler:
         compressive stresses)."""
         blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
         try:
-            return self.system.solve(self.vals, diag, fixed3, -g, blocks)
+            return self._solve(diag, fixed3, -g, blocks)
         except np.linalg.LinAlgError:
             if self._psd:
                 raise
         self._psd = True
         self._energy(X, True)                     # the same gradient; the projected Hessian's values
         blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
-        return self.system.solve(self.vals, diag, fixed3, -g, blocks)
+        return self._solve(diag, fixed3, -g, blocks)
+
+    def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
+        """(A + U Uᵀ) x = rhs: A the banded system (system.factor), U the touching contact
+        pairs' factors (k columns, k ≤ the pairs tracked: a few). Woodbury:
+        x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more banded
+        back-substitutions and a k×k solve (banded.apply_low_rank)."""
+        system = self.system
+        system.factor(self.vals, diag, fixed3, blocks)
+        k = self._u_count
+        if k == 0:
+            return system.apply(rhs)
+        return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
 
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
              contacts: tuple[np.ndarray, np.ndarray] | None = None) -> StepResult:

@@ -6,8 +6,17 @@ pair's signed plane distance d = s · N·(p − a)/|N| (N = (b−a)×(c−a), s 
 side at the step start) enters the incremental potential through the same
 log barrier as the table (assembly.table_barrier), so the line search can
 never take the vertex through that triangle. Gradient exact; Hessian
-Gauss–Newton b''(d) ∇d ∇dᵀ, of which only the 3×3 block of each vertex is
-kept (a diagonal block of a PSD matrix is PSD) so it fits the banded solve.
+Gauss–Newton b''(d) ∇d ∇dᵀ: rank one per pair, coupling the vertex with
+the face's corners, which may lie anywhere in S_P's banded order. So the
+solver keeps it as its factors u = √b''·∇d (``contact_rank_one``) and
+adds them to the banded factorisation by the Woodbury identity
+(integrator.py), one back-substitution per pair. ``contact_terms`` with
+``blocks_on`` instead adds only each vertex's 3×3 diagonal block (PSD too,
+and banded): cheaper, but it stiffens the pair against moving together, and
+a torn flap that carries its contact along converged linearly (NOTES,
+session 9). The solver keeps the blocks where more pairs touch than
+``ImplicitEuler.RANK_ONE_MAX`` (a crumpled ball), where the back-substitutions
+would cost more than the iterations they save.
 """
 from __future__ import annotations
 
@@ -56,9 +65,32 @@ def _plane_distance_gradient(p, a, b, c, s, g):
 
 
 @njit(cache=True)
-def contact_terms(X, F, pairs, side, dhat, kappa, held, want_hessian, grad, blocks):
-    """Add the barrier's energy (returned), gradient (into grad (n, 3)) and
-    per-vertex 3×3 Hessian blocks (into blocks (n, 3, 3))."""
+def contact_rank_one(X, F, pairs, side, dhat, kappa, held, idx, val):
+    """The Gauss–Newton Hessian of each touching pair as its factor u = √b''·∇d:
+    corner vertices into idx (k, 4) (−1 where held) and values into val (k, 4, 3).
+    Returns the number of pairs written (those within d̂)."""
+    g = np.empty((4, 3))
+    m = 0
+    for k in range(pairs.shape[0]):
+        v, t = pairs[k, 0], pairs[k, 1]
+        ids = (F[t, 0], F[t, 1], F[t, 2], v)
+        d = _plane_distance_gradient(X[v], X[ids[0]], X[ids[1]], X[ids[2]], side[k], g)
+        b, db, ddb = table_barrier(d, dhat, kappa)
+        if b == 0.0 or not np.isfinite(b) or ddb <= 0.0:
+            continue
+        r = np.sqrt(ddb)
+        for a in range(4):
+            idx[m, a] = -1 if held[ids[a]] else ids[a]
+            for i in range(3):
+                val[m, a, i] = r * g[a, i]
+        m += 1
+    return m
+
+
+@njit(cache=True)
+def contact_terms(X, F, pairs, side, dhat, kappa, held, want_hessian, grad, blocks, blocks_on=True):
+    """Add the barrier's energy (returned), gradient (into grad (n, 3)) and,
+    with ``blocks_on``, per-vertex 3×3 Hessian blocks (into blocks (n, 3, 3))."""
     energy = 0.0
     g = np.empty((4, 3))
     for k in range(pairs.shape[0]):
@@ -76,7 +108,7 @@ def contact_terms(X, F, pairs, side, dhat, kappa, held, want_hessian, grad, bloc
                 continue
             for i in range(3):
                 grad[ids[a], i] += db * g[a, i]
-            if want_hessian:
+            if want_hessian and blocks_on:
                 for i in range(3):
                     for j in range(3):
                         blocks[ids[a], i, j] += ddb * g[a, i] * g[a, j]
