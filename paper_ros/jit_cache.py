@@ -49,7 +49,7 @@ def use() -> str | None:
         here.mkdir(parents=True, exist_ok=True)
         os.utime(here)                                 # newest first when pruning
         _prune(base, here)
-    except OSError:                                    # no writable cache: numba's default (__pycache__)
+    except (OSError, RuntimeError):                    # no home or no writable cache: numba's default (__pycache__)
         return None
     os.environ["NUMBA_CACHE_DIR"] = str(here)
     return str(here)

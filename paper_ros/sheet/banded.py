@@ -255,7 +255,7 @@ def _columns(perm, fixed_q, idx, val, k):
 
 @njit(cache=True)
 def _woodbury(W, b, Uq):
-    """(UᵀU + Uqᵀ Uq)⁻¹ b with W the band Cholesky factor (Woodbury; k = rows of Uq)."""
+    """(A + Uqᵀ Uq)⁻¹ b, A = WᵀW by its band Cholesky factor W, by Woodbury (k = rows of Uq)."""
     k = Uq.shape[0]
     y = band_cholesky_apply(W, b)
     Z = np.empty_like(Uq)

@@ -236,7 +236,7 @@ class ImplicitEuler:
 
     def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
         """(A + U Uᵀ) x = rhs: A the banded system (system.factor), U the touching contact
-        pairs' factors (k columns, k ≤ the pairs tracked: a few). Woodbury:
+        pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks). Woodbury:
         x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more banded
         back-substitutions and a k×k solve (banded.apply_low_rank)."""
         system = self.system
