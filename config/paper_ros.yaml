@@ -78,6 +78,7 @@ paper_simulation:
     newton_iterations: 40
     newton_tolerance: 1.0e-06
     exact_hessian: false       # Newton: exact stretching Hessian where positive definite, else projected
+    exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail; NOTES)
     grip_radius: 0.015
     max_substep_halvings: 3
     energy_jump: 1000.0

@@ -224,11 +224,13 @@ def test_same_inputs_same_frames():
     assert np.array_equal(run(), run())
 
 
-def _squeeze(exact: bool, frames: int = 60):
-    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen: the sheet,
-    the iterations a frame, and how many times the exact Hessian was refused."""
+def _squeeze(exact: bool, frames: int = 60, tail: float = 0.0):
+    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen (exact_hessian,
+    exact_tail): the sheet, the iterations a frame, and how many times the exact Hessian
+    was refused."""
     import paper_ros.sheet.banded as banded
-    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact)
+    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
+                      exact_tail=tail)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
     refused = [0]
@@ -252,6 +254,31 @@ def _squeeze(exact: bool, frames: int = 60):
     finally:
         banded.BandedSystem.factor = factor
     return s, float(np.mean(its)), refused[0]
+
+
+def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
+    """exact_tail: the projected Hessian while the steps are large (it decides where the
+    sheet buckles), the exact one (where positive definite) once they are under 10 µm.
+    Frame 150 of progressive_crumple, projected alone, creeps at ~0.98 per iteration from
+    7 µm and stops at the 40-iteration cap; with the exact tail it converges."""
+    import copy
+
+    from paper_ros.core_run import run_scenario
+    from paper_ros.io.scenario import load_scenario
+
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
+    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0)
+    out = {}
+    for tail in (0.0, 1e-5):
+        s = copy.deepcopy(sheet)
+        s._solver.p["exact_tail"] = tail
+        _, (r,) = run_scenario(sc, sheet=s, start=150, frames=151)
+        out[tail] = (s, r)
+    (s0, r0), (s1, r1) = out[0.0], out[1e-5]
+    assert r0.newton_iterations == sheet.cfg.newton_iterations and not r0.converged
+    assert r1.converged and r1.newton_iterations <= 0.5 * r0.newton_iterations, (r0.newton_iterations, r1.newton_iterations)
+    # the same sheet, but for what the creep had left: 4 µm steps shrinking by 0.98 go ~0.2 mm further
+    assert np.max(np.abs(s1.X - s0.X)) < 5e-4
 
 
 def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():
@@ -280,6 +307,7 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
     n = len(s.X)
     X = s.X + 1e-4 * np.random.default_rng(0).standard_normal(s.X.shape)
     sol.held = s.held_mask()
+    sol._psd = True                                         # the projected Hessian: positive definite
     sol._energy(X, True)
     rng = np.random.default_rng(1)
     k = 4

@@ -55,6 +55,8 @@ class SheetConfig:
     newton_tolerance: float = 1e-6    # m, largest vertex update to stop
     exact_hessian: bool = False       # Newton tries the exact stretching Hessian first, the projected one if
                                       # it is not positive definite (false: always the projected one)
+    exact_tail: float = 0.0           # m: ... and so it does (exact_hessian off) once a Newton step moved no
+                                      # vertex this far, ending the projected one's slow tail (0: never; NOTES)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
@@ -102,8 +104,8 @@ class SheetConfig:
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high",
-                  "rho_coarse", "align_tolerance", "isometry_weight", "ruling_compression"):
+        for k in ("exact_tail", "damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low",
+                  "theta_high", "rho_coarse", "align_tolerance", "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
         if self.max_remesh < 0 or self.isometry_iterations < 0:

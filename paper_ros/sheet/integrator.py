@@ -276,8 +276,12 @@ class ImplicitEuler:
             self.pairs, self.sides = self.pairs[keep], self.sides[keep]
             phi = self.potential(X, Xt, w)
         exact = bool(p.get("exact_hessian", False))
+        tail = float(p.get("exact_tail", 0.0))
+        step_max = np.inf                        # the last Newton step's largest vertex move (m)
         for it in range(1, p["iterations"] + 1):
-            self._psd = not exact
+            # The projected Hessian far from the solution (it picks the buckling branch), the exact
+            # one where it is positive definite once the steps are under exact_tail (_newton_step).
+            self._psd = not (exact or step_max < tail)
             e, grad = self._energy(X, True)
             g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
             # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
@@ -304,7 +308,8 @@ class ImplicitEuler:
                 if alpha < 1e-8:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")
             X, phi = Xn, phin
-            if alpha * dx_max < p["tolerance"]:
+            step_max = alpha * dx_max
+            if step_max < p["tolerance"]:
                 break
         else:
             converged = False

@@ -122,7 +122,7 @@ class Sheet:
                 "ztable": c.table_height, "dhat": c.contact_thickness, "kc": c.contact_stiffness,
                 "friction": c.friction,
                 "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
-                "exact_hessian": c.exact_hessian}
+                "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail}
 
     # ------------------------------------------------------------------ handles
     def set_handles(self, handles: list[HandleState]) -> None:
