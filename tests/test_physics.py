@@ -224,13 +224,11 @@ def test_same_inputs_same_frames():
     assert np.array_equal(run(), run())
 
 
-def _squeeze(exact: bool, frames: int = 60, tail: float = 0.0):
-    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen (exact_hessian,
-    exact_tail): the sheet, the iterations a frame, and how many times the exact Hessian
-    was refused."""
+def _squeeze(exact: bool, frames: int = 60):
+    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen: the sheet,
+    the iterations a frame, and how many times the exact Hessian was refused."""
     import paper_ros.sheet.banded as banded
-    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
-                      exact_tail=tail)
+    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
     refused = [0]
