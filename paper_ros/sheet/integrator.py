@@ -106,19 +106,6 @@ def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
     return e
 
 
-@njit(cache=True)
-def _blocks_from_factors(idx, val, k, blocks):
-    """Add the per-vertex diagonal blocks u_a u_aᵀ of k rank-one factors (self_contact's blocks)."""
-    for j in range(k):
-        for a in range(4):
-            v = idx[j, a]
-            if v < 0:
-                continue
-            for r in range(3):
-                for c in range(3):
-                    blocks[v, r, c] += val[j, a, r] * val[j, a, c]
-
-
 @dataclass
 class StepResult:
     ok: bool
@@ -166,11 +153,10 @@ class ImplicitEuler:
                            self.vals, self.held)
         if len(self.pairs) or len(self.fr_idx):
             self.blocks[:] = 0.0
+        if want_hessian:
+            self._u_count = 0                     # rank-one contact terms of this assembly (_solve)
         if len(self.pairs):
-            rank_one = self.RANK_ONE_CONTACT
-            e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
-                               grad, self.blocks, not rank_one)
-            if want_hessian and rank_one:
+            if want_hessian and self.RANK_ONE_CONTACT:
                 k = len(self.pairs)
                 if len(self._u_idx) < k:
                     self._u_idx, self._u_val = np.zeros((k, 4), np.int64), np.zeros((k, 4, 3))
@@ -179,10 +165,9 @@ class ImplicitEuler:
                 if self._u_count > self.RANK_ONE_MAX:
                     # Each pair costs a banded back-substitution per Newton step in _solve; a crumpled
                     # sheet touching itself in many places keeps the per-vertex blocks instead.
-                    _blocks_from_factors(self._u_idx, self._u_val, self._u_count, self.blocks)
                     self._u_count = 0
-        elif want_hessian:
-            self._u_count = 0
+            e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
+                               grad, self.blocks, self._u_count == 0)
         if len(self.fr_idx):
             e += self._friction_terms(X, grad, want_hessian)
         return e, grad

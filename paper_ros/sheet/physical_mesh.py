@@ -64,7 +64,8 @@ class PhysicalMesh:
         """(H, 2) least |n|² of each hinge's wings in the bending gradient (bending.wing_floors), made once."""
         w = getattr(self, "_wing", None)
         if w is None:
-            w = self._wing = wing_floors(np.ascontiguousarray(self.P, float), np.ascontiguousarray(self.hinges, np.int64))
+            P, h = np.ascontiguousarray(self.P, float), np.ascontiguousarray(self.hinges, np.int64)
+            w = self._wing = wing_floors(P, h)
         return w
 
     def vertex_triangles(self, v: int) -> np.ndarray:
