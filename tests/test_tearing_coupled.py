@@ -8,7 +8,8 @@ import pytest
 
 from conftest import REPO
 from paper_ros.core_run import run_scenario
-from paper_ros.sheet.outline import is_simple, rectangle, signed_area
+from paper_ros.sheet.outline import contains, is_simple, rectangle, signed_area
+from paper_ros.sheet.sheet import length_measures
 from paper_ros.sheet.pattern2d import OutlineLoop, segments_cross
 from paper_ros.sheet.structure import BOUNDARY, Structure
 from paper_ros.sheet.tear_remesh import lips_crossed, retear, vertex_at
@@ -89,7 +90,7 @@ def _record(name: str, **overrides):
 
     def on_frame(k, sheet, r):
         tr = sheet.tearing
-        coupled = sheet.layer is not None
+        coupled = sheet.layer is not None and sheet.parts is None
         if r.reason:
             log["reasons"].append((k, r.reason))
         if r.tear_advances and log["first"] is None:
@@ -97,7 +98,15 @@ def _record(name: str, **overrides):
             log["first"] = (k, a.test.kind, tr.tears[a.tear].pattern[0].copy())
             log["singular_before"] = [sheet.layer.sg.uv[v].copy() for v in sheet.layer.sg.singular()] if coupled else []
         entry = {"coupled": coupled, "c_mean": r.c_mean, "strain": r.strain_mean,
-                 "torn": sum(t.length for t in tr.tears)}
+                 "torn": sum(t.length for t in tr.tears), "parts": None}
+        if sheet.parts is not None:
+            entry["parts"] = [{"geometric": p.layer is not None, "handles": sorted(p.grips),
+                               "held": all(contains(p.outline, p.handles[h].pattern_point, 1e-6) and
+                                           np.linalg.norm(p.X[g.vertex] - p.handles[h].position) < 1e-3
+                                           for h, g in p.grips.items()),
+                               "singular": len(p.singular_vertices()),
+                               "curved": len(p.layer.sg.curved) if p.layer is not None else 0,
+                               "c_mean": length_measures(p.mesh.edge_strain(p.X))[0]} for p in sheet.parts]
         if coupled and tr.tears:
             sg = sheet.layer.sg
             entry["lips_crossed"] = lips_crossed(sg)
@@ -150,9 +159,22 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     crumpling = log["frames"][:frame]
     assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005
     assert float(np.median([f["strain"] for f in crumpling])) <= 0.005
-    # A tear that reaches the border splits the sheet; the pieces go on with the physical layer.
-    assert not log["frames"][-1]["coupled"]
-    assert len(set(sheet.piece_ids().tolist())) >= 2
+    # A tear that reaches the border splits the sheet; each piece goes on with its own S_G
+    # and crumples: handle a pushes the left piece toward the corner near_left holds.
+    split = next(k for k, f in enumerate(log["frames"]) if f["parts"] is not None)
+    after = log["frames"][split]["parts"]
+    assert len(after) == 2 and len(set(sheet.piece_ids().tolist())) == 2
+    assert all(p["geometric"] for p in after), "every piece has an S_G of its own"
+    final = log["frames"][-1]["parts"]
+    assert sorted(h for p in final for h in p["handles"]) == ["a", "b", "near_left", "near_right"]
+    assert all(p["held"] for f in log["frames"][split + 1:] for p in f["parts"]), \
+        "each handle grips the piece under its pattern point, and holds it where it is"
+    assert sum(p["curved"] for p in final) > sum(p["curved"] for p in after), "the pieces crumple: new curved regions"
+    assert sum(p["singular"] for p in final) > sum(p["singular"] for p in after), "and new singular points"
+    # Edge lengths still match the pattern on both pieces from the split on, while they crumple
+    # (a frame whose S_P is rebuilt carries its interpolation error: 1.01 % once).
+    worst = [max(p["c_mean"] for p in f["parts"]) for f in log["frames"][split:]]
+    assert float(np.median(worst)) <= 0.01 and max(worst[:30]) <= 0.015
     paths = [np.asarray(t.pattern) for t in sheet.tearing.tears]
     for i, p in enumerate(paths):                     # tears never cross themselves or each other
         for j, q in enumerate(paths):

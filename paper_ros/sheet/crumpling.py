@@ -100,6 +100,10 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
                 # A band or fan that a tear's tip pokes into: its rulings each pass the
                 # lips but a face between two of them overlaps the rest.
                 raise RemeshFailed("the new region overlaps another across a tear")
+            if any(sg.holds_obstacle(c) for c in sg.curved):
+                # A fan or band whose faces pass over a singular point (a torn-off part's S_G
+                # starts flat around the singular points it inherits, pieces.py).
+                raise RemeshFailed("the new region covers a singular point")
             log.regions += 1
             log.cases.append(case)
             log.singular += case[2]

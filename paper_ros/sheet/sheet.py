@@ -95,6 +95,7 @@ class Sheet:
         self.frame = 0
         self.rng = np.random.default_rng(self.cfg.seed)
         self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self.parts: list | None = None     # after a tear split the sheet: one Sheet per piece (pieces.py)
         self.tearing = None
         if self.cfg.tearing:
             from paper_ros.sheet.tearing import Tearing
@@ -142,9 +143,12 @@ class Sheet:
                 raise HandleError(f"handle {h.id!r}: zero quaternion")
             # The pattern point is read only when the handle (re-)grips.
             regrip = h.grip and (h.id not in self.grips or not self.handles[h.id].grip)
-            if regrip and not outline_mod.contains(self.outline, h.pattern_point, tol=1e-6):
+            if regrip and not self._holds(h.pattern_point):
                 raise HandleError(f"handle {h.id!r}: pattern point {np.round(h.pattern_point, 4).tolist()} "
                                   "is outside the sheet")
+        if self.parts is not None:
+            self._route_handles(handles)
+            return
         for h in handles:
             prev = self.handles.get(h.id)
             self.handles[h.id] = h.copy()
@@ -160,11 +164,35 @@ class Sheet:
                 self.grips[h.id] = self._grip_at(h.pattern_point)
                 self._grip_layout = None
 
+    def _holds(self, uv: np.ndarray) -> bool:
+        """Is pattern point uv on the sheet (on one of its parts, once torn apart)?"""
+        if self.parts is not None:
+            from paper_ros.sheet.pieces import owner_of
+            return owner_of(self.parts, uv) is not None
+        return outline_mod.contains(self.outline, uv, tol=1e-6)
+
+    def _route_handles(self, handles: list[HandleState]) -> None:
+        """A torn-apart sheet: each handle to the part that holds it; a handle that
+        (re-)grips goes to the part under its pattern point (released from another)."""
+        from paper_ros.sheet.pieces import owner_of
+        for h in handles:
+            holder = next((p for p in self.parts if h.id in p.handles), None)
+            regrip = h.grip and (holder is None or not holder.handles[h.id].grip)
+            if regrip:
+                target = owner_of(self.parts, h.pattern_point)
+                if holder is not None and holder is not target:
+                    holder.set_handles([HandleState(h.id, h.pattern_point, h.position, h.orientation, grip=False)])
+                    holder.handles.pop(h.id, None)
+                holder = target
+            (holder or self.parts[0]).set_handles([h])
+            self.handles[h.id] = h.copy()
+        self._merge_parts()
+
     def add_crease(self, a: np.ndarray, b: np.ndarray, angle: float) -> None:
         """A pre-set crease from pattern point a to b (Fig. 2.26 row 4): an S_P edge,
         damaged (D) with rest dihedral ``angle``, a border between flat regions."""
-        if self.layer is None:
-            raise ValueError("creases need the geometric layer (geometric=true)")
+        if self.layer is None or self.parts is not None:
+            raise ValueError("creases need the geometric layer (geometric=true) on an untorn sheet")
         self.layer.add_crease(np.asarray(a, float), np.asarray(b, float), float(angle), self._x_at)
         self.apply_layout(self.layer.rebuild())
 
@@ -224,6 +252,8 @@ class Sheet:
 
     def held_mask(self) -> np.ndarray:
         """(n,) bool: the vertices the handles hold (what _targets fixes)."""
+        if self.parts is not None:
+            return np.concatenate([p.held_mask() for p in self.parts])
         fixed = np.zeros(len(self.X), bool)
         if self.grips:
             fixed[self._layout()[1]] = True
@@ -241,6 +271,8 @@ class Sheet:
     # --------------------------------------------------------------------- step
     def step(self, dt: float | None = None) -> StepReport:
         dt = self.cfg.frame_dt if dt is None else dt
+        if self.parts is not None:
+            return self._step_parts(dt)
         t0 = time.perf_counter()
         X0, V0 = self.X.copy(), self.V.copy()
         held = self._held()
@@ -276,11 +308,13 @@ class Sheet:
                 advances = self.tearing.step(self, dt)
             except Exception as exc:  # noqa: BLE001 — a failed cut leaves S_P as it was; the simulation goes on
                 reason = f"tearing skipped this frame: {type(exc).__name__}: {exc}"
+            if advances and self.cfg.geometric and self.layer is None and self.parts is None:
+                self._split_into_parts()          # the tear split the sheet: one S_G per piece
             if advances and self.cfg.self_collision:
                 self_contacts = self._contacts_now()
             tear_ms = (time.perf_counter() - t2) * 1e3
         geo = None
-        if ok and self.layer is not None:
+        if ok and self.layer is not None and self.parts is None:
             try:
                 geo = self.layer.step(self, self.rng)
                 self._keep_structure()
@@ -335,9 +369,10 @@ class Sheet:
 
     def drop_geometry(self) -> None:
         """Go on with the physical layer alone (a tear is about to split the
-        sheet, which S_G's single outline loop cannot hold). S_P keeps its
-        vertices, rest angles and damage: the creases stay, and so do the
-        singular points (S_P vertices, which later cuts keep)."""
+        sheet, which S_G's single outline loop cannot hold; once it has, the
+        step makes each piece a part with its own S_G, ``_split_into_parts``).
+        S_P keeps its vertices, rest angles and damage: the creases stay, and
+        so do the singular points (S_P vertices, which later cuts keep)."""
         if self.layer is not None:
             self._frozen_singular = self.layer.sg.singular().copy()
         self.layer = None
@@ -345,6 +380,9 @@ class Sheet:
     def singular_vertices(self) -> np.ndarray:
         """S_P indices of the singular points (S_G's, or those it had when the
         sheet went on with the physical layer alone)."""
+        if self.parts is not None:
+            return self.layer.sg.singular() if self.layer is not None else \
+                np.concatenate([o + p.singular_vertices() for p, o in zip(self.parts, self.part_offsets())])
         if self.layer is not None:
             return self.layer.sg.singular()
         return getattr(self, "_frozen_singular", np.zeros(0, np.int64))
@@ -361,7 +399,89 @@ class Sheet:
     def piece_ids(self) -> np.ndarray:
         """Per triangle, the connected piece it belongs to (more than one after a tear crossed the sheet)."""
         from paper_ros.sheet.mesh_cut import pieces
+        if self.parts is not None:
+            out, base = [], 0
+            for p in self.parts:
+                ids = p.piece_ids()
+                out.append(ids + base)
+                base += int(ids.max()) + 1 if len(ids) else 1
+            return np.concatenate(out)
         return pieces(self.mesh.F, len(self.X))
+
+    # ------------------------------------------------------------ torn apart
+    def part_offsets(self) -> np.ndarray:
+        """First S_P index of each part in the composite S_P."""
+        return np.cumsum([0] + [len(p.X) for p in self.parts])[:-1]
+
+    def _split_into_parts(self) -> None:
+        """The physical layer has just cut S_P into pieces: each becomes a part
+        with its own S_G (pieces.py); this sheet shows their union."""
+        from paper_ros.sheet.pieces import MergedLayer, MergedTearing, split_into_parts
+        record = self.tearing.tears
+        for t in record:                   # an unfinished tear's tip is an inward corner of its part
+            t.active, t.tip = False, -1
+        parts = split_into_parts(self)
+        texture = self.tearing.texture
+        self.parts = parts
+        self.layer = MergedLayer(self) if any(p.layer is not None for p in parts) else None
+        self.tearing = MergedTearing(self, record, self.cfg, texture)
+        self._merged_meshes = None
+        self._merge_parts()
+
+    def _merge_parts(self) -> None:
+        """The composite's S_P, state and grips from its parts (a part that split
+        in turn gives its own parts' place to them)."""
+        from paper_ros.sheet.pieces import merged_grips, merged_mesh
+        flat = []
+        for p in self.parts:
+            if p.parts is not None:
+                self.tearing.record += p.tearing.record
+                flat += p.parts
+            else:
+                flat.append(p)
+        self.parts = flat
+        if self.layer is None and any(p.layer is not None for p in flat):
+            from paper_ros.sheet.pieces import MergedLayer
+            self.layer = MergedLayer(self)
+        meshes = [p.mesh for p in flat]
+        if self._merged_meshes is None or len(meshes) != len(self._merged_meshes) or \
+                any(a is not b for a, b in zip(meshes, self._merged_meshes)):
+            self.mesh = merged_mesh(flat, self.material.grammage, self.material.bending_stiffness * self.cfg.bend_scale)
+            self._merged_meshes = meshes
+        self.X = np.concatenate([p.X for p in flat])
+        self.V = np.concatenate([p.V for p in flat])
+        self.grips = merged_grips(flat, self.part_offsets())
+        self._grip_layout = None
+
+    def _step_parts(self, dt: float) -> StepReport:
+        """Step every part; the report in the composite's indices."""
+        from paper_ros.sheet.geometric_layer import GeometryReport
+        reps = [p.step(dt) for p in self.parts]
+        off = self.part_offsets()                    # before a part that split is replaced by its parts
+        self._merge_parts()
+        cat = (lambda arrs: np.concatenate(arrs).astype(np.int64) if arrs else np.zeros(0, np.int64))
+        c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
+        stages: dict = {}
+        for r in reps:
+            for k, v in r.stages_ms.items():
+                stages[k] = stages.get(k, 0.0) + v
+        geos = [(r.geometry, o) for r, o in zip(reps, off) if r.geometry is not None]
+        geo = None
+        if geos:
+            geo = GeometryReport(stages_ms={}, remeshed=any(g.remeshed for g, _ in geos),
+                                 new_singular=[int(v) + int(o) for g, o in geos for v in g.new_singular],
+                                 e_sing=[e for g, _ in geos for e in g.e_sing],
+                                 events={"parts": [g.events for g, _ in geos]})
+        report = StepReport(self.frame, all(r.ok for r in reps), max(r.substeps for r in reps),
+                            sum(r.newton_iterations for r in reps), sum(r.energy for r in reps),
+                            c_mean, n_comp, cat([r.table_contacts + o for r, o in zip(reps, off)]),
+                            cat([r.self_contacts + o for r, o in zip(reps, off)]), stages,
+                            "; ".join(f"part {k}: {r.reason}" for k, r in enumerate(reps) if r.reason),
+                            all(r.converged for r in reps), strain_mean=strain_mean)
+        report.geometry = geo
+        report.tear_advances = [a for r in reps for a in r.tear_advances]
+        self.frame += 1
+        return report
 
     def _integrate(self, X0, V0, dt, n_sub, held):
         h = dt / n_sub

@@ -22,9 +22,9 @@ s_t → s_{t+1} of Sec. 3.3.3, and the outline itself changes: the tear is a
 notch of width ``tear_gap`` (torn_outline.py), S_G is moved onto it
 (tear_remesh.py: cases 1–3, the ε_a rule) and S_P rebuilt from S_G. S_G
 holds one outline loop, so a step that would reach the boundary (splitting
-the sheet) first hands the sheet over to the physical layer alone
-(``Sheet.drop_geometry``): its creases stay as S_P plasticity, the pieces
-go on simulating and tearing, S_G no longer changes.
+the sheet) is cut by the physical layer (``_hand_over``, that tear alone);
+the sheet then falls into parts, each with an S_G of its own over its piece
+(pieces.py), which go on simulating, crumpling and tearing.
 """
 from __future__ import annotations
 
@@ -79,6 +79,8 @@ class Tearing:
         self._tex_box = (lo, hi)
         self._texture: FibreTexture | None = None
         self.tears: list[Tear] = []
+        self.id_source = None                # a torn-off part's tears draw ids from the whole sheet's counter
+        self.mouths: list = []               # where earlier tears (before the sheet fell into parts) started
         self.frame = 0                       # steps taken (the tears' idle clock)
         self.tested: list[TearTest] = []     # last frame's tests (for the viewer and the tests)
         # Pattern points that may be inward corners: the outline's own reflex corners, and the
@@ -168,7 +170,8 @@ class Tearing:
                 return None
             tips = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
             return CORNER if all(np.linalg.norm(p - q) > self.cfg.tear_max_step for q in tips) else None
-        return "outline" if all(np.linalg.norm(p - t.pattern[0]) > clear for t in self.tears) else None
+        starts = [t.pattern[0] for t in self.tears] + self.mouths
+        return "outline" if all(np.linalg.norm(p - q) > clear for q in starts) else None
 
     # ------------------------------------------------------------------ step
     def step(self, sheet, dt: float) -> list[Advance]:
@@ -178,6 +181,9 @@ class Tearing:
         if sheet.layer is not None:
             return self._step_coupled(sheet, dt)
         return self._step_mesh(sheet, dt)
+
+    def _new_id(self) -> int:
+        return len(self.tears) if self.id_source is None else next(self.id_source)
 
     def _propagating(self) -> int:
         """Tears at once (what ``max_tears`` bounds): active tears whose tip moved in the last
@@ -236,6 +242,8 @@ class Tearing:
         (the coupled mode's last step, see ``_hand_over``)."""
         c = self.cfg
         go = self._tests(sheet)
+        if through is not None:                      # the hand-over: only the tear that splits the sheet
+            go = [t for t in go if t.vertex in through]
         if not go:
             return []
         m = MeshState.of(sheet.mesh.P, sheet.mesh.F, sheet.X, sheet.V)
@@ -248,7 +256,7 @@ class Tearing:
             cut(m, chain)
             used.update(chain)
             if tear is None:
-                tear = Tear(len(self.tears), [v], [start], [start])
+                tear = Tear(self._new_id(), [v], [start], [start])
                 self.tears.append(tear)
             tear.chain += chain[1:]
             end = m.P[chain[-1]].copy()
@@ -272,8 +280,6 @@ class Tearing:
     def _step_coupled(self, sheet, dt: float) -> list[Advance]:
         """Geometric layer on: straight steps s_t → s_{t+1}, the outline notched,
         S_G moved onto it (tear_remesh.retear), S_P rebuilt (module docstring)."""
-        from paper_ros.sheet.torn_outline import extend_path, torn_outline
-
         c = self.cfg
         go = self._tests(sheet)
         if not go:
@@ -298,24 +304,22 @@ class Tearing:
             moves.append((tear, v, start, end, test))
         if not moves:
             return []
-        live = [t for t in self.tears if t.active and t.outline_path]
-        paths = [list(t.outline_path) for t in live]
-        slot = {}
-        for tear, v, start, end, test in moves:
-            if tear is None:
-                slot[v] = len(paths)
-                paths.append([start, end])
-            else:
-                slot[v] = live.index(tear)
-                paths[slot[v]] = extend_path(paths[slot[v]], end, c.eps_a)
-        outline = torn_outline(sheet.first_outline, paths, c.tear_gap)
+        try:
+            paths, slot, outline = self._notched(sheet, moves)
+        except ValueError:
+            # A new tear's mouth too near a corner of the outline (a torn-off part's outline
+            # has close corners at its lips): those tears do not start; the others go on.
+            moves = [m for m in moves if m[0] is not None]
+            if not moves:
+                return []
+            paths, slot, outline = self._notched(sheet, moves)
         ends3 = [sheet._x_at(end) for _, _, _, end, _ in moves]
         if not sheet.retear(outline, [(s0, s1) for _, _, s0, s1, _ in moves]):
             return []                                 # S_G refused the new outline: no tear this frame
         advances = []
         for (tear, v, start, end, test), x3 in zip(moves, ends3):
             if tear is None:
-                tear = Tear(len(self.tears), [], [start], [start])
+                tear = Tear(self._new_id(), [], [start], [start])
                 self.tears.append(tear)
             tear.outline_path = paths[slot[v]]
             tear.pattern.append(end)
@@ -325,6 +329,22 @@ class Tearing:
             advances.append(Advance(tear.id, x3, length / dt, length, -1, test))
         self._resolve_tips(sheet)
         return advances
+
+    def _notched(self, sheet, moves: list):
+        """The tears' paths with this frame's moves, each move's path index, and the
+        outline they notch (torn_outline; ValueError where a notch cannot be cut)."""
+        from paper_ros.sheet.torn_outline import extend_path, torn_outline
+        live = [t for t in self.tears if t.active and t.outline_path]
+        paths = [list(t.outline_path) for t in live]
+        slot = {}
+        for tear, v, start, end, test in moves:
+            if tear is None:
+                slot[v] = len(paths)
+                paths.append([start, end])
+            else:
+                slot[v] = live.index(tear)
+                paths[slot[v]] = extend_path(paths[slot[v]], end, self.cfg.eps_a)
+        return paths, slot, torn_outline(sheet.first_outline, paths, self.cfg.tear_gap)
 
     def _hand_over(self, sheet, dt: float, through: dict) -> list[Advance]:
         """Go on with the physical layer alone (see the module docstring); the
@@ -337,10 +357,18 @@ class Tearing:
             angle, _ = _interior_angle(poly[k - 1], p, poly[(k + 1) % len(poly)])
             if angle > np.pi + self.cfg.eps_a and not any(np.linalg.norm(p - q) < 1e-9 for q in tip_points):
                 self.corner_points.append(p.copy())
+        chains = [list(t.chain) for t in self.tears]
         for t in self.tears:
             t.chain = [t.tip] if t.active else []
+        layer, corners = sheet.layer, len(self.corner_points)
         sheet.drop_geometry()
-        return self._step_mesh(sheet, dt, through)
+        advances = self._step_mesh(sheet, dt, through)
+        if not advances:                              # nothing cut after all: S_G goes on as it was
+            sheet.layer = layer
+            del self.corner_points[corners:]
+            for t, ch in zip(self.tears, chains):
+                t.chain = ch
+        return advances
 
 
 def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:

@@ -1,0 +1,114 @@
+"""A sheet torn in two: each piece gets its own S_G and goes on crumpling and
+tearing (pieces.py; Sec. 3.3 "the pieces go on simulating")."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.outline import contains
+from paper_ros.sheet.pieces import piece_outline
+from paper_ros.sheet.sheet import Sheet
+from paper_ros.sheet.tearing import Tear
+from paper_ros.sheet.torn_outline import torn_outline
+
+GRIPS = {"L1": (0.01, 0.05), "L2": (0.04, 0.05), "R1": (0.06, 0.05), "R2": (0.09, 0.05)}
+
+
+def test_a_piece_outline_keeps_corners_and_notches_and_drops_boundary_samples():
+    square = np.array([[0, 0], [0.05, 0], [0.1, 0], [0.1, 0.1], [0.0, 0.1], [0.0, 0.05]], float)
+    assert np.allclose(piece_outline(square), [[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]])
+    notched = torn_outline(np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]], float),
+                           [[np.array([0.05, 0.1]), np.array([0.05, 0.06])]], 1e-4)
+    kept = piece_outline(notched[::-1])                  # cw in: ccw out
+    assert len(kept) == len(notched) and contains(kept, np.array([0.02, 0.02]))
+    assert not contains(kept, np.array([0.05, 0.08]), tol=0.0), "the notch stays cut"
+
+
+def _session(frames: int, seed: int = 0):
+    """A 10 cm sheet cut from the top down to 1.5 cm above the bottom, held at four
+    points; the inner two move 3 cm outwards over 1.5 s: the ligament tears
+    through, then each inner hand pushes its piece toward the outer one."""
+    sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, debug_invariants=True, seed=seed))
+    path = [np.array([0.05, 0.1]), np.array([0.05, 0.015])]
+    sheet.tearing.tears.append(Tear(0, [], list(path), list(path), outline_path=list(path)))
+    assert sheet.retear(torn_outline(sheet.first_outline, [path], 1e-4), [(path[0], path[1])])
+    z = float(sheet.X[0, 2])
+    log = []
+    for k in range(frames):
+        dx = 0.03 * min(k / 60 / 1.5, 1.0)
+        x = {"L1": 0.01, "L2": 0.04 - dx, "R1": 0.06 + dx, "R2": 0.09}
+        sheet.set_handles([HandleState(h, np.array(p), np.array([x[h], p[1], z])) for h, p in GRIPS.items()])
+        r = sheet.step()
+        parts = sheet.parts or []
+        log.append({"report": r, "X": sheet.X.copy(), "split": bool(parts),
+                    "parts": [{"grips": sorted(p.grips), "geometric": p.layer is not None,
+                               "singular": len(p.singular_vertices()),
+                               "curved": len(p.layer.sg.curved) if p.layer is not None else 0} for p in parts]})
+    return sheet, log
+
+
+@pytest.fixture(scope="module")
+def torn_in_two():
+    return _session(75)
+
+
+def test_a_tear_through_the_ligament_gives_two_pieces_each_with_its_own_sg(torn_in_two):
+    sheet, log = torn_in_two
+    split = next(k for k, f in enumerate(log) if f["split"])
+    assert split < 60, "the ligament tears within the first second"
+    assert not [f["report"].reason for f in log if f["report"].reason], "no frame skipped a stage"
+    parts = log[split]["parts"]
+    assert [p["grips"] for p in parts] in (
+        [["L1", "L2"], ["R1", "R2"]], [["R1", "R2"], ["L1", "L2"]]), "handles stay on the piece they grip"
+    assert all(p["geometric"] for p in parts)
+    assert len(set(sheet.piece_ids().tolist())) == 2
+    # The composite shows the parts' union: S_P, state, grips, regions.
+    assert len(sheet.X) == sum(len(p.X) for p in sheet.parts) == len(sheet.mesh.P)
+    rid, kind = sheet.layer.triangle_regions()
+    assert len(rid) == len(sheet.mesh.F) == len(kind)
+    for hid, g in sheet.grips.items():
+        assert np.linalg.norm(sheet.X[g.vertex] - sheet.handles[hid].position) < 1e-3
+
+
+def test_each_piece_crumples_after_the_split(torn_in_two):
+    _, log = torn_in_two
+    split = next(k for k, f in enumerate(log) if f["split"])
+    at, end = log[split]["parts"], log[-1]["parts"]
+    assert sum(p["curved"] for p in end) > sum(p["curved"] for p in at), "new curved regions on the pieces"
+    assert sum(p["singular"] for p in end) > sum(p["singular"] for p in at), "new singular points"
+    assert all(p["curved"] >= 1 for p in end), "both pieces, pushed together, bend into curved regions"
+    c = [f["report"].c_mean for f in log[split:]]
+    assert float(np.median(c)) <= 0.01, "edge lengths still follow the pattern"
+
+
+def test_a_torn_sheet_is_deterministic(torn_in_two):
+    _, log = torn_in_two
+    _, again = _session(len(log))
+    assert all(np.array_equal(a["X"], b["X"]) for a, b in zip(log, again))
+    assert [a["parts"] for a in log] == [b["parts"] for b in again]
+
+
+def test_tear_ids_stay_unique_across_the_pieces(torn_in_two):
+    sheet, log = torn_in_two
+    ids = [t.id for t in sheet.tearing.tears]
+    assert ids == list(range(len(ids)))
+    for f in log:
+        for a in f["report"].tear_advances:
+            assert sheet.tearing.tears[a.tear].id == a.tear
+
+
+def test_a_handle_that_regrips_goes_to_the_piece_under_it(torn_in_two):
+    sheet, _ = torn_in_two
+    left = next(p for p in sheet.parts if "L1" in p.grips)
+    right = next(p for p in sheet.parts if "R1" in p.grips)
+    h = sheet.handles["L1"]
+    sheet.set_handles([HandleState("L1", h.pattern_point, h.position, grip=False)])
+    assert "L1" not in left.grips and "L1" not in sheet.grips
+    uv = np.array([0.08, 0.02])
+    sheet.set_handles([HandleState("L1", uv, sheet.X[np.argmin(np.linalg.norm(sheet.mesh.P - uv, axis=1))])])
+    assert "L1" in right.grips and "L1" in sheet.grips and "L1" not in left.handles
+    with pytest.raises(ValueError):
+        sheet.set_handles([HandleState("new", np.array([0.12, 0.05]), np.zeros(3))])    # on no piece
+    assert sheet.step().ok
