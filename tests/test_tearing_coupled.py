@@ -37,6 +37,21 @@ def test_a_notch_keeps_the_outline_simple_and_removes_only_its_gap():
     assert is_simple(both)
 
 
+def test_a_tear_goes_on_from_a_slit_tip_of_the_outline():
+    """A torn-off part's outline keeps an unfinished tear as a slit; the tear goes
+    on from its tip: the tip turns into the two lips' corners, the notch runs on."""
+    square = rectangle(0.1, 0.1)
+    slit = torn_outline(square, [[np.array([0.05, 0.1]), np.array([0.05, 0.07])]], GAP)
+    tip = np.array([0.05, 0.07])
+    on = torn_outline(slit, [[tip, np.array([0.06, 0.05])]], GAP)
+    assert is_simple(on) and signed_area(on) > 0
+    longer = float(np.hypot(0.01, 0.02))
+    assert signed_area(slit) - signed_area(on) == pytest.approx(GAP * (0.5 * 0.03 + 0.5 * longer), rel=0.05)
+    assert min(np.linalg.norm(on - tip, axis=1)) == pytest.approx(0.5 * GAP / np.cos(0.5 * np.arctan2(0.01, 0.02)),
+                                                                  rel=1e-6), "the old tip: two mitred corners"
+    assert OutlineLoop(on).param(np.array([0.06, 0.05]))[1] < 1e-12, "the new tip is on the outline"
+
+
 def test_straight_tear_points_leave_the_path_and_turns_stay():
     p = [np.array([0.0, 0.0]), np.array([0.01, 0.0])]
     straight = extend_path(p, np.array([0.02, 0.0005]), eps_a=0.1)       # turns by 0.05 rad
@@ -159,17 +174,22 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     crumpling = log["frames"][:frame]
     assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005
     assert float(np.median([f["strain"] for f in crumpling])) <= 0.005
-    # A tear that reaches the border splits the sheet; each piece goes on with its own S_G
-    # and crumples: handle a pushes the left piece toward the corner near_left holds.
+    # A tear that reaches the border splits the sheet; each piece goes on with its own S_G,
+    # crumples, and tears on (a and b, on one piece, pull it apart: a third piece).
     split = next(k for k, f in enumerate(log["frames"]) if f["parts"] is not None)
     after = log["frames"][split]["parts"]
-    assert len(after) == 2 and len(set(sheet.piece_ids().tolist())) == 2
+    assert len(after) == 2
     assert all(p["geometric"] for p in after), "every piece has an S_G of its own"
     final = log["frames"][-1]["parts"]
+    assert len(final) == len(set(sheet.piece_ids().tolist())) >= 3, "a piece tore in two again"
+    assert all(p["geometric"] for p in final)
+    assert sum(t.length for t in sheet.tearing.tears) > log["frames"][split]["torn"] + 0.01, "tears go on in the pieces"
     assert sorted(h for p in final for h in p["handles"]) == ["a", "b", "near_left", "near_right"]
-    assert all(p["held"] for f in log["frames"][split + 1:] for p in f["parts"]), \
-        "each handle grips the piece under its pattern point, and holds it where it is"
-    assert sum(p["curved"] for p in final) > sum(p["curved"] for p in after), "the pieces crumple: new curved regions"
+    frames = log["frames"]          # (on a split frame a grip point is placed by the surface, the next it is held)
+    assert all(p["held"] for f, e in zip(frames[split + 1:], frames[split:]) if len(f["parts"]) == len(e["parts"])
+               for p in f["parts"]), "each handle grips the piece under its pattern point, and holds it where it is"
+    assert max(sum(p["curved"] for p in f["parts"]) for f in frames[split:]) > \
+        sum(p["curved"] for p in after), "the pieces crumple: new curved regions"
     assert sum(p["singular"] for p in final) > sum(p["singular"] for p in after), "and new singular points"
     # Edge lengths still match the pattern on both pieces from the split on, while they crumple
     # (a frame whose S_P is rebuilt carries its interpolation error: 1.01 % once).

@@ -92,6 +92,7 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         t = int(np.argmax(np.where(ok, ratio, -np.inf)))
         sg.e_sing_log = []
         snapshot = copy.deepcopy(sg)
+        regions_before = {tuple(c.rulings) for c in sg.curved}
         quota = len(log.singular) < prm.max_new_singular
         try:
             case = remesh_from(sg, surf, rng, prm, t, _region_direction(sg, surf, t, ratio, prm.eps_c), spacing,
@@ -100,7 +101,7 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
                 # A band or fan that a tear's tip pokes into: its rulings each pass the
                 # lips but a face between two of them overlaps the rest.
                 raise RemeshFailed("the new region overlaps another across a tear")
-            if any(sg.holds_obstacle(c) for c in sg.curved):
+            if any(sg.holds_obstacle(c) for c in sg.curved if tuple(c.rulings) not in regions_before):
                 # A fan or band whose faces pass over a singular point (a torn-off part's S_G
                 # starts flat around the singular points it inherits, pieces.py).
                 raise RemeshFailed("the new region covers a singular point")

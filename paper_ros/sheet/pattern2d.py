@@ -191,11 +191,19 @@ def inside_triangles(p: np.ndarray, uv: np.ndarray, T: np.ndarray, eps: float) -
 
 def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
     """Even-odd test, strict interior (points on the border may go either way)."""
-    a, b = poly, np.roll(poly, -1, axis=0)
-    crosses = (a[:, 1] > p[1]) != (b[:, 1] > p[1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = a[:, 0] + (p[1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(crosses & (p[0] < x_at)) % 2 == 1)
+    return _point_in_polygon(float(p[0]), float(p[1]), np.ascontiguousarray(poly, np.float64))
+
+
+@numba.njit(cache=True)
+def _point_in_polygon(px, py, poly):
+    inside = False
+    n = poly.shape[0]
+    for i in range(n):
+        ax, ay = poly[i, 0], poly[i, 1]
+        bx, by = poly[(i + 1) % n, 0], poly[(i + 1) % n, 1]
+        if (ay > py) != (by > py) and px < ax + (py - ay) * (bx - ax) / (by - ay):
+            inside = not inside
+    return inside
 
 
 def polygon_area(poly: np.ndarray) -> float:

@@ -17,8 +17,9 @@ union to the rest of the system — S_P, state, grips, regions, rulings,
 singular and junction points, tears — through the facades below, with each
 part's vertex indices offset by the vertices of the parts before it.
 
-Parts do not collide with each other (each has its own solver); each keeps
-table contact and its own self-contact.
+The physics steps the union as one S_P (one solver: the parts collide with
+each other); then each part runs its tearing and geometric stages on its own
+piece, and the union is rebuilt when one of them changed its S_P.
 """
 from __future__ import annotations
 
@@ -82,6 +83,8 @@ def split_into_parts(sheet) -> list:
     singular = sheet.singular_vertices()
     counter = sheet.tearing.id_source if sheet.tearing.id_source is not None else \
         itertools.count(len(sheet.tearing.tears))
+    tips = [np.asarray(t.outline_path[-1] if t.outline_path else mesh.P[t.tip], float)
+            for t in sheet.tearing.tears if t.active and (t.outline_path or t.tip >= 0)]
     parts = []
     for k in range(int(pid.max()) + 1):
         P, F, X, V, verts = _component(mesh, sheet.X, sheet.V, np.nonzero(pid == k)[0])
@@ -108,6 +111,7 @@ def split_into_parts(sheet) -> list:
             part.tearing.id_source = counter
             part.tearing.frame = sheet.tearing.frame
             part.tearing.mouths = [np.asarray(t.pattern[0]) for t in sheet.tearing.tears]
+            part.tearing.damaged = [q for q in tips if contains(outline, q, tol=1e-6)]
         parts.append(part)
     _hand_handles(sheet, parts)
     for part in parts:          # a resampled S_P carries interpolation error (creases cut across): relax it
@@ -243,6 +247,19 @@ def merged_mesh(parts: list, grammage: float, bending: float) -> PhysicalMesh:
     P = np.concatenate([p.mesh.P for p in parts])
     F = np.concatenate([p.mesh.F + o for p, o in zip(parts, off)])
     return PhysicalMesh.build(P, F, grammage, bending)
+
+
+def merged_plasticity(parts: list, mesh: PhysicalMesh) -> tuple[np.ndarray, np.ndarray]:
+    """(rest angle, damage) per hinge of the merged S_P, from the parts' hinges."""
+    value = {}
+    for p, off in zip(parts, np.cumsum([0] + [len(q.mesh.P) for q in parts])):
+        for h, r, d in zip((p.mesh.hinges + off).tolist(), p.mesh.rest_angle, p.mesh.damage):
+            value[tuple(h)] = (r, d)
+            value[(h[1], h[0], h[3], h[2])] = (r, d)     # the same hinge seen from its other side
+    got = [value.get(tuple(h), (0.0, 0.0)) for h in mesh.hinges.tolist()]
+    rest = np.array([g[0] for g in got], float)
+    damage = np.array([g[1] for g in got], float)
+    return rest, damage
 
 
 def merged_grips(parts: list, offsets: np.ndarray) -> dict:

@@ -64,6 +64,19 @@ def length_measures(strain: np.ndarray) -> tuple[float, float, float]:
             float(np.mean(np.abs(strain))))
 
 
+@dataclass
+class _Physics:
+    """What the physics stage of a frame left for the stages after it."""
+    ok: bool
+    substeps: int
+    iterations: int
+    energy: float
+    reason: str
+    converged: bool
+    self_contacts: np.ndarray
+    stages_ms: dict
+
+
 class Sheet:
     def __init__(self, outline: np.ndarray, cfg: SheetConfig | None = None, X: np.ndarray | None = None,
                  pattern_mesh: tuple[np.ndarray, np.ndarray] | None = None):
@@ -273,10 +286,16 @@ class Sheet:
         dt = self.cfg.frame_dt if dt is None else dt
         if self.parts is not None:
             return self._step_parts(dt)
+        ph = self._physics(dt, self._held())
+        return self._after_physics(dt, ph)
+
+    def _physics(self, dt: float, held) -> "_Physics":
+        """Stage 1: the implicit step with the handles at ``held``'s targets,
+        retried with more substeps on failure; the state is kept only if it
+        succeeded. Then the self-contacts for the friction sound."""
         t0 = time.perf_counter()
         X0, V0 = self.X.copy(), self.V.copy()
-        held = self._held()
-        reason, iters, energy, ok = "", 0, 0.0, False
+        reason, iters, energy, ok, converged = "", 0, 0.0, False, False
         n_sub = self.cfg.substeps
         for attempt in range(self.cfg.max_substep_halvings + 1):
             try:
@@ -299,6 +318,14 @@ class Sheet:
             self.X, self.V = X, V
             if self.cfg.self_collision:
                 self_contacts = self._self_contacts()
+        t2 = time.perf_counter()
+        return _Physics(ok, n_sub, iters, energy, reason, converged, self_contacts,
+                        {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3})
+
+    def _after_physics(self, dt: float, ph: "_Physics") -> StepReport:
+        """Stages after the physics: tearing, then the geometric layer (Algorithm 1);
+        the frame's report."""
+        ok, reason, self_contacts = ph.ok, ph.reason, ph.self_contacts
         t2 = time.perf_counter()
         for hid in self.grips:
             self._prev_targets[hid] = self.handles[hid].position.copy()
@@ -329,10 +356,10 @@ class Sheet:
         z0 = self.cfg.table_height + self.cfg.contact_thickness
         table = np.nonzero(self.X[:, 2] < z0)[0] if self.cfg.table else np.zeros(0, np.int64)
         c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
-        report = StepReport(self.frame, ok, n_sub, iters, energy, c_mean, n_comp, table, self_contacts,
-                            {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3,
-                             **({"tearing_ms": tear_ms} if self.tearing is not None else {}),
-                             **(geo.stages_ms if geo else {})}, reason, ok and converged,
+        report = StepReport(self.frame, ok, ph.substeps, ph.iterations, ph.energy, c_mean, n_comp, table,
+                            self_contacts,
+                            {**ph.stages_ms, **({"tearing_ms": tear_ms} if self.tearing is not None else {}),
+                             **(geo.stages_ms if geo else {})}, reason, ok and ph.converged,
                             strain_mean=strain_mean)
         report.geometry = geo
         report.tear_advances = advances
@@ -418,9 +445,9 @@ class Sheet:
         with its own S_G (pieces.py); this sheet shows their union."""
         from paper_ros.sheet.pieces import MergedLayer, MergedTearing, split_into_parts
         record = self.tearing.tears
-        for t in record:                   # an unfinished tear's tip is an inward corner of its part
-            t.active, t.tip = False, -1
         parts = split_into_parts(self)
+        for t in record:                   # an unfinished tear goes on from its part's inward corner there
+            t.active, t.tip = False, -1
         texture = self.tearing.texture
         self.parts = parts
         self.layer = MergedLayer(self) if any(p.layer is not None for p in parts) else None
@@ -428,10 +455,11 @@ class Sheet:
         self._merged_meshes = None
         self._merge_parts()
 
-    def _merge_parts(self) -> None:
+    def _merge_parts(self) -> bool:
         """The composite's S_P, state and grips from its parts (a part that split
-        in turn gives its own parts' place to them)."""
-        from paper_ros.sheet.pieces import merged_grips, merged_mesh
+        in turn gives its own parts' place to them). True when S_P changed (and
+        with it the solver)."""
+        from paper_ros.sheet.pieces import merged_grips, merged_mesh, merged_plasticity
         flat = []
         for p in self.parts:
             if p.parts is not None:
@@ -444,14 +472,183 @@ class Sheet:
             from paper_ros.sheet.pieces import MergedLayer
             self.layer = MergedLayer(self)
         meshes = [p.mesh for p in flat]
-        if self._merged_meshes is None or len(meshes) != len(self._merged_meshes) or \
-                any(a is not b for a, b in zip(meshes, self._merged_meshes)):
+        changed = self._merged_meshes is None or len(meshes) != len(self._merged_meshes) or \
+            any(a is not b for a, b in zip(meshes, self._merged_meshes))
+        if changed:          # one S_P for the physics: the parts' meshes side by side, their plasticity
             self.mesh = merged_mesh(flat, self.material.grammage, self.material.bending_stiffness * self.cfg.bend_scale)
+            self.mesh.set_plasticity(*merged_plasticity(flat, self.mesh))
+            self._solver = ImplicitEuler(self.mesh, self._solver_params())
             self._merged_meshes = meshes
         self.X = np.concatenate([p.X for p in flat])
         self.V = np.concatenate([p.V for p in flat])
         self.grips = merged_grips(flat, self.part_offsets())
         self._grip_layout = None
+        return changed
+
+    def _step_parts(self, dt: float) -> StepReport:
+        """The physics on the union of the parts (they collide), then each part's
+        tearing and geometric stages; the report in the composite's indices."""
+        from paper_ros.sheet.geometric_layer import GeometryReport
+        off = self.part_offsets()
+        helds = [p._held() for p in self.parts]
+        held = (np.concatenate([h[0] + o for h, o in zip(helds, off)]).astype(np.int64),
+                np.concatenate([h[1] for h in helds]).reshape(-1, 3),
+                np.concatenate([h[2] for h in helds]).reshape(-1, 3))
+        ph = self._physics(dt, held)
+        reps = []
+        for p, o in zip(self.parts, off):
+            n = len(p.X)
+            if ph.ok:
+                p.X, p.V = self.X[o:o + n].copy(), self.V[o:o + n].copy()
+            sc = ph.self_contacts
+            mine = _Physics(ph.ok, ph.substeps, ph.iterations, ph.energy, "", ph.converged,
+                            sc[(sc >= o) & (sc < o + n)] - o, {})
+            reps.append(p._after_physics(dt, mine))
+        changed = self._merge_parts()
+        cat = (lambda arrs: np.concatenate(arrs).astype(np.int64) if arrs else np.zeros(0, np.int64))
+        c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
+        stages = dict(ph.stages_ms)
+        for r in reps:
+            for k, v in r.stages_ms.items():
+                stages[k] = stages.get(k, 0.0) + v
+        self_contacts = ph.self_contacts
+        if changed and self.cfg.self_collision:
+            self_contacts = self._contacts_now()
+        geos = [(r.geometry, o) for r, o in zip(reps, off) if r.geometry is not None]
+        geo = None
+        if geos:
+            geo = GeometryReport(stages_ms={}, remeshed=any(g.remeshed for g, _ in geos),
+                                 new_singular=[int(v) + int(o) for g, o in geos for v in g.new_singular],
+                                 e_sing=[e for g, _ in geos for e in g.e_sing],
+                                 events={"parts": [g.events for g, _ in geos]})
+        reason = "; ".join([ph.reason] * bool(ph.reason) +
+                           [f"part {k}: {r.reason}" for k, r in enumerate(reps) if r.reason])
+        report = StepReport(self.frame, ph.ok, ph.substeps, ph.iterations, ph.energy, c_mean, n_comp,
+                            cat([r.table_contacts + o for r, o in zip(reps, off)]), self_contacts, stages,
+                            reason, ph.ok and ph.converged, strain_mean=strain_mean)
+        report.geometry = geo
+        report.tear_advances = [a for r in reps for a in r.tear_advances]
+        self.frame += 1
+        return report
+
+    def retear(self, outline: np.ndarray, steps: list) -> bool:
+        """Coupled tearing: the outline with its notches changed by the tear
+        ``steps`` [(s_t, s_{t+1}), …]; S_G is moved onto it (tear_remesh.retear)
+        and S_P rebuilt from S_G. False (nothing changed) if S_G cannot take it."""
+        import copy
+
+        from paper_ros.sheet.tear_remesh import retear
+
+        layer = self.layer
+        layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
+        snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
+        keep = set(layer.grip_vertex.values())
+        try:
+            remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
+                           snap=0.15 / self.cfg.rho_bound)
+            if remap is not None:
+                layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
+            layout = layer.rebuild()
+        except (ValueError, RuntimeError, IndexError) as exc:
+            layer.sg, layer.grip_vertex = snap
+            layer.sg.touch()
+            self.last_retear_error = f"{type(exc).__name__}: {exc}"
+            return False
+        self.outline = np.asarray(outline, float)
+        self.apply_layout(layout)
+        self._keep_structure()          # a failing geometric step falls back on the torn S_G
+        return True
+
+    def drop_geometry(self) -> None:
+        """Go on with the physical layer alone (a tear is about to split the
+        sheet, which S_G's single outline loop cannot hold; once it has, the
+        step makes each piece a part with its own S_G, ``_split_into_parts``).
+        S_P keeps its vertices, rest angles and damage: the creases stay, and
+        so do the singular points (S_P vertices, which later cuts keep)."""
+        if self.layer is not None:
+            self._frozen_singular = self.layer.sg.singular().copy()
+        self.layer = None
+
+    def singular_vertices(self) -> np.ndarray:
+        """S_P indices of the singular points (S_G's, or those it had when the
+        sheet went on with the physical layer alone)."""
+        if self.parts is not None:
+            return self.layer.sg.singular() if self.layer is not None else \
+                np.concatenate([o + p.singular_vertices() for p, o in zip(self.parts, self.part_offsets())])
+        if self.layer is not None:
+            return self.layer.sg.singular()
+        return getattr(self, "_frozen_singular", np.zeros(0, np.int64))
+
+    def apply_cut(self, m) -> None:
+        """Take S_P as cut by a tear (mesh_cut.MeshState): the same vertices
+        plus the inserted and duplicated ones, state carried; solver rebuilt."""
+        self.mesh = PhysicalMesh.build(m.P, m.F, self.material.grammage,
+                                       self.material.bending_stiffness * self.cfg.bend_scale)
+        self.X, self.V = np.ascontiguousarray(m.X), np.ascontiguousarray(m.V)
+        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self._grip_layout = None
+
+    def piece_ids(self) -> np.ndarray:
+        """Per triangle, the connected piece it belongs to (more than one after a tear crossed the sheet)."""
+        from paper_ros.sheet.mesh_cut import pieces
+        if self.parts is not None:
+            out, base = [], 0
+            for p in self.parts:
+                ids = p.piece_ids()
+                out.append(ids + base)
+                base += int(ids.max()) + 1 if len(ids) else 1
+            return np.concatenate(out)
+        return pieces(self.mesh.F, len(self.X))
+
+    # ------------------------------------------------------------ torn apart
+    def part_offsets(self) -> np.ndarray:
+        """First S_P index of each part in the composite S_P."""
+        return np.cumsum([0] + [len(p.X) for p in self.parts])[:-1]
+
+    def _split_into_parts(self) -> None:
+        """The physical layer has just cut S_P into pieces: each becomes a part
+        with its own S_G (pieces.py); this sheet shows their union."""
+        from paper_ros.sheet.pieces import MergedLayer, MergedTearing, split_into_parts
+        record = self.tearing.tears
+        parts = split_into_parts(self)
+        for t in record:                   # an unfinished tear goes on from its part's inward corner there
+            t.active, t.tip = False, -1
+        texture = self.tearing.texture
+        self.parts = parts
+        self.layer = MergedLayer(self) if any(p.layer is not None for p in parts) else None
+        self.tearing = MergedTearing(self, record, self.cfg, texture)
+        self._merged_meshes = None
+        self._merge_parts()
+
+    def _merge_parts(self) -> bool:
+        """The composite's S_P, state and grips from its parts (a part that split
+        in turn gives its own parts' place to them). True when S_P changed (and
+        with it the solver)."""
+        from paper_ros.sheet.pieces import merged_grips, merged_mesh, merged_plasticity
+        flat = []
+        for p in self.parts:
+            if p.parts is not None:
+                self.tearing.record += p.tearing.record
+                flat += p.parts
+            else:
+                flat.append(p)
+        self.parts = flat
+        if self.layer is None and any(p.layer is not None for p in flat):
+            from paper_ros.sheet.pieces import MergedLayer
+            self.layer = MergedLayer(self)
+        meshes = [p.mesh for p in flat]
+        changed = self._merged_meshes is None or len(meshes) != len(self._merged_meshes) or \
+            any(a is not b for a, b in zip(meshes, self._merged_meshes))
+        if changed:          # one S_P for the physics: the parts' meshes side by side, their plasticity
+            self.mesh = merged_mesh(flat, self.material.grammage, self.material.bending_stiffness * self.cfg.bend_scale)
+            self.mesh.set_plasticity(*merged_plasticity(flat, self.mesh))
+            self._solver = ImplicitEuler(self.mesh, self._solver_params())
+            self._merged_meshes = meshes
+        self.X = np.concatenate([p.X for p in flat])
+        self.V = np.concatenate([p.V for p in flat])
+        self.grips = merged_grips(flat, self.part_offsets())
+        self._grip_layout = None
+        return changed
 
     def _step_parts(self, dt: float) -> StepReport:
         """Step every part; the report in the composite's indices."""

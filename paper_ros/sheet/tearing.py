@@ -81,6 +81,7 @@ class Tearing:
         self.tears: list[Tear] = []
         self.id_source = None                # a torn-off part's tears draw ids from the whole sheet's counter
         self.mouths: list = []               # where earlier tears (before the sheet fell into parts) started
+        self.damaged: list = []              # their tips, where this part's outline now has an inward corner
         self.frame = 0                       # steps taken (the tears' idle clock)
         self.tested: list[TearTest] = []     # last frame's tests (for the viewer and the tests)
         # Pattern points that may be inward corners: the outline's own reflex corners, and the
@@ -206,7 +207,7 @@ class Tearing:
         normals = vertex_normals(sheet.X, sheet.mesh.F)
         go = []
         for v, kind, bis in cands:
-            d_p = c.tear_damage if kind == TIP else 1.0
+            d_p = c.tear_damage if kind == TIP or self._damaged(sheet.mesh.P[v]) else 1.0
             E_f = c.tear_c * self.resistance(sheet.mesh.P[v]) * d_p
             test = tear_test(sheet.mesh, sheet.X, v, bis, normals[v], _to_world(sheet, v), mu, lam, E_f)
             test.kind = kind
@@ -217,6 +218,11 @@ class Tearing:
                 go.append(test)
         go.sort(key=lambda t: -t.E_r / max(t.E_f, 1e-300))
         return go
+
+    def _damaged(self, p: np.ndarray) -> bool:
+        """Is p the tip of a tear that was under way when the sheet fell into parts
+        (its damage D stays: the tear goes on from there as easily as before)?"""
+        return any(np.linalg.norm(p - q) < 2.0 * self.cfg.tear_gap for q in self.damaged)
 
     def _admitted(self, go: list, used: set, pending_new, through: dict | None = None):
         """(test, vertex, tear or None, step length) of each test that may move this
@@ -308,8 +314,9 @@ class Tearing:
             paths, slot, outline = self._notched(sheet, moves)
         except ValueError:
             # A new tear's mouth too near a corner of the outline (a torn-off part's outline
-            # has close corners at its lips): those tears do not start; the others go on.
-            moves = [m for m in moves if m[0] is not None]
+            # has close corners at its lips): that tear does not start; the others go on.
+            moves = [m for m in moves if m[0] is not None or self._cuts(sheet, m)]
+            moves = [m for m in moves if m[0] is not None] + [m for m in moves if m[0] is None][:1]
             if not moves:
                 return []
             paths, slot, outline = self._notched(sheet, moves)
@@ -345,6 +352,15 @@ class Tearing:
                 slot[v] = live.index(tear)
                 paths[slot[v]] = extend_path(paths[slot[v]], end, self.cfg.eps_a)
         return paths, slot, torn_outline(sheet.first_outline, paths, self.cfg.tear_gap)
+
+    def _cuts(self, sheet, move) -> bool:
+        """Can the outline take this new tear's notch alone?"""
+        from paper_ros.sheet.torn_outline import cut_notch
+        try:
+            cut_notch(np.asarray(sheet.outline, float), np.array([move[2], move[3]]), self.cfg.tear_gap)
+            return True
+        except ValueError:
+            return False
 
     def _hand_over(self, sheet, dt: float, through: dict) -> list[Advance]:
         """Go on with the physical layer alone (see the module docstring); the

@@ -84,6 +84,9 @@ def cut_notch(poly: np.ndarray, path: np.ndarray, gap: float) -> np.ndarray:
     path = np.asarray(path, float)
     if len(path) < 2:
         return poly
+    k = _slit_tip(poly, path[0])
+    if k >= 0:
+        return _continue_slit(poly, k, path, gap)
     loop = OutlineLoop(poly)
     d = _unit(path[1] - path[0])
     mL, mR = _mouth(poly, path[0], d, 0.5 * gap), _mouth(poly, path[0], d, -0.5 * gap)
@@ -102,6 +105,42 @@ def cut_notch(poly: np.ndarray, path: np.ndarray, gap: float) -> np.ndarray:
     idx = idx[np.argsort(np.mod(s_v[idx] - s2, loop.perimeter))]
     out = np.vstack([second[None], poly[idx], first[None], notch])
     return _dedupe(out)
+
+
+SLIT_WEDGE = 0.3      # rad: a vertex whose outside wedge is narrower than this is the tip of a slit
+
+
+def _slit_tip(poly: np.ndarray, p: np.ndarray) -> int:
+    """Index of the vertex of ``poly`` at p when it is the tip of a notch (the
+    material all around it but a thin wedge: an earlier tear's tip, which a
+    torn-off part's outline keeps), else −1."""
+    d = np.linalg.norm(poly - p, axis=1)
+    k = int(np.argmin(d))
+    if d[k] > 1e-9:
+        return -1
+    a, b = poly[k - 1] - p, poly[(k + 1) % len(poly)] - p
+    wedge = abs(np.arctan2(cross2(a, b), a @ b))
+    return k if wedge < SLIT_WEDGE and cross2(b, a) < 0.0 else -1   # reflex: material all around
+
+
+def _continue_slit(poly: np.ndarray, k: int, path: np.ndarray, gap: float) -> np.ndarray:
+    """The notch of ``path`` going on from the slit tip poly[k] = path[0]: the
+    tip becomes a turning point of the slit (its two lips gap/2 from it, mitred
+    between the slit's direction and the path's), the notch runs in from there."""
+    p0 = path[0]
+    prev, nxt = poly[k - 1], poly[(k + 1) % len(poly)]
+    u = _unit(p0 - 0.5 * (prev + nxt))                 # the slit's direction, into the material
+    n0, n1 = _left(u), _left(_unit(path[1] - p0))
+    m = _unit(n0 + n1)
+    off = 0.5 * gap / max(float(m @ n0), 0.2)
+    left, right = lips(path, gap)
+    tip = path[-1][None]
+    L0, R0 = (p0 + off * m)[None], (p0 - off * m)[None]
+    if cross2(u, prev - p0) > 0.0:                     # walking ccw, the left lip comes first
+        notch = np.vstack([L0, left, tip, right[::-1], R0])
+    else:
+        notch = np.vstack([R0, right, tip, left[::-1], L0])
+    return _dedupe(np.vstack([poly[:k], notch, poly[k + 1:]]))
 
 
 def _dedupe(poly: np.ndarray, tol: float = 1e-12) -> np.ndarray:
