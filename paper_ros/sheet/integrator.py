@@ -263,11 +263,15 @@ class ImplicitEuler:
         exact = bool(p.get("exact_hessian", False))
         tail = float(p.get("exact_tail", 0.0))
         step_max = np.inf                        # the last Newton step's largest vertex move (m)
+        ahead = None                             # (X, psd, e, grad) the line search assembled, Hessian included
         for it in range(1, p["iterations"] + 1):
             # The projected Hessian far from the solution (it picks the buckling branch), the exact
             # one where it is positive definite once the steps are under exact_tail (_newton_step).
             self._psd = not (exact or step_max < tail)
-            e, grad = self._energy(X, True)
+            if ahead is not None and ahead[0] is X and ahead[1] == self._psd:
+                e, grad = ahead[2], ahead[3]     # the accepted trial point: its Hessian is in self.vals
+            else:
+                e, grad = self._energy(X, True)
             g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
             # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
             if bound < p["tolerance"]:
@@ -286,13 +290,19 @@ class ImplicitEuler:
                 break  # no descent left: converged as far as the PSD model allows
             while True:
                 Xn = X + alpha * dx
-                phin = self.potential(Xn, Xt, w)
+                # Assembled whole (Hessian too) unless this step ends the solve: it is accepted at
+                # once nearly always, and the next iteration starts from this assembly.
+                last = alpha * dx_max < p["tolerance"]
+                self._psd = not (exact or alpha * dx_max < tail)
+                en, gn = self._energy(Xn, not last)
+                phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
                 if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
                     break
                 alpha *= 0.5
                 if alpha < 1e-8:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")
             X, phi = Xn, phin
+            ahead = None if last else (Xn, self._psd, en, gn)
             step_max = alpha * dx_max
             if step_max < p["tolerance"]:
                 break
