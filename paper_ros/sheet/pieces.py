@@ -32,6 +32,7 @@ from paper_ros.sheet.mesh_cut import pieces
 from paper_ros.sheet.outline import contains, signed_area
 from paper_ros.sheet.pattern2d import OutlineLoop
 from paper_ros.sheet.physical_mesh import PhysicalMesh
+from paper_ros.sheet.structure import SINGULAR
 
 RELAX = 10            # isometric projection rounds (× isometry_iterations) on a part's first S_P
 COLLINEAR = 1e-5      # m: a boundary point this close to the line through its neighbours is not a corner
@@ -76,7 +77,6 @@ def split_into_parts(sheet) -> list:
     from dataclasses import replace
 
     from paper_ros.sheet.sheet import Sheet
-    from paper_ros.sheet.structure import SINGULAR
 
     mesh, cfg = sheet.mesh, sheet.cfg
     pid = pieces(mesh.F, len(mesh.P))
@@ -88,21 +88,20 @@ def split_into_parts(sheet) -> list:
     parts = []
     for k in range(int(pid.max()) + 1):
         P, F, X, V, verts = _component(mesh, sheet.X, sheet.V, np.nonzero(pid == k)[0])
+        mine = set(verts.tolist())
+        inside = [int(np.searchsorted(verts, v)) for v in singular if v in mine]
         sub = PhysicalMesh.build(P, F, sheet.material.grammage, sheet.material.bending_stiffness * cfg.bend_scale)
         loops = sub.topo.boundary_loops
         outer = max(loops, key=lambda lp: abs(signed_area(P[lp])))
         outline = piece_outline(P[outer])
         try:
             part = Sheet(outline, cfg)
-            _carry_geometry(part, sheet, sub, X, V, [int(np.searchsorted(verts, v)) for v in singular
-                                                     if v in set(verts.tolist()) and not mesh.topo.is_boundary[v]],
-                            SINGULAR)
+            _carry_geometry(part, sheet, sub, X, V, [v for v in inside if not sub.topo.is_boundary[v]])
         except (ValueError, RuntimeError, IndexError, np.linalg.LinAlgError):
             # S_G cannot take this outline (a sliver): the piece goes on with S_P alone.
             part = Sheet(outline, replace(cfg, geometric=False), X=X.copy(), pattern_mesh=(P, F))
             part.V = V.copy()
-            part._frozen_singular = np.array([int(np.searchsorted(verts, v)) for v in singular
-                                              if v in set(verts.tolist())], np.int64)
+            part._frozen_singular = np.array(inside, np.int64)
         part.rng = sheet.rng
         part.frame = sheet.frame
         if part.tearing is not None:
@@ -120,7 +119,7 @@ def split_into_parts(sheet) -> list:
     return parts
 
 
-def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list, SINGULAR: int) -> None:
+def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list) -> None:
     """Part's S_G over its outline (flat, with the component's singular points),
     placed on the component's surface; S_P rebuilt from it with the state carried."""
     from paper_ros.sheet.tear_remesh import lip_edges
