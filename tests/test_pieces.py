@@ -112,3 +112,27 @@ def test_a_handle_that_regrips_goes_to_the_piece_under_it(torn_in_two):
     with pytest.raises(ValueError):
         sheet.set_handles([HandleState("new", np.array([0.12, 0.05]), np.zeros(3))])    # on no piece
     assert sheet.step().ok
+
+
+def test_one_solve_sees_both_pieces():
+    """The physics steps all parts as one S_P: a piece carried over the other is
+    paired with it for self-contact (vertex–face pairs across the parts). That a
+    coarse piece dropped on a crumpled one can still pass through it (contact is
+    vertex–face only) is in NOTES."""
+    sheet, log = _session(75)
+    assert sheet.parts is not None
+    left = next(p for p in sheet.parts if "L1" in p.grips)
+    h = {k: sheet.handles[k] for k in GRIPS}
+    sheet.set_handles([HandleState("L2", h["L2"].pattern_point, h["L2"].position, grip=False)])
+    start = h["L1"].position.copy()
+    pairs_across = 0
+    for k in range(60):   # up 3 cm and over the right piece in 1 s
+        sheet.set_handles([HandleState("L1", h["L1"].pattern_point, start + k / 60 * np.array([0.07, 0.0, 0.03]))])
+        r = sheet.step()
+        assert r.ok, r.reason
+        lo = dict(zip(map(id, sheet.parts), sheet.part_offsets()))[id(left)]
+        n, pairs, F = len(left.X), sheet._solver.pairs, sheet.mesh.F
+        v_left = (pairs[:, 0] >= lo) & (pairs[:, 0] < lo + n)
+        f_left = ((F[pairs[:, 1]] >= lo) & (F[pairs[:, 1]] < lo + n)).all(axis=1)
+        pairs_across += int(np.count_nonzero(v_left != f_left))
+    assert pairs_across > 0, "the solver kept vertex–face pairs between the two pieces"
