@@ -42,7 +42,10 @@ def _session(frames: int, seed: int = 0):
         sheet.set_handles([HandleState(h, np.array(p), np.array([x[h], p[1], z])) for h, p in GRIPS.items()])
         r = sheet.step()
         parts = sheet.parts or []
+        n = len(sheet.X)
         log.append({"report": r, "X": sheet.X.copy(), "split": bool(parts),
+                    "indices_ok": bool(np.all(r.table_contacts < n) and np.all(r.self_contacts < n)
+                                       and all(v < n for v in (r.geometry.new_singular if r.geometry else []))),
                     "parts": [{"grips": sorted(p.grips), "geometric": p.layer is not None,
                                "singular": len(p.singular_vertices()),
                                "curved": len(p.layer.sg.curved) if p.layer is not None else 0} for p in parts]})
@@ -59,6 +62,7 @@ def test_a_tear_through_the_ligament_gives_two_pieces_each_with_its_own_sg(torn_
     split = next(k for k, f in enumerate(log) if f["split"])
     assert split < 60, "the ligament tears within the first second"
     assert not [f["report"].reason for f in log if f["report"].reason], "no frame skipped a stage"
+    assert all(f["indices_ok"] for f in log), "the reports index the composite's S_P"
     parts = log[split]["parts"]
     assert [p["grips"] for p in parts] in (
         [["L1", "L2"], ["R1", "R2"]], [["R1", "R2"], ["L1", "L2"]]), "handles stay on the piece they grip"

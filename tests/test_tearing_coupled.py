@@ -112,7 +112,9 @@ def _record(name: str, **overrides):
             a = r.tear_advances[0]
             log["first"] = (k, a.test.kind, tr.tears[a.tear].pattern[0].copy())
             log["singular_before"] = [sheet.layer.sg.uv[v].copy() for v in sheet.layer.sg.singular()] if coupled else []
+        n = len(sheet.X)
         entry = {"coupled": coupled, "c_mean": r.c_mean, "strain": r.strain_mean,
+                 "indices_ok": bool(np.all(r.table_contacts < n) and np.all(r.self_contacts < n)),
                  "torn": sum(t.length for t in tr.tears), "parts": None}
         if sheet.parts is not None:
             entry["parts"] = [{"geometric": p.layer is not None, "handles": sorted(p.grips),
@@ -179,6 +181,7 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     split = next(k for k, f in enumerate(log["frames"]) if f["parts"] is not None)
     after = log["frames"][split]["parts"]
     assert len(after) == 2
+    assert all(f["indices_ok"] for f in log["frames"]), "contacts index the S_P of their frame"
     assert all(p["geometric"] for p in after), "every piece has an S_G of its own"
     final = log["frames"][-1]["parts"]
     assert len(final) == len(set(sheet.piece_ids().tolist())) >= 3, "a piece tore in two again"

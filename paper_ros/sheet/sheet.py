@@ -504,6 +504,7 @@ class Sheet:
             mine = _Physics(ph.ok, ph.substeps, ph.iterations, ph.energy, "", ph.converged,
                             sc[(sc >= o) & (sc < o + n)] - o, {})
             reps.append(p._after_physics(dt, mine))
+        off = self.part_offsets()       # the parts' reports index their S_P as their stages left it
         changed = self._merge_parts()
         cat = (lambda arrs: np.concatenate(arrs).astype(np.int64) if arrs else np.zeros(0, np.int64))
         c_mean, n_comp, strain_mean = length_measures(self.mesh.edge_strain(self.X))
