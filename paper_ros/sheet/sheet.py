@@ -107,12 +107,24 @@ class Sheet:
         self._grip_layout = None
         self.frame = 0
         self.rng = np.random.default_rng(self.cfg.seed)
-        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self._solver = None
         self.parts: list | None = None     # after a tear split the sheet: one Sheet per piece (pieces.py)
         self.tearing = None
         if self.cfg.tearing:
             from paper_ros.sheet.tearing import Tearing
             self.tearing = Tearing(self.cfg, self.outline, self.rng)
+
+    @property
+    def _solver(self) -> ImplicitEuler:
+        """The implicit solver of the current S_P, made on first use after S_P
+        changed (a torn-off part never steps its own: the whole sheet does)."""
+        if self._solver_made is None:
+            self._solver_made = ImplicitEuler(self.mesh, self._solver_params())
+        return self._solver_made
+
+    @_solver.setter
+    def _solver(self, solver: ImplicitEuler | None) -> None:
+        self._solver_made = solver
 
     @staticmethod
     def warm_up() -> None:
@@ -232,7 +244,7 @@ class Sheet:
             rest, dmg = plastic_hinges(self.mesh.hinges, self.mesh.edges, len(layout.P), sing, X,
                                        self.cfg.theta_rest, self.cfg.damage, sg.crease_rest)
             self.mesh.set_plasticity(rest, dmg)
-        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self._solver = None
         for hid in list(self.grips):
             self.grips[hid] = self._grip_at(self.handles[hid].pattern_point)
         self._grip_layout = None
@@ -420,7 +432,7 @@ class Sheet:
         self.mesh = PhysicalMesh.build(m.P, m.F, self.material.grammage,
                                        self.material.bending_stiffness * self.cfg.bend_scale)
         self.X, self.V = np.ascontiguousarray(m.X), np.ascontiguousarray(m.V)
-        self._solver = ImplicitEuler(self.mesh, self._solver_params())
+        self._solver = None
         self._grip_layout = None
 
     def piece_ids(self) -> np.ndarray:
@@ -477,7 +489,7 @@ class Sheet:
         if changed:          # one S_P for the physics: the parts' meshes side by side, their plasticity
             self.mesh = merged_mesh(flat, self.material.grammage, self.material.bending_stiffness * self.cfg.bend_scale)
             self.mesh.set_plasticity(*merged_plasticity(flat, self.mesh))
-            self._solver = ImplicitEuler(self.mesh, self._solver_params())
+            self._solver = None
             self._merged_meshes = meshes
         self.X = np.concatenate([p.X for p in flat])
         self.V = np.concatenate([p.V for p in flat])

@@ -315,8 +315,8 @@ class Tearing:
         except ValueError:
             # A new tear's mouth too near a corner of the outline (a torn-off part's outline
             # has close corners at its lips): that tear does not start; the others go on.
-            moves = [m for m in moves if m[0] is not None or self._cuts(sheet, m)]
-            moves = [m for m in moves if m[0] is not None] + [m for m in moves if m[0] is None][:1]
+            moves = [m for m in moves if m[0] is not None] + \
+                [m for m in moves if m[0] is None and self._cuts(sheet, m)][:1]
             if not moves:
                 return []
             paths, slot, outline = self._notched(sheet, moves)
