@@ -104,6 +104,7 @@ def split_into_parts(sheet) -> list:
             part._frozen_singular = np.array(inside, np.int64)
         part.rng = sheet.rng
         part.frame = sheet.frame
+        part.is_part, part._solver = True, None
         if part.tearing is not None:
             part.tearing.rng = sheet.rng
             part.tearing._texture = sheet.tearing.texture

@@ -107,7 +107,8 @@ class Sheet:
         self._grip_layout = None
         self.frame = 0
         self.rng = np.random.default_rng(self.cfg.seed)
-        self._solver = None
+        self.is_part = False               # a piece of a torn sheet: the whole sheet steps it (pieces.py)
+        self._reset_solver()
         self.parts: list | None = None     # after a tear split the sheet: one Sheet per piece (pieces.py)
         self.tearing = None
         if self.cfg.tearing:
@@ -116,8 +117,8 @@ class Sheet:
 
     @property
     def _solver(self) -> ImplicitEuler:
-        """The implicit solver of the current S_P, made on first use after S_P
-        changed (a torn-off part never steps its own: the whole sheet does)."""
+        """The implicit solver of the current S_P (made on first use where
+        _reset_solver left none)."""
         if self._solver_made is None:
             self._solver_made = ImplicitEuler(self.mesh, self._solver_params())
         return self._solver_made
@@ -125,6 +126,11 @@ class Sheet:
     @_solver.setter
     def _solver(self, solver: ImplicitEuler | None) -> None:
         self._solver_made = solver
+
+    def _reset_solver(self) -> None:
+        """A new S_P: its solver now (its banded ordering is a remeshing cost), or
+        on first use for a part, which the whole sheet steps."""
+        self._solver = None if self.is_part else ImplicitEuler(self.mesh, self._solver_params())
 
     @staticmethod
     def warm_up() -> None:
@@ -244,7 +250,7 @@ class Sheet:
             rest, dmg = plastic_hinges(self.mesh.hinges, self.mesh.edges, len(layout.P), sing, X,
                                        self.cfg.theta_rest, self.cfg.damage, sg.crease_rest)
             self.mesh.set_plasticity(rest, dmg)
-        self._solver = None
+        self._reset_solver()
         for hid in list(self.grips):
             self.grips[hid] = self._grip_at(self.handles[hid].pattern_point)
         self._grip_layout = None
@@ -432,7 +438,7 @@ class Sheet:
         self.mesh = PhysicalMesh.build(m.P, m.F, self.material.grammage,
                                        self.material.bending_stiffness * self.cfg.bend_scale)
         self.X, self.V = np.ascontiguousarray(m.X), np.ascontiguousarray(m.V)
-        self._solver = None
+        self._reset_solver()
         self._grip_layout = None
 
     def piece_ids(self) -> np.ndarray:
@@ -489,7 +495,7 @@ class Sheet:
         if changed:          # one S_P for the physics: the parts' meshes side by side, their plasticity
             self.mesh = merged_mesh(flat, self.material.grammage, self.material.bending_stiffness * self.cfg.bend_scale)
             self.mesh.set_plasticity(*merged_plasticity(flat, self.mesh))
-            self._solver = None
+            self._reset_solver()
             self._merged_meshes = meshes
         self.X = np.concatenate([p.X for p in flat])
         self.V = np.concatenate([p.V for p in flat])
