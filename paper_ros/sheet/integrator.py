@@ -263,13 +263,13 @@ class ImplicitEuler:
         exact = bool(p.get("exact_hessian", False))
         tail = float(p.get("exact_tail", 0.0))
         step_max = np.inf                        # the last Newton step's largest vertex move (m)
-        ahead = None                             # (X, psd, e, grad) the line search assembled, Hessian included
+        ahead = None                             # (X, e, grad) the line search assembled, Hessian included
         for it in range(1, p["iterations"] + 1):
             # The projected Hessian far from the solution (it picks the buckling branch), the exact
             # one where it is positive definite once the steps are under exact_tail (_newton_step).
             self._psd = not (exact or step_max < tail)
-            if ahead is not None and ahead[0] is X and ahead[1] == self._psd:
-                e, grad = ahead[2], ahead[3]     # the accepted trial point: its Hessian is in self.vals
+            if ahead is not None and ahead[0] is X:   # the accepted trial point, assembled with this _psd:
+                e, grad = ahead[1], ahead[2]          # its Hessian is in self.vals
             else:
                 e, grad = self._energy(X, True)
             g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
@@ -302,7 +302,7 @@ class ImplicitEuler:
                 if alpha < 1e-8:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")
             X, phi = Xn, phin
-            ahead = None if last else (Xn, self._psd, en, gn)
+            ahead = None if last else (Xn, en, gn)
             step_max = alpha * dx_max
             if step_max < p["tolerance"]:
                 break

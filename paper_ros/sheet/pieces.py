@@ -96,6 +96,7 @@ def split_into_parts(sheet) -> list:
         outline = piece_outline(P[outer])
         try:
             part = Sheet(outline, cfg)
+            part.is_part = True                     # its solver made only if it steps: the whole sheet steps it
             _carry_geometry(part, sheet, sub, X, V, [v for v in inside if not sub.topo.is_boundary[v]])
         except (ValueError, RuntimeError, IndexError, np.linalg.LinAlgError):
             # S_G cannot take this outline (a sliver): the piece goes on with S_P alone.
@@ -130,12 +131,11 @@ def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list) 
     sg.first_loop = OutlineLoop(sheet.first_outline)   # lips (not on the sheet's first outline) stay slits
     for v in singular_local:
         uv = sub.P[v]
-        if OutlineLoop(part.outline).param(uv)[1] > 0.25 / part.cfg.rho_bound:
+        if sg.loop.param(uv)[1] > 0.25 / part.cfg.rho_bound:      # not on the piece's edge
             sg.add_vertex(uv, X[v], SINGULAR)
     sg.x = np.array([part._x_at(uv) for uv in sg.uv])
     sg.slits = lip_edges(sg)
     sg.retriangulate()
-    sg.touch()
     part.apply_layout(part.layer.rebuild())
 
 
@@ -224,12 +224,9 @@ class MergedLayer:
 class MergedTearing:
     """The tears of a composite sheet: those before the split, then the parts' (ids are global)."""
 
-    def __init__(self, sheet, record: list, cfg, texture):
+    def __init__(self, sheet, record: list):
         self._sheet = sheet
         self.record = record
-        self.cfg = cfg
-        self.texture = texture
-        self.id_source = None
 
     @property
     def tears(self) -> list:

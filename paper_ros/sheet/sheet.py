@@ -466,10 +466,9 @@ class Sheet:
         parts = split_into_parts(self)
         for t in record:                   # an unfinished tear goes on from its part's inward corner there
             t.active, t.tip = False, -1
-        texture = self.tearing.texture
         self.parts = parts
         self.layer = MergedLayer(self) if any(p.layer is not None for p in parts) else None
-        self.tearing = MergedTearing(self, record, self.cfg, texture)
+        self.tearing = MergedTearing(self, record)
         self._merged_meshes = None
         self._merge_parts()
 

@@ -130,16 +130,12 @@ def _continue_slit(poly: np.ndarray, k: int, path: np.ndarray, gap: float) -> np
     p0 = path[0]
     prev, nxt = poly[k - 1], poly[(k + 1) % len(poly)]
     u = _unit(p0 - 0.5 * (prev + nxt))                 # the slit's direction, into the material
-    n0, n1 = _left(u), _left(_unit(path[1] - p0))
-    m = _unit(n0 + n1)
-    off = 0.5 * gap / max(float(m @ n0), 0.2)
-    left, right = lips(path, gap)
+    left, right = lips(np.vstack([p0 - u, path]), gap)   # p0 an interior point: its lips mitred
     tip = path[-1][None]
-    L0, R0 = (p0 + off * m)[None], (p0 - off * m)[None]
     if cross2(u, prev - p0) > 0.0:                     # walking ccw, the left lip comes first
-        notch = np.vstack([L0, left, tip, right[::-1], R0])
+        notch = np.vstack([left, tip, right[::-1]])
     else:
-        notch = np.vstack([R0, right, tip, left[::-1], L0])
+        notch = np.vstack([right, tip, left[::-1]])
     return _dedupe(np.vstack([poly[:k], notch, poly[k + 1:]]))
 
 
