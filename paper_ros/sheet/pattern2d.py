@@ -25,6 +25,8 @@ class OutlineLoop:
 
     def point(self, s) -> np.ndarray:
         """(…, 2) pattern points at parameters s (wrapped)."""
+        if isinstance(s, (float, int, np.floating)):        # one point: no numpy call per step
+            return _point1(self.a, self.b, self.cum, self.seg_len, self.perimeter, float(s))
         s = np.mod(np.asarray(s, float), self.perimeter)
         i = np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.a) - 1)
         t = (s - self.cum[i]) / self.seg_len[i]
@@ -47,18 +49,48 @@ class OutlineLoop:
     def chord(self, c: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
         """Endpoints (p_minus, p_plus) of the line c + t d (c inside) clipped to the
         piece of the sheet that contains c; None when c is outside."""
-        ab = self.b - self.a
-        den = d[0] * ab[:, 1] - d[1] * ab[:, 0]
-        ok = np.abs(den) > 1e-15
-        ac = self.a - c
-        t = np.where(ok, (ac[:, 0] * ab[:, 1] - ac[:, 1] * ab[:, 0]) / np.where(ok, den, 1.0), np.nan)
-        u = np.where(ok, (ac[:, 0] * d[1] - ac[:, 1] * d[0]) / np.where(ok, den, 1.0), np.nan)
-        hit = ok & (u >= -1e-12) & (u <= 1 + 1e-12)
-        ts = t[hit]
-        neg, pos = ts[ts < 0], ts[ts > 0]
-        if not len(neg) or not len(pos):
+        c, d = np.asarray(c, float), np.asarray(d, float)
+        found, t_neg, t_pos = _chord(self.a, self.b, c[0], c[1], d[0], d[1])
+        if not found:
             return None
-        return c + neg.max() * d, c + pos.min() * d
+        return c + t_neg * d, c + t_pos * d
+
+
+@numba.njit(cache=True)
+def _point1(A, B, cum, seg_len, perimeter, s):
+    """OutlineLoop.point for one parameter, the same arithmetic as the array path."""
+    s = np_mod(s, perimeter)
+    i = min(max(np.searchsorted(cum, s, side="right") - 1, 0), A.shape[0] - 1)
+    t = (s - cum[i]) / seg_len[i]
+    out = np.empty(2)
+    out[0] = A[i, 0] + t * (B[i, 0] - A[i, 0])
+    out[1] = A[i, 1] + t * (B[i, 1] - A[i, 1])
+    return out
+
+
+@numba.njit(cache=True)
+def _chord(A, B, c0, c1, d0, d1):
+    """OutlineLoop.chord: line parameters of the nearest side crossings behind
+    (t < 0) and ahead (t > 0) of c; found is False without one of each."""
+    t_neg, t_pos = -np.inf, np.inf
+    any_neg = any_pos = False
+    for i in range(A.shape[0]):
+        ab0, ab1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
+        den = d0 * ab1 - d1 * ab0
+        if not abs(den) > 1e-15:
+            continue
+        ac0, ac1 = A[i, 0] - c0, A[i, 1] - c1
+        t = (ac0 * ab1 - ac1 * ab0) / den
+        u = (ac0 * d1 - ac1 * d0) / den
+        if not (u >= -1e-12 and u <= 1 + 1e-12):
+            continue
+        if t < 0:
+            any_neg = True
+            t_neg = max(t_neg, t)
+        elif t > 0:
+            any_pos = True
+            t_pos = min(t_pos, t)
+    return any_neg and any_pos, t_neg, t_pos
 
 
 @numba.njit(cache=True)

@@ -23,7 +23,7 @@ import triangle
 
 from paper_ros.sheet.mesh import hex_lattice
 from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
-from paper_ros.sheet.structure import Structure, _ccw
+from paper_ros.sheet.structure import Structure, _ccw, edge_key, face_index, face_marks
 
 
 @dataclass
@@ -79,7 +79,6 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
 
     # Boundary: flat edges sampled at ρ_bound, curved ones kept whole.
     curved_b = sg.curved_boundary_edges()
-    from paper_ros.sheet.structure import edge_key
     for a, b in sg.boundary_edges():
         length = sg.loop.arc(sg.s[a], sg.s[b])
         k = 1 if edge_key(a, b) in curved_b else max(1, int(math.ceil(length * rho_bound - 1e-9)))
@@ -94,15 +93,15 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
 
     # Curved faces: barycentres and their edges.
     faces = sg.curved_faces()
-    seeds = []
-    for fi, (_, f) in enumerate(faces):
-        for i in range(len(f)):
-            segs.append((f[i - 1], f[i]))
-        c = np.mean(sg.uv[f], axis=0)
-        if len(f) > 3:
-            pts.append(c[None])
-            nxt += 1
-        seeds.append([c[0], c[1], float(fi + 1), 0.0])
+    seeds = np.zeros((0, 4))
+    if faces:
+        for _, f in faces:
+            segs += [(f[i - 1], f[i]) for i in range(len(f))]
+        seeds = face_marks(sg.uv, *face_index(faces))          # [u, v, region id, 0] at the vertex means
+        seeds[:, 2] = np.arange(1, len(faces) + 1)
+        big = np.array([len(f) > 3 for _, f in faces])
+        pts.append(seeds[big, :2])
+        nxt += int(big.sum())
     for a, b in sg.creases | sg.sharp:
         segs.append((a, b))
 
@@ -120,14 +119,14 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
     seg = np.unique(np.sort(np.array(segs, np.int64), axis=1), axis=0)
     data = {"vertices": P, "segments": seg}
     opts = "pYYQ"
-    if seeds:
-        data["regions"] = np.array(seeds)
+    if len(seeds):
+        data["regions"] = seeds
         opts += "A"
     out = triangle.triangulate(data, opts)
     if len(out["vertices"]) != len(P):
         raise ValueError("S_P triangulation needed extra vertices: S_G edges cross")
     F = _ccw(P, np.asarray(out["triangles"], np.int64))
-    if seeds:
+    if len(seeds):
         face = np.rint(np.asarray(out["triangle_attributes"]).ravel()).astype(np.int64) - 1
     else:
         face = -np.ones(len(F), np.int64)

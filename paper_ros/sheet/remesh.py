@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
-from paper_ros.sheet.pattern2d import inside_triangles, locate, point_in_polygon, point_segment_distance, segments_cross
+from paper_ros.sheet.pattern2d import _locate, _param, locate, point_in_polygon
 from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import crosses_slit
@@ -32,7 +33,12 @@ class RemeshFailed(RuntimeError):
 
 
 class RulingTest:
-    """Is a candidate ruling p–q admissible in flat region ``region``?"""
+    """Is a candidate ruling p–q admissible in flat region ``region``?
+
+    All the tests of one candidate run in one numba call (``_ruling_ok``): the
+    strip scans of remesh_from and the junction growth ask thousands a second."""
+
+    SAMPLES = np.linspace(0.04, 0.96, 13)     # along the line, each in a flat triangle of the region
 
     def __init__(self, sg: Structure, labels: np.ndarray, region: int, spacing: float):
         self.sg, self.labels, self.region, self.spacing = sg, labels, region, spacing
@@ -41,34 +47,99 @@ class RulingTest:
             bnd = {edge_key(*e) for e in sg.boundary_edges()}
             return np.array(sorted(sg.segments() - bnd), np.int64).reshape(-1, 2)
         self.seg = sg._cached("inner_segments", inner_segments)
-        self.obstacles = sg._cached("obstacles", sg.interior_obstacles)
-        T = sg.flat_tris
-        self.tri_in_region = labels == region
-        self._T = T
+        self.obstacles = np.asarray(sg._cached("obstacles", sg.interior_obstacles), np.int64).reshape(-1)
+        self._T = np.ascontiguousarray(sg.flat_tris, np.int64).reshape(-1, 3)
+        self.tri_in_region = np.ascontiguousarray(labels == region)
+        L = getattr(sg, "slits", None)
+        L = np.zeros((0, 2, 2)) if L is None else np.asarray(L, float).reshape(-1, 2, 2)
+        self._slit_a, self._slit_b = np.ascontiguousarray(L[:, 0]), np.ascontiguousarray(L[:, 1])
+        self._none = np.zeros(0, np.int64)
 
     def __call__(self, p: np.ndarray, q: np.ndarray, allowed: tuple = ()) -> bool:
-        sg = self.sg
-        if np.linalg.norm(q - p) < 0.5 * self.spacing:
+        lp = self.sg.loop
+        return bool(_ruling_ok(np.asarray(p, float), np.asarray(q, float), float(self.spacing),
+                               lp.a, lp.b, lp.cum, lp.seg_len, float(lp.perimeter),
+                               self._slit_a, self._slit_b, np.ascontiguousarray(self.sg.uv, float), self.seg,
+                               np.array(allowed, np.int64) if allowed else self._none, self.obstacles,
+                               self.SAMPLES, self._T, self.tri_in_region))
+
+
+@numba.njit(cache=True)
+def _crosses(p0, p1, q0, q1, a0, a1, b0, b1, tol):
+    """segments_cross for one pair (pattern2d._cross_mask's arithmetic)."""
+    r0, r1 = q0 - p0, q1 - p1
+    lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
+    s0, s1 = b0 - a0, b1 - a1
+    den = r0 * s1 - r1 * s0
+    if not abs(den) > 1e-18:
+        return False
+    pa0, pa1 = a0 - p0, a1 - p1
+    t = (pa0 * s1 - pa1 * s0) / den
+    u = (pa0 * r1 - pa1 * r0) / den
+    lu = tol / max(np.sqrt(s0 * s0 + s1 * s1), 1e-300)
+    return (t > lt) and (t < 1 - lt) and (u > lu) and (u < 1 - lu)
+
+
+@numba.njit(cache=True)
+def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, uv, seg, allowed, obstacles,
+               samples, T, tri_in_region):
+    """RulingTest, in order: long enough; not along the boundary; across no tear lip;
+    across no inner S_G edge (those ending at an allowed vertex excepted); passing no
+    obstacle (singular point, grip) closer than 0.3 spacing; every sample inside a
+    flat triangle of the region (barycentric weights > −1e-9)."""
+    d0, d1 = q[0] - p[0], q[1] - p[1]
+    if np.sqrt(d0 * d0 + d1 * d1) < 0.5 * spacing:
+        return False
+    mid = np.empty(2)
+    mid[0], mid[1] = 0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])
+    if _param(LA, LB, cum, seg_len, perimeter, mid)[1] < 0.25 * spacing:
+        return False                                     # runs along the boundary: not a ruling
+    for i in range(slit_a.shape[0]):
+        if _crosses(p[0], p[1], q[0], q[1], slit_a[i, 0], slit_a[i, 1], slit_b[i, 0], slit_b[i, 1], 1e-10):
+            return False                                 # across a tear's gap
+    for i in range(seg.shape[0]):
+        a, b = seg[i, 0], seg[i, 1]
+        skip = False
+        for v in allowed:
+            if a == v or b == v:
+                skip = True
+        if not skip and _crosses(p[0], p[1], q[0], q[1], uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], 1e-10):
             return False
-        if sg.loop.param(0.5 * (p + q))[1] < 0.25 * self.spacing:
-            return False   # runs along the boundary: not a ruling
-        if crosses_slit(sg, p, q):
-            return False   # across a tear's gap
-        seg = self.seg
-        if len(seg):
-            keep = ~np.isin(seg, list(allowed)).any(axis=1) if allowed else np.ones(len(seg), bool)
-            if segments_cross(p, q, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
-                return False
-        obs = [o for o in self.obstacles if o not in allowed]
-        if obs and np.min(point_segment_distance(sg.uv[obs], p, q)) < 0.3 * self.spacing:
+    ab0, ab1 = d0, d1
+    den = max(ab0 * ab0 + ab1 * ab1, 1e-300)
+    for o in obstacles:
+        skip = False
+        for v in allowed:
+            if o == v:
+                skip = True
+        if skip:
+            continue
+        t = ((uv[o, 0] - p[0]) * ab0 + (uv[o, 1] - p[1]) * ab1) / den
+        t = min(max(t, 0.0), 1.0)
+        e0, e1 = p[0] + t * ab0 - uv[o, 0], p[1] + t * ab1 - uv[o, 1]
+        if np.sqrt(e0 * e0 + e1 * e1) < 0.3 * spacing:
             return False
-        # Every sample along the line lies in a flat triangle of this region.
-        f = np.linspace(0.04, 0.96, 13)
-        pts = p + f[:, None] * (q - p)
-        tri, _ = locate(pts, sg.uv, self._T)
-        if not self.tri_in_region[tri].all():
+    k = samples.shape[0]
+    pts = np.empty((k, 2))
+    for i in range(k):
+        pts[i, 0] = p[0] + samples[i] * d0
+        pts[i, 1] = p[1] + samples[i] * d1
+    tri, _ = _locate(pts, uv, T)
+    for i in range(k):
+        if not tri_in_region[tri[i]]:
             return False
-        return bool(inside_triangles(pts, sg.uv, self._T[tri], -1e-9).all())
+    for i in range(k):
+        t = tri[i]
+        a0, a1 = uv[T[t, 0], 0], uv[T[t, 0], 1]
+        ba0, ba1 = uv[T[t, 1], 0] - a0, uv[T[t, 1], 1] - a1
+        ca0, ca1 = uv[T[t, 2], 0] - a0, uv[T[t, 2], 1] - a1
+        pa0, pa1 = pts[i, 0] - a0, pts[i, 1] - a1
+        det = ba0 * ca1 - ba1 * ca0
+        w1 = (pa0 * ca1 - pa1 * ca0) / det
+        w2 = (ba0 * pa1 - ba1 * pa0) / det
+        if not (w1 > -1e-9 and w2 > -1e-9 and 1 - w1 - w2 > -1e-9):
+            return False
+    return True
 
 
 def boundary_vertex(sg: Structure, p: np.ndarray, surf: SurfaceMap, snap: float) -> int:

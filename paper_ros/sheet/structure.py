@@ -309,9 +309,10 @@ class Structure:
         seg = np.array(sorted(self.segments()), np.int64).reshape(-1, 2)
         # Edges of the current flat triangulation that are sharp stay (self.sharp) — the rest is free.
         data = {"vertices": self.uv, "segments": seg}
-        holes = [np.mean(self.uv[f], axis=0) if len(f) > 3 else np.mean(self.uv[f], axis=0) for _, f in faces]
-        if holes:
-            data["regions"] = np.array([[h[0], h[1], 1.0, 0.0] for h in holes])
+        if faces:
+            # One region mark per curved face, at the mean of its vertices.
+            data["regions"] = face_marks(self.uv, *face_index(faces))
+        holes = bool(faces)
         out = triangle.triangulate(data, "pAQ" if holes else "pQ")
         if len(out["vertices"]) != self.n:
             raise ValueError("S_G triangulation needed extra vertices: crossing constraints")
@@ -453,6 +454,29 @@ def _edge_dihedrals(X, T, E):
     for k in range(E.shape[0]):
         p, q = E[k, 2], E[k, 3]
         out[k] = np.arccos(min(max(n[p, 0] * n[q, 0] + n[p, 1] * n[q, 1] + n[p, 2] * n[q, 2], -1.0), 1.0))
+    return out
+
+
+def face_index(faces: list) -> tuple[np.ndarray, np.ndarray]:
+    """[(region, polygon), ...] → (vertex ids back to back, end offsets) for face_marks."""
+    idx = np.fromiter((v for _, f in faces for v in f), np.int64)
+    return idx, np.cumsum([len(f) for _, f in faces]).astype(np.int64)
+
+
+@numba.njit(cache=True)
+def face_marks(uv, idx, ends):
+    """triangle's region rows [u, v, 1, 0] at the vertex mean of each face
+    (face k: idx[ends[k-1]:ends[k]]), summed in order as np.mean does over rows."""
+    out = np.zeros((ends.shape[0], 4))
+    start = 0
+    for k in range(ends.shape[0]):
+        su, sv = 0.0, 0.0
+        for j in range(start, ends[k]):
+            su += uv[idx[j], 0]
+            sv += uv[idx[j], 1]
+        n = ends[k] - start
+        out[k, 0], out[k, 1], out[k, 2] = su / n, sv / n, 1.0
+        start = ends[k]
     return out
 
 
