@@ -396,16 +396,19 @@ class Sheet:
         layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
         snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
         keep = set(layer.grip_vertex.values())
-        try:
-            remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
-                           snap=0.15 / self.cfg.rho_bound)
-            if remap is not None:
-                layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
-            layout = layer.rebuild()
-        except (ValueError, RuntimeError, IndexError) as exc:
-            layer.sg, layer.grip_vertex = snap
-            layer.sg.touch()
-            self.last_retear_error = f"{type(exc).__name__}: {exc}"
+        for cones in (True, False):         # the tip's cones (cases 1–2) if S_G takes them, else flat
+            try:
+                remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
+                               snap=0.15 / self.cfg.rho_bound, cones=cones)
+                if remap is not None:
+                    layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
+                layout = layer.rebuild()
+                break
+            except (ValueError, RuntimeError, IndexError) as exc:
+                layer.sg, layer.grip_vertex = copy.deepcopy(snap[0]), dict(snap[1])
+                layer.sg.touch()
+                self.last_retear_error = f"{type(exc).__name__}: {exc}"
+        else:
             return False
         self.outline = np.asarray(outline, float)
         self.apply_layout(layout)

@@ -14,8 +14,13 @@ outline:
 * curved regions (cases 1–2): a ruling the step crosses is released and the
   face the tip lands in is split, so the region divides at the tear into
   parts that each keep ≥ 2 rulings (a part that no longer tiles its area
-  turns flat). A cone whose apex is the tip (case 1) does not arise: tips
-  are boundary vertices here, cones' apices interior ones;
+  turns flat). Case 2: the hole left around the tip (its face and the run of
+  crossed rulings it ends) gets cones with apex the tip over each side's
+  boundary chain, as a singular point in a curved region does (Fig. 2.14),
+  with flat transition triangles to the parts. Case 1: when the next step
+  starts at the apex of such cones and ends inside them, they follow: their
+  rulings are re-aimed at the new tip. Rulings of the cones that would run
+  along the outline or across a lip are left out;
 * flat regions (case 3): the coarse triangulation is redone over the new
   outline; edges between flat regions (and pre-set creases) that the step
   crosses are dropped.
@@ -43,20 +48,30 @@ def _hits_polygon(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
     return bool(segments_cross(p, q, a, b).any())
 
 
-def _split_regions(sg: Structure, steps: list) -> list:
-    """For each curved region, (region, parts): its rulings cut where a step
-    crosses a ruling or runs into a face. Computed on the old outline."""
+def _split_regions(sg: Structure, steps: list, skip: set) -> list:
+    """For each curved region (but those in ``skip``), (region, parts, holes): its
+    rulings cut where a step crosses a ruling or runs into a face, and for each
+    tip s_{t+1} landing in a face, (s_{t+1}, lo, hi): the rulings bounding the
+    tip's hole (case 2, ``_tip_cones``). Computed on the old outline."""
     out = []
+    starts = [p for p, _ in steps]
     for c in sg.curved:
+        if c.rid in skip:
+            continue
         faces = sg.region_faces(c)
         cross = np.zeros(len(c.rulings), bool)
         cut_after = set()
         R = np.array(c.rulings, np.int64)
+        tips = []
         for p, q in steps:
             cross |= segments_cross(p, q, sg.uv[R[:, 0]], sg.uv[R[:, 1]])
             for k, f in enumerate(faces):
                 if _hits_polygon(p, q, sg.uv[f]):
                     cut_after.add(k)
+            if not any(np.allclose(q, p2, atol=ON_LOOP, rtol=0.0) for p2 in starts):
+                k = next((k for k, f in enumerate(faces) if point_in_polygon(q, sg.uv[f])), None)
+                if k is not None:
+                    tips.append((q, k))
         if not cross.any() and not cut_after:
             continue
         parts, cur = [], []
@@ -70,8 +85,79 @@ def _split_regions(sg: Structure, steps: list) -> list:
                 parts.append(cur)
                 cur = []
         parts.append(cur)
-        out.append((c, [p for p in parts if len(p) >= 2]))
+        holes = []
+        for q, k in tips:
+            # The hole: the tip's face and the run of crossed rulings it ends (Fig. 3.22, as
+            # Fig. 2.14's e_lim … e_sup); its first and last rulings give the fans their ends.
+            lo, hi = k, k + 1
+            while lo > 0 and cross[lo] and cross[lo - 1]:
+                lo -= 1
+            while hi < len(c.rulings) - 1 and cross[hi] and cross[hi + 1]:
+                hi += 1
+            holes.append((q, c.rulings[lo], c.rulings[hi]))
+        out.append((c, [p for p in parts if len(p) >= 2], holes))
     return out
+
+
+def _tip_fans(sg: Structure, steps: list) -> list:
+    """Case 1 (Fig. 3.21): cones whose apex is a step's start s_t (a tip's cones,
+    _tip_cones) with s_{t+1} inside one of them: [(region, s_{t+1}), …]. Their apex
+    moves to s_{t+1}; cones at s_t that s_{t+1} is not inside are in the list too,
+    with None: they go flat with their apex."""
+    out = []
+    for p, q in steps:
+        fans = [c for c in sg.curved if c.apex >= 0 and sg.flags[c.apex] & BOUNDARY
+                and np.linalg.norm(sg.uv[c.apex] - p) < ON_LOOP]
+        inside = any(point_in_polygon(q, sg.uv[f]) for c in fans for f in sg.region_faces(c))
+        out += [(c, q if inside else None) for c in fans]
+    return out
+
+
+def _fan(sg: Structure, tip: int, ends: list, snap: float) -> list:
+    """Regions of rulings (tip, v) over the boundary vertices ``ends`` in order: a ruling
+    that runs along the outline (a lip's own corners) breaks the fan; each run of ≥ 2
+    rulings that tiles its faces is one cone with apex the tip."""
+    runs, cur = [], []
+    for v in ends:
+        ok = v != tip and sg.flags[v] & BOUNDARY and \
+            sg.loop.param(0.5 * (sg.uv[tip] + sg.uv[v]))[1] > max(snap, 10 * ON_LOOP)
+        if ok:
+            cur.append((tip, v))
+        else:
+            runs.append(cur)
+            cur = []
+    runs.append(cur)
+    return [r for r in runs if len(r) >= 2 and sg.region_consistent(r, tip)]
+
+
+def _tip_cones(sg: Structure, c, q: np.ndarray, lo: tuple, hi: tuple, snap: float) -> None:
+    """Case 2 (Fig. 3.22): s_{t+1} inside curved region c. As for a singular point in a
+    curved region (Sec. 2.4.3, remesh.insert_in_curved), the rulings of the tip's hole
+    (lo … hi) make way for cones with apex s_{t+1} over each side's boundary chain
+    between lo's and hi's ends; the triangles (s_{t+1}, lo) and (s_{t+1}, hi) are the
+    flat transitions to the rest of c. A side is the apex of a conical c: no fan there."""
+    tip = vertex_at(sg.uv, q)
+    if tip < 0:
+        return
+    (a0, b0), (a1, b1) = lo, hi
+    sides = [(b0, b1, (a0, a1))]
+    if c.apex < 0:
+        sides.append((a0, a1, (b0, b1)))
+    for u, w, avoid in sides:
+        if not (sg.flags[u] & BOUNDARY and sg.flags[w] & BOUNDARY):
+            continue
+        ends = [u] if u == w else [u] + sg.boundary_chain(u, w, avoid) + [w]
+        for rulings in _fan(sg, tip, ends, snap):
+            sg.new_curved(rulings, apex=tip)
+
+
+def _follow_tip(sg: Structure, c, q: np.ndarray, rename: dict, snap: float) -> None:
+    """Case 1: the cone's rulings re-aimed from s_t to the new tip s_{t+1}."""
+    tip = vertex_at(sg.uv, q)
+    if tip < 0:
+        return
+    for rulings in _fan(sg, tip, [rename.get(b, b) for _, b in c.rulings], snap):
+        sg.new_curved(rulings, apex=tip)
 
 
 def _snap_to_corners(sg: Structure, snap: float, keep: set) -> dict:
@@ -182,14 +268,19 @@ def _ends(sg: Structure) -> dict:
 
 
 def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
-           keep: set = frozenset(), snap: float = 0.0) -> np.ndarray | None:
+           keep: set = frozenset(), snap: float = 0.0, cones: bool = True) -> np.ndarray | None:
     """Move S_G onto the torn ``outline`` after the tear ``steps`` [(s_t, s_{t+1}), …]
     (pattern points). ``x_at(uv)`` gives the current surface point; a boundary
     vertex closer than ``snap`` to a corner of the new outline (a mouth, a lip's
     turn, a tip) merges into it, so no sliver edge is left beside a tear.
+    ``cones``: a tip landing in a curved region gets cones around it (case 2), a
+    tip's cones follow it (case 1); without, those areas go flat.
     Returns the compaction's old → new vertex map (None when no vertex went)."""
-    split = _split_regions(sg, steps)
-    for c, parts in split:
+    moving = _tip_fans(sg, steps)
+    for c, _ in moving:
+        sg.curved.remove(c)
+    split = _split_regions(sg, steps, skip={c.rid for c, _ in moving})
+    for c, parts, _ in split:
         sg.curved.remove(c)
     for a, b in list(sg.sharp):
         if any(segments_cross(p, q, sg.uv[[a]], sg.uv[[b]])[0] for p, q in steps):
@@ -202,8 +293,8 @@ def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
     loop = OutlineLoop(np.asarray(outline, float))
     sg.loop = loop
     other = _ends(sg)
-    for c, parts in split:                      # the parts' ends count as ends too
-        for part in parts:
+    for c, parts, holes in split:               # the parts' and holes' ends count as ends too
+        for part in parts + [[lo, hi] for _, lo, hi in holes]:
             for a, b in part:
                 other.setdefault(a, b)
                 other.setdefault(b, a)
@@ -231,11 +322,21 @@ def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
             c.rulings = _renamed(c.rulings, rename)
             if not sg.region_consistent(c.rulings, c.apex):
                 sg.curved.remove(c)
-    for c, parts in split:
+    def renamed_ends(ends):
+        return [rename.get(v, v) for v in ends]
+
+    for c, parts, holes in split:
         for part in parts:
             part = _renamed(part, rename)
             if sg.region_consistent(part, c.apex):
                 sg.new_curved(part, apex=c.apex)
+        if cones:
+            for q, lo, hi in holes:
+                _tip_cones(sg, c, q, tuple(renamed_ends(lo)), tuple(renamed_ends(hi)), snap)
+    if cones:
+        for c, q in moving:
+            if q is not None:
+                _follow_tip(sg, c, q, rename, snap)
     clear_lips(sg)
     sg.touch()
     remap = sg.compact(keep_extra=set(keep))
