@@ -101,7 +101,6 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         seeds[:, 2] = np.arange(1, len(faces) + 1)
         big = np.array([len(f) > 3 for _, f in faces])
         pts.append(seeds[big, :2])
-        nxt += int(big.sum())
     for a, b in sg.creases | sg.sharp:
         segs.append((a, b))
 

@@ -407,8 +407,9 @@ class Sheet:
             except (ValueError, RuntimeError, IndexError) as exc:
                 layer.sg, layer.grip_vertex = copy.deepcopy(snap[0]), dict(snap[1])
                 layer.sg.touch()
-                self.last_retear_error = f"{type(exc).__name__}: {exc}"
+                error = exc
         else:
+            self.last_retear_error = f"{type(error).__name__}: {error}"
             return False
         self.outline = np.asarray(outline, float)
         self.apply_layout(layout)
