@@ -140,3 +140,24 @@ def test_one_solve_sees_both_pieces():
         f_left = ((F[pairs[:, 1]] >= lo) & (F[pairs[:, 1]] < lo + n)).all(axis=1)
         pairs_across += int(np.count_nonzero(v_left != f_left))
     assert pairs_across > 0, "the solver kept vertex–face pairs between the two pieces"
+
+
+def test_a_grip_left_in_the_tears_gap_goes_to_the_nearest_piece():
+    """A tear that runs into the point a handle grips (a corner, crumple_tear seed 2)
+    leaves that point in the gap, on neither piece: the handle takes the nearest piece,
+    its point moved onto that piece's edge, instead of failing the split."""
+    from paper_ros.sheet.pieces import _hand_handles
+
+    cfg = SheetConfig(tearing=True)
+    gap = 2e-4
+    left = Sheet(np.array([[0, 0], [0.05 - gap / 2, 0], [0.05 - gap / 2, 0.1], [0, 0.1]]), cfg)
+    right = Sheet(np.array([[0.05 + gap / 2, 0], [0.1, 0], [0.1, 0.1], [0.05 + gap / 2, 0.1]]), cfg)
+    whole = Sheet.rectangle(0.1, 0.1, cfg)
+    z = float(whole.X[0, 2])
+    handles = [HandleState("M", np.array([0.05, 0.0]), np.array([0.05, 0.0, z])),
+               HandleState("R", np.array([0.09, 0.05]), np.array([0.09, 0.05, z]))]
+    whole.set_handles(handles)
+    _hand_handles(whole, [left, right])
+    assert sorted(left.grips) == ["M"] and sorted(right.grips) == ["R"]
+    assert np.allclose(left.handles["M"].pattern_point, [0.05 - gap / 2, 0.0])
+    assert np.allclose(whole.handles["M"].pattern_point, [0.05, 0.0]), "the user's handle is not edited"

@@ -140,9 +140,15 @@ def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list) 
 
 
 def _hand_handles(sheet, parts: list) -> None:
-    """Every handle goes to the part holding its pattern point (a released one to the first)."""
+    """Every handle goes to the part holding its pattern point (a released one to the first).
+    A gripping handle whose point the cut left in the tear's gap (a corner the tear ran
+    into) goes to the nearest part, its point moved onto that part's edge (< the gap)."""
     for hid, h in sheet.handles.items():
         part = owner_of(parts, h.pattern_point) if h.grip else None
+        if part is None and h.grip and hid in sheet.grips:
+            part, uv = nearest_part(parts, h.pattern_point)
+            h = h.copy()
+            h.pattern_point = uv
         part = part if part is not None else parts[0]
         if h.grip and hid in sheet.grips:
             part.set_handles([h])
@@ -150,6 +156,17 @@ def _hand_handles(sheet, parts: list) -> None:
                 part._prev_targets[hid] = sheet._prev_targets[hid].copy()
         else:
             part.handles[hid] = h.copy()
+
+
+def nearest_part(parts: list, uv: np.ndarray):
+    """(part, point): the part whose outline passes nearest to uv, and that nearest point."""
+    best = None
+    for p in parts:
+        loop = OutlineLoop(p.outline)
+        s, d = loop.param(uv)
+        if best is None or d < best[0]:
+            best = (d, p, loop.point(s))
+    return best[1], best[2]
 
 
 def owner_of(parts: list, uv: np.ndarray):
