@@ -22,6 +22,15 @@ Measured in session 8: without it, the bags recorded on an Intel Xeon
 diverged on an AMD EPYC (AVX2 only) in 7 of the 12 fixture sessions, and
 OpenBLAS's kernel choice alone is enough to move one of them.
 Other architectures are left alone.
+
+On every machine OpenBLAS runs one thread (``EVERYWHERE``): with more, it
+splits a large enough product or factorisation (the isometric projection's
+dense Cholesky of a 139-vertex S_P already) over the cores it may use and
+sums in another order. Found in session 11: crumple_tear pinned to one core
+and on two cores agreed bit for bit up to frame 165, then took other
+branches (a test run and a bench run saw different sessions). One thread is
+also the faster choice at S_P's sizes, where a thread hand-off costs more
+than the work it shares.
 """
 from __future__ import annotations
 
@@ -35,15 +44,17 @@ X86_64_LEVEL = {
     "NUMBA_CPU_NAME": "haswell",
     "NUMBA_CPU_FEATURES": "",     # haswell's own features; unset, numba would add the host's (AVX-512)
 }
+EVERYWHERE = {"OPENBLAS_NUM_THREADS": "1"}   # the same summation order on any number of cores
 _LATE: list[str] = []     # libraries already imported when pin() ran
 
 
 def _targets() -> dict[str, str]:
-    return X86_64_LEVEL if platform.machine().lower() in ("x86_64", "amd64") else {}
+    level = X86_64_LEVEL if platform.machine().lower() in ("x86_64", "amd64") else {}
+    return {**level, **EVERYWHERE}
 
 
 def pin() -> None:
-    """Set the variables of X86_64_LEVEL that are not set yet (x86-64 only)."""
+    """Set the variables of X86_64_LEVEL (x86-64 only) and EVERYWHERE that are not set yet."""
     targets = _targets()
     if not targets:
         return

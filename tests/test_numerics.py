@@ -42,3 +42,31 @@ def test_importing_numpy_first_is_reported_and_a_users_setting_wins():
     mine = _status_in_child("import paper_ros", env)
     assert mine["env"]["OPENBLAS_CORETYPE"] == "Zen" and not mine["pinned"]
     assert mine["env"]["NUMBA_CPU_NAME"] == "haswell"
+
+
+_BLAS_BITS = """
+import os, sys, hashlib
+if sys.argv[1] == "one":
+    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+import paper_ros, numpy as np
+from scipy.linalg import cho_factor
+rng = np.random.default_rng(0)
+A = rng.standard_normal((400, 400))
+c, _ = cho_factor(A @ A.T + 400 * np.eye(400))
+print(hashlib.sha256(np.ascontiguousarray(c).tobytes() + (A @ A).tobytes()).hexdigest())
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2,
+                    reason="needs two cores to compare with one")
+def test_blas_sums_the_same_on_one_core_and_on_all():
+    """OpenBLAS threads a 400×400 Cholesky and product over the cores it may use, in another
+    summation order; the pin keeps it to one thread, so a bench pinned to a core and a test
+    run on all of them compute the same bits (NOTES, session 11)."""
+    env = {k: v for k, v in os.environ.items() if k not in numerics.EVERYWHERE}
+
+    def bits(cores: str) -> str:
+        return subprocess.run([sys.executable, "-c", _BLAS_BITS, cores], capture_output=True, text=True,
+                              check=True, env=env).stdout.strip()
+    assert bits("all") == bits("one")
+    assert _status_in_child("import paper_ros", env)["env"]["OPENBLAS_NUM_THREADS"] == "1"

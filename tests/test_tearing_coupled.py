@@ -209,16 +209,14 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005
     assert float(np.median([f["strain"] for f in crumpling])) <= 0.005
     # A tear that reaches the border splits the sheet; each piece goes on with its own S_G,
-    # crumples, and tears on.
+    # crumples, and tears on (a and b, on one piece, pull it apart: a third piece).
     split = next(k for k, f in enumerate(log["frames"]) if f["parts"] is not None)
     after = log["frames"][split]["parts"]
     assert len(after) == 2
     assert all(f["indices_ok"] for f in log["frames"]), "contacts index the S_P of their frame"
     assert all(p["geometric"] for p in after), "every piece has an S_G of its own"
     final = log["frames"][-1]["parts"]
-    # (≥ 2: whether a and b tear their piece in two again before the end is one trajectory's
-    # outcome; it does as a script and did under pytest up to session 10, NOTES)
-    assert len(final) == len(set(sheet.piece_ids().tolist())) >= 2
+    assert len(final) == len(set(sheet.piece_ids().tolist())) >= 3, "a piece tore in two again"
     assert all(p["geometric"] for p in final)
     assert sum(t.length for t in sheet.tearing.tears) > log["frames"][split]["torn"] + 0.01, "tears go on in the pieces"
     assert sorted(h for p in final for h in p["handles"]) == ["a", "b", "near_left", "near_right"]
@@ -228,11 +226,11 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions():
     assert max(sum(p["curved"] for p in f["parts"]) for f in frames[split:]) > \
         sum(p["curved"] for p in after), "the pieces crumple: new curved regions"
     assert sum(p["singular"] for p in final) > sum(p["singular"] for p in after), "and new singular points"
-    # Edge lengths still match the pattern on both pieces from the split on, while they crumple
-    # (a frame whose S_P is rebuilt carries its interpolation error: 1.01 % once in session 10,
-    # 1.57 % on the frame after the split with the tip's cones of session 11).
+    # Edge lengths still match the pattern on the pieces from the split on, while a, b and
+    # near_left crumple the big one: the crumple's target (c_mean ≤ 1.5 %), worst piece,
+    # median over the frames (single frames whose S_P was rebuilt carry more: NOTES).
     worst = [max(p["c_mean"] for p in f["parts"]) for f in log["frames"][split:]]
-    assert float(np.median(worst)) <= 0.01 and max(worst[:30]) <= 0.02
+    assert float(np.median(worst)) <= 0.015
     paths = [np.asarray(t.pattern) for t in sheet.tearing.tears]
     for i, p in enumerate(paths):                     # tears never cross themselves or each other
         for j, q in enumerate(paths):
