@@ -290,11 +290,14 @@ class ImplicitEuler:
                 break  # no descent left: converged as far as the PSD model allows
             while True:
                 Xn = X + alpha * dx
-                # Assembled whole (Hessian too) unless this step ends the solve: it is accepted at
-                # once nearly always, and the next iteration starts from this assembly.
+                # The full step is assembled whole (Hessian too) unless it ends the solve: it is
+                # accepted at once nearly always, and the next iteration starts from this assembly.
+                # A step cut back is a sign of more cuts to come (a barrier crossed, a buckle):
+                # its trials are energy-only, and the next iteration assembles where it lands.
                 last = alpha * dx_max < p["tolerance"]
+                whole = not last and alpha == 1.0
                 self._psd = not (exact or alpha * dx_max < tail)
-                en, gn = self._energy(Xn, not last)
+                en, gn = self._energy(Xn, whole)
                 phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
                 if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
                     break
@@ -302,7 +305,7 @@ class ImplicitEuler:
                 if alpha < 1e-8:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")
             X, phi = Xn, phin
-            ahead = None if last else (Xn, en, gn)
+            ahead = (Xn, en, gn) if whole else None
             step_max = alpha * dx_max
             if step_max < p["tolerance"]:
                 break
