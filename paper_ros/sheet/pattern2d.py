@@ -158,6 +158,44 @@ def _cross_mask(p, q, A, B, tol):
     return out
 
 
+def edges_crossing(uv: np.ndarray, E, A: np.ndarray, B: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """(k,) mask: does edge E[i] (vertex ids into uv) properly cross any segment A[j]–B[j]?
+    One numba call for all edges (segments_cross's arithmetic, pair by pair)."""
+    E = np.asarray(E, np.int64).reshape(-1, 2)
+    if not len(E) or not len(A):
+        return np.zeros(len(E), bool)
+    f = np.ascontiguousarray
+    return _edges_crossing(f(uv, float), E, f(A, float).reshape(-1, 2), f(B, float).reshape(-1, 2), float(tol))
+
+
+@numba.njit(cache=True)
+def crosses_one(p0, p1, q0, q1, a0, a1, b0, b1, tol):
+    """segments_cross for one pair, _cross_mask's arithmetic: p–q against a–b."""
+    r0, r1 = q0 - p0, q1 - p1
+    lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
+    s0, s1 = b0 - a0, b1 - a1
+    den = r0 * s1 - r1 * s0
+    if not abs(den) > 1e-18:
+        return False
+    pa0, pa1 = a0 - p0, a1 - p1
+    t = (pa0 * s1 - pa1 * s0) / den
+    u = (pa0 * r1 - pa1 * r0) / den
+    lu = tol / max(np.sqrt(s0 * s0 + s1 * s1), 1e-300)
+    return (t > lt) and (t < 1 - lt) and (u > lu) and (u < 1 - lu)
+
+
+@numba.njit(cache=True)
+def _edges_crossing(uv, E, A, B, tol):
+    out = np.zeros(E.shape[0], np.bool_)
+    for i in range(E.shape[0]):
+        p, q = E[i, 0], E[i, 1]
+        for j in range(A.shape[0]):
+            if crosses_one(uv[p, 0], uv[p, 1], uv[q, 0], uv[q, 1], A[j, 0], A[j, 1], B[j, 0], B[j, 1], tol):
+                out[i] = True
+                break
+    return out
+
+
 def point_segment_distance(P: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance of each point of P (k, 2) to the segment a–b."""
     ab = b - a

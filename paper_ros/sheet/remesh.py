@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.sheet.pattern2d import _locate, _param, point_in_polygon
+from paper_ros.sheet.pattern2d import _locate, _param, crosses_one, point_in_polygon
 from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.surface_map import SurfaceMap
 
@@ -64,22 +64,6 @@ class RulingTest:
 
 
 @numba.njit(cache=True)
-def _crosses(p0, p1, q0, q1, a0, a1, b0, b1, tol):
-    """segments_cross for one pair (pattern2d._cross_mask's arithmetic)."""
-    r0, r1 = q0 - p0, q1 - p1
-    lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
-    s0, s1 = b0 - a0, b1 - a1
-    den = r0 * s1 - r1 * s0
-    if not abs(den) > 1e-18:
-        return False
-    pa0, pa1 = a0 - p0, a1 - p1
-    t = (pa0 * s1 - pa1 * s0) / den
-    u = (pa0 * r1 - pa1 * r0) / den
-    lu = tol / max(np.sqrt(s0 * s0 + s1 * s1), 1e-300)
-    return (t > lt) and (t < 1 - lt) and (u > lu) and (u < 1 - lu)
-
-
-@numba.njit(cache=True)
 def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, uv, seg, allowed, obstacles,
                samples, T, tri_in_region):
     """RulingTest, in order: long enough; not along the boundary; across no tear lip;
@@ -94,7 +78,7 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
     if _param(LA, LB, cum, seg_len, perimeter, mid)[1] < 0.25 * spacing:
         return False                                     # runs along the boundary: not a ruling
     for i in range(slit_a.shape[0]):
-        if _crosses(p[0], p[1], q[0], q[1], slit_a[i, 0], slit_a[i, 1], slit_b[i, 0], slit_b[i, 1], 1e-10):
+        if crosses_one(p[0], p[1], q[0], q[1], slit_a[i, 0], slit_a[i, 1], slit_b[i, 0], slit_b[i, 1], 1e-10):
             return False                                 # across a tear's gap
     for i in range(seg.shape[0]):
         a, b = seg[i, 0], seg[i, 1]
@@ -102,7 +86,7 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
         for v in allowed:
             if a == v or b == v:
                 skip = True
-        if not skip and _crosses(p[0], p[1], q[0], q[1], uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], 1e-10):
+        if not skip and crosses_one(p[0], p[1], q[0], q[1], uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], 1e-10):
             return False
     den = max(d0 * d0 + d1 * d1, 1e-300)
     for o in obstacles:

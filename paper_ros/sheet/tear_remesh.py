@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import OutlineLoop, point_in_polygon, segments_cross
+from paper_ros.sheet.pattern2d import OutlineLoop, edges_crossing, point_in_polygon, segments_cross
 from paper_ros.sheet.structure import BOUNDARY, CORNER, Structure, edge_key
 
 ON_LOOP = 1e-9       # m: a vertex this close to the outline lies on it
@@ -221,8 +221,13 @@ def lips_crossed(sg: Structure) -> bool:
     """Does any ruling, crease or fold edge of S_G cross a tear lip?"""
     if not len(sg.slits):
         return False
-    E = np.array(sg.rulings() + sorted(sg.creases) + sorted(sg.sharp), np.int64).reshape(-1, 2)
-    return any(crosses_slit(sg, sg.uv[a], sg.uv[b]) for a, b in E)
+    E = sg.rulings() + sorted(sg.creases) + sorted(sg.sharp)
+    return bool(_across_lips(sg, E).any())
+
+
+def _across_lips(sg: Structure, E) -> np.ndarray:
+    """(k,) mask: which of the S_G edges E cross a tear lip."""
+    return edges_crossing(sg.uv, E, sg.slits[:, 0], sg.slits[:, 1])
 
 
 def clear_lips(sg: Structure) -> None:
@@ -233,17 +238,19 @@ def clear_lips(sg: Structure) -> None:
     if not len(sg.slits):
         return
     changed = False
-    for e in list(sg.sharp):
-        if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
+    sharp = list(sg.sharp)
+    for e, bad in zip(sharp, _across_lips(sg, sharp)):
+        if bad:
             sg.sharp.discard(e)
             changed = True
-    for e in list(sg.creases):
-        if crosses_slit(sg, sg.uv[e[0]], sg.uv[e[1]]):
+    creases = list(sg.creases)
+    for e, bad in zip(creases, _across_lips(sg, creases)):
+        if bad:
             sg.creases.discard(e)
             sg.crease_rest.pop(e, None)
             changed = True
     for c in list(sg.curved):
-        bad = [k for k, (a, b) in enumerate(c.rulings) if crosses_slit(sg, sg.uv[a], sg.uv[b])]
+        bad = np.nonzero(_across_lips(sg, c.rulings))[0].tolist()
         if not bad:
             continue
         changed = True
