@@ -139,28 +139,16 @@ def segments_cross(p: np.ndarray, q: np.ndarray, A: np.ndarray, B: np.ndarray, t
 
 @numba.njit(cache=True)
 def _cross_mask(p, q, A, B, tol):
-    """segments_cross, one segment at a time: p + t r meets A_i + u s_i with both
-    t and u strictly inside (0, 1) by more than tol (in length)."""
-    k = A.shape[0]
-    out = np.zeros(k, np.bool_)
-    r0, r1 = q[0] - p[0], q[1] - p[1]
-    lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
-    for i in range(k):
-        s0, s1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
-        den = r0 * s1 - r1 * s0
-        if not abs(den) > 1e-18:
-            continue
-        pa0, pa1 = A[i, 0] - p[0], A[i, 1] - p[1]
-        t = (pa0 * s1 - pa1 * s0) / den
-        u = (pa0 * r1 - pa1 * r0) / den
-        lu = tol / max(np.sqrt(s0 * s0 + s1 * s1), 1e-300)
-        out[i] = (t > lt) & (t < 1 - lt) & (u > lu) & (u < 1 - lu)
+    """segments_cross, one segment at a time (crosses_one)."""
+    out = np.zeros(A.shape[0], np.bool_)
+    for i in range(A.shape[0]):
+        out[i] = crosses_one(p[0], p[1], q[0], q[1], A[i, 0], A[i, 1], B[i, 0], B[i, 1], tol)
     return out
 
 
 def edges_crossing(uv: np.ndarray, E, A: np.ndarray, B: np.ndarray, tol: float = 1e-10) -> np.ndarray:
     """(k,) mask: does edge E[i] (vertex ids into uv) properly cross any segment A[j]–B[j]?
-    One numba call for all edges (segments_cross's arithmetic, pair by pair)."""
+    One numba call for all edges (crosses_one, pair by pair)."""
     E = np.asarray(E, np.int64).reshape(-1, 2)
     if not len(E) or not len(A):
         return np.zeros(len(E), bool)
@@ -170,7 +158,8 @@ def edges_crossing(uv: np.ndarray, E, A: np.ndarray, B: np.ndarray, tol: float =
 
 @numba.njit(cache=True)
 def crosses_one(p0, p1, q0, q1, a0, a1, b0, b1, tol):
-    """segments_cross for one pair, _cross_mask's arithmetic: p–q against a–b."""
+    """Does p–q properly cross a–b: p + t r meets a + u s with both t and u strictly
+    inside (0, 1) by more than tol (in length)?"""
     r0, r1 = q0 - p0, q1 - p1
     lt = tol / max(np.sqrt(r0 * r0 + r1 * r1), 1e-300)
     s0, s1 = b0 - a0, b1 - a1
