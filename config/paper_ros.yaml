@@ -79,7 +79,7 @@ paper_simulation:
     newton_tolerance: 1.0e-06
     exact_hessian: false       # Newton: exact stretching Hessian where positive definite, else projected
     exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail; NOTES)
-    grip_radius: 0.015
+    grip_radius: 0.015         # m: a finger presses its tangent plane through the vertices this near (0: it pinches)
     max_substep_halvings: 3
     energy_jump: 1000.0
     max_mean_strain: 0.25      # a step stretching the sheet more than this on average is rolled back

@@ -344,6 +344,22 @@ def test_the_other_thesis_scenarios_run_with_every_invariant_holding(name):
         assert np.mean([r.strain_mean for r in reports]) <= 0.005
 
 
+def test_the_progressive_crumple_gathers_singular_points_and_keeps_its_lengths():
+    """Fig. 2.26 row 3: eight pinching fingers crumple the sheet. Singular points
+    accumulate as the fingers close in, and the lengths stay within the crumple's
+    target (Table 2.4: c_mean ≤ 1.5 % over the run; seeds 0–7 give 0.65–0.98 %, NOTES)."""
+    sheet, reports = run("progressive_crumple")
+    assert all(r.ok for r in reports)
+    counts = [len(r.geometry.new_singular) for r in reports]
+    half = sum(counts[:len(counts) // 2])
+    assert 0 < half < sum(counts)                          # progressively: some in each half of the run
+    assert len(sheet.singular_vertices()) >= 10
+    c_mean = np.mean([r.c_mean for r in reports])
+    print(f"progressive_crumple: {len(sheet.singular_vertices())} singular points, c_mean {100 * c_mean:.3f} %, "
+          f"n_comp {100 * np.mean([r.n_comp for r in reports]):.2f} %")
+    assert c_mean <= 0.015
+
+
 def test_a_failing_geometric_step_is_survived_and_the_structure_restored(monkeypatch):
     import paper_ros.sheet.geometric_layer as gl
 

@@ -257,15 +257,16 @@ def _squeeze(exact: bool, frames: int = 60):
 def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     """exact_tail: the projected Hessian while the steps are large (it decides where the
     sheet buckles), the exact one (where positive definite) once they are under 10 µm.
-    Frame 150 of progressive_crumple, projected alone, creeps at ~0.98 per iteration from
-    7 µm and stops at the 40-iteration cap; with the exact tail it converges."""
+    Frame 150 of progressive_crumple with pressing fingers (15 mm tangent-plane patches),
+    projected alone, creeps at ~0.98 per iteration from 7 µm and stops at the 40-iteration
+    cap; with the exact tail it converges."""
     import copy
 
     from paper_ros.core_run import run_scenario
     from paper_ros.io.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
-    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0)
+    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015)
     out = {}
     for tail in (0.0, 1e-5):
         s = copy.deepcopy(sheet)
@@ -347,3 +348,17 @@ def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
         assert all(r.ok for r in reports)
         its[whole] = sum(r.newton_iterations for r in reports)
     assert its[True] <= 0.9 * its[False], its
+
+
+def test_a_pinching_finger_holds_its_point_only_and_a_pressing_one_its_plane():
+    """grip_radius 0: the finger pinches (its vertex alone is held); the default presses
+    (tangent-plane controls around it, Sec. 2.3.1). A negative radius is refused."""
+    handle = [H("c", (0, 0), (0, 0, 0.01))]
+    pinch = Sheet.rectangle(W, W, SheetConfig(geometric=False, grip_radius=0.0))
+    press = Sheet.rectangle(W, W, SheetConfig(geometric=False))
+    for s in (pinch, press):
+        s.set_handles(handle)
+    assert len(pinch.grips["c"].controls) == 0 and pinch.held_mask().sum() == 1
+    assert len(press.grips["c"].controls) == 2 and press.held_mask().sum() == 3   # a corner: its two border neighbours
+    with pytest.raises(ValueError, match="grip_radius"):
+        SheetConfig.from_dict({"grip_radius": -0.01})

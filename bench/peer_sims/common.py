@@ -76,7 +76,7 @@ class HandleStream:
         self.timeline = Timeline(scenario)
         self.frames = int(round(scenario.duration * fps))
         topo = PhysicalMesh.build(P, F, 0.08, 1.0).topo
-        radius = SheetConfig().grip_radius
+        radius = SheetConfig.from_dict(dict(scenario.sheet.params)).grip_radius   # the scenario's fingers
         first = self.timeline.at(0.0)
         ids = [h.id for h in first]
         for k in range(self.frames + 1):

@@ -2,12 +2,17 @@
 # border (corners and edge middles) move in towards the centre in turns,
 # lifting, so singular points accumulate (the thesis reaches
 # 15–21).
+# The fingers pinch (grip_radius 0: each holds its point only). Pressing
+# fingers hold a flat tangent-plane patch each (Sec. 2.3.1); these stay level
+# while they lift and close in, which no isometric sheet can follow: with them
+# a quarter of S_P's vertices are held and c_mean is 1.7–2.5 % (NOTES, session 12).
 name: progressive_crumple
 description: eight fingers crumple the sheet progressively
 seed: 0
 sheet:
   size: [0.1, 0.1]
   paper: printer
+  params: {grip_radius: 0.0}
 rate: 60
 interpolation: cubic
 handles:

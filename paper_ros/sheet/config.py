@@ -7,7 +7,7 @@ defaults are ours (the thesis used ArcSim's solver [NSO12] with its own).
 Note on ``rho_int``: Table 2.6 lists 6 vertices/cm², but the thesis' meshes
 (Table 2.5: 87–156 triangles for sheets of L_paper = 10 cm) imply about a
 tenth of that; 6/cm² would give ~1100 triangles on a 10 cm sheet. The default
-here is 0.6/cm² (≈ 60 000 /m²), which reproduces the thesis' mesh sizes; set
+here is 0.6/cm² (6000 /m²), which reproduces the thesis' mesh sizes; set
 it to 60 000 for the table's literal value.
 """
 from __future__ import annotations
@@ -62,6 +62,7 @@ class SheetConfig:
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
                                       # pulled further apart than the sheet reaches; paper tears near 0.02)
     grip_radius: float = 0.015        # m, tangent-plane control vertices lie within this of the handle
+                                      # (0: a pinch, the finger holds its point only; NOTES, session 12)
     # Contact
     table: bool = True
     table_height: float = 0.0         # m
@@ -99,12 +100,12 @@ class SheetConfig:
     def validate(self) -> None:
         from paper_ros.sheet.material import PRESETS
 
-        positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale", "grip_radius",
+        positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
                     "bend_scale", "contact_thickness", "contact_stiffness", "theta0", "max_mean_strain")
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("exact_tail", "damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low",
+        for k in ("grip_radius", "exact_tail", "damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low",
                   "theta_high", "rho_coarse", "align_tolerance", "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")

@@ -2,7 +2,7 @@
 gripped pattern point and the tangent-plane control vertices around it —
 two boundary neighbours at a corner, those plus one inner neighbour on the
 border, four ring neighbours (nearest the ±u, ±v directions) inside — kept
-within ``grip_radius`` of the vertex. The same rule grips S_P and, in
+within ``grip_radius`` of the vertex (0: a pinch, no controls). The same rule grips S_P and, in
 bench/peers.py, the other simulators' meshes.
 """
 from __future__ import annotations
