@@ -110,6 +110,29 @@ def test_a_tear_into_a_curved_region_puts_cones_around_its_tip():
     assert sg.tiles() and _parallel_parts(sg) == [[0.05, 0.06, 0.07]] and len(sg.curved) == 1
 
 
+def test_a_tips_hole_reaches_e_sup_the_next_ruling_bent_past_theta0():
+    """Case 2 remeshes as for a singular point (Sec. 2.4.3): beyond the tip, the weakly
+    bent rulings go too, up to e_sup, the first one bent past θ0, which stays."""
+    xs = [0.03, 0.04, 0.05, 0.06, 0.07]
+    path = [np.array([0.0, 0.05]), np.array([0.045, 0.05])]          # crosses x = 0.03, 0.04; tip before 0.05
+    outline = torn_outline(rectangle(0.1, 0.1), [path], GAP)
+    for strong, kept in (({0.06, 0.07}, [[0.06, 0.07]]), (set(xs), [[0.05, 0.06, 0.07]])):
+        sg = _parallel_region(xs)
+        x_of = sg.uv[:, 0].copy()                     # S_G ids before the tear
+
+        def bent(a, b):
+            return round(float(x_of[a]), 6) in strong
+
+        retear(sg, outline, [(path[0], path[1])], lambda uv: np.r_[uv, 0.0], GAP, bent=bent)
+        assert sg.tiles() and not lips_crossed(sg)
+        assert _parallel_parts(sg) == kept, strong
+        tip = vertex_at(sg.uv, path[-1])
+        far = kept[0][0]                              # e_sup: the cones reach its ends
+        for y in (0.0, 0.1):
+            ends = {p for c in _cones_at(sg, tip) for p in c if p[1] == y}
+            assert max(ends)[0] == pytest.approx(far) and min(ends)[0] == pytest.approx(0.03)
+
+
 def test_a_tear_inside_one_face_gets_a_cone_on_the_far_side_and_the_cone_follows_the_tip():
     sg = _parallel_region([0.03, 0.04, 0.05, 0.06, 0.07])
     path = [np.array([0.045, 0.0]), np.array([0.045, 0.02])]         # between the rulings at 0.04 and 0.05

@@ -390,16 +390,22 @@ class Sheet:
         and S_P rebuilt from S_G. False (nothing changed) if S_G cannot take it."""
         import copy
 
+        from paper_ros.sheet.surface_map import SurfaceMap
         from paper_ros.sheet.tear_remesh import retear
 
         layer = self.layer
         layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
         snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
         keep = set(layer.grip_vertex.values())
+        surf = SurfaceMap.of(self.mesh, self.X, self.V, layer.sg.loop)
+
+        def bent(a: int, b: int) -> bool:            # a ruling bent past θ0 bounds a tip's hole (e_sup)
+            return surf.edge_angle(a, b) > self.cfg.theta0
+
         for cones in (True, False):         # the tip's cones (cases 1–2) if S_G takes them, else flat
             try:
                 remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
-                               snap=0.15 / self.cfg.rho_bound, cones=cones)
+                               snap=0.15 / self.cfg.rho_bound, cones=cones, bent=bent)
                 if remap is not None:
                     layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
                 layout = layer.rebuild()

@@ -48,11 +48,13 @@ def _hits_polygon(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
     return bool(segments_cross(p, q, a, b).any())
 
 
-def _split_regions(sg: Structure, steps: list, skip: set) -> list:
+def _split_regions(sg: Structure, steps: list, skip: set, bent=None) -> list:
     """For each curved region (but those in ``skip``), (region, parts, holes): its
     rulings cut where a step crosses a ruling or runs into a face, and for each
     tip s_{t+1} landing in a face, (s_{t+1}, lo, hi): the rulings bounding the
-    tip's hole (case 2, ``_tip_cones``). Computed on the old outline."""
+    tip's hole (case 2, ``_tip_cones``). ``bent(a, b)``: whether ruling a–b is bent
+    past θ0; the hole then also takes the weakly bent rulings on each side, up to
+    e_sup (``_widen``). Computed on the old outline."""
     out = []
     starts = [p for p, _ in steps]
     for c in sg.curved:
@@ -74,18 +76,8 @@ def _split_regions(sg: Structure, steps: list, skip: set) -> list:
                     tips.append((q, k))
         if not cross.any() and not cut_after:
             continue
-        parts, cur = [], []
-        for k, r in enumerate(c.rulings):
-            if cross[k]:
-                parts.append(cur)
-                cur = []
-                continue
-            cur.append(r)
-            if k in cut_after:
-                parts.append(cur)
-                cur = []
-        parts.append(cur)
         holes = []
+        gone = cross.copy()                 # rulings that no part keeps
         for q, k in tips:
             # The hole: the tip's face and the run of crossed rulings it ends (Fig. 3.22, as
             # Fig. 2.14's e_lim … e_sup); its first and last rulings give the fans their ends.
@@ -94,9 +86,36 @@ def _split_regions(sg: Structure, steps: list, skip: set) -> list:
                 lo -= 1
             while hi < len(c.rulings) - 1 and cross[hi] and cross[hi + 1]:
                 hi += 1
+            if bent is not None:
+                lo, hi = _widen(c.rulings, lo, hi, bent)
+                gone[lo + 1:hi] = True
             holes.append((q, c.rulings[lo], c.rulings[hi]))
+        parts, cur = [], []
+        for k, r in enumerate(c.rulings):
+            if gone[k]:
+                parts.append(cur)
+                cur = []
+                continue
+            cur.append(r)
+            if k in cut_after:
+                parts.append(cur)
+                cur = []
+        parts.append(cur)
         out.append((c, [p for p in parts if len(p) >= 2], holes))
     return out
+
+
+def _widen(rulings: list, lo: int, hi: int, bent) -> tuple[int, int]:
+    """The hole lo … hi grown over the weakly bent rulings beside it, on each side up
+    to e_sup: the next ruling bent past θ0, or the region's border ruling (Sec.
+    2.4.3; case 2 of Sec. 3.3.3 remeshes "as for a singular point"). Weakly bent
+    paper may change its ruling directions freely; e_sup stays, the flat transition
+    to the rest of the region."""
+    while lo > 0 and not bent(*rulings[lo]):
+        lo -= 1
+    while hi < len(rulings) - 1 and not bent(*rulings[hi]):
+        hi += 1
+    return lo, hi
 
 
 def _tip_fans(sg: Structure, steps: list) -> list:
@@ -275,18 +294,20 @@ def _ends(sg: Structure) -> dict:
 
 
 def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
-           keep: set = frozenset(), snap: float = 0.0, cones: bool = True) -> np.ndarray | None:
+           keep: set = frozenset(), snap: float = 0.0, cones: bool = True, bent=None) -> np.ndarray | None:
     """Move S_G onto the torn ``outline`` after the tear ``steps`` [(s_t, s_{t+1}), …]
     (pattern points). ``x_at(uv)`` gives the current surface point; a boundary
     vertex closer than ``snap`` to a corner of the new outline (a mouth, a lip's
     turn, a tip) merges into it, so no sliver edge is left beside a tear.
     ``cones``: a tip landing in a curved region gets cones around it (case 2), a
-    tip's cones follow it (case 1); without, those areas go flat.
+    tip's cones follow it (case 1); without, those areas go flat. ``bent(a, b)``
+    (S_G vertex ids, before the tear): whether ruling a–b is bent past θ0; given,
+    a tip's hole in a curved region reaches e_sup on each side (``_widen``).
     Returns the compaction's old → new vertex map (None when no vertex went)."""
     moving = _tip_fans(sg, steps)
     for c, _ in moving:
         sg.curved.remove(c)
-    split = _split_regions(sg, steps, skip={c.rid for c, _ in moving})
+    split = _split_regions(sg, steps, skip={c.rid for c, _ in moving}, bent=bent if cones else None)
     for c, parts, _ in split:
         sg.curved.remove(c)
     for a, b in list(sg.sharp):
