@@ -347,7 +347,7 @@ def test_the_other_thesis_scenarios_run_with_every_invariant_holding(name):
 def test_the_progressive_crumple_gathers_singular_points_and_keeps_its_lengths():
     """Fig. 2.26 row 3: eight pinching fingers crumple the sheet. Singular points
     accumulate as the fingers close in, and the lengths stay within the crumple's
-    target (Table 2.4: c_mean ≤ 1.5 % over the run; seeds 0–7 give 0.65–0.98 %, NOTES)."""
+    target (Table 2.4: c_mean ≤ 1.5 % over the run; 0.84 % here, seeds 0–7 give 0.67–2.07 %, NOTES)."""
     sheet, reports = run("progressive_crumple")
     assert all(r.ok for r in reports)
     counts = [len(r.geometry.new_singular) for r in reports]

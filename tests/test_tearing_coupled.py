@@ -133,6 +133,25 @@ def test_a_tips_hole_reaches_e_sup_the_next_ruling_bent_past_theta0():
             assert max(ends)[0] == pytest.approx(far) and min(ends)[0] == pytest.approx(0.03)
 
 
+def test_of_two_regions_whose_rulings_cross_the_untouched_one_stays():
+    """A ruling end snapped to a new corner can swing across a neighbour's ruling
+    (crumple_tear, session 12: the triangulator then refused every later tear step).
+    _untangle drops the region the tear touched; the one it left as it was stays."""
+    from paper_ros.sheet.tear_remesh import _untangle
+
+    sg = _parallel_region([0.03, 0.04])
+    kept = sg.curved[0]
+    a = sg.add_vertex(np.array([0.02, 0.0]), np.array([0.02, 0.0, 0.0]), BOUNDARY)
+    b = sg.add_vertex(np.array([0.05, 0.1]), np.array([0.05, 0.1, 0.0]), BOUNDARY)
+    c = sg.add_vertex(np.array([0.06, 0.1]), np.array([0.06, 0.1, 0.0]), BOUNDARY)
+    swung = sg.new_curved([(a, b), (a, c)])                   # a fan across both rulings
+    assert swung is not None and len(sg.curved) == 2
+    _untangle(sg, {kept.rid})
+    assert [r.rid for r in sg.curved] == [kept.rid]
+    sg.retriangulate()
+    assert sg.tiles()
+
+
 def test_a_tear_inside_one_face_gets_a_cone_on_the_far_side_and_the_cone_follows_the_tip():
     sg = _parallel_region([0.03, 0.04, 0.05, 0.06, 0.07])
     path = [np.array([0.045, 0.0]), np.array([0.045, 0.02])]         # between the rulings at 0.04 and 0.05

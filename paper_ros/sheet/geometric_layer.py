@@ -31,6 +31,7 @@ import numpy as np
 from paper_ros.sheet.compression import flip_edges, stretch_analysis
 from paper_ros.sheet.crumpling import CrumpleParams, treat_compression
 from paper_ros.sheet.isometry import IsometricProjection
+from paper_ros.sheet.self_collision import revert_new_crossings
 from paper_ros.sheet.junctions import update_junctions
 from paper_ros.sheet.pattern2d import locate, point_in_polygon
 from paper_ros.sheet.physical_builder import PhysicalLayout, build_physical
@@ -76,6 +77,7 @@ class GeometricLayer:
         self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
         self.built_version = self.sg.version
         self.iso: IsometricProjection | None = None
+        self.kept_back = 0          # vertices the last projection left where they were (contact)
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
                                   theta_low=cfg.theta_low, ruling_compression=cfg.ruling_compression)
 
@@ -154,6 +156,7 @@ class GeometricLayer:
         if cfg.isometry_iterations > 0:
             # A rebuilt S_P carries interpolation error: relax it longer.
             self._project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
+            rep.events["kept_back"] = self.kept_back      # vertices the projection left (contact)
         t5 = time.perf_counter()
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
@@ -195,11 +198,31 @@ class GeometricLayer:
         if self.iso is None:
             self.iso = IsometricProjection(m.edges, m.rest_length, len(m.P), self.cfg.isometry_weight)
         fixed = sheet.held_mask()
-        X = self.iso.project(sheet.X, fixed, iterations)
+        X = self._projected(sheet.X, fixed, iterations)
+        if self.cfg.self_collision:
+            # The projection knows no contact: where it would push an edge through a
+            # layer, those vertices keep the physics' positions (the solve's barriers
+            # hold only for the side a pair starts on), and the rest is projected again
+            # around them.
+            back = np.zeros(len(X), np.bool_)
+            for _ in range(self.REPROJECT):
+                _, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
+                if not np.any(more & ~back):
+                    break
+                back |= more
+                X = self._projected(sheet.X, fixed | back, iterations)
+            X, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
+            self.kept_back = int(np.sum(back | more))
+        sheet.X = X
+
+    REPROJECT = 3        # projections at most around the vertices a crossing keeps back
+
+    def _projected(self, X0: np.ndarray, fixed: np.ndarray, iterations: int) -> np.ndarray:
+        X = self.iso.project(X0, fixed, iterations)
         if self.cfg.table:
             floor = self.cfg.table_height + 0.5 * self.cfg.contact_thickness
-            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], np.minimum(sheet.X[:, 2], floor)))
-        sheet.X = X
+            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], np.minimum(X0[:, 2], floor)))
+        return X
 
     def _update_folds(self, sheet, surf: SurfaceMap) -> None:
         """Hysteresis on the edges that split flat regions (module docstring)."""

@@ -189,3 +189,23 @@ def find_crossings(X, F, edges, cell):
     for i in range(len(out)):
         res[i, 0], res[i, 1] = out[i]
     return res
+
+
+def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """X1 (a geometric move of X0: the isometric projection) with the vertices of every
+    edge–triangle crossing that X0 does not have put back at X0, round after round
+    until none is new. Each round puts back at least one vertex (a crossing among
+    put-back vertices only is one of X0's), so it ends. Returns (X, the (n,) mask put back)."""
+    F = np.ascontiguousarray(F, np.int64)
+    edges = np.ascontiguousarray(edges, np.int64)
+    old = {(int(e), int(t)) for e, t in find_crossings(np.ascontiguousarray(X0, float), F, edges, 0.0)}
+    X = np.array(X1, float)
+    back = np.zeros(len(X), np.bool_)
+    while True:
+        new = [(e, t) for e, t in find_crossings(X, F, edges, 0.0) if (int(e), int(t)) not in old]
+        if not new:
+            return X, back
+        for e, t in new:
+            for v in (*edges[e], *F[t]):
+                back[v] = True
+        X[back] = X0[back]

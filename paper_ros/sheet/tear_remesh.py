@@ -345,11 +345,14 @@ def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
         sg.add_vertex(p, x_at(p), BOUNDARY | CORNER, tol=ON_LOOP)
     sg.slits = lip_edges(sg)
     rename = _snap_to_corners(sg, snap, keep)
+    trusted = set()                             # regions this tear leaves as they were
     for c in list(sg.curved):
         if any(v in rename for r in c.rulings for v in r):
             c.rulings = _renamed(c.rulings, rename)
             if not sg.region_consistent(c.rulings, c.apex):
                 sg.curved.remove(c)
+        else:
+            trusted.add(c.rid)
     def renamed_ends(ends):
         return [rename.get(v, v) for v in ends]
 
@@ -365,12 +368,28 @@ def retear(sg: Structure, outline: np.ndarray, steps: list, x_at, gap: float,
         for c, q in moving:
             if q is not None:
                 _follow_tip(sg, c, q, rename, snap)
+    _untangle(sg, trusted)
     clear_lips(sg)
     sg.touch()
     remap = sg.compact(keep_extra=set(keep))
     if remap is None:
         sg.retriangulate()
     return remap
+
+
+def _untangle(sg: Structure, trusted: set) -> None:
+    """A curved region whose rulings cross a crease, a fold edge or another region's
+    rulings goes (its area flat): a ruling end snapped to a new corner can swing
+    across a neighbour's (the triangulator would refuse S_G). The creases, fold
+    edges and the regions in ``trusted`` (untouched by this tear) are kept first."""
+    segs = sorted(sg.creases) + sorted(sg.sharp)
+    for c in sorted(sg.curved, key=lambda c: c.rid not in trusted):
+        if segs:
+            S = np.array(segs, np.int64)
+            if edges_crossing(sg.uv, c.rulings, sg.uv[S[:, 0]], sg.uv[S[:, 1]]).any():
+                sg.curved.remove(c)
+                continue
+        segs += list(c.rulings)
 
 
 def lip_edges(sg: Structure) -> np.ndarray:
