@@ -140,51 +140,47 @@ def _segment_triangle(p, q, a, b, c):
 
 
 @njit(cache=True)
-def find_crossings(X, F, edges, cell):
+def find_crossings(X, F, edges, cell=0.0):
     """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle.
 
-    The cell grows to the longest current edge, so stretched edges are not missed."""
-    for e in range(edges.shape[0]):
-        d = X[edges[e, 1]] - X[edges[e, 0]]
-        cell = max(cell, np.sqrt(d @ d))
+    Broad phase: the edges' boxes sorted by their lowest x; each triangle scans
+    those that start before its box ends (S_G's rulings span the sheet, so a
+    spatial hash's cells would have to as well). ``cell`` is not used (kept for
+    callers of the hashed version)."""
+    m = edges.shape[0]
+    elo = np.empty((m, 3))
+    ehi = np.empty((m, 3))
+    for e in range(m):
+        for k in range(3):
+            u, w = X[edges[e, 0], k], X[edges[e, 1], k]
+            elo[e, k] = min(u, w)
+            ehi[e, k] = max(u, w)
+    order = np.argsort(elo[:, 0])
+    xs = elo[order, 0]
     out = []
-    # Hash edge midpoints; an edge reaches at most one cell beyond its midpoint's.
-    mids = 0.5 * (X[edges[:, 0]] + X[edges[:, 1]])
-    mkeys = _cell_keys(mids, cell)
-    order = np.argsort(mkeys)
-    sk = mkeys[order]
     for t in range(F.shape[0]):
         ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
         a, b, c = X[ia], X[ib], X[ic]
-        # An edge no longer than `cell` that reaches the triangle has its midpoint within cell/2 of its box.
         lo = np.minimum(np.minimum(a, b), c)
         hi = np.maximum(np.maximum(a, b), c)
         nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
         ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
         nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        half = 0.5 * cell
-        for i in range(np.int64(np.floor((lo[0] - half) / cell)), np.int64(np.floor((hi[0] + half) / cell)) + 1):
-            for j in range(np.int64(np.floor((lo[1] - half) / cell)), np.int64(np.floor((hi[1] + half) / cell)) + 1):
-                for k in range(np.int64(np.floor((lo[2] - half) / cell)),
-                               np.int64(np.floor((hi[2] + half) / cell)) + 1):
-                    key = ((i & 0x1FFFFF) << 42) | ((j & 0x1FFFFF) << 21) | (k & 0x1FFFFF)
-                    s = np.searchsorted(sk, key)
-                    while s < sk.shape[0] and sk[s] == key:
-                        e = order[s]
-                        s += 1
-                        p0, p1 = edges[e, 0], edges[e, 1]
-                        if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
-                            continue
-                        q0, q1 = X[p0], X[p1]
-                        s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
-                        s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
-                        if s0 * s1 >= 0.0:
-                            continue  # both ends on one side of the plane: no crossing
-                        if max(q0[0], q1[0]) < lo[0] or min(q0[0], q1[0]) > hi[0] or \
-                                max(q0[1], q1[1]) < lo[1] or min(q0[1], q1[1]) > hi[1]:
-                            continue
-                        if _segment_triangle(q0, q1, a, b, c) > 0.0:
-                            out.append((e, t))
+        for s in range(np.searchsorted(xs, hi[0], side="right")):
+            e = order[s]
+            if ehi[e, 0] < lo[0] or ehi[e, 1] < lo[1] or elo[e, 1] > hi[1] or \
+                    ehi[e, 2] < lo[2] or elo[e, 2] > hi[2]:
+                continue
+            p0, p1 = edges[e, 0], edges[e, 1]
+            if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
+                continue
+            q0, q1 = X[p0], X[p1]
+            s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
+            s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
+            if s0 * s1 >= 0.0:
+                continue  # both ends on one side of the plane: no crossing
+            if _segment_triangle(q0, q1, a, b, c) > 0.0:
+                out.append((e, t))
     res = np.empty((len(out), 2), np.int64)
     for i in range(len(out)):
         res[i, 0], res[i, 1] = out[i]
@@ -198,14 +194,18 @@ def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: n
     put-back vertices only is one of X0's), so it ends. Returns (X, the (n,) mask put back)."""
     F = np.ascontiguousarray(F, np.int64)
     edges = np.ascontiguousarray(edges, np.int64)
-    old = {(int(e), int(t)) for e, t in find_crossings(np.ascontiguousarray(X0, float), F, edges, 0.0)}
     X = np.array(X1, float)
     back = np.zeros(len(X), np.bool_)
+    now = find_crossings(X, F, edges)
+    if not len(now):                          # nearly always: nothing to compare with X0
+        return X, back
+    old = {(int(e), int(t)) for e, t in find_crossings(np.ascontiguousarray(X0, float), F, edges)}
     while True:
-        new = [(e, t) for e, t in find_crossings(X, F, edges, 0.0) if (int(e), int(t)) not in old]
+        new = [(e, t) for e, t in now if (int(e), int(t)) not in old]
         if not new:
             return X, back
         for e, t in new:
             for v in (*edges[e], *F[t]):
                 back[v] = True
         X[back] = X0[back]
+        now = find_crossings(X, F, edges)
