@@ -141,7 +141,7 @@ def test_folding_onto_itself_does_not_self_intersect():
         contacts = max(contacts, len(r.self_contacts))
         if k % 10 == 0:
             assert self_intersections(s.X, s.mesh.F, s.mesh.edges) == 0, f"frame {k}"
-            assert len(find_crossings(s.X, s.mesh.F, s.mesh.edges, float(np.max(s.mesh.rest_length)))) == 0
+            assert len(find_crossings(s.X, s.mesh.F, s.mesh.edges)) == 0
     top = s.mesh.P[:, 0] > 0.6 * W
     assert np.max(s.X[top, 0]) < 0.5 * W                 # the right part is over the left half
     assert np.min(s.X[:, 2]) > 0.0
@@ -191,7 +191,7 @@ def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
                        H("a", (0, 0), (0, 0, 0.0003)), H("b", (0, 0.04), (0, 0.04, 0.0003))])
         assert s.step().ok
     brute = self_intersections(s.X, s.mesh.F, s.mesh.edges)
-    fast = find_crossings(s.X, s.mesh.F, s.mesh.edges, float(np.max(s.mesh.rest_length)))
+    fast = find_crossings(s.X, s.mesh.F, s.mesh.edges)
     assert brute > 0 and len(fast) == brute
 
 
@@ -383,8 +383,8 @@ def test_a_geometric_move_through_another_layer_is_put_back_and_the_rest_kept():
     X1[3, 2] = -0.1                                                  # B's corner pushed through A
     X1[6] += (0.0, 0.0, 0.01)
     X, back = revert_new_crossings(X0, X1, F, edges)
-    assert len(find_crossings(X1, F, edges, 0.0)) > 0
-    assert len(find_crossings(X, F, edges, 0.0)) == 0
+    assert len(find_crossings(X1, F, edges)) > 0
+    assert len(find_crossings(X, F, edges)) == 0
     assert back.sum() == 6 and np.array_equal(X[:6], X0[:6]) and np.array_equal(X[6:], X1[6:])
     # a crossing X0 already has is not the move's: nothing goes back for it
     X, back = revert_new_crossings(X1, X1 + (0.0, 0.0, 0.0), F, edges)

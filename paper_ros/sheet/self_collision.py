@@ -1,7 +1,8 @@
-"""Proximity queries between non-adjacent parts of the sheet, on a uniform
-spatial hash (numba): vertex–triangle pairs closer than a distance, and
-edge–triangle crossings. self_contact.py turns the first into a barrier of
-the implicit solve; the second is an invariant check (a crossing is a bug).
+"""Proximity queries between non-adjacent parts of the sheet (numba):
+vertex–triangle pairs closer than a distance (on a uniform spatial hash), and
+edge–triangle crossings (sorted boxes). self_contact.py turns the first into a
+barrier of the implicit solve; the second is an invariant check and the
+isometric projection's contact guard (``revert_new_crossings``).
 """
 from __future__ import annotations
 
@@ -140,13 +141,12 @@ def _segment_triangle(p, q, a, b, c):
 
 
 @njit(cache=True)
-def find_crossings(X, F, edges, cell=0.0):
+def find_crossings(X, F, edges):
     """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle.
 
     Broad phase: the edges' boxes sorted by their lowest x; each triangle scans
     those that start before its box ends (S_G's rulings span the sheet, so a
-    spatial hash's cells would have to as well). ``cell`` is not used (kept for
-    callers of the hashed version)."""
+    spatial hash's cells would have to as well)."""
     m = edges.shape[0]
     elo = np.empty((m, 3))
     ehi = np.empty((m, 3))
