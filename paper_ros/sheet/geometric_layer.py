@@ -77,7 +77,6 @@ class GeometricLayer:
         self.layout = build_physical(self.sg, cfg.rho_bound, cfg.rho_int)
         self.built_version = self.sg.version
         self.iso: IsometricProjection | None = None
-        self.kept_back = 0          # vertices the last projection left where they were (contact)
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
                                   theta_low=cfg.theta_low, ruling_compression=cfg.ruling_compression)
 
@@ -155,8 +154,8 @@ class GeometricLayer:
         t4 = time.perf_counter()
         if cfg.isometry_iterations > 0:
             # A rebuilt S_P carries interpolation error: relax it longer.
-            self._project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
-            rep.events["kept_back"] = self.kept_back      # vertices the projection left (contact)
+            # (and how many vertices it left where the physics put them: contact)
+            rep.events["kept_back"] = self._project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
         t5 = time.perf_counter()
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
@@ -193,12 +192,15 @@ class GeometricLayer:
         self.iso = None
         return self.layout
 
-    def _project(self, sheet, iterations: int) -> None:
+    def _project(self, sheet, iterations: int) -> int:
+        """S_P towards isometry with its pattern (Sec. 2.5.3), the held vertices fixed,
+        adding no crossing of its own. Returns how many vertices contact kept back."""
         m = sheet.mesh
         if self.iso is None:
             self.iso = IsometricProjection(m.edges, m.rest_length, len(m.P), self.cfg.isometry_weight)
         fixed = sheet.held_mask()
         X = self._projected(sheet.X, fixed, iterations)
+        kept = 0
         if self.cfg.self_collision:
             # The projection knows no contact: where it would push an edge through a
             # layer, those vertices keep the physics' positions (the solve's barriers
@@ -212,8 +214,9 @@ class GeometricLayer:
                 back |= more
                 X = self._projected(sheet.X, fixed | back, iterations)
             X, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
-            self.kept_back = int(np.sum(back | more))
+            kept = int(np.sum(back | more))
         sheet.X = X
+        return kept
 
     REPROJECT = 3        # projections at most around the vertices a crossing keeps back
 
