@@ -117,6 +117,24 @@ def test_bad_events_are_rejected_and_the_stream_goes_on():
     assert np.abs(x[round(9 * DT * 44100):]).max() > 0              # the good frame after them sounds
 
 
+def test_an_event_with_a_hundred_resonators_is_taken_and_an_absurd_one_refused():
+    """A torn, crumpled sheet's events reach ~100 resonators (crumple_tear, seed 0: 97);
+    the audio side used to refuse the whole frame past 64. The bound is for absurd
+    messages only; the engine's voice limit decides what sounds."""
+    from paper_ros.nodes.conversions import MAX_RESONATORS, SoundMessageError, sound_events_from_msg
+
+    def event(n):
+        e = crumple()
+        e.resonators = [e.resonators[0]] * n
+        return SoundEvents(frame=0, frame_dt=DT, events=[e])
+
+    (ev,) = sound_events_from_msg(event(100))
+    assert len(ev.resonators) == 100
+    with pytest.raises(SoundMessageError, match="resonators") as err:
+        sound_events_from_msg(event(MAX_RESONATORS + 1))
+    assert err.value.cause == "count"
+
+
 def test_s16_stereo_chunks_and_a_wav_sink(tmp_path):
     from paper_ros.io.wav import read_wav
 

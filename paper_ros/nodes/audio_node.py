@@ -122,7 +122,7 @@ class AudioNode(PaperNode):
     def _on_events(self, msg: SoundEvents) -> None:
         self.processed += 1
         try:
-            events = sound_events_from_msg(msg, max_resonators=64)
+            events = sound_events_from_msg(msg)
         except SoundMessageError as exc:
             self.rejected[exc.cause] = self.rejected.get(exc.cause, 0) + 1
             self.log_rejection(exc.cause, f"rejected sound events of frame {msg.frame} ({exc.cause}): {exc}")

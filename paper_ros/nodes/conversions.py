@@ -66,6 +66,8 @@ def sound_events_to_msg(events: list, frame: int, frame_dt: float, stamp, frame_
 
 
 MAX_TEAR_SPEED = 100.0   # m/s: paper tears far slower; beyond this a tear event is refused
+MAX_RESONATORS = 4096    # per event, a bound on absurd messages only: a torn, crumpled sheet's event
+                         # can reach a hundred (the engine's voice limit decides what sounds)
 
 
 class SoundMessageError(ValueError):
@@ -77,7 +79,7 @@ class SoundMessageError(ValueError):
         self.cause = cause
 
 
-def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = 64) -> list:
+def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> list:
     """SoundEvents → core events, checked: kinds known, amplitudes, sizes and
     speeds finite and >= 0, normals non-zero, counts bounded. Raises SoundMessageError."""
     from paper_ros.sound.events import CONTACT_SELF, TEAR, Event
