@@ -200,23 +200,23 @@ class GeometricLayer:
             self.iso = IsometricProjection(m.edges, m.rest_length, len(m.P), self.cfg.isometry_weight)
         fixed = sheet.held_mask()
         X = self._projected(sheet.X, fixed, iterations)
-        kept = 0
+        back = np.zeros(len(X), np.bool_)
         if self.cfg.self_collision:
             # The projection knows no contact: where it would push an edge through a
             # layer, those vertices keep the physics' positions (the solve's barriers
             # hold only for the side a pair starts on), and the rest is projected again
             # around them.
-            back = np.zeros(len(X), np.bool_)
-            for _ in range(self.REPROJECT):
-                _, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
-                if not np.any(more & ~back):
+            for rounds in range(self.REPROJECT + 1):
+                put_back, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
+                if not more.any():
+                    break
+                if rounds == self.REPROJECT or not np.any(more & ~back):
+                    X, back = put_back, back | more
                     break
                 back |= more
                 X = self._projected(sheet.X, fixed | back, iterations)
-            X, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
-            kept = int(np.sum(back | more))
         sheet.X = X
-        return kept
+        return int(back.sum())
 
     REPROJECT = 3        # projections at most around the vertices a crossing keeps back
 

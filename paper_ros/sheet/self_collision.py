@@ -117,24 +117,25 @@ def find_contacts(X, X0, F, delta, cell):
 
 @njit(cache=True)
 def _segment_triangle(p, q, a, b, c):
-    """Parameter t in (0, 1) where segment pq crosses the interior of abc, or −1."""
-    d = q - p
-    e1 = b - a
-    e2 = c - a
-    h = np.cross(d, e2)
-    det = e1 @ h
+    """Parameter t in (0, 1) where segment pq crosses the interior of abc, or −1
+    (Möller–Trumbore, in scalars: no temporary arrays in find_crossings' loop)."""
+    d0, d1, d2 = q[0] - p[0], q[1] - p[1], q[2] - p[2]
+    e10, e11, e12 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    e20, e21, e22 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+    h0, h1, h2 = d1 * e22 - d2 * e21, d2 * e20 - d0 * e22, d0 * e21 - d1 * e20      # d × e2
+    det = e10 * h0 + e11 * h1 + e12 * h2
     if abs(det) < 1e-24:
         return -1.0
     f = 1.0 / det
-    s = p - a
-    u = f * (s @ h)
+    s0, s1, s2 = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+    u = f * (s0 * h0 + s1 * h1 + s2 * h2)
     if u <= 0.0 or u >= 1.0:
         return -1.0
-    qv = np.cross(s, e1)
-    v = f * (d @ qv)
+    q0, q1, q2 = s1 * e12 - s2 * e11, s2 * e10 - s0 * e12, s0 * e11 - s1 * e10     # s × e1
+    v = f * (d0 * q0 + d1 * q1 + d2 * q2)
     if v <= 0.0 or u + v >= 1.0:
         return -1.0
-    t = f * (e2 @ qv)
+    t = f * (e20 * q0 + e21 * q1 + e22 * q2)
     if t <= 0.0 or t >= 1.0:
         return -1.0
     return t
@@ -161,15 +162,15 @@ def find_crossings(X, F, edges):
     for t in range(F.shape[0]):
         ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
         a, b, c = X[ia], X[ib], X[ic]
-        lo = np.minimum(np.minimum(a, b), c)
-        hi = np.maximum(np.maximum(a, b), c)
+        lo0, hi0 = min(a[0], b[0], c[0]), max(a[0], b[0], c[0])
+        lo1, hi1 = min(a[1], b[1], c[1]), max(a[1], b[1], c[1])
+        lo2, hi2 = min(a[2], b[2], c[2]), max(a[2], b[2], c[2])
         nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
         ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
         nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        for s in range(np.searchsorted(xs, hi[0], side="right")):
+        for s in range(np.searchsorted(xs, hi0, side="right")):
             e = order[s]
-            if ehi[e, 0] < lo[0] or ehi[e, 1] < lo[1] or elo[e, 1] > hi[1] or \
-                    ehi[e, 2] < lo[2] or elo[e, 2] > hi[2]:
+            if ehi[e, 0] < lo0 or ehi[e, 1] < lo1 or elo[e, 1] > hi1 or ehi[e, 2] < lo2 or elo[e, 2] > hi2:
                 continue
             p0, p1 = edges[e, 0], edges[e, 1]
             if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
