@@ -29,7 +29,7 @@ from numba import njit
 
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
-from paper_ros.sheet.self_contact import contact_rank_one, contact_terms
+from paper_ros.sheet.self_contact import contact_rank_one, contact_terms, pair_distances
 
 
 @njit(cache=True)
@@ -192,11 +192,6 @@ class ImplicitEuler:
         """D = Σ μλ f₀(‖u‖), f₀′ = f₁, f₁(y) = 2y/ε − y²/ε² below ε = ε_v h, 1 above (IPC)."""
         return _friction(X, self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps, grad, want_hessian, self.blocks)
 
-    def _pair_energy(self, X, k):
-        grad = np.zeros_like(X)
-        return contact_terms(X, self.mesh.F, self.pairs[k:k + 1], self.sides[k:k + 1], self.p["dhat"], self.p["kc"],
-                             self.held, False, grad, self.blocks)
-
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
         return _inertia(X, Xt, self.mesh.mass, w) + e
@@ -257,7 +252,8 @@ class ImplicitEuler:
         phi = self.potential(X, Xt, w)
         if not np.isfinite(phi) and len(self.pairs):
             # Handles placed a vertex through a tracked face: the finger wins, drop those pairs.
-            keep = np.array([np.isfinite(self._pair_energy(X, k)) for k in range(len(self.pairs))], bool)
+            # (a pair's barrier is finite exactly where its signed distance is > 0)
+            keep = pair_distances(X, self.mesh.F, self.pairs, self.sides) > 0.0
             self.pairs, self.sides = self.pairs[keep], self.sides[keep]
             phi = self.potential(X, Xt, w)
         exact = bool(p.get("exact_hessian", False))
