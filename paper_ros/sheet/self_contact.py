@@ -42,25 +42,25 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, radius: float, cell: float) -> 
 
 @njit(cache=True)
 def _plane_distance_gradient(p, a, b, c, s, g):
-    """d and ∂d/∂(a, b, c, p) into g (4, 3)."""
-    ba, ca, pa = b - a, c - a, p - a
-    N = np.cross(ba, ca)
-    nN = np.sqrt(N @ N)
-    D = N @ pa
-    dD_p = N
-    dD_b = np.cross(ca, pa)
-    dD_c = np.cross(pa, ba)
-    Nh = N / nN
-    dn_b = np.cross(ca, Nh)
-    dn_c = np.cross(Nh, ba)
+    """d and ∂d/∂(a, b, c, p) into g (4, 3). In scalars: no temporary arrays for
+    the hundreds of pairs a crumpled sheet tracks."""
+    ba0, ba1, ba2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    ca0, ca1, ca2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+    pa0, pa1, pa2 = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+    N0, N1, N2 = ba1 * ca2 - ba2 * ca1, ba2 * ca0 - ba0 * ca2, ba0 * ca1 - ba1 * ca0      # ba × ca
+    nN = np.sqrt(N0 * N0 + N1 * N1 + N2 * N2)
+    D = N0 * pa0 + N1 * pa1 + N2 * pa2
+    b0, b1, b2 = ca1 * pa2 - ca2 * pa1, ca2 * pa0 - ca0 * pa2, ca0 * pa1 - ca1 * pa0      # ∂D/∂b = ca × pa
+    c0, c1, c2 = pa1 * ba2 - pa2 * ba1, pa2 * ba0 - pa0 * ba2, pa0 * ba1 - pa1 * ba0      # ∂D/∂c = pa × ba
+    h0, h1, h2 = N0 / nN, N1 / nN, N2 / nN
+    nb0, nb1, nb2 = ca1 * h2 - ca2 * h1, ca2 * h0 - ca0 * h2, ca0 * h1 - ca1 * h0         # ca × N̂
+    nc0, nc1, nc2 = h1 * ba2 - h2 * ba1, h2 * ba0 - h0 * ba2, h0 * ba1 - h1 * ba0         # N̂ × ba
+    n2 = nN * nN
+    g[1, 0], g[1, 1], g[1, 2] = s * (b0 / nN - D * nb0 / n2), s * (b1 / nN - D * nb1 / n2), s * (b2 / nN - D * nb2 / n2)
+    g[2, 0], g[2, 1], g[2, 2] = s * (c0 / nN - D * nc0 / n2), s * (c1 / nN - D * nc1 / n2), s * (c2 / nN - D * nc2 / n2)
+    g[3, 0], g[3, 1], g[3, 2] = s * N0 / nN, s * N1 / nN, s * N2 / nN
     for i in range(3):
-        gb = s * (dD_b[i] / nN - D * dn_b[i] / (nN * nN))
-        gc = s * (dD_c[i] / nN - D * dn_c[i] / (nN * nN))
-        gp = s * dD_p[i] / nN
-        g[1, i] = gb
-        g[2, i] = gc
-        g[3, i] = gp
-        g[0, i] = -(gb + gc + gp)
+        g[0, i] = -(g[1, i] + g[2, i] + g[3, i])
     return s * D / nN
 
 
