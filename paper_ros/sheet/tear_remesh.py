@@ -14,13 +14,15 @@ outline:
 * curved regions (cases 1–2): a ruling the step crosses is released and the
   face the tip lands in is split, so the region divides at the tear into
   parts that each keep ≥ 2 rulings (a part that no longer tiles its area
-  turns flat). Case 2: the hole left around the tip (its face and the run of
-  crossed rulings it ends) gets cones with apex the tip over each side's
-  boundary chain, as a singular point in a curved region does (Fig. 2.14),
-  with flat transition triangles to the parts. Case 1: when the next step
-  starts at the apex of such cones and ends inside them, they follow: their
-  rulings are re-aimed at the new tip. Rulings of the cones that would run
-  along the outline or across a lip are left out;
+  turns flat). Case 2: the hole left around the tip (its face, the run of
+  crossed rulings it ends and the weakly bent rulings beside it, up to
+  e_sup) gets cones with apex the tip over each side's boundary chain, as a
+  singular point in a curved region does (Fig. 2.14), with flat transition
+  triangles to the parts. Case 1: when the next step starts at the apex of
+  such cones and ends inside them, they follow: their rulings are re-aimed
+  at the new tip. Rulings of the cones that would run along the outline or
+  across a lip are left out, and a region whose rulings a corner snap swung
+  across another's goes flat (``_untangle``);
 * flat regions (case 3): the coarse triangulation is redone over the new
   outline; edges between flat regions (and pre-set creases) that the step
   crosses are dropped.
