@@ -122,8 +122,9 @@ def self_intersections(X, F, edges):
     return count
 
 
-def test_folding_onto_itself_does_not_self_intersect():
-    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0))
+@pytest.mark.parametrize("edge_contact", [False, True])
+def test_folding_onto_itself_does_not_self_intersect(edge_contact):
+    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0, edge_contact=edge_contact))
     # Hold the left edge on the table; carry the right edge over onto the left half,
     # the fingers turning it over (about y) as a hand would.
     frames = 150
@@ -280,8 +281,9 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     _, (r1,) = run_scenario(sc, sheet=s1, start=k, frames=k + 1)
     assert r1.converged and r1.newton_iterations < r0.newton_iterations, (k, r0.newton_iterations,
                                                                          r1.newton_iterations)
-    # the same sheet, but for what the creep had left (µm steps shrinking by 0.98 go ~0.2 mm further)
-    assert np.max(np.abs(s1.X - s0.X)) < 5e-4
+    # the same sheet, but for what the creep had left (µm steps shrinking by 0.98 go ~50 steps
+    # further: 0.2 mm on the frame of session 9, 0.58 mm on the one since the edge–edge pairs)
+    assert np.max(np.abs(s1.X - s0.X)) < 1e-3
 
 
 def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():

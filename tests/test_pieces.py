@@ -120,9 +120,7 @@ def test_a_handle_that_regrips_goes_to_the_piece_under_it(torn_in_two):
 
 def test_one_solve_sees_both_pieces():
     """The physics steps all parts as one S_P: a piece carried over the other is
-    paired with it for self-contact (vertex–face pairs across the parts). That a
-    coarse piece dropped on a crumpled one can still pass through it (contact is
-    vertex–face only) is in NOTES."""
+    paired with it for self-contact (pairs whose stencil spans both parts)."""
     sheet, log = _session(75)
     assert sheet.parts is not None
     left = next(p for p in sheet.parts if "L1" in p.grips)
@@ -135,10 +133,9 @@ def test_one_solve_sees_both_pieces():
         r = sheet.step()
         assert r.ok, r.reason
         lo = dict(zip(map(id, sheet.parts), sheet.part_offsets()))[id(left)]
-        n, pairs, F = len(left.X), sheet._solver.pairs, sheet.mesh.F
-        v_left = (pairs[:, 0] >= lo) & (pairs[:, 0] < lo + n)
-        f_left = ((F[pairs[:, 1]] >= lo) & (F[pairs[:, 1]] < lo + n)).all(axis=1)
-        pairs_across += int(np.count_nonzero(v_left != f_left))
+        n, c = len(left.X), sheet._solver.contacts
+        on_left = (c.quads >= lo) & (c.quads < lo + n)
+        pairs_across += int(np.count_nonzero(on_left.any(axis=1) & ~on_left.all(axis=1)))
     assert pairs_across > 0, "the solver kept vertex–face pairs between the two pieces"
 
 

@@ -29,7 +29,7 @@ from numba import njit
 
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
-from paper_ros.sheet.self_contact import contact_rank_one, contact_terms, pair_distances
+from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
 
 
 @njit(cache=True)
@@ -134,8 +134,7 @@ class ImplicitEuler:
         self.system = BandedSystem(rows, cols, n, mesh.P)
         self.mass3 = np.repeat(mesh.mass, 3)
         self.held = np.zeros(n, np.bool_)
-        self.pairs = np.zeros((0, 2), np.int64)   # self-contact pairs tracked this step (self_contact.py)
-        self.sides = np.zeros(0)
+        self.contacts = Contacts.none()           # self-contact pairs tracked this step (self_contact.py)
         self.blocks = np.zeros((n, 3, 3))
         self.fr_idx = np.zeros(0, np.int64)      # table-friction vertices of the current step
         self._psd = True                         # the stretching Hessian _energy assembles: projected or exact
@@ -144,29 +143,31 @@ class ImplicitEuler:
         self._u_idx, self._u_val, self._u_count = np.zeros((0, 4), np.int64), np.zeros((0, 4, 3)), 0
 
     RANK_ONE_CONTACT = True                      # False: contact Hessian as per-vertex blocks only (A/B, NOTES)
-    RANK_ONE_MAX = 4                             # more touching pairs than this: their blocks instead (cost)
+    RANK_ONE_MAX = 4                             # more touching pairs than this: their blocks instead (cost;
+                                                 # 64 with edge_contact: NOTES, session 13)
 
     def _energy(self, X, want_hessian):
         m, p = self.mesh, self.p
         e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
                            p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], self._psd, want_hessian,
                            self.vals, self.held)
-        if len(self.pairs) or len(self.fr_idx):
+        c = self.contacts
+        if len(c) or len(self.fr_idx):
             self.blocks[:] = 0.0
         if want_hessian:
             self._u_count = 0                     # rank-one contact terms of this assembly (_solve)
-        if len(self.pairs):
+        if len(c):
             if want_hessian and self.RANK_ONE_CONTACT:
-                k = len(self.pairs)
+                k = len(c)
                 if len(self._u_idx) < k:
                     self._u_idx, self._u_val = np.zeros((k, 4), np.int64), np.zeros((k, 4, 3))
-                self._u_count = contact_rank_one(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held,
+                self._u_count = contact_rank_one(X, c.quads, c.kinds, c.sides, p["dhat"], p["kc"], self.held,
                                                  self._u_idx, self._u_val)
-                if self._u_count > self.RANK_ONE_MAX:
+                if self._u_count > p.get("rank_one_max", self.RANK_ONE_MAX):
                     # Each pair costs a banded back-substitution per Newton step in _solve; a crumpled
                     # sheet touching itself in many places keeps the per-vertex blocks instead.
                     self._u_count = 0
-            e += contact_terms(X, m.F, self.pairs, self.sides, p["dhat"], p["kc"], self.held, want_hessian,
+            e += contact_terms(X, c.quads, c.kinds, c.sides, p["dhat"], p["kc"], self.held, want_hessian,
                                grad, self.blocks, self._u_count == 0)
         if len(self.fr_idx):
             e += self._friction_terms(X, grad, want_hessian)
@@ -203,7 +204,7 @@ class ImplicitEuler:
         Hessian is positive definite and Newton converges quadratically; the projected
         one alone converges linearly there (its geometric stiffness drops the
         compressive stresses)."""
-        blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
+        blocks = self.blocks if len(self.contacts) or len(self.fr_idx) else None
         try:
             return self._solve(diag, fixed3, -g, blocks)
         except np.linalg.LinAlgError:
@@ -211,7 +212,7 @@ class ImplicitEuler:
                 raise
         self._psd = True
         self._energy(X, True)                     # the same gradient; the projected Hessian's values
-        blocks = self.blocks if len(self.pairs) or len(self.fr_idx) else None
+        blocks = self.blocks if len(self.contacts) or len(self.fr_idx) else None
         return self._solve(diag, fixed3, -g, blocks)
 
     def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
@@ -226,36 +227,48 @@ class ImplicitEuler:
             return system.apply(rhs)
         return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
 
+    def _first_guess(self, X0, guess, fixed, targets) -> np.ndarray:
+        """Newton's start: the handles' targets, the free vertices at ``guess`` kept
+        strictly above the table (its barrier is infinite at it, and its Hessian
+        past what the factor can take a hair above it)."""
+        p = self.p
+        X = np.where(fixed[:, None], targets, guess)
+        if p["table"]:
+            floor = p["ztable"] + 0.5 * np.clip(X0[:, 2] - p["ztable"], 1e-3 * p["dhat"], p["dhat"])
+            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
+        return X
+
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
-             contacts: tuple[np.ndarray, np.ndarray] | None = None) -> StepResult:
+             contacts: Contacts | None = None) -> StepResult:
         """fixed: (n,) bool vertices held by handles; targets: (n, 3) their positions at the step's end;
-        contacts: (pairs, sides) of self_contact.contact_pairs to keep apart during the solve."""
-        if contacts is None:
-            self.pairs, self.sides = np.zeros((0, 2), np.int64), np.zeros(0)
-        else:
-            self.pairs, self.sides = contacts
+        contacts: self_contact.contact_pairs' pairs to keep apart during the solve."""
+        self.contacts = Contacts.none() if contacts is None else contacts
         p = self.p
         c = p["damping"]
         w = (1.0 + c * h) / (h * h)
         self.held = fixed
         self._setup_friction(X0, fixed, h)
         Xt = X0 + h * V0 / (1.0 + c * h)
-        X = np.where(fixed[:, None], targets, Xt)
-        # Keep the initial guess strictly above the table (the barrier is infinite at it).
-        if p["table"]:
-            floor = p["ztable"] + 0.5 * np.clip(X0[:, 2] - p["ztable"], 1e-3 * p["dhat"], p["dhat"])
-            X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
+        X = self._first_guess(X0, Xt, fixed, targets)
         fixed3 = np.repeat(fixed, 3)
         diag = w * self.mass3
         it = 0
         converged = True
         phi = self.potential(X, Xt, w)
-        if not np.isfinite(phi) and len(self.pairs):
-            # Handles placed a vertex through a tracked face: the finger wins, drop those pairs.
-            # (a pair's barrier is finite exactly where its signed distance is > 0)
-            keep = pair_distances(X, self.mesh.F, self.pairs, self.sides) > 0.0
-            self.pairs, self.sides = self.pairs[keep], self.sides[keep]
-            phi = self.potential(X, Xt, w)
+        if not np.isfinite(phi) and len(self.contacts):
+            # The inertial guess took a pair through each other: start the free vertices back
+            # along the way from where they are (every tracked pair is apart there). If the
+            # handles' targets still put a vertex through a tracked face, the finger wins: drop
+            # those pairs. (a pair's barrier is finite exactly where its signed distance is > 0)
+            for beta in (0.5, 0.25, 0.125, 0.0625, 0.0):
+                X = self._first_guess(X0, X0 + beta * (Xt - X0), fixed, targets)
+                phi = self.potential(X, Xt, w)
+                if np.isfinite(phi):
+                    break
+            if not np.isfinite(phi):
+                c = self.contacts
+                self.contacts = c.subset(pair_distances(X, c.quads, c.kinds, c.sides) > 0.0)
+                phi = self.potential(X, Xt, w)
         exact = bool(p.get("exact_hessian", False))
         tail = float(p.get("exact_tail", 0.0))
         step_max = np.inf                        # the last Newton step's largest vertex move (m)

@@ -16,6 +16,8 @@ from paper_ros.sheet.bending import hinge_stiffnesses, wing_floors
 from paper_ros.sheet.stretching import rest_data_all
 from paper_ros.sheet.topology import Topology, build_topology
 
+DEGENERATE_AREA = 1e-9   # a triangle under this share of the largest one's area is refused
+
 
 @dataclass
 class PhysicalMesh:
@@ -39,7 +41,9 @@ class PhysicalMesh:
         F = np.ascontiguousarray(F, np.int64)
         topo = build_topology(F, len(P))
         G, area = rest_data_all(P, F)
-        if np.any(area <= 0):
+        # Three nearly collinear pattern points (a tear's lip remeshed: areas of 1e-20 m²
+        # were seen) would make a stretching stiffness ∝ 1/area of 1e51 and no factor.
+        if np.any(area <= DEGENERATE_AREA * max(float(np.max(area, initial=0.0)), 1e-300)):
             raise ValueError("degenerate triangle in the pattern mesh")
         mass = np.zeros(len(P))
         np.add.at(mass, F.ravel(), np.repeat(area * grammage / 3.0, 3))

@@ -1,7 +1,7 @@
 """Proximity queries between non-adjacent parts of the sheet (numba):
-vertex–triangle pairs closer than a distance (on a uniform spatial hash), and
-edge–triangle crossings (sorted boxes). self_contact.py turns the first into a
-barrier of the implicit solve; the second is an invariant check and the
+vertex–triangle pairs closer than a distance (on a uniform spatial hash),
+edge–edge pairs closer than a distance and edge–triangle crossings (sorted
+boxes). self_contact.py turns the first two into barriers of the implicit solve; the second is an invariant check and the
 isometric projection's contact guard (``revert_new_crossings``).
 """
 from __future__ import annotations
@@ -113,6 +113,91 @@ def find_contacts(X, X0, F, delta, cell):
         out_b[i, 0], out_b[i, 1], out_b[i, 2] = barys[i]
         out_s[i] = sides[i]
     return out_p, out_b, out_s
+
+
+def vertex_neighbours(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """CSR (start, neighbours) of the vertex graph, each row sorted."""
+    both = np.r_[edges, edges[:, ::-1]]
+    both = both[np.lexsort((both[:, 1], both[:, 0]))]
+    start = np.searchsorted(both[:, 0], np.arange(n + 1))
+    return start.astype(np.int64), np.ascontiguousarray(both[:, 1], np.int64)
+
+
+@njit(cache=True)
+def _joined(start, nbr, x, y):
+    for k in range(start[x], start[x + 1]):
+        if nbr[k] == y:
+            return True
+    return False
+
+
+@njit(cache=True)
+def find_edge_contacts(X, edges, delta, sin_min, start, nbr):
+    """Pairs of edges whose closest points lie inside both segments and closer
+    than delta, not nearly parallel (sine of their angle above sin_min): the
+    crossings a vertex–face test misses, where an edge passes through a face
+    with neither end over it. Edges that share a vertex or whose ends an edge
+    joins (the two sides of one hinge: the bending energy's business, and S_P's
+    slivers put such edges under a millimetre apart) are not paired; (start,
+    nbr) is the vertex graph (vertex_neighbours). Returns (pairs (k, 2) of edge
+    indices, side (k,) the sign of (b−a)×(d−c) · (c−a) now).
+
+    Broad phase as find_crossings: boxes sorted by their lowest x."""
+    m = edges.shape[0]
+    elo = np.empty((m, 3))
+    ehi = np.empty((m, 3))
+    for e in range(m):
+        for k in range(3):
+            u, w = X[edges[e, 0], k], X[edges[e, 1], k]
+            elo[e, k] = min(u, w) - delta
+            ehi[e, k] = max(u, w) + delta
+    order = np.argsort(elo[:, 0])
+    out = []
+    sides = []
+    for i in range(m):
+        e = order[i]
+        ia, ib = edges[e, 0], edges[e, 1]
+        a, b = X[ia], X[ib]
+        for j in range(i + 1, m):
+            f = order[j]
+            if elo[f, 0] > ehi[e, 0]:
+                break
+            if ehi[f, 1] < elo[e, 1] or elo[f, 1] > ehi[e, 1] or ehi[f, 2] < elo[e, 2] or elo[f, 2] > ehi[e, 2]:
+                continue
+            ic, id_ = edges[f, 0], edges[f, 1]
+            if ic == ia or ic == ib or id_ == ia or id_ == ib:
+                continue
+            if _joined(start, nbr, ia, ic) or _joined(start, nbr, ia, id_) or \
+                    _joined(start, nbr, ib, ic) or _joined(start, nbr, ib, id_):
+                continue
+            c, d = X[ic], X[id_]
+            u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+            v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+            r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+            A = u0 * u0 + u1 * u1 + u2 * u2
+            E = v0 * v0 + v1 * v1 + v2 * v2
+            B = u0 * v0 + u1 * v1 + u2 * v2
+            C = u0 * r0 + u1 * r1 + u2 * r2
+            G = v0 * r0 + v1 * r1 + v2 * r2
+            den = A * E - B * B                 # |u × v|²
+            if den <= sin_min * sin_min * A * E:
+                continue                        # nearly parallel: the line distance is ill-posed
+            s = (B * G - C * E) / den           # closest points of the two lines (Ericson 5.1.8)
+            t = (A * G - B * C) / den
+            if s <= 0.0 or s >= 1.0 or t <= 0.0 or t >= 1.0:
+                continue                        # beyond an end: the vertex–face pairs' business
+            w0, w1, w2 = r0 + s * u0 - t * v0, r1 + s * u1 - t * v1, r2 + s * u2 - t * v2
+            if w0 * w0 + w1 * w1 + w2 * w2 >= delta * delta:
+                continue
+            n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+            out.append((e, f))
+            sides.append(1.0 if -(n0 * r0 + n1 * r1 + n2 * r2) >= 0.0 else -1.0)
+    res = np.empty((len(out), 2), np.int64)
+    side = np.empty(len(out))
+    for k in range(len(out)):
+        res[k, 0], res[k, 1] = out[k]
+        side[k] = sides[k]
+    return res, side
 
 
 @njit(cache=True)

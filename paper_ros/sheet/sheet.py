@@ -27,7 +27,7 @@ from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.mesh import build_mesh
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_contact import contact_pairs, pair_distances
+from paper_ros.sheet.self_contact import Contacts, contact_pairs, pair_distances
 
 
 class HandleError(ValueError):
@@ -154,7 +154,10 @@ class Sheet:
                 "ztable": c.table_height, "dhat": c.contact_thickness, "kc": c.contact_stiffness,
                 "friction": c.friction,
                 "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
-                "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail}
+                "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail,
+                # stacked layers touch through many edge pairs: the whole contact Hessian keeps
+                # their Newton quiet (a fold at rest took 10–12 iterations with the blocks, 0–1)
+                **({"rank_one_max": 64} if c.edge_contact else {})}
 
     # ------------------------------------------------------------------ handles
     def set_handles(self, handles: list[HandleState]) -> None:
@@ -572,7 +575,8 @@ class Sheet:
                 # Track every face a vertex could reach this step (twice its last displacement).
                 reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
                 cell = float(np.max(self.mesh.rest_length))
-                contacts = contact_pairs(X, self.mesh.F, min(reach, cell), cell)
+                contacts = contact_pairs(X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
+                                         min(reach, cell), cell)
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
@@ -620,19 +624,17 @@ class Sheet:
     def _contacts_now(self) -> np.ndarray:
         """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
         th = self.cfg.contact_thickness
-        pairs, sides = contact_pairs(self.X, self.mesh.F, th, float(np.max(self.mesh.rest_length)))
-        if not len(pairs):
-            return np.zeros(0, np.int64)
-        d = pair_distances(self.X, self.mesh.F, pairs, sides)
-        touching = pairs[d < th]
-        return np.unique(np.r_[touching[:, 0], self.mesh.F[touching[:, 1]].ravel()])
+        return self._touching(contact_pairs(self.X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None, th,
+                                            float(np.max(self.mesh.rest_length))))
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact
         thickness (reported for the friction sound)."""
-        pairs = self._solver.pairs
-        if not len(pairs):
+        return self._touching(self._solver.contacts)
+
+    def _touching(self, c: Contacts) -> np.ndarray:
+        """Vertices of the pairs in c now closer than the contact thickness."""
+        if not len(c):
             return np.zeros(0, np.int64)
-        d = pair_distances(self.X, self.mesh.F, pairs, self._solver.sides)
-        touching = pairs[d < self.cfg.contact_thickness]
-        return np.unique(np.r_[touching[:, 0], self.mesh.F[touching[:, 1]].ravel()])
+        d = pair_distances(self.X, c.quads, c.kinds, c.sides)
+        return np.unique(c.quads[d < self.cfg.contact_thickness].ravel())

@@ -1,0 +1,106 @@
+"""Edge–edge self-contact: the pairs a vertex–face barrier cannot see (an edge
+through a face with neither end over it), their barrier distance, and a solve
+in which one layer falls onto another crossing it only edge on."""
+from __future__ import annotations
+
+import numpy as np
+
+from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.integrator import ImplicitEuler
+from paper_ros.sheet.material import material
+from paper_ros.sheet.physical_mesh import PhysicalMesh
+from paper_ros.sheet.self_collision import find_crossings, find_edge_contacts, vertex_neighbours
+from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _line_distance_gradient, contact_pairs
+
+
+def test_the_line_distance_and_its_gradient():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        P = rng.normal(size=(4, 3))
+        g = np.empty((4, 3))
+        d = _line_distance_gradient(P[0], P[1], P[2], P[3], 1.0, g)
+        u, v = P[1] - P[0], P[3] - P[2]
+        n = np.cross(u, v)
+        assert d == np.float64(n @ (P[2] - P[0]) / np.linalg.norm(n))
+        num = np.zeros((4, 3))
+        for i in range(4):
+            for k in range(3):
+                Q, R = P.copy(), P.copy()
+                Q[i, k] += 1e-6
+                R[i, k] -= 1e-6
+                num[i, k] = (_line_distance_gradient(Q[0], Q[1], Q[2], Q[3], 1.0, np.empty((4, 3)))
+                             - _line_distance_gradient(R[0], R[1], R[2], R[3], 1.0, np.empty((4, 3)))) / 2e-6
+        assert np.allclose(g, num, atol=1e-7)
+        assert abs(g.sum(axis=0)).max() < 1e-12      # a rigid translation does not change it
+    # parallel lines: no common normal, no force
+    g = np.ones((4, 3))
+    assert _line_distance_gradient(np.zeros(3), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
+                                   np.array([2.0, 1, 0]), 1.0, g) == 1.0 and not g.any()
+
+
+def test_edge_pairs_are_the_close_crossing_ones_only():
+    X = np.array([[0, 0, 0], [1, 0, 0],            # e0 along x
+                  [0.5, -0.5, 1e-3], [0.5, 0.5, 1e-3],   # e1 crosses over it 1 mm up
+                  [0.5, -0.5, 5e-2], [0.5, 0.5, 5e-2],   # e2 crosses 5 cm up: too far
+                  [2.0, -0.5, 1e-3], [2.0, 0.5, 1e-3],   # e3 would cross beyond e0's end
+                  [0.6, 1e-3, 0], [0.9, 1e-3, 0]], float)   # e4 parallel to e0, 1 mm beside
+    E = np.array([[0, 1], [2, 3], [4, 5], [6, 7], [8, 9], [4, 6]], np.int64)   # e5 shares ends with e2, e3
+    pairs, side = find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)))
+    assert [tuple(sorted(p)) for p in pairs] == [(0, 1)]
+    # the side is that of the start: e1 above e0 along (b−a)×(d−c)
+    e, f = pairs[0]
+    a, b, c, d = X[E[e, 0]], X[E[e, 1]], X[E[f, 0]], X[E[f, 1]]
+    assert side[0] * (np.cross(b - a, d - c) @ (c - a)) > 0
+    # the two sides of a hinge (an edge joins their ends) are not paired
+    E2 = np.r_[E, [[0, 2]]]
+    assert len(find_edge_contacts(X, E2, 2e-3, 0.1, *vertex_neighbours(E2, len(X)))[0]) == 0
+
+
+def _two_layers() -> PhysicalMesh:
+    """A 4 cm square (four triangles round its centre) and, apart in the pattern, a
+    long thin strip; the strip will lie diagonally over the square."""
+    sq = np.array([[0, 0], [0.04, 0], [0.04, 0.04], [0, 0.04], [0.02, 0.02]])
+    st = np.array([[0.1, 0], [0.2, 0], [0.2, 0.004], [0.1, 0.004]])
+    F = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4], [5, 6, 7], [5, 7, 8]])
+    paper = material("printer")
+    return PhysicalMesh.build(np.r_[sq, st], F, paper.grammage, paper.bending_stiffness)
+
+
+def test_a_strip_falling_across_a_held_sheet_edge_on_rests_on_it():
+    """The strip's vertices lie outside the square's outline and the square's under
+    none of the strip's faces: only edges pair. Without them it falls through."""
+    mesh = _two_layers()
+    cfg = SheetConfig(table=False, self_collision=True)
+    from paper_ros.sheet.sheet import Sheet
+    prm = Sheet.rectangle(0.05, 0.05, cfg)._solver_params()
+    X = np.zeros((9, 3))
+    X[:5, :2] = mesh.P[:5]
+    # the strip across the square at x = 11–15 mm, 2 mm above it, its ends 3 cm beyond
+    X[5:, :2] = [[0.015, -0.03], [0.015, 0.07], [0.011, 0.07], [0.011, -0.03]]
+    X[5:, 2] = 0.002
+    assert np.allclose(np.linalg.norm(X[mesh.edges[:, 1]] - X[mesh.edges[:, 0]], axis=1), mesh.rest_length)
+    fixed = np.zeros(9, np.bool_)
+    fixed[:5] = True
+    V = np.zeros((9, 3))
+
+    def fall(with_edges: bool, frames: int = 60):
+        solver = ImplicitEuler(mesh, prm)
+        Y, W = X.copy(), V.copy()
+        crossed = 0
+        for _ in range(frames):
+            c = contact_pairs(Y, mesh.F, mesh.edges, 0.004, 0.05)
+            if not with_edges:
+                c = c.subset(c.kinds == VERTEX_FACE)
+            r = solver.step(Y, W, fixed, X, 1 / 60, c)
+            assert r.ok, r.reason
+            Y, W = r.X, r.V
+            crossed += len(find_crossings(Y, mesh.F, mesh.edges))
+        return Y, c, crossed
+
+    down, c, crossed = fall(True)
+    assert np.any(c.kinds == EDGE_EDGE) and not np.any(c.kinds == VERTEX_FACE)
+    assert crossed == 0
+    assert down[5:, 2].min() > 0.0 and down[5:, 2].max() < 0.001      # it came down, and rests on it
+    assert np.abs(down[5:, 2] - down[5, 2]).max() < 1e-4
+    through, _, _ = fall(False)
+    assert through[5:, 2].max() < -0.01                                # without the edge pairs: through
