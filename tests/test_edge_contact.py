@@ -4,38 +4,67 @@ in which one layer falls onto another crossing it only edge on."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.physical_mesh import PhysicalMesh
 from paper_ros.sheet.self_collision import find_crossings, find_edge_contacts, vertex_neighbours
-from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _line_distance_gradient, contact_pairs
+from paper_ros.sheet.self_collision import _segment_parameters
+from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _edge_distance_gradient, contact_pairs
 
 
-def test_the_line_distance_and_its_gradient():
+def _fd(P, side):
+    num = np.zeros((4, 3))
+    for i in range(4):
+        for k in range(3):
+            Q, R = P.copy(), P.copy()
+            Q[i, k] += 1e-7
+            R[i, k] -= 1e-7
+            num[i, k] = (_edge_distance_gradient(Q[0], Q[1], Q[2], Q[3], side, np.empty((4, 3)))
+                         - _edge_distance_gradient(R[0], R[1], R[2], R[3], side, np.empty((4, 3)))) / 2e-7
+    return num
+
+
+def test_the_segment_distance_and_its_gradient():
     rng = np.random.default_rng(3)
-    for _ in range(20):
+    regimes = set()
+    for _ in range(200):
         P = rng.normal(size=(4, 3))
         g = np.empty((4, 3))
-        d = _line_distance_gradient(P[0], P[1], P[2], P[3], 1.0, g)
-        u, v = P[1] - P[0], P[3] - P[2]
-        n = np.cross(u, v)
-        assert d == np.float64(n @ (P[2] - P[0]) / np.linalg.norm(n))
-        num = np.zeros((4, 3))
-        for i in range(4):
-            for k in range(3):
-                Q, R = P.copy(), P.copy()
-                Q[i, k] += 1e-6
-                R[i, k] -= 1e-6
-                num[i, k] = (_line_distance_gradient(Q[0], Q[1], Q[2], Q[3], 1.0, np.empty((4, 3)))
-                             - _line_distance_gradient(R[0], R[1], R[2], R[3], 1.0, np.empty((4, 3)))) / 2e-6
-        assert np.allclose(g, num, atol=1e-7)
+        side = float(np.sign(np.cross(P[1] - P[0], P[3] - P[2]) @ (P[2] - P[0])))
+        d = _edge_distance_gradient(P[0], P[1], P[2], P[3], side, g)
+        # the distance is that of the segments (dense sampling bounds it from above)
+        t = np.linspace(0, 1, 401)[:, None]
+        A, B = P[0] + t * (P[1] - P[0]), P[2] + t * (P[3] - P[2])
+        sampled = np.min(np.linalg.norm(A[:, None] - B[None], axis=2))
+        assert 0 < d <= sampled + 1e-12 and sampled - d < 1e-2
+        s_, t_ = _segment_parameters(P[0], P[1], P[2], P[3])
+        regimes.add((0 < s_ < 1) + (0 < t_ < 1))
+        assert np.allclose(g, _fd(P, side), atol=1e-5)
         assert abs(g.sum(axis=0)).max() < 1e-12      # a rigid translation does not change it
-    # parallel lines: no common normal, no force
-    g = np.ones((4, 3))
-    assert _line_distance_gradient(np.zeros(3), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
-                                   np.array([2.0, 1, 0]), 1.0, g) == 1.0 and not g.any()
+        # inside both: the signed line distance; the other side is negative
+        if 0 < s_ < 1 and 0 < t_ < 1:
+            n = np.cross(P[1] - P[0], P[3] - P[2])
+            assert d == pytest.approx(side * n @ (P[2] - P[0]) / np.linalg.norm(n), rel=1e-9)
+            assert _edge_distance_gradient(P[0], P[1], P[2], P[3], -side, g) == pytest.approx(-d)
+    assert regimes == {0, 1, 2}                        # point–point, point–segment and segment–segment met
+
+
+def test_edges_sliding_past_each_others_end_are_not_held():
+    """Tracked across each other, then one slid beyond the other's end and lowered
+    below its plane: the lines meet there, the segments do not. The segment
+    distance stays positive (a line distance would be −1 mm: an infinite barrier)."""
+    a, b = np.array([0.0, 0, 0]), np.array([1.0, 0, 0])
+    c, d = np.array([0.5, -0.5, 1e-3]), np.array([0.5, 0.5, 1e-3])
+    side = float(np.sign(np.cross(b - a, d - c) @ (c - a)))
+    g = np.empty((4, 3))
+    assert _edge_distance_gradient(a, b, c, d, side, g) == pytest.approx(1e-3)
+    shift = np.array([1.0, 0.0, -2e-3])                # to x = 1.5, 1 mm under e0's plane
+    assert _edge_distance_gradient(a, b, c + shift, d + shift, side, g) == pytest.approx(np.hypot(0.5, 1e-3))
+    # ... but lowered where they cross, it is through: negative
+    assert _edge_distance_gradient(a, b, c - [0, 0, 2e-3], d - [0, 0, 2e-3], side, g) == pytest.approx(-1e-3)
 
 
 def test_edge_pairs_are_the_close_crossing_ones_only():
@@ -45,7 +74,8 @@ def test_edge_pairs_are_the_close_crossing_ones_only():
                   [2.0, -0.5, 1e-3], [2.0, 0.5, 1e-3],   # e3 would cross beyond e0's end
                   [0.6, 1e-3, 0], [0.9, 1e-3, 0]], float)   # e4 parallel to e0, 1 mm beside
     E = np.array([[0, 1], [2, 3], [4, 5], [6, 7], [8, 9], [4, 6]], np.int64)   # e5 shares ends with e2, e3
-    pairs, side = find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)))
+    far = np.c_[np.arange(len(X)) * 1.0, np.zeros((len(X), 2))]          # far apart in the pattern
+    pairs, side = find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)), far, 1e-3)
     assert [tuple(sorted(p)) for p in pairs] == [(0, 1)]
     # the side is that of the start: e1 above e0 along (b−a)×(d−c)
     e, f = pairs[0]
@@ -53,7 +83,10 @@ def test_edge_pairs_are_the_close_crossing_ones_only():
     assert side[0] * (np.cross(b - a, d - c) @ (c - a)) > 0
     # the two sides of a hinge (an edge joins their ends) are not paired
     E2 = np.r_[E, [[0, 2]]]
-    assert len(find_edge_contacts(X, E2, 2e-3, 0.1, *vertex_neighbours(E2, len(X)))[0]) == 0
+    assert len(find_edge_contacts(X, E2, 2e-3, 0.1, *vertex_neighbours(E2, len(X)), far, 1e-3)[0]) == 0
+    # ... nor two edges side by side in the pattern (a tear's lips)
+    near = np.c_[X[:, :2], np.zeros(len(X))]
+    assert len(find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)), near, 1e-3)[0]) == 0
 
 
 def _two_layers() -> PhysicalMesh:
@@ -88,7 +121,7 @@ def test_a_strip_falling_across_a_held_sheet_edge_on_rests_on_it():
         Y, W = X.copy(), V.copy()
         crossed = 0
         for _ in range(frames):
-            c = contact_pairs(Y, mesh.F, mesh.edges, 0.004, 0.05)
+            c = contact_pairs(Y, mesh.F, mesh.edges, 0.004, 0.05, mesh.P)
             if not with_edges:
                 c = c.subset(c.kinds == VERTEX_FACE)
             r = solver.step(Y, W, fixed, X, 1 / 60, c)

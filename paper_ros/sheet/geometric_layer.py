@@ -162,12 +162,14 @@ class GeometricLayer:
         return rep
 
     def _guarded(self, rep: GeometryReport, stage: str, edit):
-        """Run one S_G edit; on a torn sheet, undo it if it leaves an edge across a
-        tear's lip or regions that no longer tile the pattern (a band, fan or
-        grown end that passes by a tip can do both). Returns edit's result, or
-        None when undone."""
+        """Run one S_G edit; on a torn sheet or a non-convex outline (a torn-off
+        piece's), undo it if it leaves an edge across a tear's lip or regions
+        that no longer tile the pattern (a band, fan or grown end that passes by
+        a tip or an inward corner can do both: crumple_tear's pieces once
+        covered 0.4 % more than their area). Returns edit's result, or None
+        when undone."""
         sg = self.sg
-        if not len(sg.slits):
+        if not len(sg.slits) and _convex(sg.loop.poly):
             return edit()
         import copy
 
@@ -284,3 +286,10 @@ class GeometricLayer:
         if (~flat).any():
             rid[~flat] = nf + L.face_region[L.face[~flat]]
         return rid, kind
+
+
+def _convex(poly: np.ndarray) -> bool:
+    """Is the ccw outline convex (no inward corner)?"""
+    e = np.roll(poly, -1, axis=0) - poly
+    turn = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
+    return bool(np.all(turn >= -1e-12 * float(np.max(np.abs(poly), initial=1.0)) ** 2))

@@ -26,6 +26,9 @@ from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
 from paper_ros.sheet.structure import Structure, _ccw, edge_key, face_index, face_marks
 
 
+SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
+
+
 @dataclass
 class PhysicalLayout:
     P: np.ndarray           # (V, 2) pattern positions, S_G vertices first
@@ -64,6 +67,46 @@ def _clear_of(lat, keep, V, segs, r):
                 keep[i] = False
                 break
     return keep
+
+
+@numba.njit(cache=True)
+def _split_at_points_on(P, seg, tol):
+    """The segments, each split at the points of P lying on it (within tol of it,
+    strictly between its ends), in order along it. Triangle without Steiner
+    points (YY) cannot split a segment itself: it makes zero-area triangles
+    instead (two S_G edges overlapping on a line, seen on a torn part)."""
+    out = []
+    for k in range(seg.shape[0]):
+        a, b = seg[k, 0], seg[k, 1]
+        ax, ay = P[a, 0], P[a, 1]
+        dx, dy = P[b, 0] - ax, P[b, 1] - ay
+        l2 = dx * dx + dy * dy
+        ts = []
+        vs = []
+        for v in range(P.shape[0]):
+            if v == a or v == b:
+                continue
+            px, py = P[v, 0] - ax, P[v, 1] - ay
+            t = (px * dx + py * dy) / l2
+            if t <= 0.0 or t >= 1.0:
+                continue
+            ex, ey = px - t * dx, py - t * dy
+            if ex * ex + ey * ey < tol * tol:
+                ts.append(t)
+                vs.append(v)
+        if not ts:
+            out.append((a, b))
+            continue
+        order = np.argsort(np.array(ts))
+        prev = a
+        for i in order:
+            out.append((prev, vs[i]))
+            prev = vs[i]
+        out.append((prev, b))
+    res = np.empty((len(out), 2), np.int64)
+    for i in range(len(out)):
+        res[i, 0], res[i, 1] = out[i]
+    return res
 
 
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
@@ -116,6 +159,8 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         pts.append(lat[keep])
     P = np.vstack(pts)
     seg = np.unique(np.sort(np.array(segs, np.int64), axis=1), axis=0)
+    seg = _split_at_points_on(np.ascontiguousarray(P, float), seg, SPLIT_TOL * sg.loop.perimeter)
+    seg = np.unique(np.sort(seg, axis=1), axis=0)
     data = {"vertices": P, "segments": seg}
     opts = "pYYQ"
     if len(seeds):

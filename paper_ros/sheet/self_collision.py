@@ -132,14 +132,40 @@ def _joined(start, nbr, x, y):
 
 
 @njit(cache=True)
-def find_edge_contacts(X, edges, delta, sin_min, start, nbr):
-    """Pairs of edges whose closest points lie inside both segments and closer
-    than delta, not nearly parallel (sine of their angle above sin_min): the
-    crossings a vertex–face test misses, where an edge passes through a face
-    with neither end over it. Edges that share a vertex or whose ends an edge
-    joins (the two sides of one hinge: the bending energy's business, and S_P's
-    slivers put such edges under a millimetre apart) are not paired; (start,
-    nbr) is the vertex graph (vertex_neighbours). Returns (pairs (k, 2) of edge
+def _segment_parameters(a, b, c, d):
+    """(s, t) of the closest points a + s(b − a), c + t(d − c) of two segments
+    (Ericson 2005, 5.1.9; segments of nonzero length)."""
+    u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+    r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+    A = u0 * u0 + u1 * u1 + u2 * u2
+    E = v0 * v0 + v1 * v1 + v2 * v2
+    G = v0 * r0 + v1 * r1 + v2 * r2
+    C = u0 * r0 + u1 * r1 + u2 * r2
+    B = u0 * v0 + u1 * v1 + u2 * v2
+    den = A * E - B * B
+    s = min(max((B * G - C * E) / den, 0.0), 1.0) if den > 0.0 else 0.0
+    t = (B * s + G) / E
+    if t < 0.0:
+        t = 0.0
+        s = min(max(-C / A, 0.0), 1.0)
+    elif t > 1.0:
+        t = 1.0
+        s = min(max((B - C) / A, 0.0), 1.0)
+    return s, t
+
+
+@njit(cache=True)
+def find_edge_contacts(X, edges, delta, sin_min, start, nbr, P3, pattern_min):
+    """Pairs of edges closer than delta (segment distance), not nearly parallel
+    (sine of their angle above sin_min): they hold the crossings a vertex–face
+    test misses, where an edge passes through a face with neither end over it.
+    Edges that share a vertex or whose ends an edge joins (the two sides of one
+    hinge: the bending energy's business, and S_P's slivers put such edges under
+    a millimetre apart) are not paired; (start, nbr) is the vertex graph
+    (vertex_neighbours). Nor are edges closer than pattern_min in the pattern
+    (P3: pattern positions, z = 0): a tear's two lips, a tear gap apart, butt
+    in the sheet's plane and would push each other apart at the tip. Returns (pairs (k, 2) of edge
     indices, side (k,) the sign of (b−a)×(d−c) · (c−a) now).
 
     Broad phase as find_crossings: boxes sorted by their lowest x."""
@@ -173,23 +199,22 @@ def find_edge_contacts(X, edges, delta, sin_min, start, nbr):
             c, d = X[ic], X[id_]
             u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
             v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
-            r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
             A = u0 * u0 + u1 * u1 + u2 * u2
             E = v0 * v0 + v1 * v1 + v2 * v2
-            B = u0 * v0 + u1 * v1 + u2 * v2
-            C = u0 * r0 + u1 * r1 + u2 * r2
-            G = v0 * r0 + v1 * r1 + v2 * r2
-            den = A * E - B * B                 # |u × v|²
-            if den <= sin_min * sin_min * A * E:
-                continue                        # nearly parallel: the line distance is ill-posed
-            s = (B * G - C * E) / den           # closest points of the two lines (Ericson 5.1.8)
-            t = (A * G - B * C) / den
-            if s <= 0.0 or s >= 1.0 or t <= 0.0 or t >= 1.0:
-                continue                        # beyond an end: the vertex–face pairs' business
-            w0, w1, w2 = r0 + s * u0 - t * v0, r1 + s * u1 - t * v1, r2 + s * u2 - t * v2
+            n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+            if n0 * n0 + n1 * n1 + n2 * n2 <= sin_min * sin_min * A * E:
+                continue                        # nearly parallel: no crossing side to keep
+            s, t = _segment_parameters(a, b, c, d)
+            w0, w1, w2 = a[0] + s * u0 - c[0] - t * v0, a[1] + s * u1 - c[1] - t * v1, a[2] + s * u2 - c[2] - t * v2
             if w0 * w0 + w1 * w1 + w2 * w2 >= delta * delta:
                 continue
-            n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+            pa, pb, pc, pd = P3[ia], P3[ib], P3[ic], P3[id_]
+            ps, pt = _segment_parameters(pa, pb, pc, pd)
+            q0 = pa[0] + ps * (pb[0] - pa[0]) - pc[0] - pt * (pd[0] - pc[0])
+            q1 = pa[1] + ps * (pb[1] - pa[1]) - pc[1] - pt * (pd[1] - pc[1])
+            if q0 * q0 + q1 * q1 < pattern_min * pattern_min:
+                continue
+            r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
             out.append((e, f))
             sides.append(1.0 if -(n0 * r0 + n1 * r1 + n2 * r2) >= 0.0 else -1.0)
     res = np.empty((len(out), 2), np.int64)

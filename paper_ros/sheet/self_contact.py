@@ -3,12 +3,13 @@
 At the start of a step every vertex whose projection falls inside a
 non-adjacent triangle, within ``radius`` of its plane, is paired with it, and
 every two edges neither sharing a vertex nor joined by one (the sides of a
-hinge) whose closest points lie inside both and within ``radius`` (an edge passing through a face with neither end over it,
-which no vertex–face pair sees). Each pair is a stencil of four vertices: a
-vertex–face pair (a, b, c, p) with the signed plane distance
+hinge) within ``radius`` (an edge passing through a face with neither end
+over it, which no vertex–face pair sees). Each pair is a stencil of four
+vertices: a vertex–face pair (a, b, c, p) with the signed plane distance
 d = s · N·(p − a)/|N|, N = (b−a)×(c−a); an edge–edge pair (a, b, c, d) with
-the signed line distance d = s · N·(c − a)/|N|, N = (b−a)×(d−c); s the side
-at the step start. d enters the incremental potential through the same log
+the segments' distance, signed s · N·(c − a)/|N|, N = (b−a)×(d−c), where
+both closest points are inside (``_edge_distance_gradient``); s the side at
+the step start. d enters the incremental potential through the same log
 barrier as the table (assembly.table_barrier), so the line search can never
 take the pair through each other. Gradient exact; Hessian
 Gauss–Newton b''(d) ∇d ∇dᵀ: rank one per pair, coupling the vertex with
@@ -31,12 +32,12 @@ import numpy as np
 from numba import njit
 
 from paper_ros.sheet.assembly import table_barrier
-from paper_ros.sheet.self_collision import find_contacts, find_edge_contacts, vertex_neighbours
+from paper_ros.sheet.self_collision import _segment_parameters, find_contacts, find_edge_contacts, vertex_neighbours
 
 VERTEX_FACE, EDGE_EDGE = 0, 1
 EDGE_SIN_MIN = 0.1       # edges closer to parallel than ~6° are left to the vertex–face pairs
-EDGE_SIN_OFF = 1e-6      # ... and a pair turned parallel during the step lets go (letting go
-                         # at 0.05 cost cylinder_second_bend 12.6 → 20.1 Newton iterations a frame)
+EDGE_PATTERN_MIN = 2.0   # edges closer in the pattern than this many reaches are not paired (a tear's lips)
+EDGE_SIN_OFF = 1e-6      # a pair turned parallel has no crossing side: its distance is unsigned
 
 
 class Contacts(NamedTuple):
@@ -58,8 +59,10 @@ class Contacts(NamedTuple):
         return len(self.quads)
 
 
-def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radius: float, cell: float) -> Contacts:
-    """The vertex–face pairs, then the edge–edge pairs (none without ``edges``), tracked for this step."""
+def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radius: float, cell: float,
+                  P: np.ndarray | None = None) -> Contacts:
+    """The vertex–face pairs, then the edge–edge pairs (none without ``edges``; P the
+    pattern positions, with them), tracked for this step."""
     pairs, bary, side = find_contacts(X0, X0, F, radius, cell)
     inside = np.all(bary > 1e-6, axis=1)
     # Not already (nearly) in the face's plane: the barrier is infinite there.
@@ -74,7 +77,10 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
         return Contacts(np.ascontiguousarray(vf, np.int64).reshape(-1, 4), np.ascontiguousarray(side, float),
                         np.zeros(len(vf), np.int64))
     edges = np.ascontiguousarray(edges, np.int64)
-    ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, *vertex_neighbours(edges, len(X0)))
+    P3 = np.zeros((len(X0), 3))
+    P3[:, :2] = P
+    ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, *vertex_neighbours(edges, len(X0)), P3,
+                                EDGE_PATTERN_MIN * radius)
     ee = np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4)
     quads = np.ascontiguousarray(np.r_[vf.reshape(-1, 4), ee])
     kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)
@@ -111,37 +117,43 @@ def _plane_distance_gradient(p, a, b, c, s, g):
 
 
 @njit(cache=True)
-def _line_distance_gradient(a, b, c, d, s, g):
-    """Signed distance of lines ab and cd along N = u × v (u = b − a, v = d − c,
-    w = c − a): s·N·w/|N|, and its gradient in (a, b, c, d) into g (4, 3).
-    ∂(N·w)/∂u = v × w, ∂/∂v = w × u, ∂/∂w = N; ∂|N|/∂u = v × N̂, ∂|N|/∂v = N̂ × u.
-    Lines turned parallel during the step (sine under EDGE_SIN_OFF) have no common
-    normal: they give a far distance and no force."""
-    u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
-    w0, w1, w2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
-    N0, N1, N2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
-    n2 = N0 * N0 + N1 * N1 + N2 * N2
-    if n2 <= EDGE_SIN_OFF * EDGE_SIN_OFF * (u0 * u0 + u1 * u1 + u2 * u2) * (v0 * v0 + v1 * v1 + v2 * v2):
+def _edge_distance_gradient(a, b, c, d, side, g):
+    """Distance of segments ab and cd, and its gradient in (a, b, c, d) into g (4, 3).
+
+    |w|, w = P − Q between the closest points P = a + s(b − a), Q = c + t(d − c);
+    its gradient by the envelope theorem (s, t minimise |w| over [0, 1]², a box
+    that does not move): ∂a = (1 − s)ŵ, ∂b = sŵ, ∂c = −(1 − t)ŵ, ∂d = −tŵ. Where
+    both closest points are inside (the only place edges can pass through each
+    other) it is signed: side · (b − a)×(d − c) · (Q − P) / |…|, the pair's
+    side at the step start making it positive, so a crossing is an infinite
+    barrier as for the vertex–face pairs. Past an end it is the unsigned
+    point–segment or point–point distance: edges that slide past each other's
+    ends are not held by lines that meet beyond them."""
+    s, t = _segment_parameters(a, b, c, d)
+    w0 = a[0] + s * (b[0] - a[0]) - c[0] - t * (d[0] - c[0])
+    w1 = a[1] + s * (b[1] - a[1]) - c[1] - t * (d[1] - c[1])
+    w2 = a[2] + s * (b[2] - a[2]) - c[2] - t * (d[2] - c[2])
+    dist = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    sign = 1.0
+    if 0.0 < s < 1.0 and 0.0 < t < 1.0:
+        u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+        v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+        N0, N1, N2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        n2 = N0 * N0 + N1 * N1 + N2 * N2
+        if n2 > EDGE_SIN_OFF * EDGE_SIN_OFF * (u0 * u0 + u1 * u1 + u2 * u2) * (v0 * v0 + v1 * v1 + v2 * v2) \
+                and side * (N0 * w0 + N1 * w1 + N2 * w2) > 0.0:     # Q − P = −w against N·side: crossed
+            sign = -1.0
+    if dist <= 0.0:
         for i in range(4):
             for k in range(3):
                 g[i, k] = 0.0
-        return 1.0
-    nN = np.sqrt(n2)
-    D = N0 * w0 + N1 * w1 + N2 * w2
-    h0, h1, h2 = N0 / nN, N1 / nN, N2 / nN
-    du0, du1, du2 = v1 * w2 - v2 * w1, v2 * w0 - v0 * w2, v0 * w1 - v1 * w0           # v × w
-    dv0, dv1, dv2 = w1 * u2 - w2 * u1, w2 * u0 - w0 * u2, w0 * u1 - w1 * u0           # w × u
-    nu0, nu1, nu2 = v1 * h2 - v2 * h1, v2 * h0 - v0 * h2, v0 * h1 - v1 * h0           # v × N̂
-    nv0, nv1, nv2 = h1 * u2 - h2 * u1, h2 * u0 - h0 * u2, h0 * u1 - h1 * u0           # N̂ × u
-    gu0, gu1, gu2 = s * (du0 / nN - D * nu0 / n2), s * (du1 / nN - D * nu1 / n2), s * (du2 / nN - D * nu2 / n2)
-    gv0, gv1, gv2 = s * (dv0 / nN - D * nv0 / n2), s * (dv1 / nN - D * nv1 / n2), s * (dv2 / nN - D * nv2 / n2)
-    gw0, gw1, gw2 = s * h0, s * h1, s * h2
-    g[0, 0], g[0, 1], g[0, 2] = -gu0 - gw0, -gu1 - gw1, -gu2 - gw2
-    g[1, 0], g[1, 1], g[1, 2] = gu0, gu1, gu2
-    g[2, 0], g[2, 1], g[2, 2] = gw0 - gv0, gw1 - gv1, gw2 - gv2
-    g[3, 0], g[3, 1], g[3, 2] = gv0, gv1, gv2
-    return s * D / nN
+        return 0.0
+    h0, h1, h2 = sign * w0 / dist, sign * w1 / dist, sign * w2 / dist
+    g[0, 0], g[0, 1], g[0, 2] = (1.0 - s) * h0, (1.0 - s) * h1, (1.0 - s) * h2
+    g[1, 0], g[1, 1], g[1, 2] = s * h0, s * h1, s * h2
+    g[2, 0], g[2, 1], g[2, 2] = -(1.0 - t) * h0, -(1.0 - t) * h1, -(1.0 - t) * h2
+    g[3, 0], g[3, 1], g[3, 2] = -t * h0, -t * h1, -t * h2
+    return sign * dist
 
 
 @njit(cache=True)
@@ -149,7 +161,7 @@ def _distance_gradient(X, q, kind, s, g):
     """The stencil's signed distance, its gradient in q's vertices into g (4, 3)."""
     if kind == 0:
         return _plane_distance_gradient(X[q[3]], X[q[0]], X[q[1]], X[q[2]], s, g)
-    return _line_distance_gradient(X[q[0]], X[q[1]], X[q[2]], X[q[3]], s, g)
+    return _edge_distance_gradient(X[q[0]], X[q[1]], X[q[2]], X[q[3]], s, g)
 
 
 @njit(cache=True)

@@ -409,6 +409,9 @@ class Sheet:
             try:
                 remap = retear(layer.sg, outline, steps, self._x_at, self.cfg.tear_gap, keep,
                                snap=0.15 / self.cfg.rho_bound, cones=cones, bent=bent)
+                if not layer.sg.tiles():        # regions overlapping past a lip (crumple_tear, a piece)
+                    covered, area = layer.sg.coverage()
+                    raise ValueError(f"torn S_G covers {covered:.6g} m² of {area:.6g} m²")
                 if remap is not None:
                     layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
                 layout = layer.rebuild()
@@ -576,7 +579,7 @@ class Sheet:
                 reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
                 cell = float(np.max(self.mesh.rest_length))
                 contacts = contact_pairs(X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
-                                         min(reach, cell), cell)
+                                         min(reach, cell), cell, self.mesh.P)
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
@@ -624,8 +627,8 @@ class Sheet:
     def _contacts_now(self) -> np.ndarray:
         """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
         th = self.cfg.contact_thickness
-        return self._touching(contact_pairs(self.X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None, th,
-                                            float(np.max(self.mesh.rest_length))))
+        return self._touching(contact_pairs(self.X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
+                                            th, float(np.max(self.mesh.rest_length)), self.mesh.P))
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact
