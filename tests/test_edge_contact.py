@@ -10,7 +10,7 @@ from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_collision import find_crossings, find_edge_contacts, vertex_neighbours
+from paper_ros.sheet.self_collision import find_crossings, find_edge_contacts
 from paper_ros.sheet.self_collision import _segment_parameters
 from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _edge_distance_gradient, contact_pairs
 
@@ -75,18 +75,18 @@ def test_edge_pairs_are_the_close_crossing_ones_only():
                   [0.6, 1e-3, 0], [0.9, 1e-3, 0]], float)   # e4 parallel to e0, 1 mm beside
     E = np.array([[0, 1], [2, 3], [4, 5], [6, 7], [8, 9], [4, 6]], np.int64)   # e5 shares ends with e2, e3
     far = np.c_[np.arange(len(X)) * 1.0, np.zeros((len(X), 2))]          # far apart in the pattern
-    pairs, side = find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)), far, 1e-3)
+    pairs, side = find_edge_contacts(X, E, 2e-3, 0.1, far, 1e-3)
     assert [tuple(sorted(p)) for p in pairs] == [(0, 1)]
     # the side is that of the start: e1 above e0 along (b−a)×(d−c)
     e, f = pairs[0]
     a, b, c, d = X[E[e, 0]], X[E[e, 1]], X[E[f, 0]], X[E[f, 1]]
     assert side[0] * (np.cross(b - a, d - c) @ (c - a)) > 0
-    # the two sides of a hinge (an edge joins their ends) are not paired
-    E2 = np.r_[E, [[0, 2]]]
-    assert len(find_edge_contacts(X, E2, 2e-3, 0.1, *vertex_neighbours(E2, len(X)), far, 1e-3)[0]) == 0
-    # ... nor two edges side by side in the pattern (a tear's lips)
+    # two edges side by side in the pattern (a hinge's sliver sides, a tear's lips) are not paired
     near = np.c_[X[:, :2], np.zeros(len(X))]
-    assert len(find_edge_contacts(X, E, 2e-3, 0.1, *vertex_neighbours(E, len(X)), near, 1e-3)[0]) == 0
+    assert len(find_edge_contacts(X, E, 2e-3, 0.1, near, 1e-3)[0]) == 0
+    # ... but across one hinge, centimetres apart in the pattern, folded onto each other: paired
+    E2 = np.r_[E, [[0, 2]]]
+    assert [tuple(sorted(p)) for p in find_edge_contacts(X, E2, 2e-3, 0.1, far, 1e-3)[0]] == [(0, 1)]
 
 
 def _two_layers() -> PhysicalMesh:
@@ -121,7 +121,7 @@ def test_a_strip_falling_across_a_held_sheet_edge_on_rests_on_it():
         Y, W = X.copy(), V.copy()
         crossed = 0
         for _ in range(frames):
-            c = contact_pairs(Y, mesh.F, mesh.edges, 0.004, 0.05, mesh.P)
+            c = contact_pairs(Y, mesh.F, mesh.edges, 0.004, 0.05, mesh.P, 0.002)
             if not with_edges:
                 c = c.subset(c.kinds == VERTEX_FACE)
             r = solver.step(Y, W, fixed, X, 1 / 60, c)

@@ -115,22 +115,6 @@ def find_contacts(X, X0, F, delta, cell):
     return out_p, out_b, out_s
 
 
-def vertex_neighbours(edges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """CSR (start, neighbours) of the vertex graph, each row sorted."""
-    both = np.r_[edges, edges[:, ::-1]]
-    both = both[np.lexsort((both[:, 1], both[:, 0]))]
-    start = np.searchsorted(both[:, 0], np.arange(n + 1))
-    return start.astype(np.int64), np.ascontiguousarray(both[:, 1], np.int64)
-
-
-@njit(cache=True)
-def _joined(start, nbr, x, y):
-    for k in range(start[x], start[x + 1]):
-        if nbr[k] == y:
-            return True
-    return False
-
-
 @njit(cache=True)
 def _segment_parameters(a, b, c, d):
     """(s, t) of the closest points a + s(b − a), c + t(d − c) of two segments
@@ -156,16 +140,17 @@ def _segment_parameters(a, b, c, d):
 
 
 @njit(cache=True)
-def find_edge_contacts(X, edges, delta, sin_min, start, nbr, P3, pattern_min):
+def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
     """Pairs of edges closer than delta (segment distance), not nearly parallel
     (sine of their angle above sin_min): they hold the crossings a vertex–face
     test misses, where an edge passes through a face with neither end over it.
-    Edges that share a vertex or whose ends an edge joins (the two sides of one
-    hinge: the bending energy's business, and S_P's slivers put such edges under
-    a millimetre apart) are not paired; (start, nbr) is the vertex graph
-    (vertex_neighbours). Nor are edges closer than pattern_min in the pattern
-    (P3: pattern positions, z = 0): a tear's two lips, a tear gap apart, butt
-    in the sheet's plane and would push each other apart at the tip. Returns (pairs (k, 2) of edge
+    Edges that share a vertex are not paired, nor edges closer than pattern_min
+    in the pattern (P3: pattern positions, z = 0): they touch on the flat sheet
+    already (S_P's slivers put the two sides of a hinge 0.7 mm apart; a tear's
+    lips, a tear gap apart, butt in the sheet's plane and would push each other
+    apart at the tip). Edges a few millimetres apart in the pattern are paired
+    even across one hinge: a crease folded flat and on would take them through
+    each other. Returns (pairs (k, 2) of edge
     indices, side (k,) the sign of (b−a)×(d−c) · (c−a) now).
 
     Broad phase as find_crossings: boxes sorted by their lowest x."""
@@ -192,9 +177,6 @@ def find_edge_contacts(X, edges, delta, sin_min, start, nbr, P3, pattern_min):
                 continue
             ic, id_ = edges[f, 0], edges[f, 1]
             if ic == ia or ic == ib or id_ == ia or id_ == ib:
-                continue
-            if _joined(start, nbr, ia, ic) or _joined(start, nbr, ia, id_) or \
-                    _joined(start, nbr, ib, ic) or _joined(start, nbr, ib, id_):
                 continue
             c, d = X[ic], X[id_]
             u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]

@@ -2,8 +2,8 @@
 
 At the start of a step every vertex whose projection falls inside a
 non-adjacent triangle, within ``radius`` of its plane, is paired with it, and
-every two edges neither sharing a vertex nor joined by one (the sides of a
-hinge) within ``radius`` (an edge passing through a face with neither end
+every two edges sharing no vertex, millimetres apart in the pattern, within
+``radius`` (an edge passing through a face with neither end
 over it, which no vertex–face pair sees). Each pair is a stencil of four
 vertices: a vertex–face pair (a, b, c, p) with the signed plane distance
 d = s · N·(p − a)/|N|, N = (b−a)×(c−a); an edge–edge pair (a, b, c, d) with
@@ -32,11 +32,12 @@ import numpy as np
 from numba import njit
 
 from paper_ros.sheet.assembly import table_barrier
-from paper_ros.sheet.self_collision import _segment_parameters, find_contacts, find_edge_contacts, vertex_neighbours
+from paper_ros.sheet.self_collision import _segment_parameters, find_contacts, find_edge_contacts
 
 VERTEX_FACE, EDGE_EDGE = 0, 1
 EDGE_SIN_MIN = 0.1       # edges closer to parallel than ~6° are left to the vertex–face pairs
-EDGE_PATTERN_MIN = 2.0   # edges closer in the pattern than this many reaches are not paired (a tear's lips)
+EDGE_PATTERN_MIN = 4.0   # edges closer in the pattern than this many contact thicknesses are not paired
+                         # (a hinge's sliver sides, a tear's lips; Sheet passes it)
 EDGE_SIN_OFF = 1e-6      # a pair turned parallel has no crossing side: its distance is unsigned
 
 
@@ -60,9 +61,10 @@ class Contacts(NamedTuple):
 
 
 def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radius: float, cell: float,
-                  P: np.ndarray | None = None) -> Contacts:
+                  P: np.ndarray | None = None, pattern_min: float = 0.0) -> Contacts:
     """The vertex–face pairs, then the edge–edge pairs (none without ``edges``; P the
-    pattern positions, with them), tracked for this step."""
+    pattern positions, with them: edges closer than pattern_min there are not paired),
+    tracked for this step."""
     pairs, bary, side = find_contacts(X0, X0, F, radius, cell)
     inside = np.all(bary > 1e-6, axis=1)
     # Not already (nearly) in the face's plane: the barrier is infinite there.
@@ -79,8 +81,7 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
     edges = np.ascontiguousarray(edges, np.int64)
     P3 = np.zeros((len(X0), 3))
     P3[:, :2] = P
-    ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, *vertex_neighbours(edges, len(X0)), P3,
-                                EDGE_PATTERN_MIN * radius)
+    ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, P3, pattern_min)
     ee = np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4)
     quads = np.ascontiguousarray(np.r_[vf.reshape(-1, 4), ee])
     kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)

@@ -27,7 +27,7 @@ from paper_ros.sheet.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
 from paper_ros.sheet.mesh import build_mesh
 from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_contact import Contacts, contact_pairs, pair_distances
+from paper_ros.sheet.self_contact import EDGE_PATTERN_MIN, Contacts, contact_pairs, pair_distances
 
 
 class HandleError(ValueError):
@@ -579,7 +579,8 @@ class Sheet:
                 reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
                 cell = float(np.max(self.mesh.rest_length))
                 contacts = contact_pairs(X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
-                                         min(reach, cell), cell, self.mesh.P)
+                                         min(reach, cell), cell, self.mesh.P,
+                                         EDGE_PATTERN_MIN * self.cfg.contact_thickness)
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
@@ -628,7 +629,8 @@ class Sheet:
         """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
         th = self.cfg.contact_thickness
         return self._touching(contact_pairs(self.X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
-                                            th, float(np.max(self.mesh.rest_length)), self.mesh.P))
+                                            th, float(np.max(self.mesh.rest_length)), self.mesh.P,
+                                            EDGE_PATTERN_MIN * th))
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact
