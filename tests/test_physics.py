@@ -267,7 +267,10 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     from paper_ros.io.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
-    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015)
+    # (edge contact off: the frame of this creep was found without it; with it the capped
+    # frames' tails are the contact pairs' as well, which the exact stretching Hessian
+    # does not change)
+    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015, edge_contact=False)
     for k in range(150, 250):
         s0 = copy.deepcopy(sheet)
         _, (r0,) = run_scenario(sc, sheet=s0, start=k, frames=k + 1)

@@ -123,20 +123,26 @@ def test_one_solve_sees_both_pieces():
     paired with it for self-contact (pairs whose stencil spans both parts)."""
     sheet, log = _session(75)
     assert sheet.parts is not None
-    left = next(p for p in sheet.parts if "L1" in p.grips)
     h = {k: sheet.handles[k] for k in GRIPS}
     sheet.set_handles([HandleState("L2", h["L2"].pattern_point, h["L2"].position, grip=False)])
     start = h["L1"].position.copy()
+    right = next(p for p in sheet.parts if "R1" in p.grips)
+    top = np.r_[right.X[:, :2].mean(axis=0), right.X[:, 2].max()]
+    # up and over the right piece (3 cm above its top) in 1 s, then down onto it in 0.5 s:
+    # the left piece hangs from L1 and lands on the right one
+    path = [start + (k + 1) / 60 * (top + [0, 0, 0.03] - start) for k in range(60)] + \
+        [top + [0, 0, 0.03 - 0.028 * (k + 1) / 30] for k in range(30)]
     pairs_across = 0
-    for k in range(60):   # up 3 cm and over the right piece in 1 s
-        sheet.set_handles([HandleState("L1", h["L1"].pattern_point, start + k / 60 * np.array([0.07, 0.0, 0.03]))])
+    for target in path:
+        sheet.set_handles([HandleState("L1", h["L1"].pattern_point, target)])
         r = sheet.step()
         assert r.ok, r.reason
+        left = next(p for p in sheet.parts if "L1" in p.grips)
         lo = dict(zip(map(id, sheet.parts), sheet.part_offsets()))[id(left)]
         n, c = len(left.X), sheet._solver.contacts
         on_left = (c.quads >= lo) & (c.quads < lo + n)
         pairs_across += int(np.count_nonzero(on_left.any(axis=1) & ~on_left.all(axis=1)))
-    assert pairs_across > 0, "the solver kept vertex–face pairs between the two pieces"
+    assert pairs_across > 0, "the solver kept contact pairs between the two pieces"
 
 
 def test_a_grip_left_in_the_tears_gap_goes_to_the_nearest_piece():
