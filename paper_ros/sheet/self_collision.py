@@ -116,6 +116,20 @@ def find_contacts(X, X0, F, delta, cell):
 
 
 @njit(cache=True)
+def _edge_boxes(X, edges, pad):
+    """Each edge's axis-aligned box grown by pad: (lo (m, 3), hi (m, 3))."""
+    m = edges.shape[0]
+    lo = np.empty((m, 3))
+    hi = np.empty((m, 3))
+    for e in range(m):
+        for k in range(3):
+            u, w = X[edges[e, 0], k], X[edges[e, 1], k]
+            lo[e, k] = min(u, w) - pad
+            hi[e, k] = max(u, w) + pad
+    return lo, hi
+
+
+@njit(cache=True)
 def _segment_parameters(a, b, c, d):
     """(s, t) of the closest points a + s(b − a), c + t(d − c) of two segments
     (Ericson 2005, 5.1.9; segments of nonzero length)."""
@@ -150,18 +164,12 @@ def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
     lips, a tear gap apart, butt in the sheet's plane and would push each other
     apart at the tip). Edges a few millimetres apart in the pattern are paired
     even across one hinge: a crease folded flat and on would take them through
-    each other. Returns (pairs (k, 2) of edge
-    indices, side (k,) the sign of (b−a)×(d−c) · (c−a) now).
+    each other. Returns (pairs (k, 2) of edge indices, side (k,) the sign of
+    (b−a)×(d−c) · (c−a) now).
 
     Broad phase as find_crossings: boxes sorted by their lowest x."""
     m = edges.shape[0]
-    elo = np.empty((m, 3))
-    ehi = np.empty((m, 3))
-    for e in range(m):
-        for k in range(3):
-            u, w = X[edges[e, 0], k], X[edges[e, 1], k]
-            elo[e, k] = min(u, w) - delta
-            ehi[e, k] = max(u, w) + delta
+    elo, ehi = _edge_boxes(X, edges, delta)
     order = np.argsort(elo[:, 0])
     out = []
     sides = []
@@ -240,14 +248,7 @@ def find_crossings(X, F, edges):
     Broad phase: the edges' boxes sorted by their lowest x; each triangle scans
     those that start before its box ends (S_G's rulings span the sheet, so a
     spatial hash's cells would have to as well)."""
-    m = edges.shape[0]
-    elo = np.empty((m, 3))
-    ehi = np.empty((m, 3))
-    for e in range(m):
-        for k in range(3):
-            u, w = X[edges[e, 0], k], X[edges[e, 1], k]
-            elo[e, k] = min(u, w)
-            ehi[e, k] = max(u, w)
+    elo, ehi = _edge_boxes(X, edges, 0.0)
     order = np.argsort(elo[:, 0])
     xs = elo[order, 0]
     out = []

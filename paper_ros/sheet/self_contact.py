@@ -74,16 +74,15 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
         d = np.abs(np.einsum("ij,ij->i", n, X0[pairs[:, 0]] - a)) / np.maximum(np.linalg.norm(n, axis=1), 1e-300)
         inside &= d > 1e-3 * radius
     pairs, side = pairs[inside], side[inside]
-    vf = np.c_[F[pairs[:, 1]], pairs[:, 0]].astype(np.int64)
-    if edges is None:
-        return Contacts(np.ascontiguousarray(vf, np.int64).reshape(-1, 4), np.ascontiguousarray(side, float),
-                        np.zeros(len(vf), np.int64))
-    edges = np.ascontiguousarray(edges, np.int64)
-    P3 = np.zeros((len(X0), 3))
-    P3[:, :2] = P
-    ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, P3, pattern_min)
-    ee = np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4)
-    quads = np.ascontiguousarray(np.r_[vf.reshape(-1, 4), ee])
+    vf = np.c_[F[pairs[:, 1]], pairs[:, 0]].astype(np.int64).reshape(-1, 4)
+    ee, es = np.zeros((0, 4), np.int64), np.zeros(0)
+    if edges is not None:
+        edges = np.ascontiguousarray(edges, np.int64)
+        P3 = np.zeros((len(X0), 3))
+        P3[:, :2] = P
+        ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, P3, pattern_min)
+        ee = np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4)
+    quads = np.ascontiguousarray(np.r_[vf, ee])
     kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)
     sides = np.ascontiguousarray(np.r_[side, es], float)
     if len(ee):
