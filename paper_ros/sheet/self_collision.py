@@ -1,7 +1,8 @@
 """Proximity queries between non-adjacent parts of the sheet (numba):
 vertex–triangle pairs closer than a distance (on a uniform spatial hash),
 edge–edge pairs closer than a distance and edge–triangle crossings (sorted
-boxes). self_contact.py turns the first two into barriers of the implicit solve; the second is an invariant check and the
+boxes). self_contact.py turns the first two into barriers of the implicit
+solve; the third is an invariant check and the
 isometric projection's contact guard (``revert_new_crossings``).
 """
 from __future__ import annotations
@@ -154,6 +155,16 @@ def _segment_parameters(a, b, c, d):
 
 
 @njit(cache=True)
+def closest_gap(a, b, c, d):
+    """(s, t, w) for two segments: their closest points' parameters and
+    w = (a + s(b − a)) − (c + t(d − c)) as three scalars."""
+    s, t = _segment_parameters(a, b, c, d)
+    return (s, t, a[0] + s * (b[0] - a[0]) - c[0] - t * (d[0] - c[0]),
+            a[1] + s * (b[1] - a[1]) - c[1] - t * (d[1] - c[1]),
+            a[2] + s * (b[2] - a[2]) - c[2] - t * (d[2] - c[2]))
+
+
+@njit(cache=True)
 def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
     """Pairs of edges closer than delta (segment distance), not nearly parallel
     (sine of their angle above sin_min): they hold the crossings a vertex–face
@@ -194,14 +205,10 @@ def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
             n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
             if n0 * n0 + n1 * n1 + n2 * n2 <= sin_min * sin_min * A * E:
                 continue                        # nearly parallel: no crossing side to keep
-            s, t = _segment_parameters(a, b, c, d)
-            w0, w1, w2 = a[0] + s * u0 - c[0] - t * v0, a[1] + s * u1 - c[1] - t * v1, a[2] + s * u2 - c[2] - t * v2
+            _, _, w0, w1, w2 = closest_gap(a, b, c, d)
             if w0 * w0 + w1 * w1 + w2 * w2 >= delta * delta:
                 continue
-            pa, pb, pc, pd = P3[ia], P3[ib], P3[ic], P3[id_]
-            ps, pt = _segment_parameters(pa, pb, pc, pd)
-            q0 = pa[0] + ps * (pb[0] - pa[0]) - pc[0] - pt * (pd[0] - pc[0])
-            q1 = pa[1] + ps * (pb[1] - pa[1]) - pc[1] - pt * (pd[1] - pc[1])
+            _, _, q0, q1, _ = closest_gap(P3[ia], P3[ib], P3[ic], P3[id_])
             if q0 * q0 + q1 * q1 < pattern_min * pattern_min:
                 continue
             r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]

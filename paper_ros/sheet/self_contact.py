@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from paper_ros.sheet.assembly import table_barrier
-from paper_ros.sheet.self_collision import _segment_parameters, find_contacts, find_edge_contacts
+from paper_ros.sheet.self_collision import closest_gap, find_contacts, find_edge_contacts
 
 VERTEX_FACE, EDGE_EDGE = 0, 1
 EDGE_SIN_MIN = 0.1       # edges closer to parallel than ~6° are left to the vertex–face pairs
@@ -81,15 +81,13 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
         P3 = np.zeros((len(X0), 3))
         P3[:, :2] = P
         ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, P3, pattern_min)
-        ee = np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4)
+        ee = np.ascontiguousarray(np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4))
+        # not already (nearly) touching: the barrier is infinite at 0, as for the faces above
+        apart = pair_distances(X0, ee, np.full(len(ee), EDGE_EDGE, np.int64), es) > 1e-3 * radius
+        ee, es = ee[apart], es[apart]
     quads = np.ascontiguousarray(np.r_[vf, ee])
     kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)
-    sides = np.ascontiguousarray(np.r_[side, es], float)
-    if len(ee):
-        d = pair_distances(X0, quads, kinds, sides)
-        keep = (kinds == VERTEX_FACE) | (d > 1e-3 * radius)
-        return Contacts(quads, sides, kinds).subset(keep)
-    return Contacts(quads, sides, kinds)
+    return Contacts(quads, np.ascontiguousarray(np.r_[side, es], float), kinds)
 
 
 @njit(cache=True)
@@ -129,10 +127,7 @@ def _edge_distance_gradient(a, b, c, d, side, g):
     barrier as for the vertex–face pairs. Past an end it is the unsigned
     point–segment or point–point distance: edges that slide past each other's
     ends are not held by lines that meet beyond them."""
-    s, t = _segment_parameters(a, b, c, d)
-    w0 = a[0] + s * (b[0] - a[0]) - c[0] - t * (d[0] - c[0])
-    w1 = a[1] + s * (b[1] - a[1]) - c[1] - t * (d[1] - c[1])
-    w2 = a[2] + s * (b[2] - a[2]) - c[2] - t * (d[2] - c[2])
+    s, t, w0, w1, w2 = closest_gap(a, b, c, d)
     dist = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
     sign = 1.0
     if 0.0 < s < 1.0 and 0.0 < t < 1.0:

@@ -578,9 +578,7 @@ class Sheet:
                 # Track every face a vertex could reach this step (twice its last displacement).
                 reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
                 cell = float(np.max(self.mesh.rest_length))
-                contacts = contact_pairs(X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
-                                         min(reach, cell), cell, self.mesh.P,
-                                         EDGE_PATTERN_MIN * self.cfg.contact_thickness)
+                contacts = self._contact_pairs(X, min(reach, cell), cell)
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
@@ -628,9 +626,13 @@ class Sheet:
     def _contacts_now(self) -> np.ndarray:
         """Self-contacts of the current S_P found afresh (after a rebuild the solver tracks no pairs)."""
         th = self.cfg.contact_thickness
-        return self._touching(contact_pairs(self.X, self.mesh.F, self.mesh.edges if self.cfg.edge_contact else None,
-                                            th, float(np.max(self.mesh.rest_length)), self.mesh.P,
-                                            EDGE_PATTERN_MIN * th))
+        return self._touching(self._contact_pairs(self.X, th, float(np.max(self.mesh.rest_length))))
+
+    def _contact_pairs(self, X: np.ndarray, radius: float, cell: float) -> Contacts:
+        """self_contact.contact_pairs with this sheet's mesh and options."""
+        m = self.mesh
+        return contact_pairs(X, m.F, m.edges if self.cfg.edge_contact else None, radius, cell, m.P,
+                             EDGE_PATTERN_MIN * self.cfg.contact_thickness)
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact
