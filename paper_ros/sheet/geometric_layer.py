@@ -169,7 +169,7 @@ class GeometricLayer:
         covered 0.4 % more than their area). Returns edit's result, or None
         when undone."""
         sg = self.sg
-        if not len(sg.slits) and _convex(sg.loop.poly):
+        if not len(sg.slits) and sg.loop.convex:
             return edit()
         import copy
 
@@ -287,9 +287,3 @@ class GeometricLayer:
             rid[~flat] = nf + L.face_region[L.face[~flat]]
         return rid, kind
 
-
-def _convex(poly: np.ndarray) -> bool:
-    """Is the ccw outline convex (no inward corner)?"""
-    e = np.roll(poly, -1, axis=0) - poly
-    turn = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
-    return bool(np.all(turn >= -1e-12 * float(np.max(np.abs(poly), initial=1.0)) ** 2))

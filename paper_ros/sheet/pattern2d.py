@@ -22,6 +22,10 @@ class OutlineLoop:
         self.seg_len = np.linalg.norm(self.b - self.a, axis=1)
         self.cum = np.r_[0.0, np.cumsum(self.seg_len)]
         self.perimeter = float(self.cum[-1])
+        e = self.b - self.a
+        turn = cross2(e, np.roll(e, -1, axis=0))
+        scale = float(np.max(np.abs(self.poly), initial=1.0)) ** 2
+        self.convex = bool(np.all(turn >= -1e-12 * scale))     # no inward corner (ccw)
 
     def point(self, s) -> np.ndarray:
         """(…, 2) pattern points at parameters s (wrapped)."""
