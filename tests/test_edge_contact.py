@@ -15,6 +15,11 @@ from paper_ros.sheet.self_collision import _segment_parameters
 from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _edge_distance_gradient, contact_pairs
 
 
+def _edge_d(a, b, c, d, side, g):
+    """_edge_distance_gradient of four points (the kernel takes rows of one array)."""
+    return _edge_distance_gradient(np.array([a, b, c, d], float), 0, 1, 2, 3, side, g)
+
+
 def _fd(P, side):
     num = np.zeros((4, 3))
     for i in range(4):
@@ -22,8 +27,8 @@ def _fd(P, side):
             Q, R = P.copy(), P.copy()
             Q[i, k] += 1e-7
             R[i, k] -= 1e-7
-            num[i, k] = (_edge_distance_gradient(Q[0], Q[1], Q[2], Q[3], side, np.empty((4, 3)))
-                         - _edge_distance_gradient(R[0], R[1], R[2], R[3], side, np.empty((4, 3)))) / 2e-7
+            num[i, k] = (_edge_d(Q[0], Q[1], Q[2], Q[3], side, np.empty((4, 3)))
+                         - _edge_d(R[0], R[1], R[2], R[3], side, np.empty((4, 3)))) / 2e-7
     return num
 
 
@@ -34,13 +39,13 @@ def test_the_segment_distance_and_its_gradient():
         P = rng.normal(size=(4, 3))
         g = np.empty((4, 3))
         side = float(np.sign(np.cross(P[1] - P[0], P[3] - P[2]) @ (P[2] - P[0])))
-        d = _edge_distance_gradient(P[0], P[1], P[2], P[3], side, g)
+        d = _edge_d(P[0], P[1], P[2], P[3], side, g)
         # the distance is that of the segments (dense sampling bounds it from above)
         t = np.linspace(0, 1, 401)[:, None]
         A, B = P[0] + t * (P[1] - P[0]), P[2] + t * (P[3] - P[2])
         sampled = np.min(np.linalg.norm(A[:, None] - B[None], axis=2))
         assert 0 < d <= sampled + 1e-12 and sampled - d < 1e-2
-        s_, t_ = _segment_parameters(P[0], P[1], P[2], P[3])
+        s_, t_ = _segment_parameters(P, 0, 1, 2, 3)
         regimes.add((0 < s_ < 1) + (0 < t_ < 1))
         assert np.allclose(g, _fd(P, side), atol=1e-5)
         assert abs(g.sum(axis=0)).max() < 1e-12      # a rigid translation does not change it
@@ -48,7 +53,7 @@ def test_the_segment_distance_and_its_gradient():
         if 0 < s_ < 1 and 0 < t_ < 1:
             n = np.cross(P[1] - P[0], P[3] - P[2])
             assert d == pytest.approx(side * n @ (P[2] - P[0]) / np.linalg.norm(n), rel=1e-9)
-            assert _edge_distance_gradient(P[0], P[1], P[2], P[3], -side, g) == pytest.approx(-d)
+            assert _edge_d(P[0], P[1], P[2], P[3], -side, g) == pytest.approx(-d)
     assert regimes == {0, 1, 2}                        # point–point, point–segment and segment–segment met
 
 
@@ -60,11 +65,11 @@ def test_edges_sliding_past_each_others_end_are_not_held():
     c, d = np.array([0.5, -0.5, 1e-3]), np.array([0.5, 0.5, 1e-3])
     side = float(np.sign(np.cross(b - a, d - c) @ (c - a)))
     g = np.empty((4, 3))
-    assert _edge_distance_gradient(a, b, c, d, side, g) == pytest.approx(1e-3)
+    assert _edge_d(a, b, c, d, side, g) == pytest.approx(1e-3)
     shift = np.array([1.0, 0.0, -2e-3])                # to x = 1.5, 1 mm under e0's plane
-    assert _edge_distance_gradient(a, b, c + shift, d + shift, side, g) == pytest.approx(np.hypot(0.5, 1e-3))
+    assert _edge_d(a, b, c + shift, d + shift, side, g) == pytest.approx(np.hypot(0.5, 1e-3))
     # ... but lowered where they cross, it is through: negative
-    assert _edge_distance_gradient(a, b, c - [0, 0, 2e-3], d - [0, 0, 2e-3], side, g) == pytest.approx(-1e-3)
+    assert _edge_d(a, b, c - [0, 0, 2e-3], d - [0, 0, 2e-3], side, g) == pytest.approx(-1e-3)
 
 
 def test_edge_pairs_are_the_close_crossing_ones_only():

@@ -11,23 +11,29 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
-def closest_on_triangle(p, a, b, c):
-    """Barycentric (u, v, w) of the point of triangle abc closest to p (Ericson 2005)."""
-    ab, ac, ap = b - a, c - a, p - a
-    d1, d2 = ab @ ap, ac @ ap
+@njit(cache=True, inline="always")
+def closest_on_triangle(X, ip, ia, ib, ic):
+    """Barycentric (u, v, w) of the point of triangle abc closest to p, all rows
+    of X (Ericson 2005, 5.1.5). Rows by index, in scalars (see _segment_parameters)."""
+    ab0, ab1, ab2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+    ac0, ac1, ac2 = X[ic, 0] - X[ia, 0], X[ic, 1] - X[ia, 1], X[ic, 2] - X[ia, 2]
+    ap0, ap1, ap2 = X[ip, 0] - X[ia, 0], X[ip, 1] - X[ia, 1], X[ip, 2] - X[ia, 2]
+    d1 = ab0 * ap0 + ab1 * ap1 + ab2 * ap2
+    d2 = ac0 * ap0 + ac1 * ap1 + ac2 * ap2
     if d1 <= 0 and d2 <= 0:
         return 1.0, 0.0, 0.0
-    bp = p - b
-    d3, d4 = ab @ bp, ac @ bp
+    bp0, bp1, bp2 = X[ip, 0] - X[ib, 0], X[ip, 1] - X[ib, 1], X[ip, 2] - X[ib, 2]
+    d3 = ab0 * bp0 + ab1 * bp1 + ab2 * bp2
+    d4 = ac0 * bp0 + ac1 * bp1 + ac2 * bp2
     if d3 >= 0 and d4 <= d3:
         return 0.0, 1.0, 0.0
     vc = d1 * d4 - d3 * d2
     if vc <= 0 and d1 >= 0 and d3 <= 0:
         v = d1 / (d1 - d3)
         return 1.0 - v, v, 0.0
-    cp = p - c
-    d5, d6 = ab @ cp, ac @ cp
+    cp0, cp1, cp2 = X[ip, 0] - X[ic, 0], X[ip, 1] - X[ic, 1], X[ip, 2] - X[ic, 2]
+    d5 = ab0 * cp0 + ab1 * cp1 + ab2 * cp2
+    d6 = ac0 * cp0 + ac1 * cp1 + ac2 * cp2
     if d6 >= 0 and d5 <= d6:
         return 0.0, 0.0, 1.0
     vb = d5 * d2 - d1 * d6
@@ -58,25 +64,29 @@ def _cell_keys(X, size):
 @njit(cache=True)
 def find_contacts(X, X0, F, delta, cell):
     """Pairs (vertex, triangle) closer than delta, with barycentrics and the
-    side sign the vertex had at X0. Returns (pairs (k, 2), bary (k, 3), side (k,))."""
+    side sign the vertex had at X0. Returns (pairs (k, 2), bary (k, 3), side (k,)).
+    In scalars: no temporary array per triangle or candidate."""
     keys = _cell_keys(X, cell)
     order = np.argsort(keys)
     sk = keys[order]
     pairs = []
     barys = []
     sides = []
+    lo = np.empty(3)
+    hi = np.empty(3)
     for t in range(F.shape[0]):
-        a, b, c = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
-        lo = np.minimum(np.minimum(a, b), c) - delta
-        hi = np.maximum(np.maximum(a, b), c) + delta
-        n = np.cross(b - a, c - a)
-        nn = np.sqrt(n @ n)
+        ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
+        for k in range(3):
+            lo[k] = min(min(X[ia, k], X[ib, k]), X[ic, k]) - delta
+            hi[k] = max(max(X[ia, k], X[ib, k]), X[ic, k]) + delta
+        n0, n1, n2 = _cross_rows(X, ia, ib, ic)
+        nn = np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
         if nn < 1e-300:
             continue
-        n = n / nn
-        a0, b0, c0 = X0[F[t, 0]], X0[F[t, 1]], X0[F[t, 2]]
-        n0 = np.cross(b0 - a0, c0 - a0)
-        n0 = n0 / max(np.sqrt(n0 @ n0), 1e-300)
+        n0, n1, n2 = n0 / nn, n1 / nn, n2 / nn
+        m0, m1, m2 = _cross_rows(X0, ia, ib, ic)
+        mm = max(np.sqrt(m0 * m0 + m1 * m1 + m2 * m2), 1e-300)
+        m0, m1, m2 = m0 / mm, m1 / mm, m2 / mm
         i0, i1 = np.int64(np.floor(lo[0] / cell)), np.int64(np.floor(hi[0] / cell))
         j0, j1 = np.int64(np.floor(lo[1] / cell)), np.int64(np.floor(hi[1] / cell))
         k0, k1 = np.int64(np.floor(lo[2] / cell)), np.int64(np.floor(hi[2] / cell))
@@ -88,21 +98,21 @@ def find_contacts(X, X0, F, delta, cell):
                     while s < sk.shape[0] and sk[s] == key:
                         v = order[s]
                         s += 1
-                        if v == F[t, 0] or v == F[t, 1] or v == F[t, 2]:
+                        if v == ia or v == ib or v == ic:
                             continue
-                        p = X[v]
-                        dpl = (p[0] - a[0]) * n[0] + (p[1] - a[1]) * n[1] + (p[2] - a[2]) * n[2]
-                        p0 = X0[v]
-                        d0 = (p0[0] - a0[0]) * n0[0] + (p0[1] - a0[1]) * n0[1] + (p0[2] - a0[2]) * n0[2]
+                        dpl = (X[v, 0] - X[ia, 0]) * n0 + (X[v, 1] - X[ia, 1]) * n1 + (X[v, 2] - X[ia, 2]) * n2
+                        d0 = (X0[v, 0] - X0[ia, 0]) * m0 + (X0[v, 1] - X0[ia, 1]) * m1 + (X0[v, 2] - X0[ia, 2]) * m2
                         if abs(dpl) >= delta and dpl * d0 >= 0.0:
                             continue  # far from the plane and did not cross it
-                        if p[0] < lo[0] or p[0] > hi[0] or p[1] < lo[1] or p[1] > hi[1] or \
-                                p[2] < lo[2] or p[2] > hi[2]:
+                        if X[v, 0] < lo[0] or X[v, 0] > hi[0] or X[v, 1] < lo[1] or X[v, 1] > hi[1] or \
+                                X[v, 2] < lo[2] or X[v, 2] > hi[2]:
                             continue
-                        u, vv, w = closest_on_triangle(p, a, b, c)
-                        q = u * a + vv * b + w * c
-                        d = p - q
-                        if d @ d < delta * delta or (dpl * d0 < 0.0 and u > 0 and vv > 0 and w > 0):
+                        u, vv, w = closest_on_triangle(X, v, ia, ib, ic)
+                        e0 = X[v, 0] - (u * X[ia, 0] + vv * X[ib, 0] + w * X[ic, 0])
+                        e1 = X[v, 1] - (u * X[ia, 1] + vv * X[ib, 1] + w * X[ic, 1])
+                        e2 = X[v, 2] - (u * X[ia, 2] + vv * X[ib, 2] + w * X[ic, 2])
+                        if e0 * e0 + e1 * e1 + e2 * e2 < delta * delta or \
+                                (dpl * d0 < 0.0 and u > 0 and vv > 0 and w > 0):
                             pairs.append((v, t))
                             barys.append((u, vv, w))
                             sides.append(1.0 if d0 >= 0.0 else -1.0)
@@ -116,27 +126,39 @@ def find_contacts(X, X0, F, delta, cell):
     return out_p, out_b, out_s
 
 
+@njit(cache=True, inline="always")
+def _cross_rows(X, ia, ib, ic):
+    """(X[ib] − X[ia]) × (X[ic] − X[ia]) as three scalars."""
+    u0, u1, u2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+    v0, v1, v2 = X[ic, 0] - X[ia, 0], X[ic, 1] - X[ia, 1], X[ic, 2] - X[ia, 2]
+    return u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+
+
 @njit(cache=True)
 def _edge_boxes(X, edges, pad):
-    """Each edge's axis-aligned box grown by pad: (lo (m, 3), hi (m, 3))."""
+    """Each edge's axis-aligned box grown by its pad (m,): (lo (m, 3), hi (m, 3))."""
     m = edges.shape[0]
     lo = np.empty((m, 3))
     hi = np.empty((m, 3))
     for e in range(m):
         for k in range(3):
             u, w = X[edges[e, 0], k], X[edges[e, 1], k]
-            lo[e, k] = min(u, w) - pad
-            hi[e, k] = max(u, w) + pad
+            lo[e, k] = min(u, w) - pad[e]
+            hi[e, k] = max(u, w) + pad[e]
     return lo, hi
 
 
-@njit(cache=True)
-def _segment_parameters(a, b, c, d):
-    """(s, t) of the closest points a + s(b − a), c + t(d − c) of two segments
-    (Ericson 2005, 5.1.9; segments of nonzero length)."""
-    u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
-    r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+@njit(cache=True, inline="always")
+def _segment_parameters(X, ia, ib, ic, id_):
+    """(s, t) of the closest points a + s(b − a), c + t(d − c) of the segments
+    ab, cd of rows ia, ib, ic, id_ of X (Ericson 2005, 5.1.9; segments of nonzero
+    length). Rows by index, in scalars: a numba array view per point costs more
+    than the arithmetic (its reference count), ~4× in the contact loops."""
+    a0, a1, a2 = X[ia, 0], X[ia, 1], X[ia, 2]
+    c0, c1, c2 = X[ic, 0], X[ic, 1], X[ic, 2]
+    u0, u1, u2 = X[ib, 0] - a0, X[ib, 1] - a1, X[ib, 2] - a2
+    v0, v1, v2 = X[id_, 0] - c0, X[id_, 1] - c1, X[id_, 2] - c2
+    r0, r1, r2 = a0 - c0, a1 - c1, a2 - c2
     A = u0 * u0 + u1 * u1 + u2 * u2
     E = v0 * v0 + v1 * v1 + v2 * v2
     G = v0 * r0 + v1 * r1 + v2 * r2
@@ -154,19 +176,34 @@ def _segment_parameters(a, b, c, d):
     return s, t
 
 
-@njit(cache=True)
-def closest_gap(a, b, c, d):
-    """(s, t, w) for two segments: their closest points' parameters and
-    w = (a + s(b − a)) − (c + t(d − c)) as three scalars."""
-    s, t = _segment_parameters(a, b, c, d)
-    return (s, t, a[0] + s * (b[0] - a[0]) - c[0] - t * (d[0] - c[0]),
-            a[1] + s * (b[1] - a[1]) - c[1] - t * (d[1] - c[1]),
-            a[2] + s * (b[2] - a[2]) - c[2] - t * (d[2] - c[2]))
+@njit(cache=True, inline="always")
+def closest_gap(X, ia, ib, ic, id_):
+    """(s, t, w) for the segments ab, cd of rows ia, ib, ic, id_ of X: their
+    closest points' parameters and w = (a + s(b − a)) − (c + t(d − c)) as three scalars."""
+    s, t = _segment_parameters(X, ia, ib, ic, id_)
+    return (s, t, X[ia, 0] + s * (X[ib, 0] - X[ia, 0]) - X[ic, 0] - t * (X[id_, 0] - X[ic, 0]),
+            X[ia, 1] + s * (X[ib, 1] - X[ia, 1]) - X[ic, 1] - t * (X[id_, 1] - X[ic, 1]),
+            X[ia, 2] + s * (X[ib, 2] - X[ia, 2]) - X[ic, 2] - t * (X[id_, 2] - X[ic, 2]))
+
+
+def find_edge_contacts(X: np.ndarray, edges: np.ndarray, delta: float, sin_min: float, P3: np.ndarray,
+                       pattern_min: float, grow: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """_find_edge_contacts with every pair's reach delta, or with grow (n,), each
+    vertex's own reach beyond delta/2: an edge reaches delta/2 plus the larger
+    grow of its ends, and two edges are paired within the sum of their reaches.
+    (A crumpling sheet's fastest vertex would otherwise set one reach for all of
+    it: progressive_crumple tracked ~1600 edge pairs a step, nearly all of them
+    neighbours a few millimetres apart on the sheet that no step could close.)"""
+    edges = np.ascontiguousarray(edges, np.int64)
+    pad = np.full(len(edges), 0.5 * delta)
+    if grow is not None and len(edges):
+        pad += np.maximum(grow[edges[:, 0]], grow[edges[:, 1]])
+    return _find_edge_contacts(X, edges, pad, sin_min, P3, pattern_min)
 
 
 @njit(cache=True)
-def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
-    """Pairs of edges closer than delta (segment distance), not nearly parallel
+def _find_edge_contacts(X, edges, pad, sin_min, P3, pattern_min):
+    """Pairs of edges closer than the sum of their pads (segment distance), not nearly parallel
     (sine of their angle above sin_min): they hold the crossings a vertex–face
     test misses, where an edge passes through a face with neither end over it.
     Edges that share a vertex are not paired, nor edges closer than pattern_min
@@ -180,14 +217,15 @@ def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
 
     Broad phase as find_crossings: boxes sorted by their lowest x."""
     m = edges.shape[0]
-    elo, ehi = _edge_boxes(X, edges, delta)
+    elo, ehi = _edge_boxes(X, edges, pad)
     order = np.argsort(elo[:, 0])
     out = []
     sides = []
     for i in range(m):
         e = order[i]
         ia, ib = edges[e, 0], edges[e, 1]
-        a, b = X[ia], X[ib]
+        u0, u1, u2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+        A = u0 * u0 + u1 * u1 + u2 * u2
         for j in range(i + 1, m):
             f = order[j]
             if elo[f, 0] > ehi[e, 0]:
@@ -197,21 +235,19 @@ def find_edge_contacts(X, edges, delta, sin_min, P3, pattern_min):
             ic, id_ = edges[f, 0], edges[f, 1]
             if ic == ia or ic == ib or id_ == ia or id_ == ib:
                 continue
-            c, d = X[ic], X[id_]
-            u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-            v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
-            A = u0 * u0 + u1 * u1 + u2 * u2
+            v0, v1, v2 = X[id_, 0] - X[ic, 0], X[id_, 1] - X[ic, 1], X[id_, 2] - X[ic, 2]
             E = v0 * v0 + v1 * v1 + v2 * v2
             n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
             if n0 * n0 + n1 * n1 + n2 * n2 <= sin_min * sin_min * A * E:
                 continue                        # nearly parallel: no crossing side to keep
-            _, _, w0, w1, w2 = closest_gap(a, b, c, d)
-            if w0 * w0 + w1 * w1 + w2 * w2 >= delta * delta:
+            _, _, w0, w1, w2 = closest_gap(X, ia, ib, ic, id_)
+            reach = pad[e] + pad[f]
+            if w0 * w0 + w1 * w1 + w2 * w2 >= reach * reach:
                 continue
-            _, _, q0, q1, _ = closest_gap(P3[ia], P3[ib], P3[ic], P3[id_])
+            _, _, q0, q1, _ = closest_gap(P3, ia, ib, ic, id_)
             if q0 * q0 + q1 * q1 < pattern_min * pattern_min:
                 continue
-            r0, r1, r2 = a[0] - c[0], a[1] - c[1], a[2] - c[2]
+            r0, r1, r2 = X[ia, 0] - X[ic, 0], X[ia, 1] - X[ic, 1], X[ia, 2] - X[ic, 2]
             out.append((e, f))
             sides.append(1.0 if -(n0 * r0 + n1 * r1 + n2 * r2) >= 0.0 else -1.0)
     res = np.empty((len(out), 2), np.int64)
@@ -255,7 +291,7 @@ def find_crossings(X, F, edges):
     Broad phase: the edges' boxes sorted by their lowest x; each triangle scans
     those that start before its box ends (S_G's rulings span the sheet, so a
     spatial hash's cells would have to as well)."""
-    elo, ehi = _edge_boxes(X, edges, 0.0)
+    elo, ehi = _edge_boxes(X, edges, np.zeros(edges.shape[0]))
     order = np.argsort(elo[:, 0])
     xs = elo[order, 0]
     out = []

@@ -61,10 +61,12 @@ class Contacts(NamedTuple):
 
 
 def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radius: float, cell: float,
-                  P: np.ndarray | None = None, pattern_min: float = 0.0) -> Contacts:
-    """The vertex–face pairs, then the edge–edge pairs (none without ``edges``; P the
-    pattern positions, with them: edges closer than pattern_min there are not paired),
-    tracked for this step."""
+                  P: np.ndarray | None = None, pattern_min: float = 0.0,
+                  edge_grow: tuple[float, np.ndarray] | None = None) -> Contacts:
+    """The vertex–face pairs within radius, then the edge–edge pairs (none without
+    ``edges``; P the pattern positions, with them: edges closer than pattern_min there
+    are not paired), tracked for this step. The edge pairs are within radius too, or,
+    with edge_grow = (delta, grow), within find_edge_contacts' per-vertex reach."""
     pairs, bary, side = find_contacts(X0, X0, F, radius, cell)
     inside = np.all(bary > 1e-6, axis=1)
     # Not already (nearly) in the face's plane: the barrier is infinite there.
@@ -80,7 +82,8 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
         edges = np.ascontiguousarray(edges, np.int64)
         P3 = np.zeros((len(X0), 3))
         P3[:, :2] = P
-        ep, es = find_edge_contacts(X0, edges, radius, EDGE_SIN_MIN, P3, pattern_min)
+        delta, grow = (radius, None) if edge_grow is None else edge_grow
+        ep, es = find_edge_contacts(X0, edges, delta, EDGE_SIN_MIN, P3, pattern_min, grow)
         ee = np.ascontiguousarray(np.c_[edges[ep[:, 0]], edges[ep[:, 1]]].astype(np.int64).reshape(-1, 4))
         # not already (nearly) touching: the barrier is infinite at 0, as for the faces above
         apart = pair_distances(X0, ee, np.full(len(ee), EDGE_EDGE, np.int64), es) > 1e-3 * radius
@@ -90,13 +93,14 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
     return Contacts(quads, np.ascontiguousarray(np.r_[side, es], float), kinds)
 
 
-@njit(cache=True)
-def _plane_distance_gradient(p, a, b, c, s, g):
-    """d and ∂d/∂(a, b, c, p) into g (4, 3). In scalars: no temporary arrays for
-    the hundreds of pairs a crumpled sheet tracks."""
-    ba0, ba1, ba2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    ca0, ca1, ca2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
-    pa0, pa1, pa2 = p[0] - a[0], p[1] - a[1], p[2] - a[2]
+@njit(cache=True, inline="always")
+def _plane_distance_gradient(X, ip, ia, ib, ic, s, g):
+    """d and ∂d/∂(a, b, c, p) into g (4, 3), for the rows ip, ia, ib, ic of X. In
+    scalars, rows by index: no temporary arrays or views for the hundreds of
+    pairs a crumpled sheet tracks."""
+    ba0, ba1, ba2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+    ca0, ca1, ca2 = X[ic, 0] - X[ia, 0], X[ic, 1] - X[ia, 1], X[ic, 2] - X[ia, 2]
+    pa0, pa1, pa2 = X[ip, 0] - X[ia, 0], X[ip, 1] - X[ia, 1], X[ip, 2] - X[ia, 2]
     N0, N1, N2 = ba1 * ca2 - ba2 * ca1, ba2 * ca0 - ba0 * ca2, ba0 * ca1 - ba1 * ca0      # ba × ca
     nN = np.sqrt(N0 * N0 + N1 * N1 + N2 * N2)
     D = N0 * pa0 + N1 * pa1 + N2 * pa2
@@ -114,9 +118,10 @@ def _plane_distance_gradient(p, a, b, c, s, g):
     return s * D / nN
 
 
-@njit(cache=True)
-def _edge_distance_gradient(a, b, c, d, side, g):
-    """Distance of segments ab and cd, and its gradient in (a, b, c, d) into g (4, 3).
+@njit(cache=True, inline="always")
+def _edge_distance_gradient(X, ia, ib, ic, id_, side, g):
+    """Distance of segments ab and cd (rows ia, ib, ic, id_ of X), and its gradient
+    in (a, b, c, d) into g (4, 3).
 
     |w|, w = P − Q between the closest points P = a + s(b − a), Q = c + t(d − c);
     its gradient by the envelope theorem (s, t minimise |w| over [0, 1]², a box
@@ -127,12 +132,12 @@ def _edge_distance_gradient(a, b, c, d, side, g):
     barrier as for the vertex–face pairs. Past an end it is the unsigned
     point–segment or point–point distance: edges that slide past each other's
     ends are not held by lines that meet beyond them."""
-    s, t, w0, w1, w2 = closest_gap(a, b, c, d)
+    s, t, w0, w1, w2 = closest_gap(X, ia, ib, ic, id_)
     dist = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
     sign = 1.0
     if 0.0 < s < 1.0 and 0.0 < t < 1.0:
-        u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-        v0, v1, v2 = d[0] - c[0], d[1] - c[1], d[2] - c[2]
+        u0, u1, u2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+        v0, v1, v2 = X[id_, 0] - X[ic, 0], X[id_, 1] - X[ic, 1], X[id_, 2] - X[ic, 2]
         N0, N1, N2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
         n2 = N0 * N0 + N1 * N1 + N2 * N2
         if n2 > EDGE_SIN_OFF * EDGE_SIN_OFF * (u0 * u0 + u1 * u1 + u2 * u2) * (v0 * v0 + v1 * v1 + v2 * v2) \
@@ -151,12 +156,12 @@ def _edge_distance_gradient(a, b, c, d, side, g):
     return sign * dist
 
 
-@njit(cache=True)
-def _distance_gradient(X, q, kind, s, g):
-    """The stencil's signed distance, its gradient in q's vertices into g (4, 3)."""
+@njit(cache=True, inline="always")
+def _distance_gradient(X, quads, k, kind, s, g):
+    """Stencil k's signed distance, its gradient in its vertices into g (4, 3)."""
     if kind == 0:
-        return _plane_distance_gradient(X[q[3]], X[q[0]], X[q[1]], X[q[2]], s, g)
-    return _edge_distance_gradient(X[q[0]], X[q[1]], X[q[2]], X[q[3]], s, g)
+        return _plane_distance_gradient(X, quads[k, 3], quads[k, 0], quads[k, 1], quads[k, 2], s, g)
+    return _edge_distance_gradient(X, quads[k, 0], quads[k, 1], quads[k, 2], quads[k, 3], s, g)
 
 
 @njit(cache=True)
@@ -167,14 +172,14 @@ def contact_rank_one(X, quads, kinds, side, dhat, kappa, held, idx, val):
     g = np.empty((4, 3))
     m = 0
     for k in range(quads.shape[0]):
-        q = quads[k]
-        d = _distance_gradient(X, q, kinds[k], side[k], g)
+        d = _distance_gradient(X, quads, k, kinds[k], side[k], g)
         b, db, ddb = table_barrier(d, dhat, kappa)
         if b == 0.0 or not np.isfinite(b) or ddb <= 0.0:
             continue
         r = np.sqrt(ddb)
         for a in range(4):
-            idx[m, a] = -1 if held[q[a]] else q[a]
+            v = quads[k, a]
+            idx[m, a] = -1 if held[v] else v
             for i in range(3):
                 val[m, a, i] = r * g[a, i]
         m += 1
@@ -188,8 +193,7 @@ def contact_terms(X, quads, kinds, side, dhat, kappa, held, want_hessian, grad, 
     energy = 0.0
     g = np.empty((4, 3))
     for k in range(quads.shape[0]):
-        q = quads[k]
-        d = _distance_gradient(X, q, kinds[k], side[k], g)
+        d = _distance_gradient(X, quads, k, kinds[k], side[k], g)
         b, db, ddb = table_barrier(d, dhat, kappa)
         if b == 0.0:
             continue
@@ -197,14 +201,15 @@ def contact_terms(X, quads, kinds, side, dhat, kappa, held, want_hessian, grad, 
             return np.inf
         energy += b
         for a in range(4):
-            if held[q[a]]:
+            v = quads[k, a]
+            if held[v]:
                 continue
             for i in range(3):
-                grad[q[a], i] += db * g[a, i]
+                grad[v, i] += db * g[a, i]
             if want_hessian and blocks_on:
                 for i in range(3):
                     for j in range(3):
-                        blocks[q[a], i, j] += ddb * g[a, i] * g[a, j]
+                        blocks[v, i, j] += ddb * g[a, i] * g[a, j]
     return energy
 
 
@@ -214,5 +219,5 @@ def pair_distances(X, quads, kinds, side):
     out = np.empty(quads.shape[0])
     g = np.empty((4, 3))
     for k in range(quads.shape[0]):
-        out[k] = _distance_gradient(X, quads[k], kinds[k], side[k], g)
+        out[k] = _distance_gradient(X, quads, k, kinds[k], side[k], g)
     return out

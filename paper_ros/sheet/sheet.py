@@ -576,9 +576,15 @@ class Sheet:
             contacts = None
             if self.cfg.self_collision:
                 # Track every face a vertex could reach this step (twice its last displacement).
-                reach = 3.0 * self.cfg.contact_thickness + 2.0 * h * float(np.max(np.linalg.norm(V, axis=1)))
+                th = self.cfg.contact_thickness
+                speed = np.linalg.norm(V, axis=1)
+                reach = 3.0 * th + 2.0 * h * float(np.max(speed))
                 cell = float(np.max(self.mesh.rest_length))
-                contacts = self._contact_pairs(X, min(reach, cell), cell)
+                grow = None
+                if self.cfg.edge_contact:      # each vertex's own reach (find_edge_contacts)
+                    moved = np.linalg.norm(targets - X, axis=1)       # the held ones: this step's move
+                    grow = np.minimum(2.0 * np.maximum(h * speed, moved), 0.5 * cell)
+                contacts = self._contact_pairs(X, min(reach, cell), cell, grow)
             r = self._solver.step(X, V, fixed, targets, h, contacts)
             iters += r.iterations
             if not r.ok:
@@ -628,11 +634,12 @@ class Sheet:
         th = self.cfg.contact_thickness
         return self._touching(self._contact_pairs(self.X, th, float(np.max(self.mesh.rest_length))))
 
-    def _contact_pairs(self, X: np.ndarray, radius: float, cell: float) -> Contacts:
-        """self_contact.contact_pairs with this sheet's mesh and options."""
-        m = self.mesh
+    def _contact_pairs(self, X: np.ndarray, radius: float, cell: float, grow: np.ndarray | None = None) -> Contacts:
+        """self_contact.contact_pairs with this sheet's mesh and options; grow: each
+        vertex's reach for the edge pairs beyond 1.5 contact thicknesses (else radius)."""
+        m, th = self.mesh, self.cfg.contact_thickness
         return contact_pairs(X, m.F, m.edges if self.cfg.edge_contact else None, radius, cell, m.P,
-                             EDGE_PATTERN_MIN * self.cfg.contact_thickness)
+                             EDGE_PATTERN_MIN * th, None if grow is None else (3.0 * th, grow))
 
     def _self_contacts(self) -> np.ndarray:
         """Vertices of the tracked self-contact pairs now closer than the contact
