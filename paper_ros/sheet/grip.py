@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.topology import Topology
@@ -77,13 +78,18 @@ def _is_corner(P: np.ndarray, v: int, bnb: list) -> bool:
     return cos > -0.99  # not a straight continuation of the border
 
 
+@numba.njit(cache=True)
 def rotation_matrices(q: np.ndarray) -> np.ndarray:
-    """(k, 3, 3) rotations of (k, 4) quaternions (x, y, z, w), normalised."""
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    x, y, z, w = q.T
-    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], 1)
+    """(k, 3, 3) rotations of (k, 4) quaternions (x, y, z, w), normalised.
+    (numba: the numpy version's dozen small array calls took ~0.1 ms a frame.)"""
+    R = np.empty((q.shape[0], 3, 3))
+    for h in range(q.shape[0]):
+        n = np.sqrt(q[h, 0] * q[h, 0] + q[h, 1] * q[h, 1] + q[h, 2] * q[h, 2] + q[h, 3] * q[h, 3])
+        x, y, z, w = q[h, 0] / n, q[h, 1] / n, q[h, 2] / n, q[h, 3] / n
+        R[h, 0, 0], R[h, 0, 1], R[h, 0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        R[h, 1, 0], R[h, 1, 1], R[h, 1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        R[h, 2, 0], R[h, 2, 1], R[h, 2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+    return R
 
 
 def grip_layout(grips: list[Grip]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -99,8 +105,19 @@ def grip_layout(grips: list[Grip]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def held_offsets(offs: np.ndarray, owner: np.ndarray, quats: np.ndarray) -> np.ndarray:
     """3D offsets of held vertices from their finger: each finger's tangent
     plane carries its vertices at their pattern offsets, rotated by its orientation."""
-    R = rotation_matrices(np.asarray(quats, float))
-    return np.einsum("hij,hj->hi", R[owner][:, :, :2], offs)
+    return _rotate_offsets(rotation_matrices(np.ascontiguousarray(quats, float)), np.asarray(owner, np.int64),
+                           np.ascontiguousarray(offs, float))
+
+
+@numba.njit(cache=True)
+def _rotate_offsets(R, owner, offs):
+    """R[owner[k]] · (offs[k], 0) for every held vertex k."""
+    out = np.empty((offs.shape[0], 3))
+    for k in range(offs.shape[0]):
+        h = owner[k]
+        for i in range(3):
+            out[k, i] = R[h, i, 0] * offs[k, 0] + R[h, i, 1] * offs[k, 1]
+    return out
 
 
 def grip_targets(grips: list[Grip], positions: np.ndarray, quats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
