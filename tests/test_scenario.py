@@ -112,6 +112,10 @@ def test_a_huge_quaternion_is_normalised_not_zeroed():
     ("handles.0.keyframes.1.position", [0, float("nan"), 0], "handles[0].keyframes[1].position[1]",
      "a finite number"),
     ("handles.0.keyframes.1.position", [1e6, 0, 0], "handles[0].keyframes[1].position", "within 100 m"),
+    # absurd pattern coordinates and times are refused before any geometry overflows on them
+    ("handles.0.pattern_point", [1e300, 0.0], "handles[0].pattern_point", "within 10 m"),
+    ("handles.0.keyframes.1.t", 1e300, "handles[0].keyframes[1].t", "<= 1000000.0"),
+    ("duration", 1e300, "duration", "<= 1000000.0"),
     ("handles.0.keyframes.1.orientation", [0, 0, 0, 0], "handles[0].keyframes[1].orientation", "non-zero"),
     ("handles.0.interpolation", "spline", "handles[0].interpolation", "one of step, linear, cubic"),
     ("handles.1.events.0.grip", "no", "handles[1].events[0].grip", "true or false"),
@@ -147,6 +151,9 @@ def test_not_a_mapping_and_self_intersecting_outline(tmp_path):
     bow = _with("sheet", {"outline": [[0, 0], [0.1, 0.1], [0.1, 0], [0, 0.1]]})
     with pytest.raises(ScenarioError, match="simple polygon"):
         parse_scenario(bow)
+    far = _with("sheet", {"outline": [[0, 0], [1e300, 0], [0.1, 0.1]]})
+    with pytest.raises(ScenarioError, match=r"sheet.outline\[1\].*within 10 m"):
+        parse_scenario(far)
 
 
 def test_clockwise_outline_is_reoriented():

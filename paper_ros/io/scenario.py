@@ -27,7 +27,9 @@ Format (all lengths in metres, times in seconds, angles in radians)::
           - {t: 2.5, grip: false}
 
 :func:`load_scenario` validates everything and raises :class:`ScenarioError`
-naming the file, the field and what was expected.
+naming the file, the field and what was expected. Bounds: positions within
+100 m of the origin, outline, pattern and crease points within 10 m, times
+and the duration at most 10⁶ s, rate at most 10 kHz.
 """
 from __future__ import annotations
 
@@ -104,6 +106,8 @@ class Scenario:
 
 
 _TOP_KEYS = {"name", "description", "seed", "sheet", "rate", "duration", "interpolation", "handles"}
+PATTERN_REACH = 10.0     # m: outline, pattern and crease points (sheet.size is at most 10 m too)
+MAX_SECONDS = 1.0e6      # s: keyframe times and duration (11.6 days of frames)
 _SHEET_KEYS = {"size", "outline", "paper", "params", "creases"}
 _HANDLE_KEYS = {"id", "pattern_point", "interpolation", "keyframes", "events"}
 _KEY_KEYS = {"t", "position", "orientation", "rpy"}
@@ -143,6 +147,14 @@ class _Checker:
         if not isinstance(value, (list, tuple)) or len(value) != n:
             self.fail(field, f"a list of {n} numbers", value)
         return np.array([self.number(x, f"{field}[{i}]") for i, x in enumerate(value)])
+
+    def point(self, value: Any, field: str, n: int, reach: float) -> np.ndarray:
+        """A vector of n numbers, each within ``reach`` of 0 (absurd coordinates are
+        refused here, before any geometry overflows on them)."""
+        v = self.vector(value, field, n)
+        if np.max(np.abs(v)) > reach:
+            self.fail(field, f"coordinates within {reach:g} m of the origin", v.tolist())
+        return v
 
     def string(self, value: Any, field: str) -> str:
         if not isinstance(value, str) or not value.strip():
@@ -193,7 +205,7 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
 
     last = max(max(k.t for k in h.keyframes) for h in handles)
     last = max([last] + [e.t for h in handles for e in h.events])
-    duration = c.number(top.get("duration", last), "duration", lo=0.0)
+    duration = c.number(top.get("duration", last), "duration", lo=0.0, hi=MAX_SECONDS)
     return Scenario(name, description, int(seed), sheet, rate, duration, handles, source)
 
 
@@ -205,7 +217,7 @@ def _parse_sheet(c: _Checker, raw: Any) -> SheetSpec:
         pts = sheet["outline"]
         if not isinstance(pts, list) or len(pts) < 3:
             c.fail("sheet.outline", "a list of at least 3 [u, v] points", pts)
-        poly = np.array([c.vector(p, f"sheet.outline[{i}]", 2) for i, p in enumerate(pts)])
+        poly = np.array([c.point(p, f"sheet.outline[{i}]", 2, PATTERN_REACH) for i, p in enumerate(pts)])
         area = outline_mod.signed_area(poly)
         if abs(area) < 1e-12 or not outline_mod.is_simple(poly):
             c.fail("sheet.outline", "a simple polygon with non-zero area")
@@ -229,8 +241,8 @@ def _parse_sheet(c: _Checker, raw: Any) -> SheetSpec:
     for i, cr in enumerate(sheet.get("creases", []) or []):
         w = f"sheet.creases[{i}]"
         m = c.mapping(cr, w, {"from", "to", "angle"})
-        a = c.vector(m.get("from"), f"{w}.from", 2)
-        b = c.vector(m.get("to"), f"{w}.to", 2)
+        a = c.point(m.get("from"), f"{w}.from", 2, PATTERN_REACH)
+        b = c.point(m.get("to"), f"{w}.to", 2, PATTERN_REACH)
         ang = c.number(m.get("angle", 0.5), f"{w}.angle", lo=-3.1, hi=3.1)
         for name, p in (("from", a), ("to", b)):
             if not outline_mod.contains(poly, p, tol=1e-6):
@@ -244,7 +256,7 @@ def _parse_handle(c: _Checker, raw: Any, where: str, default_interp: str, sheet:
     hid = c.string(h.get("id"), f"{where}.id")
     if "pattern_point" not in h:
         c.fail(f"{where}.pattern_point", "the [u, v] pattern point the handle holds")
-    pp = c.vector(h["pattern_point"], f"{where}.pattern_point", 2)
+    pp = c.point(h["pattern_point"], f"{where}.pattern_point", 2, PATTERN_REACH)
     if not outline_mod.contains(sheet.outline, pp, tol=1e-6):
         c.fail(f"{where}.pattern_point", "a point inside the sheet outline", pp.tolist())
     interp = c.choice(h.get("interpolation", default_interp), f"{where}.interpolation", INTERPOLATIONS)
@@ -258,14 +270,12 @@ def _parse_handle(c: _Checker, raw: Any, where: str, default_interp: str, sheet:
         k = c.mapping(rk, kw, _KEY_KEYS)
         if "t" not in k:
             c.fail(f"{kw}.t", "a time in seconds")
-        t = c.number(k["t"], f"{kw}.t", lo=0.0)
+        t = c.number(k["t"], f"{kw}.t", lo=0.0, hi=MAX_SECONDS)
         if keys and t <= keys[-1].t:
             c.fail(f"{kw}.t", f"a time greater than the previous keyframe's ({keys[-1].t})", t)
         if "position" not in k:
             c.fail(f"{kw}.position", "an [x, y, z] position")
-        pos = c.vector(k["position"], f"{kw}.position", 3)
-        if np.max(np.abs(pos)) > 100.0:
-            c.fail(f"{kw}.position", "coordinates within 100 m of the origin", pos.tolist())
+        pos = c.point(k["position"], f"{kw}.position", 3, 100.0)
         keys.append(Keyframe(t, pos, _orientation(c, k, kw)))
 
     events: list[GripEvent] = []
