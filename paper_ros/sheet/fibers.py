@@ -77,6 +77,11 @@ class FibreTexture:
     def value(self, uv) -> float:
         return float(self.T[self.pixel_of(uv)])
 
+    def values(self, uv: np.ndarray) -> np.ndarray:
+        """value at each of the points uv (k, 2), as pixel_of rounds them."""
+        ij = np.round((np.asarray(uv, float).reshape(-1, 2) - self.lo) / self.pixel).astype(int)
+        return self.T[np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1)]
+
 
 @numba.njit(cache=True)
 def _walk(T, i0, j0, i1, j1, p, sigma_px, max_steps):

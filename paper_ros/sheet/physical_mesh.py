@@ -73,16 +73,20 @@ class PhysicalMesh:
         return w
 
     def vertex_triangles(self, v: int) -> np.ndarray:
-        """The triangles holding vertex v, ascending (as np.nonzero((F == v).any(axis=1))[0]),
-        from an incidence list made once per mesh (the tear tests ask for every candidate)."""
+        """The triangles holding vertex v, ascending (as np.nonzero((F == v).any(axis=1))[0])."""
+        tris, starts = self.incidence()
+        return tris[starts[v]:starts[v + 1]]
+
+    def incidence(self) -> tuple[np.ndarray, np.ndarray]:
+        """(tris, starts): vertex v's triangles, ascending, are tris[starts[v]:starts[v + 1]].
+        Made once per mesh (the tear tests ask for every candidate's)."""
         inc = getattr(self, "_incidence", None)
         if inc is None:
             flat = self.F.ravel()
             order = np.argsort(flat, kind="stable")
             starts = np.searchsorted(flat[order], np.arange(len(self.P) + 1))
-            inc = self._incidence = (order // 3, starts)
-        tris, starts = inc
-        return tris[starts[v]:starts[v + 1]]
+            inc = self._incidence = (np.ascontiguousarray(order // 3, np.int64), np.ascontiguousarray(starts, np.int64))
+        return inc
 
     def edge_strain(self, X: np.ndarray) -> np.ndarray:
         """(l − l̄)/l̄ per edge: negative under compression."""

@@ -136,25 +136,70 @@ def cluster(forces, b0, n, iterations=10):
     return left, ~left, b, it
 
 
-def tear_test(mesh, X: np.ndarray, v: int, t_pattern: np.ndarray, normal: np.ndarray, to_world: np.ndarray,
-              mu: float, lam: float, E_f: float, tris: np.ndarray | None = None) -> TearTest:
-    """The criterion at vertex v. t_pattern: the expected tear direction in
-    the pattern (the first split plane); to_world (3, 2): pattern → 3D map at v;
-    tris: v's triangles (found when not given)."""
-    if tris is None:
-        tris = mesh.vertex_triangles(v)
-    forces, pf = tension_forces(X, mesh.P, mesh.F, mesh.G, mesh.area, mu, lam, np.asarray(tris, np.int64), v)
-    zero = np.zeros(2)
-    if len(forces) < 2:
-        return TearTest(v, 0.0, E_f, t_pattern, zero, zero, 0)
-    left, right, _, it = cluster(forces, to_world @ t_pattern, np.asarray(normal, float))
-    Fl, Fr = pf[left].sum(axis=0), pf[right].sum(axis=0)
-    nl, nr = np.linalg.norm(Fl), np.linalg.norm(Fr)
-    if nl == 0 or nr == 0:
-        return TearTest(v, 0.0, E_f, t_pattern, Fl, Fr, it)
-    theta = np.arccos(np.clip(Fl @ Fr / (nl * nr), -1.0, 1.0))   # the angle between the two pulls
-    E_r = (nl + nr) * np.cos(0.5 * theta)
-    away = -(Fl / nl + Fr / nr)
-    na = np.linalg.norm(away)
-    direction = away / na if na > 1e-12 else t_pattern
-    return TearTest(v, float(E_r), float(E_f), direction, Fl, Fr, int(it))
+def tear_tests(mesh, X: np.ndarray, verts: np.ndarray, t_pattern: np.ndarray, mu: float, lam: float,
+               E_f: np.ndarray) -> list[TearTest]:
+    """The criterion at each vertex of ``verts``; t_pattern (k, 2): the expected tear
+    directions in the pattern (each the first split plane), E_f (k,) the fracture
+    energies. One numba call for all of them (_tear_tests)."""
+    verts = np.ascontiguousarray(verts, np.int64).reshape(-1)
+    t_pattern = np.ascontiguousarray(t_pattern, float).reshape(-1, 2)
+    tris, starts = mesh.incidence()
+    E_r, direction, Fl, Fr, its = _tear_tests(np.ascontiguousarray(X, float), mesh.P, mesh.F, mesh.G, mesh.area,
+                                               mu, lam, tris, starts, verts, t_pattern)
+    return [TearTest(int(v), float(E_r[k]), float(E_f[k]), direction[k], Fl[k], Fr[k], int(its[k]))
+            for k, v in enumerate(verts)]
+
+
+@numba.njit(cache=True)
+def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern):
+    """tear_tests' arithmetic per candidate v: the tension forces of v's triangles,
+    the bisector split about the area-weighted normal at v, started from t_pattern
+    mapped to 3D by v's first triangle (Ds Dm⁻¹), then Eq. 3.4 in the pattern.
+    Returns (E_r, direction, F_left, F_right, iterations)."""
+    k = verts.shape[0]
+    E_r = np.zeros(k)
+    direction = np.empty((k, 2))
+    FL = np.zeros((k, 2))
+    FR = np.zeros((k, 2))
+    its = np.zeros(k, np.int64)
+    for c in range(k):
+        v = verts[c]
+        vt = tris[starts[v]:starts[v + 1]]
+        direction[c, 0], direction[c, 1] = t_pattern[c, 0], t_pattern[c, 1]
+        forces, pf = tension_forces(X, P, F, G, area, mu, lam, vt, v)
+        if forces.shape[0] < 2:
+            continue
+        n = np.zeros(3)
+        for t in vt:
+            u = X[F[t, 1]] - X[F[t, 0]]
+            w = X[F[t, 2]] - X[F[t, 0]]
+            n += np.cross(u, w)
+        n = n / max(np.sqrt(n @ n), 1e-300)
+        t0 = vt[0]
+        i0, i1, i2 = F[t0, 0], F[t0, 1], F[t0, 2]
+        m00, m10 = P[i1, 0] - P[i0, 0], P[i1, 1] - P[i0, 1]        # Dm = [P1 − P0 | P2 − P0]
+        m01, m11 = P[i2, 0] - P[i0, 0], P[i2, 1] - P[i0, 1]
+        det = m00 * m11 - m01 * m10
+        a0 = (m11 * t_pattern[c, 0] - m01 * t_pattern[c, 1]) / det   # Dm⁻¹ t
+        a1 = (-m10 * t_pattern[c, 0] + m00 * t_pattern[c, 1]) / det
+        b0 = (X[i1] - X[i0]) * a0 + (X[i2] - X[i0]) * a1             # Ds Dm⁻¹ t
+        left, right, _, it = cluster(forces, b0, n)
+        its[c] = it
+        fl = np.zeros(2)
+        fr = np.zeros(2)
+        for r in range(forces.shape[0]):
+            if left[r]:
+                fl += pf[r]
+            else:
+                fr += pf[r]
+        FL[c], FR[c] = fl, fr
+        nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
+        if nl == 0.0 or nr == 0.0:
+            continue
+        cth = min(max(fl @ fr / (nl * nr), -1.0), 1.0)
+        E_r[c] = (nl + nr) * np.cos(0.5 * np.arccos(cth))        # θ: the angle between the two pulls
+        away = -(fl / nl + fr / nr)
+        na = np.sqrt(away @ away)
+        if na > 1e-12:
+            direction[c] = away / na
+    return E_r, direction, FL, FR, its

@@ -28,6 +28,7 @@ the sheet then falls into parts, each with an S_G of its own over its piece
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,7 +36,7 @@ import numpy as np
 from paper_ros.sheet.fibers import FibreTexture, detail_path
 from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
 from paper_ros.sheet.pattern2d import point_segment_distance
-from paper_ros.sheet.tear_forces import TearTest, tear_test
+from paper_ros.sheet.tear_forces import TearTest, tear_tests
 
 TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
 MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
@@ -98,9 +99,10 @@ class Tearing:
             self._texture = FibreTexture(self._tex_box[0], self._tex_box[1], c.fiber_pixel, c.fiber_scale, self.rng)
         return self._texture
 
-    def resistance(self, uv) -> float:
-        """T_fibers at uv, in [1 − fiber_contrast, 1] (contrast 1: the texture's full [0, 1])."""
-        return 1.0 - self.cfg.fiber_contrast * (1.0 - self.texture.value(uv))
+    def resistances(self, uv: np.ndarray) -> np.ndarray:
+        """T_fibers at each of the points uv (k, 2), in [1 − fiber_contrast, 1]
+        (contrast 1: the texture's full [0, 1])."""
+        return 1.0 - self.cfg.fiber_contrast * (1.0 - self.texture.values(uv))
 
     # ------------------------------------------------------------- candidates
     def candidates(self, sheet) -> list[tuple[int, str, np.ndarray]]:
@@ -111,8 +113,9 @@ class Tearing:
         tips = {t.tip: t for t in self.tears if t.active}
         out = []
         corner = np.zeros(len(P), bool)
-        for q in self.corner_points:
-            corner |= np.linalg.norm(P - q, axis=1) < 1e-9
+        if self.corner_points:
+            Q = np.array(self.corner_points, float)
+            corner = np.any(np.linalg.norm(P[:, None, :] - Q[None], axis=2) < 1e-9, axis=1)
         held = set()
         for g in sheet.grips.values():
             held.add(int(g.vertex))
@@ -202,14 +205,13 @@ class Tearing:
         self.tested = []
         if not cands:
             return []
-        from paper_ros.sound.events import vertex_normals
-
-        normals = vertex_normals(sheet.X, sheet.mesh.F)
+        P = sheet.mesh.P
+        verts = np.array([v for v, _, _ in cands], np.int64)
+        d_p = np.array([c.tear_damage if kind == TIP or self._damaged(P[v]) else 1.0 for v, kind, _ in cands])
+        E_f = c.tear_c * self.resistances(P[verts]) * d_p
         go = []
-        for v, kind, bis in cands:
-            d_p = c.tear_damage if kind == TIP or self._damaged(sheet.mesh.P[v]) else 1.0
-            E_f = c.tear_c * self.resistance(sheet.mesh.P[v]) * d_p
-            test = tear_test(sheet.mesh, sheet.X, v, bis, normals[v], _to_world(sheet, v), mu, lam, E_f)
+        for (v, kind, bis), test in zip(cands, tear_tests(sheet.mesh, sheet.X, verts, [b for _, _, b in cands],
+                                                          mu, lam, E_f)):
             test.kind = kind
             self.tested.append(test)
             # Into the sheet; a new tear within 60° of the bisector (one that grazes the
@@ -396,20 +398,12 @@ def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
 def _interior_angle(p_prev, p, p_next) -> tuple[float, np.ndarray]:
     """Angle of the material at boundary vertex p (loops are ccw around the
     material) and its bisector, pointing into the material."""
-    a = np.arctan2(*(p_next - p)[::-1])          # direction to the next vertex
-    b = np.arctan2(*(p_prev - p)[::-1])          # direction to the previous one
-    angle = (b - a) % (2 * np.pi)
+    px, py = float(p[0]), float(p[1])
+    a = math.atan2(float(p_next[1]) - py, float(p_next[0]) - px)     # direction to the next vertex
+    b = math.atan2(float(p_prev[1]) - py, float(p_prev[0]) - px)     # direction to the previous one
+    angle = (b - a) % (2 * math.pi)
     if angle < 1e-9:
-        angle = 2 * np.pi                        # a slit's tip: the lips leave together
+        angle = 2 * math.pi                      # a slit's tip: the lips leave together
     mid = a + 0.5 * angle
-    return angle, np.array([np.cos(mid), np.sin(mid)])
+    return angle, np.array([math.cos(mid), math.sin(mid)])
 
-
-def _to_world(sheet, v: int) -> np.ndarray:
-    """(3, 2) map pattern → 3D at vertex v (from one of its triangles)."""
-    F = sheet.mesh.F
-    t = int(sheet.mesh.vertex_triangles(v)[0])
-    ids = F[t]
-    Ds = np.stack([sheet.X[ids[1]] - sheet.X[ids[0]], sheet.X[ids[2]] - sheet.X[ids[0]]], axis=1)
-    Dm = np.stack([sheet.mesh.P[ids[1]] - sheet.mesh.P[ids[0]], sheet.mesh.P[ids[2]] - sheet.mesh.P[ids[0]]], axis=1)
-    return Ds @ np.linalg.inv(Dm)
