@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 import triangle
 
@@ -32,8 +33,6 @@ def sample_boundary(outline: np.ndarray, rho_bound: float) -> np.ndarray:
 def hex_lattice(outline: np.ndarray, rho_int: float, margin_frac: float = 0.5) -> np.ndarray:
     """Hexagonal lattice points of density rho_int (per m²) strictly inside the
     outline, at least margin_frac · spacing from it. Returns (k, 2)."""
-    from paper_ros.sheet.outline import contains
-
     spacing = math.sqrt(2.0 / (math.sqrt(3.0) * rho_int))
     lo, hi = outline.min(axis=0), outline.max(axis=0)
     dy = spacing * math.sqrt(3.0) / 2.0
@@ -49,15 +48,32 @@ def hex_lattice(outline: np.ndarray, rho_int: float, margin_frac: float = 0.5) -
         for x in xs:
             pts.append((x, y0 + r * dy))
     pts = np.array(pts) if pts else np.zeros((0, 2))
-    keep = [p for p in pts if contains(outline, p, tol=0.0) and _dist_to_polygon(outline, p) >= margin_frac * spacing]
-    return np.array(keep) if keep else np.zeros((0, 2))
+    keep = _inside_by(np.ascontiguousarray(pts, float), np.ascontiguousarray(outline, float), margin_frac * spacing)
+    return pts[keep] if keep.any() else np.zeros((0, 2))
 
 
-def _dist_to_polygon(poly: np.ndarray, p: np.ndarray) -> float:
-    a, b = poly, np.roll(poly, -1, axis=0)
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.einsum("ij,ij->i", ab, ab), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
+@numba.njit(cache=True)
+def _inside_by(pts, poly, r):
+    """Mask of the points inside the polygon (even–odd rule) and at least r from
+    its border: outline.contains and the distance to every side, in scalars
+    (per point in numpy, a torn sheet's lattice took 13 ms)."""
+    n, m = pts.shape[0], poly.shape[0]
+    keep = np.zeros(n, np.bool_)
+    for i in range(n):
+        px, py = pts[i, 0], pts[i, 1]
+        near = np.inf
+        crossings = 0
+        for k in range(m):
+            ax, ay = poly[k, 0], poly[k, 1]
+            bx, by = poly[(k + 1) % m, 0], poly[(k + 1) % m, 1]
+            abx, aby = bx - ax, by - ay
+            t = min(max(((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300), 0.0), 1.0)
+            dx, dy = ax + t * abx - px, ay + t * aby - py
+            near = min(near, np.sqrt(dx * dx + dy * dy))
+            if (ay > py) != (by > py) and px < ax + (py - ay) * abx / aby:
+                crossings += 1
+        keep[i] = near > 0.0 and crossings % 2 == 1 and near >= r
+    return keep
 
 
 def build_mesh(outline: np.ndarray, rho_bound: float, rho_int: float,
