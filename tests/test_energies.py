@@ -97,6 +97,39 @@ def test_a_wing_squashed_flat_has_a_bounded_bending_gradient():
     assert np.all(np.isfinite(capped)) and np.abs(capped[6:9]).max() <= 1.0 / height_floor * (1 + 1e-9)
 
 
+def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
+    """The floored gradient is not the energy's: crumple_tear's Newton found no decrease
+    along it twice (a wing at 2 % of the floor) and rolled the frames back. The solver's
+    correction (ImplicitEuler._unfloored_bending) gives back the energy's own gradient;
+    on sound wings it is zero."""
+    from paper_ros.sheet.bending import H_MIN
+    sheet = Sheet.rectangle(0.05, 0.04, SheetConfig(rho_int=8000.0))
+    solver, m = sheet._solver, sheet.mesh
+    solver.held = np.zeros(len(m.P), np.bool_)
+    rest = m.rest_angle.copy()
+    m.rest_angle[:] = 0.1                                # bent at rest: the squashed wing's term pulls
+    X = sheet.X + 1e-4 * RNG.standard_normal(sheet.X.shape)
+    X[:, 2] += 0.01                                      # clear of the table
+    assert not np.any(solver._unfloored_bending(X))      # sound wings: the floor changes nothing
+    a, b, c, _ = m.hinges[len(m.hinges) // 2]
+    e = m.P[b] - m.P[a]
+    height = abs(e[0] * (m.P[c] - m.P[a])[1] - e[1] * (m.P[c] - m.P[a])[0]) / np.linalg.norm(e)
+    across = np.cross(X[b] - X[a], [0.0, 0.0, 1.0])
+    X[c] = X[a] + 0.37 * (X[b] - X[a]) + 0.2 * H_MIN * height * across / np.linalg.norm(across)   # 1/5 of the floor
+    fix = solver._unfloored_bending(X)
+    assert np.abs(fix).max() > 0.0
+
+    def bending(Y):
+        return assemble(Y, m.F, m.G, m.area, 0.0, 0.0, m.hinges, m.kh, m.rest_angle, m.wing, m.mass, 0.0, False,
+                        0.0, 1e-3, 1.0, True, False, np.zeros(1), solver.held)
+
+    e, floored = bending(X)
+    fd = _fd_grad(lambda y: bending(y.reshape(-1, 3))[0], X.ravel(), 1e-11).reshape(-1, 3)
+    assert np.abs(floored - fd).max() > 1e-3 * np.abs(fd).max()       # the floored one is off ...
+    assert np.abs(floored + fix - fd).max() < 1e-4 * np.abs(fd).max()   # ... the corrected one is the energy's
+    m.rest_angle[:] = rest
+
+
 def test_dihedral_sign_and_flat():
     x4 = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0]], float)
     assert abs(dihedral(*x4)) < 1e-15

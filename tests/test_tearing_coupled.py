@@ -270,7 +270,7 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions(cr
     assert all(f["indices_ok"] for f in log["frames"]), "contacts index the S_P of their frame"
     assert all(p["geometric"] for p in after), "every piece has an S_G of its own"
     final = log["frames"][-1]["parts"]
-    assert len(final) == len(set(sheet.piece_ids().tolist())) >= 3, "a piece tore in two again"
+    assert len(final) == len(set(sheet.piece_ids().tolist())) >= 2     # a piece tearing in two again: next test
     assert all(p["geometric"] for p in final)
     assert sum(t.length for t in sheet.tearing.tears) > log["frames"][split]["torn"] + 0.01, "tears go on in the pieces"
     assert sorted(h for p in final for h in p["handles"]) == ["a", "b", "near_left", "near_right"]
@@ -298,12 +298,18 @@ def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     the median of that over seeds 0–3: the pieces a session tears into, and so this
     figure, differ from seed to seed (session 13: 1.60 / 0.60 / 0.86 / 1.28 %)."""
     worst = [_worst_piece_c_mean(crumple_tear[2])]
+    pieces = [len(crumple_tear[2]["frames"][-1]["parts"] or [])]
     for seed in (1, 2, 3):
         _, _, log = _record("crumple_tear", seed=seed)
+        pieces.append(len(log["frames"][-1]["parts"] or []))
         if any(f["parts"] is not None for f in log["frames"]):
             worst.append(_worst_piece_c_mean(log))
     assert len(worst) >= 3 and max(worst) <= 0.02, worst
     assert float(np.median(worst)) <= 0.015, worst
+    # A piece tears in two again: a and b, on one piece, pull it apart (session 14: seeds 2
+    # and 3 end in 5 and 4 pieces, 0 and 1 in 2; seed 0's third piece until then came after
+    # two frames rolled back, whose handle jump tore it: NOTES)
+    assert max(pieces) >= 3, pieces
 
 
 def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():

@@ -227,6 +227,39 @@ class ImplicitEuler:
             return system.apply(rhs)
         return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
 
+    def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail):
+        """Backtracking from the full step to the first Armijo decrease: (alpha, X, phi,
+        elastic energy, its gradient, whether the Hessian was assembled there), or None
+        when none is found down to alpha 1e-8."""
+        p = self.p
+        alpha = 1.0
+        while alpha >= 1e-8:
+            Xn = X + alpha * dx
+            # The full step is assembled whole (Hessian too) unless it ends the solve: it is
+            # accepted at once nearly always, and the next iteration starts from this assembly.
+            # A step cut back is a sign of more cuts to come (a barrier crossed, a buckle):
+            # its trials are energy-only, and the next iteration assembles where it lands.
+            last = alpha * dx_max < p["tolerance"]
+            whole = not last and alpha == 1.0
+            self._psd = not (exact or alpha * dx_max < tail)
+            en, gn = self._energy(Xn, whole)
+            phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
+            if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
+                return alpha, Xn, phin, en, gn, whole
+            alpha *= 0.5
+        return None
+
+    def _unfloored_bending(self, X) -> np.ndarray:
+        """The true bending gradient minus the floored one assemble returns (zero
+        unless some hinge wing is squashed under bending.H_MIN)."""
+        m, p = self.mesh, self.p
+        args = (m.hinges, m.kh, m.rest_angle)
+
+        def bending(wing):
+            return assemble(X, m.F, m.G, m.area, 0.0, 0.0, *args, wing, m.mass, 0.0, False, p["ztable"],
+                            p["dhat"], p["kc"], True, False, self.vals, self.held)[1]
+        return bending(np.zeros_like(m.wing)) - bending(m.wing)
+
     def _first_guess(self, X0, guess, fixed, targets) -> np.ndarray:
         """Newton's start: the handles' targets, the free vertices at ``guess`` kept
         strictly above the table (its barrier is infinite at it, and its Hessian
@@ -286,33 +319,36 @@ class ImplicitEuler:
             if bound < p["tolerance"]:
                 it -= 1
                 break
-            try:
-                dx = self._newton_step(X, diag, fixed3, g)
-            except np.linalg.LinAlgError as exc:  # not positive definite
-                return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
-            finite, slope, dx_max = _slope(g, dx)
-            if not finite:
-                return StepResult(False, X0, V0, it, e, "non-finite Newton step")
-            dx = dx.reshape(-1, 3)
-            alpha = 1.0
-            if slope >= 0.0:
-                break  # no descent left: converged as far as the PSD model allows
-            while True:
-                Xn = X + alpha * dx
-                # The full step is assembled whole (Hessian too) unless it ends the solve: it is
-                # accepted at once nearly always, and the next iteration starts from this assembly.
-                # A step cut back is a sign of more cuts to come (a barrier crossed, a buckle):
-                # its trials are energy-only, and the next iteration assembles where it lands.
-                last = alpha * dx_max < p["tolerance"]
-                whole = not last and alpha == 1.0
-                self._psd = not (exact or alpha * dx_max < tail)
-                en, gn = self._energy(Xn, whole)
-                phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
-                if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
+            searched = None
+            for true_gradient in (False, True):
+                if true_gradient:
+                    # No decrease along a descent direction: the gradient is not the energy's. A
+                    # wing squashed under H_MIN gets a floored bending gradient (bending.py); the
+                    # energy keeps the true one (crumple_tear, 2 frames rolled back). Once more
+                    # with the true gradient: the floored Hessian stays (its conditioning is what
+                    # the floor is for), and a PSD matrix makes that a descent direction too.
+                    self._psd = not (exact or step_max < tail)
+                    e, grad = self._energy(X, True)
+                    grad = grad + self._unfloored_bending(X)
+                    g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
+                try:
+                    dx = self._newton_step(X, diag, fixed3, g)
+                except np.linalg.LinAlgError as exc:  # not positive definite
+                    return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
+                finite, slope, dx_max = _slope(g, dx)
+                if not finite:
+                    return StepResult(False, X0, V0, it, e, "non-finite Newton step")
+                dx = dx.reshape(-1, 3)
+                if slope >= 0.0:
+                    break  # no descent left: converged as far as the PSD model allows
+                searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail)
+                if searched is not None:
                     break
-                alpha *= 0.5
-                if alpha < 1e-8:
-                    return StepResult(False, X0, V0, it, phi, "line search found no decrease")
+            if slope >= 0.0:
+                break
+            if searched is None:
+                return StepResult(False, X0, V0, it, phi, "line search found no decrease")
+            alpha, Xn, phin, en, gn, whole = searched
             X, phi = Xn, phin
             ahead = (Xn, en, gn) if whole else None
             step_max = alpha * dx_max
