@@ -178,8 +178,6 @@ def _admissible(sg: Structure, c, new: list) -> bool:
 def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
     """Insert a ruling wherever consecutive boundary endpoints are more than
     1.6 spacings apart (keeps ρ_bound along each cone's border)."""
-    if not _gaps_exceed(sg, c, 1.6 * spacing):
-        return False
     changed = False
     k = 0
     while k < len(c.rulings) - 1:
@@ -208,27 +206,6 @@ def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
                 sg.touch()
         k += 1
     return changed
-
-
-def _gaps_exceed(sg: Structure, c, limit: float) -> bool:
-    """Might _densify insert anything? Its gap test for all consecutive rulings at
-    once (the same arithmetic; a NaN parameter sends it to the loop), so the
-    frames where no gap exceeds the limit skip the loop's per-ruling Python."""
-    if len(c.rulings) < 2:
-        return False
-    r = np.asarray(c.rulings, np.int64)
-    per = sg.loop.perimeter
-
-    def gaps(v0, v1, ordered):
-        s0, s1 = sg.s[v0], sg.s[v1]
-        if ordered:
-            s0, s1 = np.minimum(s0, s1), np.maximum(s0, s1)
-        g = np.where(v0 != v1, np.mod(s1 - s0, per), 0.0)
-        return np.minimum(g, per - g)
-
-    gb = gaps(r[:-1, 1], r[1:, 1], True)
-    ga = np.zeros_like(gb) if c.apex >= 0 else gaps(r[:-1, 0], r[1:, 0], False)
-    return bool(np.isnan(ga).any() or np.isnan(gb).any() or np.any(np.maximum(ga, gb) > limit))
 
 
 def _mid_param(sg: Structure, p: int, q: int) -> float:
