@@ -173,9 +173,9 @@ class Tearing:
             if angle <= np.pi + self.cfg.eps_a:
                 return None
             tips = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
-            return CORNER if _clear_of(p, tips, self.cfg.tear_max_step) else None
+            return CORNER if all(np.linalg.norm(p - q) > self.cfg.tear_max_step for q in tips) else None
         starts = [t.pattern[0] for t in self.tears] + self.mouths
-        return "outline" if _clear_of(p, starts, clear) else None
+        return "outline" if all(np.linalg.norm(p - q) > clear for q in starts) else None
 
     # ------------------------------------------------------------------ step
     def step(self, sheet, dt: float) -> list[Advance]:
@@ -393,11 +393,6 @@ def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
     """True when a step of the chain is already an edge of the boundary (cutting it changes nothing)."""
     from paper_ros.sheet.mesh_cut import _boundary_edge
     return any(_boundary_edge(F, a, b) for a, b in zip(chain[:-1], chain[1:]))
-
-
-def _clear_of(p: np.ndarray, points: list, r: float) -> bool:
-    """Is p farther than r from every one of the pattern points?"""
-    return not points or bool(np.all(np.linalg.norm(np.asarray(points, float) - p, axis=1) > r))
 
 
 def _interior_angle(p_prev, p, p_next) -> tuple[float, np.ndarray]:
