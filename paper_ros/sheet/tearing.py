@@ -37,6 +37,7 @@ from paper_ros.sheet.fibers import FibreTexture, detail_path
 from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
 from paper_ros.sheet.pattern2d import point_segment_distance
 from paper_ros.sheet.tear_forces import TearTest, tear_tests
+from paper_ros.sheet.tear_remesh import ON_LOOP, vertex_at
 
 TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
 MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
@@ -155,7 +156,6 @@ class Tearing:
         """With the geometric layer, S_P is rebuilt from S_G: find each tip's vertex by its pattern point."""
         if sheet.layer is None:
             return
-        from paper_ros.sheet.tear_remesh import vertex_at
         for t in self.tears:
             if t.active and t.outline_path:
                 t.tip = vertex_at(sheet.mesh.P, t.outline_path[-1])
@@ -165,7 +165,6 @@ class Tearing:
         the tears' mouths ("outline"); on a lip, only at an inward corner (the
         path turned there by more than ε_a, Fig. 3.20 right) clear of the tips
         (CORNER: the tear branches); elsewhere not (None)."""
-        from paper_ros.sheet.tear_remesh import ON_LOOP
         clear = 4.0 * self.cfg.tear_max_step
         if sg.first_loop is None:
             return None
