@@ -177,8 +177,9 @@ class GeometricLayer:
         try:
             out = edit()
             clear_lips(sg)
-            if sg.version != snap.version:
-                sg.retriangulate()
+            if sg.version == snap.version:     # nothing changed: nothing to check
+                return out
+            sg.retriangulate()
             ok = sg.tiles() and not lips_crossed(sg)
         except ValueError:              # crossing constraints in the triangulator
             ok = False
