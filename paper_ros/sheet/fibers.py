@@ -68,19 +68,23 @@ class FibreTexture:
         self.T = (T - lo_t) / max(hi_t - lo_t, 1e-12)
 
     def pixel_of(self, uv) -> tuple[int, int]:
-        i, j = np.round((np.asarray(uv, float) - self.lo) / self.pixel).astype(int).tolist()
-        return min(max(i, 0), self.shape[0] - 1), min(max(j, 0), self.shape[1] - 1)
+        i, j = self._pixels(uv)
+        return int(i[0]), int(j[0])
+
+    def _pixels(self, uv) -> tuple[np.ndarray, np.ndarray]:
+        """Pixel rows and columns of the points uv ((2,) or (k, 2)), clamped to the texture."""
+        ij = np.round((np.asarray(uv, float).reshape(-1, 2) - self.lo) / self.pixel).astype(int)
+        return np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1)
 
     def point_of(self, ij) -> np.ndarray:
         return self.lo + self.pixel * np.asarray(ij, float)
 
     def value(self, uv) -> float:
-        return float(self.T[self.pixel_of(uv)])
+        return float(self.values(uv)[0])
 
     def values(self, uv: np.ndarray) -> np.ndarray:
-        """value at each of the points uv (k, 2), as pixel_of rounds them."""
-        ij = np.round((np.asarray(uv, float).reshape(-1, 2) - self.lo) / self.pixel).astype(int)
-        return self.T[np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1)]
+        """The texture at each of the points uv (k, 2)."""
+        return self.T[self._pixels(uv)]
 
 
 @numba.njit(cache=True)

@@ -16,6 +16,8 @@ import numba
 import numpy as np
 import triangle
 
+from paper_ros.sheet.pattern2d import _point_in_polygon
+
 
 def sample_boundary(outline: np.ndarray, rho_bound: float) -> np.ndarray:
     """Points along the closed (n, 2) polygon: its corners plus, on every side,
@@ -55,24 +57,20 @@ def hex_lattice(outline: np.ndarray, rho_int: float, margin_frac: float = 0.5) -
 @numba.njit(cache=True)
 def _inside_by(pts, poly, r):
     """Mask of the points inside the polygon (even–odd rule) and at least r from
-    its border: outline.contains and the distance to every side, in scalars
-    (per point in numpy, a torn sheet's lattice took 13 ms)."""
+    its border (the distance to every side), in scalars (per point in numpy, a
+    torn sheet's lattice took 13 ms)."""
     n, m = pts.shape[0], poly.shape[0]
     keep = np.zeros(n, np.bool_)
     for i in range(n):
         px, py = pts[i, 0], pts[i, 1]
         near = np.inf
-        crossings = 0
         for k in range(m):
             ax, ay = poly[k, 0], poly[k, 1]
-            bx, by = poly[(k + 1) % m, 0], poly[(k + 1) % m, 1]
-            abx, aby = bx - ax, by - ay
+            abx, aby = poly[(k + 1) % m, 0] - ax, poly[(k + 1) % m, 1] - ay
             t = min(max(((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300), 0.0), 1.0)
             dx, dy = ax + t * abx - px, ay + t * aby - py
             near = min(near, np.sqrt(dx * dx + dy * dy))
-            if (ay > py) != (by > py) and px < ax + (py - ay) * abx / aby:
-                crossings += 1
-        keep[i] = near > 0.0 and crossings % 2 == 1 and near >= r
+        keep[i] = near > 0.0 and near >= r and _point_in_polygon(px, py, poly)
     return keep
 
 
