@@ -8,7 +8,7 @@ import pytest
 
 from paper_ros.core_run import run_scenario
 from paper_ros.sheet.fibers import FibreTexture, detail_path
-from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path, pieces
+from paper_ros.sheet.mesh_cut import MeshState, _boundary_edge, cut, insert_path, pieces, split_triangle
 from paper_ros.sheet.pattern2d import segments_cross
 from paper_ros.sheet.tear_forces import cluster
 from paper_ros.sheet.topology import build_topology
@@ -56,6 +56,37 @@ def test_a_cut_across_the_sheet_leaves_two_pieces():
     e1, e2 = m.P[m.F[:, 1]] - m.P[m.F[:, 0]], m.P[m.F[:, 2]] - m.P[m.F[:, 0]]
     total = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum()
     assert total == pytest.approx(0.01)                 # nothing lost: the slit has no width
+
+
+def _tip_just_past_a_vertex():
+    """A slit from the top edge down to grid vertex g, then a last 0.25 mm step past g:
+    the tip with its lip's vertex close behind (what a short last step leaves)."""
+    m = square_mesh()
+    chain, _ = insert_path(m, top_vertex(m, 0.04), np.array([0.04, 0.08]))
+    assert np.allclose(m.P[chain[-1]], [0.04, 0.08])
+    q = m.P[chain[-1]] + 2.5e-4 * np.array([0.6, -0.8])
+    for t, tri in enumerate(m.F):
+        w = np.linalg.solve(np.c_[m.P[tri[1]] - m.P[tri[0]], m.P[tri[2]] - m.P[tri[0]]], q - m.P[tri[0]])
+        if w.min() > 0 and w.sum() < 1:
+            tip = split_triangle(m, t, np.r_[1 - w.sum(), w])
+            break
+    cut(m, chain + [tip])
+    return m, tip
+
+
+def test_a_tip_just_past_a_vertex_tears_on_in_every_forward_direction():
+    """The walk used to pass through the lip's vertex behind the tip when the ray left
+    the first triangle near it: a step along the outline, refused, so the tip never moved."""
+    ahead = np.array([0.6, -0.8])                     # the slit's last direction
+    for deg in range(-85, 90, 5):                     # every way within 85° of straight on
+        m, tip = _tip_just_past_a_vertex()
+        c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+        d = np.array([c * ahead[0] - s * ahead[1], s * ahead[0] + c * ahead[1]])
+        chain, reached = insert_path(m, tip, m.P[tip] + 0.004 * d, snap=0.1)
+        assert len(chain) >= 2 and not reached, deg
+        assert not any(_boundary_edge(m.F, a, b) for a, b in zip(chain[:-1], chain[1:])), deg
+        end = m.P[chain[-1]]                          # it got where it was sent (within the snap)
+        assert np.linalg.norm(end - (m.P[tip] + 0.004 * d)) < 0.1 * 0.02, deg
 
 
 def test_cluster_splits_two_opposite_pulls_and_settles_fast():

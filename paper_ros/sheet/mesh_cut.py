@@ -109,7 +109,9 @@ def insert_path(m: MeshState, v0: int, target: np.ndarray, snap: float = 0.2) ->
             weight = {c: 1 - wa - wb, a: wa, b: wb}
             bary = np.array([weight[int(v)] for v in m.F[t]])       # in the triangle's stored order
             L = min(np.linalg.norm(ab), np.linalg.norm(ea), np.linalg.norm(eb))
-            near = [v for v, wt in ((a, wa), (b, wb)) if np.linalg.norm(target - m.P[v]) < snap * L]
+            # (not through a vertex the outline joins to c: that step would run along a lip)
+            near = [v for v, wt in ((a, wa), (b, wb))
+                    if np.linalg.norm(target - m.P[v]) < snap * L and not _boundary_edge(m.F, c, v)]
             if near:
                 chain.append(near[0])
             elif 1 - wa - wb < snap * 0.5:    # on (or by) the far edge
@@ -127,6 +129,10 @@ def insert_path(m: MeshState, v0: int, target: np.ndarray, snap: float = 0.2) ->
             nxt = b
         else:
             nxt = None
+        if nxt is not None and _boundary_edge(m.F, c, nxt):
+            # Passing through nxt would run along the outline (c is a tip with its lip's
+            # vertex close behind): cross ab just off that vertex instead.
+            nxt, w = None, min(max(w, snap), 1.0 - snap)
         if nxt is not None:
             chain.append(nxt)
             if _is_boundary(m.F, nxt):
