@@ -204,6 +204,9 @@ def _record(name: str, **overrides):
             entry["lips_crossed"] = lips_crossed(sg)
             tips = [vertex_at(sheet.mesh.P, t.outline_path[-1]) for t in tr.tears if t.active and t.outline_path]
             entry["tips_on_boundary"] = all(v >= 0 and sheet.mesh.topo.is_boundary[v] for v in tips)
+            # the coarse path is the path the outline is cut along (s_t dropped by the ε_a rule too)
+            entry["path_is_cut"] = all(len(t.pattern) == len(t.outline_path) and np.allclose(t.pattern, t.outline_path)
+                                       for t in tr.tears if t.outline_path)
             entry["singular"] = [sg.uv[v].copy() for v in sg.singular()]
         log["frames"].append(entry)
 
@@ -233,6 +236,7 @@ def test_coupled_tears_keep_sg_consistent_and_the_creases(junction_tear):
     assert len(torn) >= 5
     assert not any(f["lips_crossed"] for f in torn), "no S_G edge crosses a lip"
     assert all(f["tips_on_boundary"] for f in torn), "each tip is an S_P boundary vertex"
+    assert all(f["path_is_cut"] for f in torn), "each coarse path runs where the outline is cut"
     before = log["singular_before"]
     assert before, "the bend made singular points before the tear"
     for f in torn:                                    # singular points persist through the tear
@@ -258,6 +262,7 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions(cr
     assert not [r for r in log["reasons"] if "geometric layer" in r[1]], log["reasons"][:3]
     coupled = [f for f in log["frames"] if f["coupled"] and f["torn"] > 0]
     assert coupled and max(f["torn"] for f in coupled) > 0.05, "more than 5 cm torn with S_G on"
+    assert all(f["path_is_cut"] for f in coupled), "each coarse path runs where the outline is cut"
     # Isometry while it crumples (the pull past the sheet's length strains it afterwards: that is the load).
     crumpling = log["frames"][:frame]
     assert float(np.median([f["c_mean"] for f in crumpling])) <= 0.005

@@ -49,7 +49,7 @@ START_COS = 0.5       # a new tear leaves within 60° of its candidate's bisecto
 class Tear:
     id: int
     chain: list                      # S_P vertices of the coarse path, from its start
-    pattern: list                    # coarse pattern points s_0 … s_t
+    pattern: list                    # coarse pattern points s_0 … s_t (with S_G: those the ε_a rule keeps)
     detail: list = field(default_factory=list)   # detailed pattern polyline, s_0 … s_t
     tip: int = -1                    # S_P vertex at the tip (-1 once the tear reached the boundary)
     active: bool = True
@@ -329,8 +329,11 @@ class Tearing:
             if tear is None:
                 tear = Tear(self._new_id(), [], [start], [start])
                 self.tears.append(tear)
+            if tear.outline_path and len(paths[slot[v]]) == len(tear.outline_path):
+                tear.pattern[-1] = end               # s_t dropped (a turn ≤ ε_a): the lips run straight on
+            else:
+                tear.pattern.append(end)
             tear.outline_path = paths[slot[v]]
-            tear.pattern.append(end)
             tear.moved = self.frame
             tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
             length = float(np.linalg.norm(end - start))
