@@ -67,6 +67,7 @@ class BandedSystem:
         self.u = int(np.max(np.abs(qr - qc))) if len(qr) else 0
         self.envelope = envelope_share(qr, qc, self.n, self.u)
         keep = qr <= qc
+        self.ours = _ours(self.n, self.u, self.envelope)     # our factor, or LAPACK's
         self.where = np.where(keep, (self.u + qr - qc) * self.n + qc, -1).astype(np.int64)
         self.ab = np.zeros((self.u + 1, self.n))
         self.diag_pos = self.u * self.n + self.dof_perm  # band flat index of each DOF's diagonal
@@ -84,19 +85,15 @@ class BandedSystem:
 
     def factor(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray,
                blocks: np.ndarray | None = None) -> None:
-        """Factor the matrix of ``solve`` and keep it (and the fixed set) for ``apply``.
-        Raises LinAlgError when it is not finite or not positive definite."""
-        flat = self.ab.reshape(-1)
-        _fill(vals, self.where, flat)
-        flat[self.diag_pos] += diag_add
-        if blocks is not None:
-            _fill(blocks.reshape(-1), self.block_pos, flat, False)
+        """Factor the matrix of ``solve`` and keep it (and the fixed set: a boolean mask over
+        the DOFs) for ``apply``. Raises LinAlgError when it is not finite or not positive definite."""
         fixed_q = np.zeros(self.n, np.bool_)
-        fixed_q[self.dof_perm[fixed]] = True
-        _fix(self.ab, self.u, fixed_q)
+        with_blocks = blocks is not None
+        finite = _load(vals, self.where, diag_add, self.diag_pos, blocks.reshape(-1) if with_blocks else _NONE,
+                       self.block_pos, with_blocks, fixed, self.dof_perm, self.ab, self.u, fixed_q)
         self._fixed_q = fixed_q
-        if _ours(self.n, self.u, self.envelope):
-            if not np.isfinite(self.ab).all():
+        if self.ours:
+            if not finite:
                 raise np.linalg.LinAlgError("the Newton system is not finite")
             W, ok = band_cholesky_factor(self.ab)
             if not ok:
@@ -126,20 +123,45 @@ class BandedSystem:
 
     def apply(self, rhs: np.ndarray) -> np.ndarray:
         """The solution for ``rhs`` (original order) with the last factor."""
+        kind, f = self._factor
+        if kind == "ours":
+            x, finite = _apply(f, np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+            if not finite:
+                raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+            return x
         b = np.zeros(self.n)
         b[self.dof_perm] = rhs
         b[self._fixed_q] = 0.0
         if not np.isfinite(b).all():
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        kind, f = self._factor
-        x = band_cholesky_apply(f, b) if kind == "ours" else cho_solve_banded((f, False), b, check_finite=False)
-        return x[self.dof_perm]
+        return cho_solve_banded((f, False), b, check_finite=False)[self.dof_perm]
 
 
 def _rank(order: np.ndarray) -> np.ndarray:
     rank = np.empty(len(order), np.int64)
     rank[order] = np.arange(len(order))
     return rank
+
+
+_NONE = np.zeros(0)
+
+
+@njit(cache=True)
+def _load(vals, where, diag_add, diag_pos, blocks, block_pos, with_blocks, fixed, dof_perm, ab, u, fixed_q):
+    """BandedSystem.factor's matrix into ab (upper band storage) in one call: the COO
+    values, the diagonal, the vertex blocks, the fixed DOFs as the identity's rows
+    (fixed_q: them in band order, filled). Returns whether ab is finite."""
+    flat = ab.reshape(-1)
+    _fill(vals, where, flat)
+    for k in range(diag_pos.shape[0]):
+        flat[diag_pos[k]] += diag_add[k]
+    if with_blocks:
+        _fill(blocks, block_pos, flat, False)
+    for k in range(fixed.shape[0]):
+        if fixed[k]:
+            fixed_q[dof_perm[k]] = True
+    _fix(ab, u, fixed_q)
+    return np.isfinite(flat).all()
 
 
 @njit(cache=True)
@@ -235,6 +257,26 @@ def band_cholesky_apply(W, b):
             s -= wi[k] * seg[k]
         y[i] = s / W[i, 0]
     return y
+
+
+@njit(cache=True)
+def _apply(W, rhs, perm, fixed_q):
+    """BandedSystem.apply with our factor: rhs into band order (0 on the fixed DOFs),
+    the two triangular solves, back to the original order. (x, True), or (rhs, False)
+    when rhs is not finite."""
+    b = np.zeros(perm.shape[0])
+    for i in range(perm.shape[0]):
+        b[perm[i]] = rhs[i]
+    for q in range(b.shape[0]):
+        if fixed_q[q]:
+            b[q] = 0.0
+    if not np.isfinite(b).all():
+        return rhs, False
+    y = band_cholesky_apply(W, b)
+    x = np.empty_like(y)
+    for i in range(perm.shape[0]):
+        x[i] = y[perm[i]]
+    return x, True
 
 
 @njit(cache=True)
