@@ -13,6 +13,7 @@ from paper_ros.sheet.pattern2d import segments_cross
 from paper_ros.sheet.tear_forces import cluster
 from paper_ros.sheet.topology import build_topology
 from tests.sound_shapes import grid
+from tests.tear_paths import starts_off_the_candidates
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 NOTCH = np.array([0.05, 0.097])
@@ -180,6 +181,19 @@ def test_tears_never_cross(equidistant, unequal):
                 if min(np.linalg.norm(x - y) for x in (a, b) for y in (c, d)) < 1e-9:
                     continue                                   # consecutive or branching at a point
                 assert not segments_cross(a, b, c[None], d[None])[0]
+
+
+def test_tears_start_only_at_candidate_points(equidistant, unequal):
+    for sheet, _ in (equidistant, unequal):
+        assert not starts_off_the_candidates(sheet, sheet.cfg.tear_gap)
+    # (the check sees a tear that starts inside the sheet)
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    from paper_ros.sheet.tearing import Tear
+    sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, geometric=False))
+    inside = [np.array([0.05, 0.05]), np.array([0.05, 0.04])]
+    sheet.tearing.tears.append(Tear(0, [], inside))
+    assert [b[0] for b in starts_off_the_candidates(sheet, sheet.cfg.tear_gap)] == [0]
 
 
 def notch_scenario(tmp_path, handles: str, params: str = "") -> Path:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from tests.tear_paths import starts_off_the_candidates
 from paper_ros.core_run import run_scenario
 from paper_ros.sheet.outline import contains, is_simple, rectangle, signed_area
 from paper_ros.sheet.sheet import length_measures
@@ -315,6 +316,14 @@ def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     # and 3 end in 5 and 4 pieces, 0 and 1 in 2; seed 0's third piece until then came after
     # two frames rolled back, whose handle jump tore it: NOTES)
     assert max(pieces) >= 3, pieces
+
+
+def test_coupled_tears_start_only_at_candidate_points(junction_tear, crumple_tear):
+    """Junctions and inward corners of the first outline, points by a finger, lips'
+    inward corners (branches): all on the boundary of the sheet or of a piece."""
+    for sheet, _, _ in (junction_tear, crumple_tear):
+        assert len(sheet.tearing.tears) >= 3
+        assert not starts_off_the_candidates(sheet, GAP)
 
 
 def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
