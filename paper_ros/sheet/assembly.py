@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from paper_ros.sheet.bending import dihedral_gradient_into, hinge_hessian
-from paper_ros.sheet.stretching import triangle_energy_gradient_into, triangle_hessian_into
+from paper_ros.sheet.stretching import triangle_energy_gradient_at, triangle_hessian_at
 
 
 def coo_pattern(F: np.ndarray, hinges: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -69,16 +69,17 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
     x3 = np.empty((3, 3))
     g3 = np.empty((3, 3))
     H9 = np.empty((9, 9))
+    f0, f1 = np.empty(3), np.empty(3)
     for t in range(F.shape[0]):
         for a in range(3):
             for i in range(3):
                 x3[a, i] = X[F[t, a], i]
-        energy += triangle_energy_gradient_into(x3, G[t], area[t], mu, lam, g3)
+        energy += triangle_energy_gradient_at(x3, G, t, area[t], mu, lam, g3)
         for a in range(3):
             for i in range(3):
                 grad[F[t, a], i] += g3[a, i]
         if want_hessian:
-            triangle_hessian_into(x3, G[t], area[t], mu, lam, psd, H9)
+            triangle_hessian_at(x3, G, t, area[t], mu, lam, psd, H9, f0, f1)
             for i in range(9):
                 for j in range(9):
                     vals[pos] = H9[i, j]

@@ -69,14 +69,22 @@ def triangle_energy(x3, G, area, mu, lam):
 @njit(cache=True)
 def triangle_energy_gradient_into(x3, G, area, mu, lam, g):
     """W, and ∂W/∂x written into g (3, 3), without temporaries."""
+    return triangle_energy_gradient_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, g)
+
+
+@njit(cache=True)
+def triangle_energy_gradient_at(x3, G, t, area, mu, lam, g):
+    """triangle_energy_gradient_into with triangle t's G[t] read in place (G: (T, 3, 2);
+    a view per triangle costs more than the arithmetic in assemble's loop)."""
     f00 = f01 = f02 = f10 = f11 = f12 = 0.0
     for a in range(3):
-        f00 += x3[a, 0] * G[a, 0]
-        f01 += x3[a, 1] * G[a, 0]
-        f02 += x3[a, 2] * G[a, 0]
-        f10 += x3[a, 0] * G[a, 1]
-        f11 += x3[a, 1] * G[a, 1]
-        f12 += x3[a, 2] * G[a, 1]
+        ga0, ga1 = G[t, a, 0], G[t, a, 1]
+        f00 += x3[a, 0] * ga0
+        f01 += x3[a, 1] * ga0
+        f02 += x3[a, 2] * ga0
+        f10 += x3[a, 0] * ga1
+        f11 += x3[a, 1] * ga1
+        f12 += x3[a, 2] * ga1
     e00 = 0.5 * (f00 * f00 + f01 * f01 + f02 * f02 - 1.0)
     e11 = 0.5 * (f10 * f10 + f11 * f11 + f12 * f12 - 1.0)
     e01 = 0.5 * (f00 * f10 + f01 * f11 + f02 * f12)
@@ -88,7 +96,7 @@ def triangle_energy_gradient_into(x3, G, area, mu, lam, g):
     p1 = (f00 * s01 + f10 * s11, f01 * s01 + f11 * s11, f02 * s01 + f12 * s11)
     for a in range(3):
         for i in range(3):
-            g[a, i] = area * (p0[i] * G[a, 0] + p1[i] * G[a, 1])
+            g[a, i] = area * (p0[i] * G[t, a, 0] + p1[i] * G[t, a, 1])
     return area * (mu * (e00 * e00 + e11 * e11 + 2.0 * e01 * e01) + 0.5 * lam * tr * tr)
 
 
@@ -134,15 +142,23 @@ def triangle_hessian_into(x3, G, area, mu, lam, psd, H):
     M_11 = μ f₀f₀ᵀ + (2μ+λ) f₁f₁ᵀ (material part, always PSD) and S_jl I the
     geometric part (S replaced by its positive part when psd).
     """
-    f0 = np.zeros(3)
-    f1 = np.zeros(3)
+    triangle_hessian_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, psd, H, np.empty(3), np.empty(3))
+
+
+@njit(cache=True)
+def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1):
+    """triangle_hessian_into with triangle t's G[t] read in place (G: (T, 3, 2)) and the
+    columns of F in the caller's scratch f0, f1 (3,): assemble's loop allocates nothing."""
+    for i in range(3):
+        f0[i] = 0.0
+        f1[i] = 0.0
     for a in range(3):
         for i in range(3):
-            f0[i] += x3[a, i] * G[a, 0]
-            f1[i] += x3[a, i] * G[a, 1]
-    e00 = 0.5 * (f0 @ f0 - 1.0)
-    e11 = 0.5 * (f1 @ f1 - 1.0)
-    e01 = 0.5 * (f0 @ f1)
+            f0[i] += x3[a, i] * G[t, a, 0]
+            f1[i] += x3[a, i] * G[t, a, 1]
+    e00 = 0.5 * (_dot3(f0, f0) - 1.0)
+    e11 = 0.5 * (_dot3(f1, f1) - 1.0)
+    e01 = 0.5 * _dot3(f0, f1)
     tr = e00 + e11
     s00 = 2.0 * mu * e00 + lam * tr
     s11 = 2.0 * mu * e11 + lam * tr
@@ -151,9 +167,9 @@ def triangle_hessian_into(x3, G, area, mu, lam, psd, H):
         s00, s01, s11 = _positive_part_2x2(s00, s01, s11)
     c = 2.0 * mu + lam
     for a in range(3):
-        ga0, ga1 = G[a, 0], G[a, 1]
+        ga0, ga1 = G[t, a, 0], G[t, a, 1]
         for b in range(3):
-            gb0, gb1 = G[b, 0], G[b, 1]
+            gb0, gb1 = G[t, b, 0], G[t, b, 1]
             w00, w01, w10, w11 = ga0 * gb0, ga0 * gb1, ga1 * gb0, ga1 * gb1
             geo = area * (w00 * s00 + (w01 + w10) * s01 + w11 * s11)
             for i in range(3):
@@ -166,6 +182,15 @@ def triangle_hessian_into(x3, G, area, mu, lam, psd, H):
                     if i == k:
                         v += geo
                     H[3 * a + i, 3 * b + k] = v
+
+
+@njit(cache=True)
+def _dot3(a, b):
+    """a·b summed in order, as BLAS's ddot sums three terms (equal bits: checked on 10⁶ pairs)."""
+    s = a[0] * b[0]
+    s += a[1] * b[1]
+    s += a[2] * b[2]
+    return s
 
 
 @njit(cache=True)
