@@ -329,11 +329,8 @@ class Tearing:
             if tear is None:
                 tear = Tear(self._new_id(), [], [start], [start])
                 self.tears.append(tear)
-            if tear.outline_path and len(paths[slot[v]]) == len(tear.outline_path):
-                tear.pattern[-1] = end               # s_t dropped (a turn ≤ ε_a): the lips run straight on
-            else:
-                tear.pattern.append(end)
             tear.outline_path = paths[slot[v]]
+            tear.pattern = list(tear.outline_path)   # the coarse path is the cut's (s_t the ε_a rule drops)
             tear.moved = self.frame
             tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
             length = float(np.linalg.norm(end - start))
