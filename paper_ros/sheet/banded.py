@@ -106,11 +106,7 @@ class BandedSystem:
         """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
         3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury:
         x = y − Z (I + UᵀZ)⁻¹ Uᵀy, y = A⁻¹rhs, Z = A⁻¹U. Fixed DOFs stay 0."""
-        b = np.zeros(self.n)
-        b[self.dof_perm] = rhs
-        b[self._fixed_q] = 0.0
-        if not np.isfinite(b).all():
-            raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+        b = self._band_rhs(rhs)
         Uq = _columns(self.dof_perm, self._fixed_q, idx, val, k)
         kind, f = self._factor
         if kind == "ours":
@@ -129,12 +125,14 @@ class BandedSystem:
             if not finite:
                 raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
             return x
-        b = np.zeros(self.n)
-        b[self.dof_perm] = rhs
-        b[self._fixed_q] = 0.0
-        if not np.isfinite(b).all():
+        return cho_solve_banded((f, False), self._band_rhs(rhs), check_finite=False)[self.dof_perm]
+
+    def _band_rhs(self, rhs: np.ndarray) -> np.ndarray:
+        """rhs in the factor's DOF order, 0 on the fixed DOFs; LinAlgError if not finite."""
+        b, finite = _gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        return cho_solve_banded((f, False), b, check_finite=False)[self.dof_perm]
+        return b
 
 
 def _rank(order: np.ndarray) -> np.ndarray:
@@ -260,17 +258,24 @@ def band_cholesky_apply(W, b):
 
 
 @njit(cache=True)
-def _apply(W, rhs, perm, fixed_q):
-    """BandedSystem.apply with our factor: rhs into band order (0 on the fixed DOFs),
-    the two triangular solves, back to the original order. (x, True), or (rhs, False)
-    when rhs is not finite."""
+def _gather(rhs, perm, fixed_q):
+    """(rhs in band order with the fixed DOFs 0, whether it is finite)."""
     b = np.zeros(perm.shape[0])
     for i in range(perm.shape[0]):
         b[perm[i]] = rhs[i]
     for q in range(b.shape[0]):
         if fixed_q[q]:
             b[q] = 0.0
-    if not np.isfinite(b).all():
+    return b, np.isfinite(b).all()
+
+
+@njit(cache=True)
+def _apply(W, rhs, perm, fixed_q):
+    """BandedSystem.apply with our factor: rhs into band order (0 on the fixed DOFs),
+    the two triangular solves, back to the original order. (x, True), or (rhs, False)
+    when rhs is not finite."""
+    b, finite = _gather(rhs, perm, fixed_q)
+    if not finite:
         return rhs, False
     y = band_cholesky_apply(W, b)
     x = np.empty_like(y)

@@ -67,15 +67,9 @@ def triangle_energy(x3, G, area, mu, lam):
 
 
 @njit(cache=True)
-def triangle_energy_gradient_into(x3, G, area, mu, lam, g):
-    """W, and ∂W/∂x written into g (3, 3), without temporaries."""
-    return triangle_energy_gradient_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, g)
-
-
-@njit(cache=True)
 def triangle_energy_gradient_at(x3, G, t, area, mu, lam, g):
-    """triangle_energy_gradient_into with triangle t's G[t] read in place (G: (T, 3, 2);
-    a view per triangle costs more than the arithmetic in assemble's loop)."""
+    """W of triangle t, and ∂W/∂x written into g (3, 3), without temporaries: G (T, 3, 2)
+    is read in place (a view per triangle costs more than the arithmetic in assemble's loop)."""
     f00 = f01 = f02 = f10 = f11 = f12 = 0.0
     for a in range(3):
         ga0, ga1 = G[t, a, 0], G[t, a, 1]
@@ -134,21 +128,15 @@ def _positive_part_2x2(s00, s01, s11):
 
 
 @njit(cache=True)
-def triangle_hessian_into(x3, G, area, mu, lam, psd, H):
-    """Write ∂²W/∂x² (9, 9) into H, vertex-major (x₀x, x₀y, x₀z, x₁x, ...).
+def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1):
+    """Write ∂²W/∂x² (9, 9) of triangle t into H, vertex-major (x₀x, x₀y, x₀z, x₁x, ...).
 
     With f_j the columns of F, d²ψ/dF_j dF_l = M_jl + S_jl I, where
     M_00 = (2μ+λ) f₀f₀ᵀ + μ f₁f₁ᵀ,  M_01 = λ f₀f₁ᵀ + μ f₁f₀ᵀ,  M_10 = M_01ᵀ,
     M_11 = μ f₀f₀ᵀ + (2μ+λ) f₁f₁ᵀ (material part, always PSD) and S_jl I the
-    geometric part (S replaced by its positive part when psd).
+    geometric part (S replaced by its positive part when psd). G (T, 3, 2) is read
+    in place and f₀, f₁ go in the caller's scratch (3,): assemble's loop allocates nothing.
     """
-    triangle_hessian_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, psd, H, np.empty(3), np.empty(3))
-
-
-@njit(cache=True)
-def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1):
-    """triangle_hessian_into with triangle t's G[t] read in place (G: (T, 3, 2)) and the
-    columns of F in the caller's scratch f0, f1 (3,): assemble's loop allocates nothing."""
     for i in range(3):
         f0[i] = 0.0
         f1[i] = 0.0
@@ -197,5 +185,5 @@ def _dot3(a, b):
 def triangle_hessian(x3, G, area, mu, lam, psd):
     """∂²W/∂x² as (9, 9), vertex-major (x₀x, x₀y, x₀z, x₁x, ...)."""
     H = np.empty((9, 9))
-    triangle_hessian_into(x3, G, area, mu, lam, psd, H)
+    triangle_hessian_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, psd, H, np.empty(3), np.empty(3))
     return H
