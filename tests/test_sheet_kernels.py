@@ -51,6 +51,22 @@ def test_locate_is_the_numpy_formulation_bit_for_bit():
         assert np.array_equal(tri, tri0) and np.array_equal(w, w0)
 
 
+def test_locate_passes_over_a_triangle_of_zero_area():
+    """A sliver whose corners are collinear in floating point (crumple_tear's S_G had one,
+    from the triangulator's exact predicates): no division by zero, the point is found in
+    the triangle that holds it; with no triangle of any area, a weight of 1 on a corner."""
+    V = np.array([[0.08112370456802546, 0.060760348523272195], [0.08076532458756513, 0.056526750285840935],
+                  [0.08075006562647731, 0.05634649381425045], [0.0, 0.0], [0.2, 0.0], [0.0, 0.2]])
+    F = np.array([[0, 1, 2], [3, 4, 5]])
+    a, b, c = V[F[0]]
+    assert (b - a)[0] * (c - a)[1] - (b - a)[1] * (c - a)[0] == 0.0
+    for p in ([0.05, 0.05], b):
+        tri, w = pattern2d.locate(np.array([p]), V, F)
+        assert tri[0] == 1 and np.all(np.isfinite(w)) and abs(w.sum() - 1.0) < 1e-12
+    tri, w = pattern2d.locate(np.array([[0.05, 0.05]]), V, F[:1])
+    assert np.array_equal(w, [[1.0, 0.0, 0.0]])
+
+
 def test_outline_parameter_is_the_numpy_formulation_bit_for_bit():
     rng = np.random.default_rng(1)
     for _ in range(50):
@@ -118,6 +134,17 @@ def test_stretch_analysis_matches_the_eigendecomposition():
     # v⊥ is the eigenvector of the larger eigenvalue, with the sign LAPACK gives it
     assert np.allclose(np.einsum("mij,mj->mi", C, vperp), w[:, 1:] * vperp, atol=1e-10)
     assert np.allclose(vperp, np.stack([-vec[:, 1, 0], vec[:, 0, 0]], axis=1), atol=1e-9)
+
+
+def test_stretch_analysis_calls_a_sliver_of_zero_area_uncompressed():
+    """The collinear corners of test_locate_passes_over_a_triangle_of_zero_area: no division
+    by zero (it stopped crumple_tear's geometric layer at frame 172), ratio 0."""
+    uv = np.array([[0.08112370456802546, 0.060760348523272195], [0.08076532458756513, 0.056526750285840935],
+                   [0.08075006562647731, 0.05634649381425045], [0.0, 0.0], [0.2, 0.0], [0.0, 0.2]])
+    x = np.c_[uv * 0.9, np.zeros(6)]
+    ratio, vperp = stretch_analysis(uv, x, np.array([[0, 1, 2], [3, 4, 5]]))
+    assert ratio[0] == 0.0 and abs(ratio[1] - 0.1) < 1e-12
+    assert np.allclose(np.linalg.norm(vperp, axis=1), 1.0)
 
 
 def test_isometric_projection_is_the_sparse_least_squares_it_describes():

@@ -51,7 +51,7 @@ def _stretch(uv, x, T):
     """stretch_analysis per triangle, closed form: C = Ē⁻ᵀ (EᵀE) Ē⁻¹ (2×2, symmetric),
     λ_min(C) = (a+d)/2 − √(((a−d)/2)² + b²), its eigenvector v (the direction of
     maximal compression) and v⊥ = (−v_y, v_x). When C is isotropic any v serves;
-    (1, 0) is taken, as LAPACK does."""
+    (1, 0) is taken, as LAPACK does. A triangle of zero pattern area has ratio 0."""
     m = T.shape[0]
     ratio = np.empty(m)
     vperp = np.empty((m, 2))
@@ -66,6 +66,10 @@ def _stretch(uv, x, T):
             g01 += f0 * f1
             g11 += f1 * f1
         det = p * s - q * r
+        if det == 0.0:            # a sliver collinear in floating point (crumple_tear's S_G had one):
+            ratio[k] = 0.0        # no area to measure, so not compressed (and no room for a ruling)
+            vperp[k, 0], vperp[k, 1] = 0.0, -1.0
+            continue
         # Ē⁻¹ = [[s, −q], [−r, p]] / det
         i00, i01, i10, i11 = s / det, -q / det, -r / det, p / det
         m00, m01 = g00 * i00 + g01 * i10, g00 * i01 + g01 * i11   # M = G Ē⁻¹

@@ -211,7 +211,8 @@ def locate(points: np.ndarray, V: np.ndarray, F: np.ndarray, tol: float = 1e-9) 
 def _locate(points, V, F):
     """locate, point by point: the barycentric weights in every triangle, the first
     triangle with the largest smallest weight (a NaN counts as largest, as np.argmax
-    takes it), weights clipped at 0 and divided by their sum."""
+    takes it; triangles of zero area are passed over), weights clipped at 0 and
+    divided by their sum."""
     k, T = points.shape[0], F.shape[0]
     tri = np.zeros(k, np.int64)
     w = np.zeros((k, 3))
@@ -224,6 +225,8 @@ def _locate(points, V, F):
             ex, ey = V[F[t, 1], 0] - ax, V[F[t, 1], 1] - ay
             fx, fy = V[F[t, 2], 0] - ax, V[F[t, 2], 1] - ay
             det = ex * fy - ey * fx
+            if det == 0.0:          # a sliver whose corners are collinear in floating point
+                continue            # (crumple_tear's S_G once had one): no point is inside it
             dx, dy = px - ax, py - ay
             w1 = (dx * fy - dy * fx) / det
             w2 = (ex * dy - ey * dx) / det
@@ -238,6 +241,8 @@ def _locate(points, V, F):
         b1 = b1 if (b1 > 0.0 or np.isnan(b1)) else 0.0
         b2 = b2 if (b2 > 0.0 or np.isnan(b2)) else 0.0
         tot = (b0 + b1) + b2
+        if not tot > 0.0:           # no triangle with an area: its first corner, by convention
+            b0, tot = 1.0, 1.0
         w[i, 0], w[i, 1], w[i, 2] = b0 / tot, b1 / tot, b2 / tot
     return tri, w
 
