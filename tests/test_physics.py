@@ -225,15 +225,19 @@ def test_same_inputs_same_frames():
     assert np.array_equal(run(), run())
 
 
-def _squeeze(exact: bool, frames: int = 60):
-    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen: the sheet,
-    the iterations a frame, and how many times the exact Hessian was refused."""
-    import paper_ros.sheet.banded as banded
-    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact)
+def _squeeze(exact: bool, frames: int = 60, solver: str = "ldl"):
+    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian and linear solver
+    chosen: the sheet, the iterations a frame, and how many times the exact Hessian was
+    refused (a factor that raised LinAlgError)."""
+    from paper_ros.sheet.banded import BandedSystem
+    from paper_ros.sheet.sparse_ldl import SparseSystem
+    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
+                      linear_solver=solver)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
     refused = [0]
-    factor = banded.BandedSystem.factor
+    kind = SparseSystem if solver == "ldl" else BandedSystem
+    factor = kind.factor
 
     def counting(self, *a, **k):
         try:
@@ -242,7 +246,7 @@ def _squeeze(exact: bool, frames: int = 60):
             refused[0] += 1
             raise
 
-    banded.BandedSystem.factor = counting
+    kind.factor = counting
     try:
         its = []
         for k in range(frames):
@@ -251,7 +255,8 @@ def _squeeze(exact: bool, frames: int = 60):
             assert r.ok, r.reason
             its.append(r.newton_iterations)
     finally:
-        banded.BandedSystem.factor = factor
+        kind.factor = factor
+    assert isinstance(s._solver.system, kind)
     return s, float(np.mean(its)), refused[0]
 
 
@@ -289,12 +294,14 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     assert np.max(np.abs(s1.X - s0.X)) < 1e-3
 
 
-def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():
+@pytest.mark.parametrize("solver", ["ldl", "banded"])
+def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations(solver):
     """exact_hessian: the exact stretching Hessian where it is positive definite (refused
     and replaced by the projected one where compression makes it indefinite): the
-    same equilibria, fewer Newton iterations."""
-    s0, it0, refused0 = _squeeze(False)
-    s1, it1, refused1 = _squeeze(True)
+    same equilibria, fewer Newton iterations — with either linear solver, each of
+    which must tell an indefinite matrix from a positive definite one."""
+    s0, it0, refused0 = _squeeze(False, solver=solver)
+    s1, it1, refused1 = _squeeze(True, solver=solver)
     assert refused0 == 0 and refused1 > 0          # the fallback was exercised
     assert it1 < it0
     assert np.max(np.abs(s1.X - s0.X)) < 1e-5      # m: both solve to 1 µm steps

@@ -18,6 +18,8 @@ from typing import Any
 
 from paper_ros.params import typed_from_dict
 
+LINEAR_SOLVERS = ("ldl", "banded")   # ImplicitEuler's Newton solvers: sparse_ldl.SparseSystem, banded.BandedSystem
+
 
 @dataclass
 class SheetConfig:
@@ -57,6 +59,8 @@ class SheetConfig:
                                       # it is not positive definite (false: always the projected one)
     exact_tail: float = 0.0           # m: ... and so it does (exact_hessian off) once a Newton step moved no
                                       # vertex this far, ending the projected one's slow tail (0: never; NOTES)
+    linear_solver: str = "ldl"        # Newton systems: "ldl" (sparse block LDLᵀ, minimum degree) or "banded"
+                                      # (banded Cholesky); equal to rounding, so not the same last bits (NOTES)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
@@ -116,6 +120,9 @@ class SheetConfig:
         if self.substeps < 1 or self.newton_iterations < 1 or self.max_substep_halvings < 0:
             raise ValueError("sheet parameters substeps and newton_iterations must be >= 1, "
                              "max_substep_halvings >= 0")
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"sheet parameter 'linear_solver': unknown {self.linear_solver!r}; "
+                             f"known: {', '.join(LINEAR_SOLVERS)}")
         if self.paper not in PRESETS:
             raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
         for k in ("tear_c", "tear_speed", "tear_max_step", "fiber_pixel", "fiber_scale", "fiber_band"):

@@ -8,8 +8,10 @@ One step of length h minimises the incremental potential
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
 (assembly.py) — or, with ``exact_hessian``, the exact stretching Hessian
-wherever it is positive definite (_newton_step) — and a banded Cholesky
-(banded.py); a backtracking line search on Φ
+wherever it is positive definite (_newton_step) — and a sparse block LDLᵀ
+(sparse_ldl.py; ``linear_solver: banded``: the banded Cholesky of banded.py),
+either of which refuses a matrix that is not positive definite; a
+backtracking line search on Φ
 keeps every iteration a descent step. Self-contact pairs tracked for the
 step (self_contact.py) add their barrier to Φ, so no iterate takes a vertex
 through a face. At most ``iterations`` Newton steps
@@ -29,6 +31,7 @@ from numba import njit
 
 from paper_ros.sheet.assembly import assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
+from paper_ros.sheet.sparse_ldl import SparseSystem
 from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
 
 
@@ -131,7 +134,8 @@ class ImplicitEuler:
         n = len(mesh.mass)
         rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
         self.vals = np.zeros(len(rows))
-        self.system = BandedSystem(rows, cols, n, mesh.P)
+        system = SparseSystem if params.get("linear_solver", "ldl") == "ldl" else BandedSystem
+        self.system = system(rows, cols, n, mesh.P)
         self.mass3 = np.repeat(mesh.mass, 3)
         self.held = np.zeros(n, np.bool_)
         self.contacts = Contacts.none()           # self-contact pairs tracked this step (self_contact.py)
@@ -216,10 +220,10 @@ class ImplicitEuler:
         return self._solve(diag, fixed3, -g, blocks)
 
     def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
-        """(A + U Uᵀ) x = rhs: A the banded system (system.factor), U the touching contact
-        pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks). Woodbury:
-        x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more banded
-        back-substitutions and a k×k solve (banded.apply_low_rank)."""
+        """(A + U Uᵀ) x = rhs: A the sparse or banded system (system.factor), U the touching
+        contact pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks).
+        Woodbury: x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more
+        back-substitutions and a k×k solve (system.apply_low_rank)."""
         system = self.system
         system.factor(self.vals, diag, fixed3, blocks)
         k = self._u_count

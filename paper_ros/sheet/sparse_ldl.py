@@ -1,0 +1,426 @@
+"""Sparse LDLᵀ for the Newton systems of S_P, with a minimum-degree ordering.
+
+The banded Cholesky (banded.py) pays for every entry inside its band; on a
+cut or crumpled S_P the band is wide (116–128 on the torn sheets) while each
+vertex couples to ~10 others. Here the vertices are ordered by minimum degree
+(on the vertex graph, each vertex one 3×3 block), the factor's pattern and
+elimination tree are computed once per topology, and every Newton iteration
+runs the numeric up-looking LDLᵀ of T. A. Davis' LDL (ACM TOMS 31, 2005) over
+the nonzeros only: row k of L from a sparse triangular solve along the
+elimination tree, d_k from what is left of the diagonal.
+
+The matrix is the same as BandedSystem's (COO values of assembly.coo_pattern,
+a diagonal, per-vertex 3×3 blocks, fixed DOFs as identity rows), and so are
+the methods: factor, apply, apply_low_rank, solve. A pivot d_k ≤ 0 means not
+positive definite, which is what the exact-Hessian fallback needs to know
+(integrator._newton_step); for a positive definite matrix LDLᵀ is the
+Cholesky factor with its diagonal taken out.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def minimum_degree(indptr, indices, n):
+    """Vertex order by minimum degree on the graph (CSR, symmetric, self loops ignored):
+    repeatedly the vertex of fewest uneliminated neighbours (the lowest index among
+    equals), its neighbours then joined into a clique (the factor's fill). Dense
+    adjacency: S_P has a few hundred vertices, the dense baseline ~900."""
+    adj = np.zeros((n, n), np.bool_)
+    for v in range(n):
+        for p in range(indptr[v], indptr[v + 1]):
+            u = indices[p]
+            if u != v:
+                adj[v, u] = True
+                adj[u, v] = True
+    deg = np.zeros(n, np.int64)
+    for v in range(n):
+        deg[v] = adj[v].sum()
+    done = np.zeros(n, np.bool_)
+    order = np.empty(n, np.int64)
+    nb = np.empty(n, np.int64)
+    for k in range(n):
+        best, v = n + 1, -1
+        for u in range(n):
+            if not done[u] and deg[u] < best:
+                best, v = deg[u], u
+        order[k] = v
+        done[v] = True
+        m = 0
+        for u in range(n):
+            if adj[v, u] and not done[u]:
+                nb[m] = u
+                m += 1
+        for a in range(m):
+            ua = nb[a]
+            adj[ua, v] = False
+            for b in range(a + 1, m):
+                ub = nb[b]
+                adj[ua, ub] = True
+                adj[ub, ua] = True
+        for a in range(m):
+            ua = nb[a]
+            c = 0
+            for u in range(n):
+                if adj[ua, u] and not done[u]:
+                    c += 1
+            deg[ua] = c
+    return order
+
+
+@njit(cache=True)
+def block_pattern(rows, cols, rank, nv):
+    """The upper block CSC pattern (Bp, Bi) of the permuted matrix (vertex blocks of 3×3;
+    every diagonal block present), and where each COO value goes: where[k] is its flat
+    index into the blocks (9 per block, row-major), −1 for the lower copies of the
+    off-diagonal blocks (the matrix is symmetric: the upper one is read)."""
+    pos = np.full((nv, nv), -1, np.int64)
+    for v in range(nv):
+        pos[v, v] = 0
+    for k in range(rows.shape[0]):
+        a, b = rank[rows[k] // 3], rank[cols[k] // 3]
+        if a < b:
+            pos[a, b] = 0
+    Bp = np.zeros(nv + 1, np.int64)
+    m = 0
+    for b in range(nv):                 # block column b, rows a ≤ b ascending
+        for a in range(b + 1):
+            if pos[a, b] >= 0:
+                pos[a, b] = m
+                m += 1
+        Bp[b + 1] = m
+    Bi = np.empty(m, np.int64)
+    for b in range(nv):
+        for a in range(b + 1):
+            if pos[a, b] >= 0:
+                Bi[pos[a, b]] = a
+    where = np.empty(rows.shape[0], np.int64)
+    for k in range(rows.shape[0]):
+        r, c = rows[k], cols[k]
+        a, b = rank[r // 3], rank[c // 3]
+        where[k] = -1 if a > b else 9 * pos[a, b] + 3 * (r % 3) + c % 3
+    diag = np.empty(nv, np.int64)
+    for v in range(nv):
+        diag[v] = pos[v, v]
+    return Bp, Bi, where, diag
+
+
+@njit(cache=True)
+def elimination_tree(Ap, Ai, n):
+    """(parent, Lp) of LDLᵀ for the upper CSC pattern (Ap, Ai): the elimination tree and
+    the column pointers of L (Davis' ldl_symbolic)."""
+    parent = np.full(n, -1, np.int64)
+    flag = np.empty(n, np.int64)
+    lnz = np.zeros(n, np.int64)
+    for k in range(n):
+        flag[k] = k
+        for p in range(Ap[k], Ap[k + 1]):
+            i = Ai[p]
+            while i < k and flag[i] != k:
+                if parent[i] == -1:
+                    parent[i] = k
+                lnz[i] += 1
+                flag[i] = k
+                i = parent[i]
+    Lp = np.zeros(n + 1, np.int64)
+    for k in range(n):
+        Lp[k + 1] = Lp[k] + lnz[k]
+    return parent, Lp
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def _inverse_spd3(S, out):
+    """out = S⁻¹ for a symmetric 3×3 S (its lower part read) by Cholesky; False when S
+    is not positive definite."""
+    a = S[0, 0]
+    if not a > 0.0:
+        return False
+    l00 = np.sqrt(a)
+    l10 = S[1, 0] / l00
+    l20 = S[2, 0] / l00
+    a = S[1, 1] - l10 * l10
+    if not a > 0.0:
+        return False
+    l11 = np.sqrt(a)
+    l21 = (S[2, 1] - l20 * l10) / l11
+    a = S[2, 2] - l20 * l20 - l21 * l21
+    if not a > 0.0:
+        return False
+    l22 = np.sqrt(a)
+    # M = L⁻¹ (lower), S⁻¹ = Mᵀ M
+    m00 = 1.0 / l00
+    m11 = 1.0 / l11
+    m22 = 1.0 / l22
+    m10 = -l10 * m00 * m11
+    m21 = -l21 * m11 * m22
+    m20 = -(l20 * m00 + l21 * m10) * m22
+    out[0, 0] = m00 * m00 + m10 * m10 + m20 * m20
+    out[1, 1] = m11 * m11 + m21 * m21
+    out[2, 2] = m22 * m22
+    out[0, 1] = out[1, 0] = m10 * m11 + m20 * m21
+    out[0, 2] = out[2, 0] = m20 * m22
+    out[1, 2] = out[2, 1] = m21 * m22
+    return True
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
+    """A = L D Lᵀ by 3×3 blocks (L unit lower, by block columns in Lp, Li, Lx (m, 3, 3);
+    D block diagonal, kept as its inverse Dinv (nv, 3, 3)) for A in upper block CSC
+    (Bp, Bi, Ax (m, 3, 3)): Davis' up-looking LDLᵀ with blocks for scalars. Block row k
+    of L: Y = A[:k, k] is solved against L along the reach of column k in the
+    elimination tree, Y_i = D_i L_kiᵀ, so L_ki = Y_iᵀ D_i⁻¹ and D_k = A_kk − Σ L_ki Y_i.
+    Returns False at the first D_k that is not positive definite (then A is not). A must
+    be finite (fastmath assumes no NaN or inf; SparseSystem checks first)."""
+    nv = Bp.shape[0] - 1
+    Y = np.zeros((nv, 3, 3))
+    pattern = np.empty(nv, np.int64)
+    flag = np.empty(nv, np.int64)
+    lnz = np.zeros(nv, np.int64)
+    Dk = np.empty((3, 3))
+    for k in range(nv):
+        top = nv
+        flag[k] = k
+        for p in range(Bp[k], Bp[k + 1]):
+            i = Bi[p]
+            Y[i] += Ax[p]
+            length = 0
+            while flag[i] != k:            # up the tree to an already visited node
+                pattern[length] = i
+                length += 1
+                flag[i] = k
+                i = parent[i]
+            while length > 0:
+                top -= 1
+                length -= 1
+                pattern[top] = pattern[length]
+        Dk[:] = Y[k]
+        Y[k] = 0.0
+        for t in range(top, nv):
+            i = pattern[t]
+            Yb = Y[i]                      # Y_i in scalars (no aliasing with the Y_r below)
+            y00, y01, y02 = Yb[0, 0], Yb[0, 1], Yb[0, 2]
+            y10, y11, y12 = Yb[1, 0], Yb[1, 1], Yb[1, 2]
+            y20, y21, y22 = Yb[2, 0], Yb[2, 1], Yb[2, 2]
+            Yb[:] = 0.0
+            p2 = Lp[i] + lnz[i]
+            for p in range(Lp[i], p2):     # Y_r −= L_ri Y_i
+                Yr, L = Y[Li[p]], Lx[p]
+                for a in range(3):
+                    l0, l1, l2 = L[a, 0], L[a, 1], L[a, 2]
+                    Yr[a, 0] -= l0 * y00 + l1 * y10 + l2 * y20
+                    Yr[a, 1] -= l0 * y01 + l1 * y11 + l2 * y21
+                    Yr[a, 2] -= l0 * y02 + l1 * y12 + l2 * y22
+            L, Di = Lx[p2], Dinv[i]        # L_ki = Y_iᵀ D_i⁻¹
+            for b in range(3):
+                d0, d1, d2 = Di[0, b], Di[1, b], Di[2, b]
+                L[0, b] = y00 * d0 + y10 * d1 + y20 * d2
+                L[1, b] = y01 * d0 + y11 * d1 + y21 * d2
+                L[2, b] = y02 * d0 + y12 * d1 + y22 * d2
+            for a in range(3):             # D_k −= L_ki Y_i
+                l0, l1, l2 = L[a, 0], L[a, 1], L[a, 2]
+                Dk[a, 0] -= l0 * y00 + l1 * y10 + l2 * y20
+                Dk[a, 1] -= l0 * y01 + l1 * y11 + l2 * y21
+                Dk[a, 2] -= l0 * y02 + l1 * y12 + l2 * y22
+            Li[p2] = k
+            lnz[i] += 1
+        if not _inverse_spd3(Dk, Dinv[k]):
+            return False
+    return True
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
+def ldl_apply(Lp, Li, Lx, Dinv, b):
+    """x with L D Lᵀ x = b (ldl_numeric's factor), b (3 nv,) in the factor's order."""
+    nv = Dinv.shape[0]
+    x = b.reshape(nv, 3).copy()
+    for j in range(nv):                      # L y = b
+        x0, x1, x2 = x[j, 0], x[j, 1], x[j, 2]
+        for p in range(Lp[j], Lp[j + 1]):
+            L, xr = Lx[p], x[Li[p]]
+            for a in range(3):
+                xr[a] -= L[a, 0] * x0 + L[a, 1] * x1 + L[a, 2] * x2
+    for j in range(nv):                      # z = D⁻¹ y
+        D = Dinv[j]
+        x0, x1, x2 = x[j, 0], x[j, 1], x[j, 2]
+        for a in range(3):
+            x[j, a] = D[a, 0] * x0 + D[a, 1] * x1 + D[a, 2] * x2
+    for j in range(nv - 1, -1, -1):          # Lᵀ x = z
+        s0, s1, s2 = x[j, 0], x[j, 1], x[j, 2]
+        for p in range(Lp[j], Lp[j + 1]):
+            L, xr = Lx[p], x[Li[p]]
+            s0 -= L[0, 0] * xr[0] + L[1, 0] * xr[1] + L[2, 0] * xr[2]
+            s1 -= L[0, 1] * xr[0] + L[1, 1] * xr[1] + L[2, 1] * xr[2]
+            s2 -= L[0, 2] * xr[0] + L[1, 2] * xr[1] + L[2, 2] * xr[2]
+        x[j, 0], x[j, 1], x[j, 2] = s0, s1, s2
+    return x.reshape(-1)
+
+
+@njit(cache=True)
+def _load(vals, src, dst, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fixed_q):
+    """SparseSystem.factor's matrix into Ax (upper block CSC in factor order, (m, 3, 3)) in
+    one call: the COO values (vals[src[k]] added at flat index dst[k]: the upper copies
+    only, so no branch per value), the diagonal, the vertex blocks, the fixed DOFs as the
+    identity's rows and columns (fixed_q: them in factor order, filled). Returns whether
+    Ax is finite."""
+    flat = Ax.reshape(-1)
+    flat[:] = 0.0
+    for k in range(src.shape[0]):
+        flat[dst[k]] += vals[src[k]]
+    nv = rank.shape[0]
+    for v in range(nv):
+        B = Ax[diag[rank[v]]]
+        for c in range(3):
+            B[c, c] += diag_add[3 * v + c]
+        if with_blocks:
+            B += blocks[v]
+    fixed_v = np.zeros(nv, np.bool_)        # factor blocks with a fixed DOF
+    for k in range(fixed.shape[0]):
+        if fixed[k]:
+            fixed_q[3 * rank[k // 3] + k % 3] = True
+            fixed_v[rank[k // 3]] = True
+    for j in range(nv):
+        for p in range(Bp[j], Bp[j + 1]):
+            i = Bi[p]
+            if not (fixed_v[i] or fixed_v[j]):
+                continue
+            for a in range(3):
+                for b in range(3):
+                    if fixed_q[3 * i + a] or fixed_q[3 * j + b]:
+                        Ax[p, a, b] = 1.0 if (i == j and a == b) else 0.0
+    for k in range(flat.shape[0]):
+        if not np.isfinite(flat[k]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _gather(rhs, perm, fixed_q):
+    """(rhs in factor order with the fixed DOFs 0, whether it is finite)."""
+    b = np.zeros(perm.shape[0])
+    for i in range(perm.shape[0]):
+        b[perm[i]] = rhs[i]
+    for q in range(b.shape[0]):
+        if fixed_q[q]:
+            b[q] = 0.0
+    return b, np.isfinite(b).all()
+
+
+@njit(cache=True)
+def _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
+    """SparseSystem.apply: rhs into factor order (0 on the fixed DOFs), the solves, back.
+    (x, True), or (rhs, False) when rhs is not finite."""
+    b, finite = _gather(rhs, perm, fixed_q)
+    if not finite:
+        return rhs, False
+    y = ldl_apply(Lp, Li, Lx, Dinv, b)
+    x = np.empty_like(y)
+    for i in range(perm.shape[0]):
+        x[i] = y[perm[i]]
+    return x, True
+
+
+@njit(cache=True)
+def _columns(perm, fixed_q, idx, val, k):
+    """The rank-one factors as rows of Uq (k, n), in factor order, 0 on fixed DOFs."""
+    Uq = np.zeros((k, perm.shape[0]))
+    for j in range(k):
+        for a in range(4):
+            v = idx[j, a]
+            if v < 0:
+                continue
+            for c in range(3):
+                q = perm[3 * v + c]
+                if not fixed_q[q]:
+                    Uq[j, q] = val[j, a, c]
+    return Uq
+
+
+@njit(cache=True)
+def _woodbury(Lp, Li, Lx, Dinv, b, Uq):
+    """(A + Uqᵀ Uq)⁻¹ b with A = L D Lᵀ, by Woodbury (k = rows of Uq)."""
+    k = Uq.shape[0]
+    y = ldl_apply(Lp, Li, Lx, Dinv, b)
+    Z = np.empty_like(Uq)
+    for j in range(k):
+        Z[j] = ldl_apply(Lp, Li, Lx, Dinv, Uq[j])
+    C = np.eye(k) + Uq @ Z.T
+    s = np.linalg.solve(C, Uq @ y)
+    return y - Z.T @ s
+
+
+class SparseSystem:
+    """rows, cols: COO pattern over 3n DOFs (vertex-major) made of full 3×3 vertex blocks, as
+    assembly.coo_pattern writes it. Symmetric values assumed (the upper part is read).
+    ``coords`` is accepted for BandedSystem's signature and not used."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, n_vertices: int, coords: np.ndarray | None = None):
+        # The vertex graph: one DOF pair per 3×3 block (hinges couple opposite vertices too).
+        first = (rows % 3 == 0) & (cols % 3 == 0)
+        vr, vc = rows[first] // 3, cols[first] // 3
+        key = np.unique(np.concatenate([vr * n_vertices + vc, vc * n_vertices + vr]))
+        indptr = np.zeros(n_vertices + 1, np.int64)
+        np.cumsum(np.bincount(key // n_vertices, minlength=n_vertices), out=indptr[1:])
+        order = minimum_degree(indptr, (key % n_vertices).astype(np.int64), n_vertices)
+        self.rank = np.empty(n_vertices, np.int64)                    # vertex -> factor block
+        self.rank[order] = np.arange(n_vertices)
+        self.dof_perm = (3 * self.rank[:, None] + np.arange(3)).ravel()   # original DOF -> factor DOF
+        self.n = 3 * n_vertices
+        self.Bp, self.Bi, where, self.diag = block_pattern(rows.astype(np.int64), cols.astype(np.int64),
+                                                           self.rank, n_vertices)
+        self.src = np.flatnonzero(where >= 0)       # the COO values read (upper copies) and where they go
+        self.dst = where[self.src]
+        self.Ax = np.zeros((len(self.Bi), 3, 3))
+        self.parent, self.Lp = elimination_tree(self.Bp, self.Bi, n_vertices)
+        self.Li = np.empty(self.Lp[-1], np.int64)
+        self.Lx = np.empty((self.Lp[-1], 3, 3))
+        self.Dinv = np.empty((n_vertices, 3, 3))
+        self._fixed_q = np.zeros(self.n, np.bool_)
+
+    @property
+    def factor_nonzeros(self) -> int:
+        """Scalar nonzeros of L below its diagonal blocks (the fill the ordering left)."""
+        return 9 * int(self.Lp[-1])
+
+    def solve(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray, rhs: np.ndarray,
+              blocks: np.ndarray | None = None) -> np.ndarray:
+        """Solve (H + diag(diag_add) + blockdiag(blocks)) x = rhs with fixed DOFs held at 0
+        (all in original order; blocks (n_vertices, 3, 3) symmetric)."""
+        self.factor(vals, diag_add, fixed, blocks)
+        return self.apply(rhs)
+
+    def factor(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray,
+               blocks: np.ndarray | None = None) -> None:
+        """Factor the matrix of ``solve`` and keep it for ``apply``. Raises LinAlgError when
+        it is not finite or not positive definite."""
+        fixed_q = np.zeros(self.n, np.bool_)
+        with_blocks = blocks is not None
+        finite = _load(vals, self.src, self.dst, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
+                       fixed, self.rank, self.Bp, self.Bi, self.Ax, fixed_q)
+        self._fixed_q = fixed_q
+        if not finite:
+            raise np.linalg.LinAlgError("the Newton system is not finite")
+        if not ldl_numeric(self.Bp, self.Bi, self.Ax, self.parent, self.Lp, self.Li, self.Lx, self.Dinv):
+            raise np.linalg.LinAlgError("the sparse matrix is not positive definite")
+
+    def apply(self, rhs: np.ndarray) -> np.ndarray:
+        """The solution for ``rhs`` (original order) with the last factor."""
+        x, finite = _apply(self.Lp, self.Li, self.Lx, self.Dinv, np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        if not finite:
+            raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+        return x
+
+    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int) -> np.ndarray:
+        """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
+        3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury. Fixed DOFs stay 0."""
+        b, finite = _gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        if not finite:
+            raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
+        Uq = _columns(self.dof_perm, self._fixed_q, idx, val, k)
+        x = _woodbury(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq)
+        return x[self.dof_perm]
+
+
+_NONE = np.zeros((0, 3, 3))
