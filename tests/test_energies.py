@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paper_ros.sheet.assembly import assemble, coo_pattern, exact_hinge_hessians, table_barrier
+from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern, exact_hinge_hessians, table_barrier
 from paper_ros.sheet.bending import dihedral, dihedral_gradient, hinge_energy, hinge_gradient, hinge_hessian
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import Sheet
@@ -121,7 +121,7 @@ def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
 
     def bending(Y):
         return assemble(Y, m.F, m.G, m.area, 0.0, 0.0, m.hinges, m.kh, m.rest_angle, m.wing, m.mass, 0.0, False,
-                        0.0, 1e-3, 1.0, True, False, np.zeros(1), solver.held)
+                        0.0, 1e-3, 1.0, True, False, np.zeros(1), solver.held, NO_BLOCKS)
 
     e, floored = bending(X)
     fd = _fd_grad(lambda y: bending(y.reshape(-1, 3))[0], X.ravel(), 1e-11).reshape(-1, 3)
@@ -164,7 +164,7 @@ def test_assembled_sheet_gradient_and_hessian():
     def total(y, hess=False, psd=False):
         return assemble(y.reshape(-1, 3), m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle + 0.1,
                         m.wing, m.mass, p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, hess, vals,
-                        np.zeros(len(m.mass), np.bool_))
+                        np.zeros(len(m.mass), np.bool_), NO_BLOCKS)
 
     e, grad = total(X)
     fd = _fd_grad(lambda y: total(y)[0], X.ravel(), 1e-8)

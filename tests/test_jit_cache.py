@@ -39,3 +39,65 @@ def test_a_users_own_cache_dir_wins_and_old_versions_are_pruned(tmp_path):
     left = sorted(d.name for d in base.iterdir())
     assert "v0" in left and len(left) == jit_cache.KEEP + 1
     assert all(f"v{k}" in left for k in range(3, jit_cache.KEEP + 3))   # the newest KEEP
+
+
+SOLVE = r"""
+import hashlib
+import paper_ros
+import numpy as np
+from paper_ros.sheet.banded import BandedSystem
+from paper_ros.sheet.sparse_ldl import SparseSystem
+
+side = 9                                            # a grid of vertices, each coupled to its 8 neighbours
+nv = side * side
+pairs = [(a, b) for a in range(nv) for b in range(nv)
+         if abs(a // side - b // side) <= 1 and abs(a % side - b % side) <= 1]
+rows = np.array([3 * a + i for a, b in pairs for i in range(3) for j in range(3)])
+cols = np.array([3 * b + j for a, b in pairs for i in range(3) for j in range(3)])
+rng = np.random.default_rng(0)
+sym = {}
+vals = np.array([sym.setdefault((min(r, c), max(r, c)), rng.normal()) for r, c in zip(rows, cols)])
+diag, fixed, rhs = np.full(3 * nv, 60.0), np.zeros(3 * nv, bool), rng.normal(size=3 * nv)
+fixed[:3] = True
+idx, val = np.array([[4, 20, 21, 30]]), rng.normal(size=(1, 4, 3))
+out = []
+for system in (SparseSystem(rows, cols, nv), BandedSystem(rows, cols, nv, None)):
+    v = system.values_from_coo(vals) if isinstance(system, SparseSystem) else vals
+    out.append(system.solve(v, diag, fixed, rhs))
+    out.append(system.apply_low_rank(rhs, idx, val, 1))
+print(hashlib.sha1(np.concatenate(out).tobytes()).hexdigest())
+"""
+
+
+def test_freshly_compiled_solvers_give_the_bits_of_the_cached_ones(tmp_path):
+    """A clean machine compiles every kernel on its first run and loads them after: both
+    must compute the same bits, or a session's first run differs from its replays. With
+    fastmath on the sparse LDLᵀ's triangular solves they did not (session 16)."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    runs = [subprocess.run([sys.executable, "-c", SOLVE], cwd=REPO, env=env, capture_output=True, text=True,
+                           check=True).stdout.strip() for _ in range(2)]
+    assert len(runs[0]) == 40 and runs[0] == runs[1]
+
+
+SESSION = r"""
+import hashlib, sys
+import paper_ros
+import numpy as np
+from paper_ros.core_run import run_scenario
+h = hashlib.sha1()
+for name in ("crumple_tear", "progressive_crumple", "tear_unequal"):
+    for solver in ("banded", "ldl"):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=40, linear_solver=solver)
+        h.update(np.ascontiguousarray(sheet.X).tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_a_first_run_on_a_clean_cache_is_the_session_its_replays_are(tmp_path):
+    """The whole step (physics, geometric layer, tearing) compiled afresh and loaded from
+    the cache: the same sheets, bit for bit, 40 frames into three sessions, with either
+    linear solver."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    runs = [subprocess.run([sys.executable, "-c", SESSION], cwd=REPO, env=env, capture_output=True, text=True,
+                           check=True).stdout.strip() for _ in range(2)]
+    assert len(runs[0]) == 40 and runs[0] == runs[1]

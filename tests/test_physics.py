@@ -14,6 +14,7 @@ from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.self_collision import find_crossings
 from paper_ros.sheet.sheet import HandleError, Sheet
+from paper_ros.sheet.sparse_ldl import SparseSystem
 
 W = 0.10
 
@@ -334,8 +335,11 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
     diag = 3600.0 * sol.mass3
     rhs = rng.standard_normal(3 * n)
     x = sol._solve(diag, fixed3, rhs, None)
-    rows, cols = coo_pattern(m.F, m.hinges, n)
-    A = coo_matrix((sol.vals, (rows, cols)), shape=(3 * n, 3 * n)).toarray() + np.diag(diag)
+    if isinstance(sol.system, SparseSystem):              # the Hessian assembled in the factor's blocks
+        A = sol.system.to_dense(sol.vals) + np.diag(diag)
+    else:
+        rows, cols = coo_pattern(m.F, m.hinges, n)
+        A = coo_matrix((sol.vals, (rows, cols)), shape=(3 * n, 3 * n)).toarray() + np.diag(diag)
     for j in range(k):
         u = np.zeros(3 * n)
         for a in range(4):

@@ -55,7 +55,7 @@ def test_the_solution_is_the_dense_one_with_fixed_dofs_diagonal_and_vertex_block
         M[3 * v:3 * v + 3, 3 * v:3 * v + 3] += blocks[v]
     rhs = rng.normal(size=n)
     s = SparseSystem(rows, cols, nv)
-    x = s.solve(vals, diag, fixed, rhs, blocks)
+    x = s.solve(s.values_from_coo(vals), diag, fixed, rhs, blocks)
     ref = dense_solution(M, rhs, fixed)
     assert np.all(x[fixed] == 0.0)
     assert np.allclose(x, ref, rtol=1e-10, atol=1e-13)
@@ -73,7 +73,8 @@ def test_it_matches_the_banded_cholesky_on_a_sheet():
     fixed = np.zeros(n, bool)
     fixed[:3] = True
     rhs = rng.normal(size=n)
-    a = SparseSystem(rows, cols, nv).solve(vals, diag, fixed, rhs)
+    sp = SparseSystem(rows, cols, nv)
+    a = sp.solve(sp.values_from_coo(vals), diag, fixed, rhs)
     b = BandedSystem(rows, cols, nv, P).solve(vals, diag, fixed, rhs)
     assert np.allclose(a, b, rtol=1e-10, atol=1e-13)
 
@@ -106,10 +107,11 @@ def test_it_refuses_what_it_cannot_factor(bad):
     vals, _ = symmetric_values(rows, cols, n, np.random.default_rng(2), 0.0)
     diag = np.full(n, 50.0)
     diag[17] = bad
+    s = SparseSystem(rows, cols, nv)
+    vals = s.values_from_coo(vals)
     with pytest.raises(np.linalg.LinAlgError):
-        SparseSystem(rows, cols, nv).solve(vals, diag, np.zeros(n, bool), np.ones(n))
+        s.solve(vals, diag, np.zeros(n, bool), np.ones(n))
     with pytest.raises(np.linalg.LinAlgError):
-        s = SparseSystem(rows, cols, nv)
         s.factor(vals, np.full(n, 50.0), np.zeros(n, bool))
         rhs = np.ones(n)
         rhs[4] = np.nan
@@ -124,9 +126,9 @@ def test_an_indefinite_matrix_with_positive_diagonal_is_refused():
     A[0, 3] = A[3, 0] = 2.0                          # [[1, 2], [2, 1]] couples DOF 0 and 3
     s = SparseSystem(rows, cols, 2)
     with pytest.raises(np.linalg.LinAlgError):
-        s.solve(A.ravel(), np.zeros(6), np.zeros(6, bool), np.ones(6))
+        s.solve(s.values_from_coo(A.ravel()), np.zeros(6), np.zeros(6, bool), np.ones(6))
     A[0, 3] = A[3, 0] = 0.5
-    x = s.solve(A.ravel(), np.zeros(6), np.zeros(6, bool), np.ones(6))
+    x = s.solve(s.values_from_coo(A.ravel()), np.zeros(6), np.zeros(6, bool), np.ones(6))
     assert np.allclose(A @ x, np.ones(6))
 
 
@@ -150,7 +152,7 @@ def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
         M += np.outer(u, u)
     rhs = rng.normal(size=n)
     s = SparseSystem(rows, cols, nv)
-    s.factor(vals, diag, fixed)
+    s.factor(s.values_from_coo(vals), diag, fixed)
     x = s.apply_low_rank(rhs, idx, val, k)
     assert np.allclose(x, dense_solution(M, rhs, fixed), rtol=1e-9, atol=1e-12)
     assert np.all(x[fixed] == 0.0)
@@ -159,7 +161,7 @@ def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
 def test_the_linear_solver_is_a_checked_parameter():
     with pytest.raises(ValueError, match="linear_solver"):
         SheetConfig.from_dict({"linear_solver": "lu"})
-    assert SheetConfig().linear_solver == "ldl"
+    assert SheetConfig().linear_solver == "banded"     # ldl: opt-in for now (NOTES, session 16)
 
 
 def test_both_solvers_step_a_sheet_to_the_same_state():
@@ -179,3 +181,31 @@ def _lift_handles(lift):
     q = np.array([0.0, 0.0, 0.0, 1.0])
     return [HandleState("a", np.array([0.0, 0.0]), np.array([0.0, 0.0, lift]), q, True),
             HandleState("b", np.array([0.2, 0.0]), np.array([0.2, 0.0, lift]), q, True)]
+
+
+def test_the_hessian_assembled_into_the_blocks_is_the_coo_one_bit_for_bit():
+    """assemble with element_blocks sums each entry in the COO list's order: the same bits
+    as scattering the COO values, and the same dense matrix; a wrong layout is refused."""
+    from paper_ros.sheet.assembly import NO_BLOCKS, assemble
+
+    s = Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False))
+    m, p = s.mesh, s._solver.p
+    rng = np.random.default_rng(4)
+    X = s.X + 1e-3 * rng.standard_normal(s.X.shape)
+    X[:, 2] = np.abs(X[:, 2]) + 1e-4              # some vertices within the table barrier's reach
+    rows, cols = coo_pattern(m.F, m.hinges, len(m.P))
+    sp = SparseSystem(rows, cols, len(m.P))
+    coo, blocks = np.zeros(len(rows)), np.zeros(sp.values_size)
+    held = np.zeros(len(m.P), np.bool_)
+    for psd in (True, False):
+        args = (X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
+                p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, True)
+        e0, g0 = assemble(*args, coo, held, NO_BLOCKS)
+        e1, g1 = assemble(*args, blocks, held, sp.element_blocks(m.F, m.hinges))
+        assert e0 == e1 and np.array_equal(g0, g1)
+        assert np.array_equal(blocks, sp.values_from_coo(coo))
+        dense = np.zeros((sp.n, sp.n))
+        np.add.at(dense, (rows, cols), coo)
+        assert np.allclose(sp.to_dense(blocks), dense, rtol=0, atol=1e-12 * np.abs(dense).max())
+    with pytest.raises(ValueError, match="block layout"):
+        sp.factor(coo, np.ones(sp.n), held.repeat(3))

@@ -9,10 +9,13 @@ d = z − z_table of each vertex (Li et al. 2020, IPC),
 
 C² and infinite at contact, so Newton never chatters between touching and
 not touching, and the line search keeps every vertex above the table
-(d̂ = contact thickness, κ = contact stiffness). The Hessian is produced as the values
-of a fixed COO list (9×9 per triangle, 12×12 per hinge, 1 per vertex
-diagonal entry), summed into the band of banded.py through a precomputed
-map, so a Newton iteration costs no sparse-structure work.
+(d̂ = contact thickness, κ = contact stiffness). The Hessian is produced either as
+the values of a fixed COO list (9×9 per triangle, 12×12 per hinge, 1 per vertex
+diagonal entry), summed into the band of banded.py through a precomputed map,
+or summed straight into the 3×3 blocks of sparse_ldl.py's upper block matrix
+(``blk``: each element block's offset there, −1 for the lower copies), which
+skips writing and re-reading the COO list. Either way a Newton iteration costs
+no sparse-structure work.
 """
 from __future__ import annotations
 
@@ -53,8 +56,11 @@ def table_barrier(d, dhat, kappa):
 
 @njit(cache=True)
 def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, table_on, ztable, dhat, kc, psd,
-             want_hessian, vals, held):
-    """Total energy, gradient (n, 3) and (if want_hessian) COO values into vals.
+             want_hessian, vals, held, blk):
+    """Total energy, gradient (n, 3) and (if want_hessian) the Hessian into vals: the COO
+    values when blk is empty, else summed into the block matrix vals (flat, zeroed here)
+    at blk's offsets (element_blocks: 9 per triangle, 16 per hinge, then each vertex's
+    diagonal block).
 
     The hot path of the solver: no temporaries per element. Bending uses the
     Gauss–Newton Hessian; psd selects the projected or exact stretching
@@ -66,6 +72,11 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
     grad = np.zeros((n, 3))
     energy = 0.0
     pos = 0
+    blocks = blk.shape[0] > 0
+    if want_hessian and blocks:
+        vals[:] = 0.0
+    hb = 9 * F.shape[0]                     # blk: the hinges' blocks from here, the vertices' after them
+    vb = hb + 16 * hinges.shape[0]
     x3 = np.empty((3, 3))
     g3 = np.empty((3, 3))
     H9 = np.empty((9, 9))
@@ -80,10 +91,20 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
                 grad[F[t, a], i] += g3[a, i]
         if want_hessian:
             triangle_hessian_at(x3, G, t, area[t], mu, lam, psd, H9, f0, f1)
-            for i in range(9):
-                for j in range(9):
-                    vals[pos] = H9[i, j]
-                    pos += 1
+            if blocks:
+                for a in range(3):
+                    for b in range(3):
+                        o = blk[9 * t + 3 * a + b]
+                        if o < 0:
+                            continue
+                        for i in range(3):
+                            for j in range(3):
+                                vals[o + 3 * i + j] += H9[3 * a + i, 3 * b + j]
+            else:
+                for i in range(9):
+                    for j in range(9):
+                        vals[pos] = H9[i, j]
+                        pos += 1
     x4 = np.empty((4, 3))
     g12 = np.empty(12)
     for h in range(hinges.shape[0]):
@@ -97,7 +118,17 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
         for a in range(4):
             for i in range(3):
                 grad[hinges[h, a], i] += 2.0 * k * d * g12[3 * a + i]
-        if want_hessian:
+        if want_hessian and blocks:
+            for a in range(4):
+                for b in range(4):
+                    o = blk[hb + 16 * h + 4 * a + b]
+                    if o < 0:
+                        continue
+                    for i in range(3):
+                        gi = 2.0 * k * g12[3 * a + i]
+                        for j in range(3):
+                            vals[o + 3 * i + j] += gi * g12[3 * b + j]
+        elif want_hessian:
             for i in range(12):
                 gi = 2.0 * k * g12[i]
                 for j in range(12):
@@ -112,12 +143,17 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
             energy += b
             grad[i, 2] += db
             hess = ddb
-        if want_hessian:
+        if want_hessian and blocks:
+            vals[blk[vb + i] + 8] += hess      # entry (z, z) of the vertex's diagonal block
+        elif want_hessian:
             vals[pos] = 0.0
             vals[pos + 1] = 0.0
             vals[pos + 2] = hess
             pos += 3
     return energy, grad
+
+
+NO_BLOCKS = np.zeros(0, np.int64)     # assemble's blk for the COO values
 
 
 @njit(cache=True)

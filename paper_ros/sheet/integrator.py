@@ -8,8 +8,8 @@ One step of length h minimises the incremental potential
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
 (assembly.py) — or, with ``exact_hessian``, the exact stretching Hessian
-wherever it is positive definite (_newton_step) — and a sparse block LDLᵀ
-(sparse_ldl.py; ``linear_solver: banded``: the banded Cholesky of banded.py),
+wherever it is positive definite (_newton_step) — and the banded Cholesky of
+banded.py (``linear_solver: ldl``: the sparse block LDLᵀ of sparse_ldl.py),
 either of which refuses a matrix that is not positive definite; a
 backtracking line search on Φ
 keeps every iteration a descent step. Self-contact pairs tracked for the
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from paper_ros.sheet.assembly import assemble, coo_pattern
+from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
 from paper_ros.sheet.sparse_ldl import SparseSystem
 from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
@@ -133,9 +133,15 @@ class ImplicitEuler:
         self.p = params
         n = len(mesh.mass)
         rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
-        self.vals = np.zeros(len(rows))
-        system = SparseSystem if params.get("linear_solver", "ldl") == "ldl" else BandedSystem
-        self.system = system(rows, cols, n, mesh.P)
+        if params.get("linear_solver", "banded") == "ldl":
+            # assemble sums the Hessian straight into the sparse factor's blocks
+            self.system = SparseSystem(rows, cols, n)
+            self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
+            self.vals = np.zeros(self.system.values_size)
+        else:
+            self.system = BandedSystem(rows, cols, n, mesh.P)
+            self.blk = NO_BLOCKS                  # the COO values, which the band maps
+            self.vals = np.zeros(len(rows))
         self.mass3 = np.repeat(mesh.mass, 3)
         self.held = np.zeros(n, np.bool_)
         self.contacts = Contacts.none()           # self-contact pairs tracked this step (self_contact.py)
@@ -154,7 +160,7 @@ class ImplicitEuler:
         m, p = self.mesh, self.p
         e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
                            p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], self._psd, want_hessian,
-                           self.vals, self.held)
+                           self.vals, self.held, self.blk)
         c = self.contacts
         if len(c) or len(self.fr_idx):
             self.blocks[:] = 0.0
@@ -261,7 +267,7 @@ class ImplicitEuler:
 
         def bending(wing):
             return assemble(X, m.F, m.G, m.area, 0.0, 0.0, *args, wing, m.mass, 0.0, False, p["ztable"],
-                            p["dhat"], p["kc"], True, False, self.vals, self.held)[1]
+                            p["dhat"], p["kc"], True, False, self.vals, self.held, self.blk)[1]
         return bending(np.zeros_like(m.wing)) - bending(m.wing)
 
     def _first_guess(self, X0, guess, fixed, targets) -> np.ndarray:

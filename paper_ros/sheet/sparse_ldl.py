@@ -130,7 +130,7 @@ def elimination_tree(Ap, Ai, n):
     return parent, Lp
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, fastmath={"nnan", "ninf", "nsz", "contract"}, error_model="numpy")
 def _inverse_spd3(S, out):
     """out = S⁻¹ for a symmetric 3×3 S (its lower part read) by Cholesky; False when S
     is not positive definite."""
@@ -165,7 +165,7 @@ def _inverse_spd3(S, out):
     return True
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, fastmath={"nnan", "ninf", "nsz", "contract"}, error_model="numpy")
 def ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
     """A = L D Lᵀ by 3×3 blocks (L unit lower, by block columns in Lp, Li, Lx (m, 3, 3);
     D block diagonal, kept as its inverse Dinv (nv, 3, 3)) for A in upper block CSC
@@ -173,7 +173,7 @@ def ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
     of L: Y = A[:k, k] is solved against L along the reach of column k in the
     elimination tree, Y_i = D_i L_kiᵀ, so L_ki = Y_iᵀ D_i⁻¹ and D_k = A_kk − Σ L_ki Y_i.
     Returns False at the first D_k that is not positive definite (then A is not). A must
-    be finite (fastmath assumes no NaN or inf; SparseSystem checks first)."""
+    be finite."""
     nv = Bp.shape[0] - 1
     Y = np.zeros((nv, 3, 3))
     pattern = np.empty(nv, np.int64)
@@ -231,7 +231,7 @@ def ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
     return True
 
 
-@njit(cache=True, fastmath=True, error_model="numpy")
+@njit(cache=True, fastmath={"nnan", "ninf", "nsz", "contract"}, error_model="numpy")
 def ldl_apply(Lp, Li, Lx, Dinv, b):
     """x with L D Lᵀ x = b (ldl_numeric's factor), b (3 nv,) in the factor's order."""
     nv = Dinv.shape[0]
@@ -259,16 +259,54 @@ def ldl_apply(Lp, Li, Lx, Dinv, b):
 
 
 @njit(cache=True)
-def _load(vals, src, dst, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fixed_q):
-    """SparseSystem.factor's matrix into Ax (upper block CSC in factor order, (m, 3, 3)) in
-    one call: the COO values (vals[src[k]] added at flat index dst[k]: the upper copies
-    only, so no branch per value), the diagonal, the vertex blocks, the fixed DOFs as the
-    identity's rows and columns (fixed_q: them in factor order, filled). Returns whether
-    Ax is finite."""
-    flat = Ax.reshape(-1)
-    flat[:] = 0.0
+def _scatter(vals, src, dst, out):
+    """COO values into the flat block matrix out: vals[src[k]] added at dst[k] (the upper
+    copies only, so no branch per value)."""
+    out[:] = 0.0
     for k in range(src.shape[0]):
-        flat[dst[k]] += vals[src[k]]
+        out[dst[k]] += vals[src[k]]
+
+
+@njit(cache=True)
+def element_blocks(F, hinges, rank, Bp, Bi):
+    """assemble's blk: the flat offset in the block matrix of each element block — (a, b)
+    of every triangle (9), then of every hinge (16), −1 where rank[a] > rank[b] (the
+    lower copy) — then of each vertex's diagonal block."""
+    nv = rank.shape[0]
+    blk = np.empty(9 * F.shape[0] + 16 * hinges.shape[0] + nv, np.int64)
+    k = 0
+    for E in (F, hinges):
+        m = E.shape[1]
+        for t in range(E.shape[0]):
+            for a in range(m):
+                for b in range(m):
+                    blk[k] = _offset(rank[E[t, a]], rank[E[t, b]], Bp, Bi)
+                    k += 1
+    for v in range(nv):
+        blk[k] = _offset(rank[v], rank[v], Bp, Bi)
+        k += 1
+    return blk
+
+
+@njit(cache=True)
+def _offset(i, j, Bp, Bi):
+    """Flat offset of block (i, j) of the upper block CSC, −1 if i > j; raises if absent."""
+    if i > j:
+        return -1
+    for p in range(Bp[j], Bp[j + 1]):
+        if Bi[p] == i:
+            return 9 * p
+    raise ValueError("element block outside the matrix pattern")
+
+
+@njit(cache=True)
+def _load(vals, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fixed_q):
+    """SparseSystem.factor's matrix into Ax (upper block CSC in factor order, (m, 3, 3)) in
+    one call: the assembled values (vals, flat, in Ax's layout), the diagonal, the vertex
+    blocks, the fixed DOFs as the identity's rows and columns (fixed_q: them in factor
+    order, filled). Returns whether Ax is finite."""
+    flat = Ax.reshape(-1)
+    flat[:] = vals
     nv = rank.shape[0]
     for v in range(nv):
         B = Ax[diag[rank[v]]]
@@ -354,7 +392,11 @@ def _woodbury(Lp, Li, Lx, Dinv, b, Uq):
 class SparseSystem:
     """rows, cols: COO pattern over 3n DOFs (vertex-major) made of full 3×3 vertex blocks, as
     assembly.coo_pattern writes it. Symmetric values assumed (the upper part is read).
-    ``coords`` is accepted for BandedSystem's signature and not used."""
+    ``coords`` is accepted for BandedSystem's signature and not used.
+
+    The matrix values ``factor`` takes are in the factor's own layout (``values_size``
+    doubles: 3×3 blocks of the upper block CSC), as assembly.assemble writes them with
+    ``element_blocks``; ``values_from_coo`` converts COO values."""
 
     def __init__(self, rows: np.ndarray, cols: np.ndarray, n_vertices: int, coords: np.ndarray | None = None):
         # The vertex graph: one DOF pair per 3×3 block (hinges couple opposite vertices too).
@@ -373,11 +415,36 @@ class SparseSystem:
         self.src = np.flatnonzero(where >= 0)       # the COO values read (upper copies) and where they go
         self.dst = where[self.src]
         self.Ax = np.zeros((len(self.Bi), 3, 3))
+        self.values_size = self.Ax.size
         self.parent, self.Lp = elimination_tree(self.Bp, self.Bi, n_vertices)
         self.Li = np.empty(self.Lp[-1], np.int64)
         self.Lx = np.empty((self.Lp[-1], 3, 3))
         self.Dinv = np.empty((n_vertices, 3, 3))
         self._fixed_q = np.zeros(self.n, np.bool_)
+
+    def element_blocks(self, F: np.ndarray, hinges: np.ndarray) -> np.ndarray:
+        """assemble's blk for the mesh this system was built on (element_blocks)."""
+        return element_blocks(np.ascontiguousarray(F, np.int64), np.ascontiguousarray(hinges, np.int64).reshape(-1, 4),
+                              self.rank, self.Bp, self.Bi)
+
+    def values_from_coo(self, vals: np.ndarray) -> np.ndarray:
+        """COO values (in the pattern's order) in the factor's layout."""
+        out = np.empty(self.values_size)
+        _scatter(np.asarray(vals, float), self.src, self.dst, out)
+        return out
+
+    def to_dense(self, vals: np.ndarray) -> np.ndarray:
+        """The symmetric matrix of values in the factor's layout, dense, in the original DOF
+        order (for checks)."""
+        B = np.asarray(vals, float).reshape(-1, 3, 3)
+        D = np.zeros((self.n, self.n))
+        for j in range(len(self.Bp) - 1):
+            for p in range(self.Bp[j], self.Bp[j + 1]):
+                i = self.Bi[p]
+                D[3 * i:3 * i + 3, 3 * j:3 * j + 3] = B[p]
+                if i != j:
+                    D[3 * j:3 * j + 3, 3 * i:3 * i + 3] = B[p].T
+        return D[np.ix_(self.dof_perm, self.dof_perm)]
 
     @property
     def factor_nonzeros(self) -> int:
@@ -387,7 +454,8 @@ class SparseSystem:
     def solve(self, vals: np.ndarray, diag_add: np.ndarray, fixed: np.ndarray, rhs: np.ndarray,
               blocks: np.ndarray | None = None) -> np.ndarray:
         """Solve (H + diag(diag_add) + blockdiag(blocks)) x = rhs with fixed DOFs held at 0
-        (all in original order; blocks (n_vertices, 3, 3) symmetric)."""
+        (all in original order; blocks (n_vertices, 3, 3) symmetric; H's values in the
+        factor's layout)."""
         self.factor(vals, diag_add, fixed, blocks)
         return self.apply(rhs)
 
@@ -397,7 +465,10 @@ class SparseSystem:
         it is not finite or not positive definite."""
         fixed_q = np.zeros(self.n, np.bool_)
         with_blocks = blocks is not None
-        finite = _load(vals, self.src, self.dst, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
+        if len(vals) != self.values_size:
+            raise ValueError(f"SparseSystem.factor takes {self.values_size} values in its block layout, "
+                             f"got {len(vals)} (COO values: values_from_coo)")
+        finite = _load(vals, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
                        fixed, self.rank, self.Bp, self.Bi, self.Ax, fixed_q)
         self._fixed_q = fixed_q
         if not finite:
