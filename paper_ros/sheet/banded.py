@@ -22,6 +22,8 @@ from numba import njit
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
+from paper_ros.sheet.factor_order import gather, rank_one_rows, scatter_back
+
 
 NUMBA_BAND = 64      # band (super-diagonals) up to which band_cholesky_solve always wins
 NUMBA_WORK = 2.0e7   # above NUMBA_BAND it wins on S_P's Newton systems up to this n·band² …
@@ -107,7 +109,7 @@ class BandedSystem:
         3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury:
         x = y − Z (I + UᵀZ)⁻¹ Uᵀy, y = A⁻¹rhs, Z = A⁻¹U. Fixed DOFs stay 0."""
         b = self._band_rhs(rhs)
-        Uq = _columns(self.dof_perm, self._fixed_q, idx, val, k)
+        Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
         kind, f = self._factor
         if kind == "ours":
             x = _woodbury(f, b, Uq)
@@ -129,7 +131,7 @@ class BandedSystem:
 
     def _band_rhs(self, rhs: np.ndarray) -> np.ndarray:
         """rhs in the factor's DOF order, 0 on the fixed DOFs; LinAlgError if not finite."""
-        b, finite = _gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        b, finite = gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
         return b
@@ -258,46 +260,14 @@ def band_cholesky_apply(W, b):
 
 
 @njit(cache=True)
-def _gather(rhs, perm, fixed_q):
-    """(rhs in band order with the fixed DOFs 0, whether it is finite)."""
-    b = np.zeros(perm.shape[0])
-    for i in range(perm.shape[0]):
-        b[perm[i]] = rhs[i]
-    for q in range(b.shape[0]):
-        if fixed_q[q]:
-            b[q] = 0.0
-    return b, np.isfinite(b).all()
-
-
-@njit(cache=True)
 def _apply(W, rhs, perm, fixed_q):
     """BandedSystem.apply with our factor: rhs into band order (0 on the fixed DOFs),
     the two triangular solves, back to the original order. (x, True), or (rhs, False)
     when rhs is not finite."""
-    b, finite = _gather(rhs, perm, fixed_q)
+    b, finite = gather(rhs, perm, fixed_q)
     if not finite:
         return rhs, False
-    y = band_cholesky_apply(W, b)
-    x = np.empty_like(y)
-    for i in range(perm.shape[0]):
-        x[i] = y[perm[i]]
-    return x, True
-
-
-@njit(cache=True)
-def _columns(perm, fixed_q, idx, val, k):
-    """The rank-one factors as rows of Uq (k, n), in the factor's DOF order, 0 on fixed DOFs."""
-    Uq = np.zeros((k, perm.shape[0]))
-    for j in range(k):
-        for a in range(4):
-            v = idx[j, a]
-            if v < 0:
-                continue
-            for c in range(3):
-                q = perm[3 * v + c]
-                if not fixed_q[q]:
-                    Uq[j, q] = val[j, a, c]
-    return Uq
+    return scatter_back(band_cholesky_apply(W, b), perm), True
 
 
 @njit(cache=True)

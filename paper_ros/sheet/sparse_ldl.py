@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from paper_ros.sheet.factor_order import gather, rank_one_rows, scatter_back
+
 
 @njit(cache=True)
 def minimum_degree(indptr, indices, n):
@@ -335,45 +337,13 @@ def _load(vals, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fi
 
 
 @njit(cache=True)
-def _gather(rhs, perm, fixed_q):
-    """(rhs in factor order with the fixed DOFs 0, whether it is finite)."""
-    b = np.zeros(perm.shape[0])
-    for i in range(perm.shape[0]):
-        b[perm[i]] = rhs[i]
-    for q in range(b.shape[0]):
-        if fixed_q[q]:
-            b[q] = 0.0
-    return b, np.isfinite(b).all()
-
-
-@njit(cache=True)
 def _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
     """SparseSystem.apply: rhs into factor order (0 on the fixed DOFs), the solves, back.
     (x, True), or (rhs, False) when rhs is not finite."""
-    b, finite = _gather(rhs, perm, fixed_q)
+    b, finite = gather(rhs, perm, fixed_q)
     if not finite:
         return rhs, False
-    y = ldl_apply(Lp, Li, Lx, Dinv, b)
-    x = np.empty_like(y)
-    for i in range(perm.shape[0]):
-        x[i] = y[perm[i]]
-    return x, True
-
-
-@njit(cache=True)
-def _columns(perm, fixed_q, idx, val, k):
-    """The rank-one factors as rows of Uq (k, n), in factor order, 0 on fixed DOFs."""
-    Uq = np.zeros((k, perm.shape[0]))
-    for j in range(k):
-        for a in range(4):
-            v = idx[j, a]
-            if v < 0:
-                continue
-            for c in range(3):
-                q = perm[3 * v + c]
-                if not fixed_q[q]:
-                    Uq[j, q] = val[j, a, c]
-    return Uq
+    return scatter_back(ldl_apply(Lp, Li, Lx, Dinv, b), perm), True
 
 
 @njit(cache=True)
@@ -486,10 +456,10 @@ class SparseSystem:
     def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int) -> np.ndarray:
         """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
         3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury. Fixed DOFs stay 0."""
-        b, finite = _gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        b, finite = gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        Uq = _columns(self.dof_perm, self._fixed_q, idx, val, k)
+        Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
         x = _woodbury(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq)
         return x[self.dof_perm]
 
