@@ -34,6 +34,18 @@ def symmetric_values(rows, cols, n_dof, rng, shift):
     return vals, A + shift * np.eye(n_dof)
 
 
+def sheet_system(seed: int, diag_value: float):
+    """A sheet's pattern with random symmetric values, a constant diagonal and the first
+    vertex fixed: (rows, cols, nv, P, vals, A, diag, fixed, rng)."""
+    rows, cols, nv, P = sheet_pattern()
+    n = 3 * nv
+    rng = np.random.default_rng(seed)
+    vals, A = symmetric_values(rows, cols, n, rng, 0.0)
+    fixed = np.zeros(n, bool)
+    fixed[:3] = True
+    return rows, cols, nv, P, vals, A, np.full(n, diag_value), fixed, rng
+
+
 def dense_solution(M, rhs, fixed):
     x = np.zeros_like(rhs)
     x[~fixed] = np.linalg.solve(M[np.ix_(~fixed, ~fixed)], rhs[~fixed])
@@ -65,14 +77,8 @@ def test_the_solution_is_the_dense_one_with_fixed_dofs_diagonal_and_vertex_block
 
 
 def test_it_matches_the_banded_cholesky_on_a_sheet():
-    rows, cols, nv, P = sheet_pattern()
-    n = 3 * nv
-    rng = np.random.default_rng(1)
-    vals, _ = symmetric_values(rows, cols, n, rng, 0.0)
-    diag = np.full(n, 50.0)
-    fixed = np.zeros(n, bool)
-    fixed[:3] = True
-    rhs = rng.normal(size=n)
+    rows, cols, nv, P, vals, _, diag, fixed, rng = sheet_system(1, 50.0)
+    rhs = rng.normal(size=3 * nv)
     sp = SparseSystem(rows, cols, nv)
     a = sp.solve(sp.values_from_coo(vals), diag, fixed, rhs)
     b = BandedSystem(rows, cols, nv, P).solve(vals, diag, fixed, rhs)
@@ -133,13 +139,8 @@ def test_an_indefinite_matrix_with_positive_diagonal_is_refused():
 
 
 def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
-    rows, cols, nv, _ = sheet_pattern()
+    rows, cols, nv, _, vals, A, diag, fixed, rng = sheet_system(3, 40.0)
     n = 3 * nv
-    rng = np.random.default_rng(3)
-    vals, A = symmetric_values(rows, cols, n, rng, 0.0)
-    diag = np.full(n, 40.0)
-    fixed = np.zeros(n, bool)
-    fixed[:3] = True
     k = 3
     idx = np.array([[4, 20, 21, nv - 1], [0, 5, 15, 28], [2, 9, -1, 25]])
     val = rng.normal(size=(k, 4, 3)) * 5.0

@@ -9,12 +9,13 @@ runs the numeric up-looking LDLᵀ of T. A. Davis' LDL (ACM TOMS 31, 2005) over
 the nonzeros only: row k of L from a sparse triangular solve along the
 elimination tree, d_k from what is left of the diagonal.
 
-The matrix is the same as BandedSystem's (COO values of assembly.coo_pattern,
-a diagonal, per-vertex 3×3 blocks, fixed DOFs as identity rows), and so are
-the methods: factor, apply, apply_low_rank, solve. A pivot d_k ≤ 0 means not
-positive definite, which is what the exact-Hessian fallback needs to know
-(integrator._newton_step); for a positive definite matrix LDLᵀ is the
-Cholesky factor with its diagonal taken out.
+The matrix is BandedSystem's (the Hessian on assembly.coo_pattern's pattern, a
+diagonal, per-vertex 3×3 blocks, fixed DOFs as identity rows), and so are the
+methods: factor, apply, apply_low_rank, solve; but the Hessian's values come
+in the factor's own block layout (assemble writes them there through
+``element_blocks``; ``values_from_coo`` converts COO values). A block pivot
+D_k that is not positive definite means the matrix is not, which is what the
+exact-Hessian fallback needs to know (integrator._newton_step).
 """
 from __future__ import annotations
 
@@ -362,13 +363,12 @@ def _woodbury(Lp, Li, Lx, Dinv, b, Uq):
 class SparseSystem:
     """rows, cols: COO pattern over 3n DOFs (vertex-major) made of full 3×3 vertex blocks, as
     assembly.coo_pattern writes it. Symmetric values assumed (the upper part is read).
-    ``coords`` is accepted for BandedSystem's signature and not used.
 
     The matrix values ``factor`` takes are in the factor's own layout (``values_size``
     doubles: 3×3 blocks of the upper block CSC), as assembly.assemble writes them with
     ``element_blocks``; ``values_from_coo`` converts COO values."""
 
-    def __init__(self, rows: np.ndarray, cols: np.ndarray, n_vertices: int, coords: np.ndarray | None = None):
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, n_vertices: int):
         # The vertex graph: one DOF pair per 3×3 block (hinges couple opposite vertices too).
         first = (rows % 3 == 0) & (cols % 3 == 0)
         vr, vc = rows[first] // 3, cols[first] // 3
