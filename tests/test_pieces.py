@@ -28,8 +28,11 @@ def test_a_piece_outline_keeps_corners_and_notches_and_drops_boundary_samples():
 
 def _session(frames: int, seed: int = 0):
     """A 10 cm sheet cut from the top down to 1.5 cm above the bottom, held at four
-    points; the inner two move 3 cm outwards over 1.5 s: the ligament tears
-    through, then each inner hand pushes its piece toward the outer one."""
+    points. The two halves are pulled 1 cm apart each, rigidly, over 0.5 s: the
+    ligament tears through; from 0.5 s each inner hand pushes its piece 2 cm
+    toward the outer one, so the pieces crumple. (Until session 16 the inner hands
+    pushed from the first frame: each strip then buckled at frame 1 with Newton at
+    its iteration cap, and where and when the ligament tore was set by rounding.)"""
     sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, debug_invariants=True, seed=seed))
     path = [np.array([0.05, 0.1]), np.array([0.05, 0.015])]
     sheet.tearing.tears.append(Tear(0, [], list(path), list(path), outline_path=list(path)))
@@ -37,8 +40,9 @@ def _session(frames: int, seed: int = 0):
     z = float(sheet.X[0, 2])
     log = []
     for k in range(frames):
-        dx = 0.03 * min(k / 60 / 1.5, 1.0)
-        x = {"L1": 0.01, "L2": 0.04 - dx, "R1": 0.06 + dx, "R2": 0.09}
+        apart = 0.01 * min(k / 30, 1.0)
+        push = 0.02 * max(0.0, (k - 30) / 45)
+        x = {"L1": 0.01 - apart, "L2": 0.04 - apart - push, "R1": 0.06 + apart + push, "R2": 0.09 + apart}
         sheet.set_handles([HandleState(h, np.array(p), np.array([x[h], p[1], z])) for h, p in GRIPS.items()])
         r = sheet.step()
         parts = sheet.parts or []
@@ -60,7 +64,7 @@ def torn_in_two():
 def test_a_tear_through_the_ligament_gives_two_pieces_each_with_its_own_sg(torn_in_two):
     sheet, log = torn_in_two
     split = next(k for k, f in enumerate(log) if f["split"])
-    assert split < 60, "the ligament tears within the first second"
+    assert split <= 30, "the ligament tears while the halves are pulled apart (0.5 s)"
     assert not [f["report"].reason for f in log if f["report"].reason], "no frame skipped a stage"
     assert all(f["indices_ok"] for f in log), "the reports index the composite's S_P"
     parts = log[split]["parts"]
@@ -120,8 +124,9 @@ def test_a_handle_that_regrips_goes_to_the_piece_under_it(torn_in_two):
 
 def test_one_solve_sees_both_pieces():
     """The physics steps all parts as one S_P: a piece carried over the other is
-    paired with it for self-contact (pairs whose stencil spans both parts)."""
-    sheet, log = _session(75)
+    paired with it for self-contact (pairs whose stencil spans both parts). The carry
+    starts 10 frames into the push, while the right piece is still low."""
+    sheet, log = _session(40)
     assert sheet.parts is not None
     h = {k: sheet.handles[k] for k in GRIPS}
     sheet.set_handles([HandleState("L2", h["L2"].pattern_point, h["L2"].position, grip=False)])
