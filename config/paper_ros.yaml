@@ -79,7 +79,7 @@ paper_simulation:
     newton_tolerance: 1.0e-06
     exact_hessian: false       # Newton: exact stretching Hessian where positive definite, else projected
     exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail; NOTES)
-    linear_solver: banded      # Newton systems: banded (banded Cholesky) or ldl (sparse block LDLᵀ, ~2x faster physics)
+    linear_solver: ldl         # Newton systems: ldl (sparse block LDLᵀ) or banded (banded Cholesky, ~2x slower physics)
     grip_radius: 0.015         # m: a finger presses its tangent plane through the vertices this near (0: it pinches)
     max_substep_halvings: 3
     energy_jump: 1000.0

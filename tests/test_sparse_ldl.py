@@ -162,7 +162,8 @@ def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
 def test_the_linear_solver_is_a_checked_parameter():
     with pytest.raises(ValueError, match="linear_solver"):
         SheetConfig.from_dict({"linear_solver": "lu"})
-    assert SheetConfig().linear_solver == "banded"     # ldl: opt-in for now (NOTES, session 16)
+    assert SheetConfig().linear_solver == "ldl"        # the default since session 17 (NOTES)
+    assert SheetConfig.from_dict({"linear_solver": "banded"}).linear_solver == "banded"
 
 
 def test_both_solvers_step_a_sheet_to_the_same_state():

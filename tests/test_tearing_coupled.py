@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
 
 from conftest import REPO
 from tests.tear_paths import starts_off_the_candidates
@@ -199,7 +201,8 @@ def _record(name: str, **overrides):
                                            for h, g in p.grips.items()),
                                "singular": len(p.singular_vertices()),
                                "curved": len(p.layer.sg.curved) if p.layer is not None else 0,
-                               "c_mean": length_measures(p.mesh.edge_strain(p.X))[0]} for p in sheet.parts]
+                               "c_mean": length_measures(p.mesh.edge_strain(p.X))[0],
+                               "beyond_reach": _beyond_reach(p)} for p in sheet.parts]
         if coupled and tr.tears:
             sg = sheet.layer.sg
             entry["lips_crossed"] = lips_crossed(sg)
@@ -250,10 +253,32 @@ def crumple_tear():
     return _record("crumple_tear")
 
 
-def _worst_piece_c_mean(log) -> float:
-    """Median over the frames from the split on of the worst piece's c_mean."""
+def _beyond_reach(piece) -> bool:
+    """Do two handles of the piece hold points farther apart in 3D than the piece's
+    pattern lets them be? (Path lengths over S_P's edges bound the geodesic in the
+    pattern from above, so True is certain.) Such a piece is being stretched, not
+    crumpled: its compression is the load's (NOTES, session 17)."""
+    verts = [g.vertex for g in piece.grips.values()]
+    if len(verts) < 2:
+        return False
+    m = piece.mesh
+    graph = sp.csr_matrix((m.rest_length, (m.edges[:, 0], m.edges[:, 1])), shape=(len(m.P),) * 2)
+    d = dijkstra(graph, directed=False, indices=verts)
+    return any(np.linalg.norm(piece.X[verts[i]] - piece.X[verts[j]]) > d[i, verts[j]]
+               for i in range(len(verts)) for j in range(i + 1, len(verts)))
+
+
+def _worst_piece_c_mean(log) -> tuple[float, int] | None:
+    """Median over the frames from the split on of the worst c_mean among the pieces
+    not pulled beyond their reach, and on how many of those frames such a piece has
+    singular points (None: no such frame)."""
     split = next(k for k, f in enumerate(log["frames"]) if f["parts"] is not None)
-    return float(np.median([max(p["c_mean"] for p in f["parts"]) for f in log["frames"][split:]]))
+    within = [[p for p in f["parts"] if not p["beyond_reach"]] for f in log["frames"][split:]]
+    within = [ps for ps in within if ps]
+    if not within:
+        return None
+    return (float(np.median([max(p["c_mean"] for p in ps) for ps in within])),
+            sum(any(p["singular"] for p in ps) for ps in within))
 
 
 def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions(crumple_tear):
@@ -299,18 +324,25 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions(cr
 
 def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     """Edge lengths still match the pattern on the pieces from the split on, while a, b and
-    near_left crumple the big one: the crumple's target (c_mean ≤ 1.5 %), worst piece,
-    median over the frames (single frames whose S_P was rebuilt carry more: NOTES), and
-    the median of that over seeds 0–3: the pieces a session tears into, and so this
-    figure, differ from seed to seed (session 13: 1.60 / 0.60 / 0.86 / 1.28 %)."""
-    worst = [_worst_piece_c_mean(crumple_tear[2])]
-    pieces = [len(crumple_tear[2]["frames"][-1]["parts"] or [])]
+    near_left crumple them: the crumple's target (c_mean ≤ 1.5 %), worst piece, median
+    over the frames (single frames whose S_P was rebuilt carry more: NOTES), and the
+    median of that over seeds 0–3: the pieces a session tears into, and so this figure,
+    differ from seed to seed. A piece whose handles are farther apart than its pattern
+    reaches is stretched by the script, not crumpled, and is left out: on seeds 0 and 3
+    a and b end on one piece and pull it ~8 cm past its reach for every frame after the
+    split, with either solver (NOTES, session 17)."""
+    first = crumple_tear[2]
+    measured = [_worst_piece_c_mean(first)]
+    pieces = [len(first["frames"][-1]["parts"] or [])]
     for seed in (1, 2, 3):
         _, _, log = _record("crumple_tear", seed=seed)
         pieces.append(len(log["frames"][-1]["parts"] or []))
         if any(f["parts"] is not None for f in log["frames"]):
-            worst.append(_worst_piece_c_mean(log))
-    assert len(worst) >= 3 and max(worst) <= 0.02, worst
+            measured.append(_worst_piece_c_mean(log))
+    measured = [m for m in measured if m is not None]
+    worst = [c for c, _ in measured]
+    assert sum(crumpled > 0 for _, crumpled in measured) >= 2, measured   # crumpled pieces were measured
+    assert max(worst) <= 0.02, worst
     assert float(np.median(worst)) <= 0.015, worst
     # A piece tears in two again: a and b, on one piece, pull it apart (session 14: seeds 2
     # and 3 end in 5 and 4 pieces, 0 and 1 in 2; seed 0's third piece until then came after

@@ -59,8 +59,8 @@ class SheetConfig:
                                       # it is not positive definite (false: always the projected one)
     exact_tail: float = 0.0           # m: ... and so it does (exact_hessian off) once a Newton step moved no
                                       # vertex this far, ending the projected one's slow tail (0: never; NOTES)
-    linear_solver: str = "banded"     # Newton systems: "banded" (banded Cholesky) or "ldl" (sparse block LDLᵀ,
-                                      # minimum degree; ~2x faster physics, other last bits: NOTES, session 16)
+    linear_solver: str = "ldl"        # Newton systems: "ldl" (sparse block LDLᵀ, minimum degree) or "banded"
+                                      # (banded Cholesky; ~2x slower physics, other last bits: NOTES, sessions 16-17)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles

@@ -8,8 +8,8 @@ One step of length h minimises the incremental potential
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
 (assembly.py) — or, with ``exact_hessian``, the exact stretching Hessian
-wherever it is positive definite (_newton_step) — and the banded Cholesky of
-banded.py (``linear_solver: ldl``: the sparse block LDLᵀ of sparse_ldl.py),
+wherever it is positive definite (_newton_step) — and the sparse block LDLᵀ of
+sparse_ldl.py (``linear_solver: banded``: the banded Cholesky of banded.py),
 either of which refuses a matrix that is not positive definite; a
 backtracking line search on Φ
 keeps every iteration a descent step. Self-contact pairs tracked for the
@@ -133,7 +133,7 @@ class ImplicitEuler:
         self.p = params
         n = len(mesh.mass)
         rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
-        if params.get("linear_solver", "banded") == "ldl":
+        if params.get("linear_solver", "ldl") == "ldl":
             # assemble sums the Hessian straight into the sparse factor's blocks
             self.system = SparseSystem(rows, cols, n)
             self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
