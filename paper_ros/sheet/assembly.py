@@ -81,6 +81,8 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
     g3 = np.empty((3, 3))
     H9 = np.empty((9, 9))
     f0, f1 = np.empty(3), np.empty(3)
+    M = np.empty((4, 3, 3))
+    need = np.ones(9, np.bool_)             # the triangle's blocks to form: all for COO, blk's upper ones
     for t in range(F.shape[0]):
         for a in range(3):
             for i in range(3):
@@ -90,7 +92,10 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
             for i in range(3):
                 grad[F[t, a], i] += g3[a, i]
         if want_hessian:
-            triangle_hessian_at(x3, G, t, area[t], mu, lam, psd, H9, f0, f1)
+            if blocks:
+                for q in range(9):
+                    need[q] = blk[9 * t + q] >= 0
+            triangle_hessian_at(x3, G, t, area[t], mu, lam, psd, H9, f0, f1, M, need)
             if blocks:
                 for a in range(3):
                     for b in range(3):

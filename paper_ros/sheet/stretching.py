@@ -128,14 +128,16 @@ def _positive_part_2x2(s00, s01, s11):
 
 
 @njit(cache=True)
-def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1):
-    """Write ∂²W/∂x² (9, 9) of triangle t into H, vertex-major (x₀x, x₀y, x₀z, x₁x, ...).
+def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1, M, need):
+    """Write ∂²W/∂x² (9, 9) of triangle t into H, vertex-major (x₀x, x₀y, x₀z, x₁x, ...):
+    the 3×3 blocks (a, b) with need[3a + b] (the others are left as they are).
 
     With f_j the columns of F, d²ψ/dF_j dF_l = M_jl + S_jl I, where
     M_00 = (2μ+λ) f₀f₀ᵀ + μ f₁f₁ᵀ,  M_01 = λ f₀f₁ᵀ + μ f₁f₀ᵀ,  M_10 = M_01ᵀ,
     M_11 = μ f₀f₀ᵀ + (2μ+λ) f₁f₁ᵀ (material part, always PSD) and S_jl I the
     geometric part (S replaced by its positive part when psd). G (T, 3, 2) is read
-    in place and f₀, f₁ go in the caller's scratch (3,): assemble's loop allocates nothing.
+    in place and f₀, f₁ (3,) and M (4, 3, 3) are the caller's scratch: assemble's loop
+    allocates nothing.
     """
     for i in range(3):
         f0[i] = 0.0
@@ -154,19 +156,25 @@ def triangle_hessian_at(x3, G, t, area, mu, lam, psd, H, f0, f1):
     if psd:
         s00, s01, s11 = _positive_part_2x2(s00, s01, s11)
     c = 2.0 * mu + lam
+    # The four 3×3 blocks M_jl do not depend on the vertex pair (a, b): formed once
+    # (the same expressions, so the same bits as forming them per pair).
+    for i in range(3):
+        for k in range(3):
+            M[0, i, k] = c * f0[i] * f0[k] + mu * f1[i] * f1[k]
+            M[1, i, k] = lam * f0[i] * f1[k] + mu * f1[i] * f0[k]
+            M[2, i, k] = mu * f0[i] * f1[k] + lam * f1[i] * f0[k]
+            M[3, i, k] = mu * f0[i] * f0[k] + c * f1[i] * f1[k]
     for a in range(3):
         ga0, ga1 = G[t, a, 0], G[t, a, 1]
         for b in range(3):
+            if not need[3 * a + b]:
+                continue
             gb0, gb1 = G[t, b, 0], G[t, b, 1]
             w00, w01, w10, w11 = ga0 * gb0, ga0 * gb1, ga1 * gb0, ga1 * gb1
             geo = area * (w00 * s00 + (w01 + w10) * s01 + w11 * s11)
             for i in range(3):
                 for k in range(3):
-                    m00 = c * f0[i] * f0[k] + mu * f1[i] * f1[k]
-                    m01 = lam * f0[i] * f1[k] + mu * f1[i] * f0[k]
-                    m10 = mu * f0[i] * f1[k] + lam * f1[i] * f0[k]
-                    m11 = mu * f0[i] * f0[k] + c * f1[i] * f1[k]
-                    v = area * (w00 * m00 + w01 * m01 + w10 * m10 + w11 * m11)
+                    v = area * (w00 * M[0, i, k] + w01 * M[1, i, k] + w10 * M[2, i, k] + w11 * M[3, i, k])
                     if i == k:
                         v += geo
                     H[3 * a + i, 3 * b + k] = v
@@ -185,5 +193,6 @@ def _dot3(a, b):
 def triangle_hessian(x3, G, area, mu, lam, psd):
     """∂²W/∂x² as (9, 9), vertex-major (x₀x, x₀y, x₀z, x₁x, ...)."""
     H = np.empty((9, 9))
-    triangle_hessian_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, psd, H, np.empty(3), np.empty(3))
+    triangle_hessian_at(x3, G.reshape(1, 3, 2), 0, area, mu, lam, psd, H, np.empty(3), np.empty(3),
+                        np.empty((4, 3, 3)), np.ones(9, np.bool_))
     return H
