@@ -171,6 +171,24 @@ def test_isometric_projection_is_the_sparse_least_squares_it_describes():
     assert np.allclose(Y, want, atol=1e-12) and np.array_equal(Y[fixed], X[fixed])
 
 
+def test_isometric_projection_keeps_a_factor_per_fixed_set():
+    """Alternating fixed sets (a frame whose contact keeps vertices back projects with
+    two) reuse their factors: the same bits as a projection made fresh each time."""
+    rng = np.random.default_rng(6)
+    V, F = random_mesh(rng, 25)
+    E = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    X0 = np.c_[V, np.zeros(len(V))] * 0.1
+    rest = np.linalg.norm(X0[E[:, 1]] - X0[E[:, 0]], axis=1)
+    masks = [np.zeros(len(V), bool) for _ in range(6)]
+    for k, m in enumerate(masks):
+        m[:3 + k] = True
+    iso = IsometricProjection(E, rest, len(V))
+    for m in masks[:2] * 3 + masks:
+        X = X0 + rng.normal(size=X0.shape) * 1e-3
+        assert np.array_equal(iso.project(X, m, tol=0.0), IsometricProjection(E, rest, len(V)).project(X, m, tol=0.0))
+    assert len(iso._factors) == IsometricProjection.FACTORS_KEPT
+
+
 def test_envelope_share_and_the_solver_rule():
     n = 10
     # Column j's first nonzero row: j − 1 (a tridiagonal pattern): 2 of u + 1 = 4 band rows inside.

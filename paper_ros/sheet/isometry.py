@@ -9,7 +9,9 @@ Two phases, iterated:
    with the handle-held vertices fixed (μ keeps the displacement minimal).
 
 The phase-2 matrix DᵀD + μI depends only on the mesh and the fixed set; its
-Cholesky factor is computed once and reused across iterations and frames.
+Cholesky factor is computed once and reused across iterations and frames (the
+last few fixed sets' factors are kept: a frame whose contact keeps vertices back
+projects twice, with two fixed sets, and the next frame starts with the first).
 The products with D and Dᵀ run over the edges (numba), not as matrices.
 """
 from __future__ import annotations
@@ -54,22 +56,26 @@ class IsometricProjection:
     def __init__(self, edges: np.ndarray, rest: np.ndarray, n: int, mu: float = 1e-2):
         self.edges = np.ascontiguousarray(edges, np.int64).reshape(-1, 2)
         self.rest, self.n, self.mu = np.ascontiguousarray(rest, float), n, mu
-        self._key = None
-        self._fac = None
+        self._factors: dict[bytes, tuple] = {}      # fixed mask -> (free vertices, Cholesky factor)
+        self._laplacian = None                        # DᵀD, dense (formed once)
         m = len(self.edges)
         rows = np.repeat(np.arange(m), 2)
         # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a; only DᵀD is formed from it.
         self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, self.edges.ravel())), shape=(m, n))
 
+    FACTORS_KEPT = 4
+
     def _factor(self, fixed: np.ndarray):
         key = fixed.tobytes()
-        if key == self._key:
-            return
-        A = (self.D.T @ self.D).toarray()
-        free = np.nonzero(~fixed)[0]
-        self._free = free
-        self._fac = cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free)))
-        self._key = key
+        if key not in self._factors:
+            if self._laplacian is None:
+                self._laplacian = (self.D.T @ self.D).toarray()
+            A = self._laplacian
+            free = np.nonzero(~fixed)[0]
+            if len(self._factors) >= self.FACTORS_KEPT:
+                del self._factors[next(iter(self._factors))]       # the oldest
+            self._factors[key] = (free, cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free))))
+        self._free, self._fac = self._factors[key]
 
     def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4, tol: float = 1e-4) -> np.ndarray:
         """Positions with edge lengths closer to the pattern's; fixed rows unchanged.
