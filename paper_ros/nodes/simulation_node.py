@@ -55,7 +55,7 @@ from visualization_msgs.msg import MarkerArray
 from paper_ros.nodes.base import PaperNode, run_node
 from paper_ros.nodes.conversions import handles_from_msg, sound_events_to_msg
 from paper_ros.nodes.diagnostics import ERROR, OK, WARN, StatusPublisher, counters
-from paper_ros.nodes.mesh_msgs import markers_message, mesh_message
+from paper_ros.nodes.mesh_msgs import markers_message, mesh_message, tear_messages
 from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
 from paper_ros.sheet import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
@@ -246,8 +246,9 @@ class SimulationNode(PaperNode):
             self.status.now()
         ns = round(report.frame * self.cfg.frame_dt * 1e9)
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-        self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id))
-        self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id))
+        tears = tear_messages(self.sheet)          # once: the mesh and the markers both show them
+        self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id, tears))
+        self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id, tears))
         self._maybe_checkpoint()
         if self.sound is not None:
             events = self._sound_events(report)
