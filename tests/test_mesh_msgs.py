@@ -3,6 +3,7 @@ messages the plain constructors would."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 
@@ -21,16 +22,17 @@ def test_points_are_the_points_the_constructor_makes():
     assert mesh_msgs._points(np.zeros((0, 3))) == []
 
 
-def _torn_sheet():
+@pytest.fixture(scope="module")
+def torn():
     sheet, reports = run_scenario(REPO / "config" / "scenarios" / "tear_unequal.yaml", frames=60)
     assert len(sheet.tearing.tears) >= 1 and len(sheet.tearing.tears[0].detail) > 10
     return sheet, reports[-1]
 
 
-def test_tear_paths_are_placed_on_the_surface_point_by_point():
+def test_tear_paths_are_placed_on_the_surface_point_by_point(torn):
     """All tears' points are located in one call; each lands where locating its own
     path alone puts it."""
-    sheet, _ = _torn_sheet()
+    sheet, _ = torn
     mesh = sheet.mesh
     for msg, t in zip(mesh_msgs.tear_messages(sheet), sheet.tearing.tears):
         for pts, got in ((t.pattern, msg.points), (t.detail, msg.detail_points)):
@@ -40,8 +42,8 @@ def test_tear_paths_are_placed_on_the_surface_point_by_point():
             assert np.array_equal(np.asarray(got).reshape(-1, 3), want)
 
 
-def test_shared_tear_messages_give_the_same_mesh_and_markers():
-    sheet, report = _torn_sheet()
+def test_shared_tear_messages_give_the_same_mesh_and_markers(torn):
+    sheet, report = torn
     stamp = Time(sec=1)
     tears = mesh_msgs.tear_messages(sheet)
     assert mesh_msgs.mesh_message(sheet, report, stamp, "paper", tears) == \
