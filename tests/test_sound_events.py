@@ -148,3 +148,30 @@ def test_scenario_events_are_deterministic():
         return out
     a = events()
     assert any(k == CRUMPLE for _, k, _, _ in a) and a == events()
+
+
+def test_grid_lines_crossing_the_outline_are_the_brute_force_ones():
+    """events._crosses_any (numba) against the orientation test written out in numpy:
+    random segments, and ends exactly on grid lines (a lip vertex on a grid line counts,
+    a collinear overlap does not)."""
+    from paper_ros.sound.events import _crosses_any
+
+    def orient(a, b, c):
+        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+
+    rng = np.random.default_rng(1)
+    hits = 0
+    for trial in range(100):
+        k = int(rng.integers(0, 40))
+        A, B = rng.random((k, 2)), rng.random((k, 2))
+        if trial % 3 == 0 and k:
+            A[:, 0] = np.round(A[:, 0] * 10) / 10
+        g = np.round(rng.random((8, 6, 2)) * 10) / 10
+        p, q = g[:-1], g[1:]
+        got = _crosses_any(p, q, A, B)
+        P, Q, a, b = p.reshape(-1, 1, 2), q.reshape(-1, 1, 2), A[None], B[None]
+        want = ((orient(P, Q, a) * orient(P, Q, b) <= 0) & (orient(a, b, P) * orient(a, b, Q) < 0)).any(axis=1)
+        assert got.shape == p.shape[:-1] and np.array_equal(got.ravel(), want)
+        hits += int(got.sum())
+    assert hits > 0
+    assert not _crosses_any(np.zeros((3, 2)), np.ones((3, 2)), np.zeros((0, 2)), np.zeros((0, 2))).any()

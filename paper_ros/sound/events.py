@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from paper_ros.sheet.components import components
@@ -88,18 +89,32 @@ def _crosses_any(p: np.ndarray, q: np.ndarray, A: np.ndarray, B: np.ndarray) -> 
     """(…) mask: does segment p–q (…, 2) cross any segment A[k]–B[k]? An end of A–B
     lying on p–q counts (a lip vertex on a grid line); collinear overlaps do not."""
     shape = p.shape[:-1]
-    p, q = p.reshape(-1, 1, 2), q.reshape(-1, 1, 2)
     if not len(A):
         return np.zeros(shape, bool)
+    f = lambda a: np.ascontiguousarray(a, float).reshape(-1, 2)
+    return _crossing_mask(f(p), f(q), f(A), f(B)).reshape(shape)
 
-    def orient(a, b, c):
-        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
 
-    A, B = A[None], B[None]
-    d1, d2 = orient(p, q, A), orient(p, q, B)
-    d3, d4 = orient(A, B, p), orient(A, B, q)
-    hit = (d1 * d2 <= 0) & (d3 * d4 < 0)
-    return hit.any(axis=1).reshape(shape)
+@njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@njit(cache=True)
+def _crossing_mask(p, q, A, B):
+    """_crosses_any over rows (numba: the grid's ~800 lines against a torn outline's
+    ~100 segments, each time S_P changes; numpy's broadcast took ~2 ms of it)."""
+    out = np.zeros(p.shape[0], np.bool_)
+    for i in range(p.shape[0]):
+        px, py, qx, qy = p[i, 0], p[i, 1], q[i, 0], q[i, 1]
+        for k in range(A.shape[0]):
+            ax, ay, bx, by = A[k, 0], A[k, 1], B[k, 0], B[k, 1]
+            d1, d2 = _orient(px, py, qx, qy, ax, ay), _orient(px, py, qx, qy, bx, by)
+            d3, d4 = _orient(ax, ay, bx, by, px, py), _orient(ax, ay, bx, by, qx, qy)
+            if d1 * d2 <= 0 and d3 * d4 < 0:
+                out[i] = True
+                break
+    return out
 
 
 class CurvatureGrid:
