@@ -31,6 +31,7 @@ from numba import njit
 
 from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
+from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sparse_ldl import SparseSystem
 from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
 
@@ -133,7 +134,7 @@ class ImplicitEuler:
         self.p = params
         n = len(mesh.mass)
         rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
-        if params.get("linear_solver", "ldl") == "ldl":
+        if params.get("linear_solver", SheetConfig.linear_solver) == "ldl":
             # assemble sums the Hessian straight into the sparse factor's blocks
             self.system = SparseSystem(rows, cols, n)
             self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
