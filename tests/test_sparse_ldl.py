@@ -211,3 +211,25 @@ def test_the_hessian_assembled_into_the_blocks_is_the_coo_one_bit_for_bit():
         assert np.allclose(sp.to_dense(blocks), dense, rtol=0, atol=1e-12 * np.abs(dense).max())
     with pytest.raises(ValueError, match="block layout"):
         sp.factor(coo, np.ones(sp.n), held.repeat(3))
+
+
+def test_the_system_made_from_the_elements_is_the_one_made_from_the_coo_list():
+    """SparseSystem.of_elements (what the integrator builds on every new S_P) gives the
+    COO constructor's ordering, pattern and elimination tree, so the same factors: on a
+    flat sheet, a crumpled one (singular points, rulings) and a torn piece."""
+    from paper_ros.core_run import run_scenario
+
+    meshes = [Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False)).mesh]
+    meshes.append(run_scenario("config/scenarios/first_sharp_feature.yaml", frames=60)[0].mesh)
+    torn, _ = run_scenario("config/scenarios/tear_equidistant.yaml")
+    assert len(set(torn.piece_ids().tolist())) == 2
+    meshes.append(torn.mesh)
+    for m in meshes:
+        rows, cols = coo_pattern(m.F, m.hinges, len(m.P))
+        a, b = SparseSystem(rows, cols, len(m.P)), SparseSystem.of_elements(m.F, m.hinges, len(m.P))
+        for name in ("rank", "dof_perm", "Bp", "Bi", "diag", "parent", "Lp"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+        assert a.values_size == b.values_size
+        assert np.array_equal(a.element_blocks(m.F, m.hinges), b.element_blocks(m.F, m.hinges))
+    with pytest.raises(ValueError, match="COO pattern"):
+        b.values_from_coo(np.zeros(len(rows)))

@@ -133,13 +133,13 @@ class ImplicitEuler:
         self.mesh = mesh
         self.p = params
         n = len(mesh.mass)
-        rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
         if params.get("linear_solver", SheetConfig.linear_solver) == "ldl":
             # assemble sums the Hessian straight into the sparse factor's blocks
-            self.system = SparseSystem(rows, cols, n)
+            self.system = SparseSystem.of_elements(mesh.F, mesh.hinges, n)
             self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
             self.vals = np.zeros(self.system.values_size)
         else:
+            rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
             self.system = BandedSystem(rows, cols, n, mesh.P)
             self.blk = NO_BLOCKS                  # the COO values, which the band maps
             self.vals = np.zeros(len(rows))
