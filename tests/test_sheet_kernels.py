@@ -243,3 +243,31 @@ def test_region_faces_memo_is_what_a_fresh_computation_gives_across_edits():
     assert faces == fresh() and v in faces[0] and len(faces[0]) == 5
     snap = copy.deepcopy(sg)
     assert snap.region_faces(snap.curved[0]) == faces
+
+
+def test_the_numba_topology_is_the_dictionary_one():
+    """build_topology's numba tables (edges, hinges and boundary half-edges in half-edge
+    order, loops, neighbours) equal the dictionary path's on a flat, a crumpled and a
+    torn S_P; a mesh repeating a directed edge takes the dictionary path."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+    from paper_ros.sheet.topology import _build_topology_dict, build_topology
+
+    meshes = [Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False)).mesh,
+              run_scenario("config/scenarios/first_sharp_feature.yaml", frames=60)[0].mesh]
+    torn, _ = run_scenario("config/scenarios/tear_equidistant.yaml")
+    assert len(torn.mesh.topo.boundary_loops) == 2            # two pieces
+    meshes.append(torn.mesh)
+    for m in meshes:
+        a, b = build_topology(m.F, len(m.P)), _build_topology_dict(m.F, len(m.P))
+        for name in ("edges", "hinges", "boundary_edges", "is_boundary"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+            assert getattr(a, name).dtype == getattr(b, name).dtype
+        assert len(a.boundary_loops) == len(b.boundary_loops)
+        assert all(np.array_equal(p, q) for p, q in zip(a.boundary_loops, b.boundary_loops))
+        assert len(a.neighbours) == len(b.neighbours) == len(m.P)
+        assert all(np.array_equal(a.neighbours[v], b.neighbours[v]) for v in range(len(m.P)))
+    F = np.array([[0, 1, 2], [0, 1, 3]])                       # 0→1 twice: not consistently oriented
+    t = build_topology(F, 4)
+    assert t.hinges.shape == (0, 4) and isinstance(t.neighbours, list)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass
@@ -18,10 +19,111 @@ class Topology:
     boundary_edges: np.ndarray  # (B, 2) directed along the ccw boundary
     boundary_loops: list        # list of (k,) vertex index arrays, ccw
     is_boundary: np.ndarray     # (V,) bool
-    neighbours: list            # per vertex: sorted array of adjacent vertices
+    neighbours: object          # neighbours[v]: sorted array of v's adjacent vertices (CSRRows or list)
+
+
+class CSRRows:
+    """Row v of a CSR adjacency as an array (topo.neighbours[v]): made per access, not per mesh."""
+
+    def __init__(self, ptr: np.ndarray, idx: np.ndarray):
+        self.ptr, self.idx = ptr, idx
+
+    def __len__(self) -> int:
+        return len(self.ptr) - 1
+
+    def __getitem__(self, v: int) -> np.ndarray:
+        return self.idx[self.ptr[v]:self.ptr[v + 1]]
 
 
 def build_topology(F: np.ndarray, n_vertices: int) -> Topology:
+    """Edges (sorted), hinges and boundary half-edges in the order of the half-edges
+    (triangle by triangle, edges i→j, j→k, k→i), boundary loops from the smallest
+    boundary half-edge on, neighbours sorted. The tables in numba (_half_edges: S_P is
+    rebuilt on a third of a crumpling session's frames); a mesh that repeats a
+    directed edge (not a consistently oriented manifold) takes the dictionary path."""
+    F = np.ascontiguousarray(F, np.int64).reshape(-1, 3)
+    ok, edges, hinges, bnd, nb_ptr, nb_idx = _half_edges(F, n_vertices)
+    if not ok:
+        return _build_topology_dict(F, n_vertices)
+    is_b = np.zeros(n_vertices, bool)
+    is_b[bnd.ravel()] = True
+    return Topology(edges, hinges, bnd, _loops(bnd.tolist()), is_b, CSRRows(nb_ptr, nb_idx))
+
+
+def _loops(bnd: list) -> list:
+    """Boundary loops (vertex arrays, ccw) of the directed boundary half-edges."""
+    nxt = {a: b for a, b in bnd}
+    loops, seen = [], set()
+    for a, _ in sorted(bnd):
+        if a in seen:
+            continue
+        loop, v = [], a
+        while v not in seen:
+            seen.add(v)
+            loop.append(v)
+            v = nxt[v]
+        loops.append(np.array(loop, np.int64))
+    return loops
+
+
+@njit(cache=True)
+def _half_edges(F, n):
+    """(ok, edges, hinges, boundary half-edges, neighbour CSR) of build_topology; ok False
+    when a directed edge repeats. A half-edge a→b of triangle (a, b, c) is the key a·n + b
+    with opposite vertex c; its twin b→a is found by binary search in the sorted keys."""
+    T = F.shape[0]
+    m = 3 * T
+    key = np.empty(m, np.int64)
+    opp = np.empty(m, np.int64)
+    for t in range(T):
+        i, j, k = F[t, 0], F[t, 1], F[t, 2]
+        key[3 * t], opp[3 * t] = i * n + j, k
+        key[3 * t + 1], opp[3 * t + 1] = j * n + k, i
+        key[3 * t + 2], opp[3 * t + 2] = k * n + i, j
+    order = np.argsort(key)
+    skey = key[order]
+    for q in range(1, m):
+        if skey[q] == skey[q - 1]:
+            return (False, np.zeros((0, 2), np.int64), np.zeros((0, 4), np.int64), np.zeros((0, 2), np.int64),
+                    np.zeros(1, np.int64), np.zeros(0, np.int64))
+    hinges = np.empty((m, 4), np.int64)
+    bnd = np.empty((m, 2), np.int64)
+    ekey = np.empty(m, np.int64)
+    nh = nb = 0
+    for q in range(m):
+        a, b = key[q] // n, key[q] % n
+        ekey[q] = min(a, b) * n + max(a, b)
+        r = np.searchsorted(skey, b * n + a)
+        if r < m and skey[r] == b * n + a:
+            if a < b:
+                hinges[nh, 0], hinges[nh, 1], hinges[nh, 2], hinges[nh, 3] = a, b, opp[q], opp[order[r]]
+                nh += 1
+        else:
+            bnd[nb, 0], bnd[nb, 1] = a, b
+            nb += 1
+    ukey = np.unique(ekey)
+    edges = np.empty((ukey.shape[0], 2), np.int64)
+    deg = np.zeros(n + 1, np.int64)
+    for e in range(ukey.shape[0]):
+        a, b = ukey[e] // n, ukey[e] % n
+        edges[e, 0], edges[e, 1] = a, b
+        deg[a + 1] += 1
+        deg[b + 1] += 1
+    ptr = np.cumsum(deg)
+    fill = ptr[:-1].copy()
+    idx = np.empty(2 * ukey.shape[0], np.int64)
+    for e in range(ukey.shape[0]):                # edges sorted: each row comes out sorted
+        a, b = edges[e, 0], edges[e, 1]
+        idx[fill[a]] = b
+        fill[a] += 1
+        idx[fill[b]] = a
+        fill[b] += 1
+    return True, edges, hinges[:nh].copy(), bnd[:nb].copy(), ptr, idx
+
+
+def _build_topology_dict(F: np.ndarray, n_vertices: int) -> Topology:
+    """build_topology by dictionaries of half-edges (a repeated directed edge: the last
+    triangle's opposite vertex, at the first one's place)."""
     half = {}
     for i, j, k in np.asarray(F).tolist():       # Python ints: no numpy scalar per vertex
         half[(i, j)] = k
@@ -38,21 +140,10 @@ def build_topology(F: np.ndarray, n_vertices: int) -> Topology:
     is_b = np.zeros(n_vertices, bool)
     for a, b in bnd:
         is_b[a] = is_b[b] = True
-    nxt = {a: b for a, b in bnd}
-    loops, seen = [], set()
-    for a, _ in sorted(bnd):
-        if a in seen:
-            continue
-        loop, v = [], a
-        while v not in seen:
-            seen.add(v)
-            loop.append(v)
-            v = nxt[v]
-        loops.append(np.array(loop, np.int64))
     nbrs = [set() for _ in range(n_vertices)]
     for a, b in edges:
         nbrs[a].add(b)
         nbrs[b].add(a)
     return Topology(np.array(sorted(edges), np.int64).reshape(-1, 2), np.array(hinges, np.int64).reshape(-1, 4),
-                    np.array(bnd, np.int64).reshape(-1, 2), loops, is_b,
+                    np.array(bnd, np.int64).reshape(-1, 2), _loops(bnd), is_b,
                     [np.array(sorted(s), np.int64) for s in nbrs])
