@@ -109,6 +109,16 @@ def _split_at_points_on(P, seg, tol):
     return res
 
 
+def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
+    """The distinct rows of an (k, 2) array of non-negative ints, sorted as tuples
+    (np.unique(pairs, axis=0) by one key per row: a tenth of its time)."""
+    if not len(pairs):
+        return pairs.reshape(0, 2)
+    n = int(pairs.max()) + 1
+    key = np.unique(pairs[:, 0] * n + pairs[:, 1])
+    return np.stack([key // n, key % n], axis=1)
+
+
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
     poly = np.ascontiguousarray(loop.poly)
     return _lattice(poly.tobytes(), len(poly), rho_int)
@@ -122,9 +132,13 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
 
     # Boundary: flat edges sampled at ρ_bound, curved ones kept whole.
     curved_b = sg.curved_boundary_edges()
-    for a, b in sg.boundary_edges():
-        length = sg.loop.arc(sg.s[a], sg.s[b])
-        k = 1 if edge_key(a, b) in curved_b else max(1, int(math.ceil(length * rho_bound - 1e-9)))
+    bnd = sg.boundary_edges()
+    ab = np.array(bnd, np.int64).reshape(-1, 2)
+    lengths = np.mod(sg.s[ab[:, 1]] - sg.s[ab[:, 0]], sg.loop.perimeter)     # loop.arc of each edge
+    counts = np.maximum(1, np.ceil(lengths * rho_bound - 1e-9)).astype(np.int64).tolist()
+    for (a, b), length, k in zip(bnd, lengths.tolist(), counts):
+        if edge_key(a, b) in curved_b:
+            k = 1
         chain = [a]
         if k > 1:
             ss = sg.s[a] + length * np.arange(1, k) / k
@@ -154,13 +168,13 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         tri, w = locate(lat, sg.uv, sg.flat_tris)
         inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
         edge_pts = np.vstack(pts)
-        seg_arr = np.array(sorted(set(map(tuple, segs))), np.int64).reshape(-1, 2)
+        seg_arr = _unique_pairs(np.array(segs, np.int64).reshape(-1, 2))   # sorted(set(segs)), as an array
         keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), edge_pts, seg_arr, 0.45 * spacing_)
         pts.append(lat[keep])
     P = np.vstack(pts)
-    seg = np.unique(np.sort(np.array(segs, np.int64), axis=1), axis=0)
+    seg = _unique_pairs(np.sort(np.array(segs, np.int64).reshape(-1, 2), axis=1))
     seg = _split_at_points_on(np.ascontiguousarray(P, float), seg, SPLIT_TOL * sg.loop.perimeter)
-    seg = np.unique(np.sort(seg, axis=1), axis=0)
+    seg = _unique_pairs(np.sort(seg, axis=1))
     data = {"vertices": P, "segments": seg}
     opts = "pYYQ"
     if len(seeds):

@@ -276,19 +276,26 @@ class Structure:
         return {v for r in self.rulings() for v in r}
 
     def boundary_edges(self) -> list:
-        ids = list(self.boundary_ids())
-        return [(ids[i], ids[(i + 1) % len(ids)]) for i in range(len(ids))]
+        """Consecutive boundary vertices (a, b) along the outline, as Python ints (the
+        cache's own list: read it, do not edit it)."""
+        def compute():
+            ids = self.boundary_ids().tolist()
+            return [(ids[i], ids[(i + 1) % len(ids)]) for i in range(len(ids))]
+        return self._cached("boundary_edges", compute)
 
     def curved_boundary_edges(self) -> set:
-        """Boundary edges (consecutive boundary vertices) that belong to a curved face."""
-        out = set()
-        b = {edge_key(*e) for e in self.boundary_edges()}
-        for _, f in self.curved_faces():
-            for i in range(len(f)):
-                k = edge_key(f[i - 1], f[i])
-                if k in b:
-                    out.add(k)
-        return out
+        """Boundary edges (consecutive boundary vertices) that belong to a curved face
+        (the cache's own set: read it, do not edit it)."""
+        def compute():
+            out = set()
+            b = {edge_key(*e) for e in self.boundary_edges()}
+            for _, f in self.curved_faces():
+                for i in range(len(f)):
+                    k = edge_key(f[i - 1], f[i])
+                    if k in b:
+                        out.add(k)
+            return out
+        return self._cached("curved_boundary_edges", compute)
 
     def segments(self) -> set:
         """Every edge S_P must keep: the boundary, curved faces, creases, sharp edges."""
