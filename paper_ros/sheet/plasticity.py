@@ -9,6 +9,7 @@ handle is released.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.bending import dihedral
@@ -19,8 +20,7 @@ def plastic_hinges(hinges: np.ndarray, edges: np.ndarray, n_vertices: int, singu
                    creases: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(rest angle, damage) per hinge. ``creases`` maps pre-set crease edges
     (a, b) to their rest angle: those hinges get it, and damage D."""
-    deg = np.zeros(n_vertices)
-    np.add.at(deg, edges.ravel(), 1.0)
+    deg = np.bincount(np.asarray(edges, np.int64).ravel(), minlength=n_vertices).astype(float)   # N_i
     th = np.zeros(n_vertices)
     dm = np.zeros(n_vertices)
     s = np.asarray(singular, np.int64)
@@ -28,12 +28,7 @@ def plastic_hinges(hinges: np.ndarray, edges: np.ndarray, n_vertices: int, singu
         th[s] = theta_rest / deg[s]
         dm[s] = damage / deg[s]
     a, b = hinges[:, 0], hinges[:, 1]
-    mag = th[a] + th[b]
-    rest = np.zeros(len(hinges))
-    for k in np.nonzero(mag > 0)[0]:
-        h = hinges[k]
-        cur = float(dihedral(X[h[0]], X[h[1]], X[h[2]], X[h[3]]))
-        rest[k] = np.copysign(mag[k], cur if cur != 0.0 else 1.0)
+    rest = _signed_rest(np.ascontiguousarray(hinges, np.int64), np.ascontiguousarray(X, float), th)
     dmg = dm[a] + dm[b]
     if creases:
         for k, (ha, hb) in enumerate(zip(a.tolist(), b.tolist())):
@@ -42,3 +37,16 @@ def plastic_hinges(hinges: np.ndarray, edges: np.ndarray, n_vertices: int, singu
                 rest[k] = creases[key]
                 dmg[k] += damage
     return rest, dmg
+
+
+@numba.njit(cache=True)
+def _signed_rest(hinges, X, th):
+    """θ_a + θ_b per hinge (a, b, c, d), signed like its current dihedral angle
+    (positive where it is flat); 0 where neither end is singular."""
+    rest = np.zeros(hinges.shape[0])
+    for k in range(hinges.shape[0]):
+        mag = th[hinges[k, 0]] + th[hinges[k, 1]]
+        if mag > 0:
+            cur = dihedral(X[hinges[k, 0]], X[hinges[k, 1]], X[hinges[k, 2]], X[hinges[k, 3]])
+            rest[k] = np.copysign(mag, cur if cur != 0.0 else 1.0)
+    return rest
