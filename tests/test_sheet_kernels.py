@@ -271,3 +271,69 @@ def test_the_numba_topology_is_the_dictionary_one():
     F = np.array([[0, 1, 2], [0, 1, 3]])                       # 0→1 twice: not consistently oriented
     t = build_topology(F, 4)
     assert t.hinges.shape == (0, 4) and isinstance(t.neighbours, list)
+
+
+def _admissible_reference(sg, c, new):
+    """ruling_update._admissible as it was written with numpy (session 17)."""
+    from paper_ros.sheet.pattern2d import point_segment_distance, segments_cross
+    from paper_ros.sheet.ruling_update import _pt
+    from paper_ros.sheet.structure import edge_key
+    from paper_ros.sheet.tear_remesh import crosses_slit
+
+    others = set()
+    k_c = next(k for k, o in enumerate(sg.curved) if o is c)
+    for k, f in sg.curved_faces():
+        if k != k_c:
+            others |= {edge_key(f[i - 1], f[i]) for i in range(len(f))}
+    others |= sg.creases | sg.sharp
+    seg = np.array(sorted(others), np.int64).reshape(-1, 2)
+    ids = [tuple(v if isinstance(v, (int, np.integer)) else -1 for v in r) for r in new]
+    pts = [(_pt(sg, a), _pt(sg, b)) for a, b in new]
+    for i, ((pa, pb), r) in enumerate(zip(pts, ids)):
+        if crosses_slit(sg, pa, pb):
+            return False
+        if len(seg):
+            keep = ~np.isin(seg, [v for v in r if v >= 0]).any(axis=1)
+            if segments_cross(pa, pb, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
+                return False
+        for qa, qb in pts[i + 1:]:
+            if segments_cross(pa, pb, qa[None], qb[None])[0]:
+                return False
+    obs = sg.interior_obstacles()
+    for (pa, pb), r in zip(pts, ids):
+        o = [v for v in obs if v not in r]
+        if o and np.min(point_segment_distance(sg.uv[o], pa, pb)) < 1e-4:
+            return False
+    return True
+
+
+def test_ruling_admissibility_in_numba_is_the_numpy_test():
+    """_admissible (one numba call) answers as the numpy version did, on a crumpled and a
+    torn S_G, for its own rulings, rulings moved a little, and random chords mixing S_G
+    vertices and new points; both answers occur."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.ruling_update import _admissible
+
+    rng = np.random.default_rng(3)
+    answers = []
+    for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        layers = [sheet.layer] if sheet.parts is None else [p.layer for p in sheet.parts]
+        for layer in layers:
+            sg = layer.sg
+            for c in sg.curved:
+                trials = [list(c.rulings)]
+                for _ in range(6):
+                    moved = []
+                    for a, b in c.rulings:
+                        a = sg.uv[a] + rng.normal(0, 2e-3, 2) if rng.random() < 0.5 else a
+                        b = sg.uv[b] + rng.normal(0, 2e-3, 2) if rng.random() < 0.5 else b
+                        moved.append((a, b))
+                    trials.append(moved)
+                    v = rng.integers(0, sg.n, 4).tolist()
+                    trials.append([(v[0], v[1]), (sg.uv[v[2]] + rng.normal(0, 1e-2, 2), v[3])])
+                for new in trials:
+                    got, want = _admissible(sg, c, new), _admissible_reference(sg, c, new)
+                    assert got == want
+                    answers.append(got)
+    assert any(answers) and not all(answers)

@@ -14,11 +14,12 @@ sampling is kept at ρ_bound. Endpoints move only when the change exceeds
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.cones import pattern_apex, planes_of, segment
 from paper_ros.sheet.outline import contains
-from paper_ros.sheet.pattern2d import segments_cross
+from paper_ros.sheet.pattern2d import crosses_one, segments_cross
 from paper_ros.sheet.remesh import boundary_vertex
 from paper_ros.sheet.structure import Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
@@ -145,32 +146,51 @@ def _already_aligned(sg, sub, kind, val, tol) -> bool:
 
 
 def _admissible(sg: Structure, c, new: list) -> bool:
-    """New rulings cross neither each other nor any other S_G edge."""
-    others = set()
+    """New rulings cross neither each other nor any other S_G edge (the other regions'
+    faces, creases, sharp edges; those at a ruling's own vertices excepted), nor a tear
+    lip, and pass no interior obstacle (singular point, grip) closer than 0.1 mm. One
+    numba call (_rulings_ok): the re-aimed rulings of a region are tested on most frames."""
     k_c = next(k for k, o in enumerate(sg.curved) if o is c)
-    for k, f in sg.curved_faces():
-        if k != k_c:
-            others |= {edge_key(f[i - 1], f[i]) for i in range(len(f))}
-    others |= sg.creases | sg.sharp
-    seg = np.array(sorted(others), np.int64).reshape(-1, 2)
-    ids = [tuple(v if isinstance(v, (int, np.integer)) else -1 for v in r) for r in new]
-    pts = [(_pt(sg, a), _pt(sg, b)) for a, b in new]
-    for i, ((pa, pb), r) in enumerate(zip(pts, ids)):
-        if crosses_slit(sg, pa, pb):
-            return False
-        if len(seg):
-            keep = ~np.isin(seg, [v for v in r if v >= 0]).any(axis=1)
-            if segments_cross(pa, pb, sg.uv[seg[keep, 0]], sg.uv[seg[keep, 1]]).any():
+    edges = [(f[i - 1], f[i]) for k, f in sg.curved_faces() if k != k_c for i in range(len(f))]
+    edges += list(sg.creases | sg.sharp)
+    seg = np.sort(np.array(edges, np.int64).reshape(-1, 2), axis=1)
+    ids = np.array([[v if isinstance(v, (int, np.integer)) else -1 for v in r] for r in new], np.int64).reshape(-1, 2)
+    pts = np.array([[_pt(sg, a), _pt(sg, b)] for a, b in new], float).reshape(-1, 2, 2)
+    L = getattr(sg, "slits", None)
+    L = np.zeros((0, 2, 2)) if L is None else np.asarray(L, float).reshape(-1, 2, 2)
+    f = np.ascontiguousarray
+    return bool(_rulings_ok(f(pts[:, 0]), f(pts[:, 1]), ids, f(sg.uv, float), f(seg), f(L[:, 0]), f(L[:, 1]),
+                            f(sg.interior_obstacles(), np.int64)))
+
+
+@numba.njit(cache=True)
+def _rulings_ok(A, B, ids, uv, seg, slit_a, slit_b, obs):
+    """_admissible's tests for the rulings A[i]–B[i] (ids[i]: their S_G vertices, −1 for
+    a new point), by crosses_one with a 1e-10 margin."""
+    k = A.shape[0]
+    for i in range(k):
+        p0, p1, q0, q1 = A[i, 0], A[i, 1], B[i, 0], B[i, 1]
+        for j in range(slit_a.shape[0]):
+            if crosses_one(p0, p1, q0, q1, slit_a[j, 0], slit_a[j, 1], slit_b[j, 0], slit_b[j, 1], 1e-10):
                 return False
-        for qa, qb in pts[i + 1:]:
-            if segments_cross(pa, pb, qa[None], qb[None])[0]:
+        for j in range(seg.shape[0]):
+            a, b = seg[j, 0], seg[j, 1]
+            if a == ids[i, 0] or a == ids[i, 1] or b == ids[i, 0] or b == ids[i, 1]:
+                continue
+            if crosses_one(p0, p1, q0, q1, uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], 1e-10):
                 return False
-    obs = sg.interior_obstacles()
-    if len(obs):
-        from paper_ros.sheet.pattern2d import point_segment_distance
-        for (pa, pb), r in zip(pts, ids):
-            o = [v for v in obs if v not in r]
-            if o and np.min(point_segment_distance(sg.uv[o], pa, pb)) < 1e-4:
+        for j in range(i + 1, k):
+            if crosses_one(p0, p1, q0, q1, A[j, 0], A[j, 1], B[j, 0], B[j, 1], 1e-10):
+                return False
+    for i in range(k):
+        ab0, ab1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
+        den = max(ab0 * ab0 + ab1 * ab1, 1e-300)
+        for o in obs:
+            if o == ids[i, 0] or o == ids[i, 1]:
+                continue
+            t = min(max(((uv[o, 0] - A[i, 0]) * ab0 + (uv[o, 1] - A[i, 1]) * ab1) / den, 0.0), 1.0)
+            d0, d1 = A[i, 0] + t * ab0 - uv[o, 0], A[i, 1] + t * ab1 - uv[o, 1]
+            if np.sqrt(d0 * d0 + d1 * d1) < 1e-4:      # point_segment_distance's arithmetic
                 return False
     return True
 
