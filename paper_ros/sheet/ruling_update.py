@@ -151,9 +151,9 @@ def _admissible(sg: Structure, c, new: list) -> bool:
     lip, and pass no interior obstacle (singular point, grip) closer than 0.1 mm. One
     numba call (_rulings_ok): the re-aimed rulings of a region are tested on most frames."""
     k_c = next(k for k, o in enumerate(sg.curved) if o is c)
-    edges = [(f[i - 1], f[i]) for k, f in sg.curved_faces() if k != k_c for i in range(len(f))]
-    edges += list(sg.creases | sg.sharp)
-    seg = np.sort(np.array(edges, np.int64).reshape(-1, 2), axis=1)
+    fe = _face_edges(sg)
+    seg = np.sort(np.vstack([fe[fe[:, 0] != k_c, 1:], np.array(list(sg.creases | sg.sharp), np.int64).reshape(-1, 2)]),
+                  axis=1)
     ids = np.array([[v if isinstance(v, (int, np.integer)) else -1 for v in r] for r in new], np.int64).reshape(-1, 2)
     pts = np.array([[_pt(sg, a), _pt(sg, b)] for a, b in new], float).reshape(-1, 2, 2)
     L = getattr(sg, "slits", None)
@@ -161,6 +161,14 @@ def _admissible(sg: Structure, c, new: list) -> bool:
     f = np.ascontiguousarray
     return bool(_rulings_ok(f(pts[:, 0]), f(pts[:, 1]), ids, f(sg.uv, float), f(seg), f(L[:, 0]), f(L[:, 1]),
                             f(sg.interior_obstacles(), np.int64)))
+
+
+def _face_edges(sg: Structure) -> np.ndarray:
+    """(E, 3) [region, a, b] of every curved face's edges (cached with the faces)."""
+    def compute():
+        rows = [(k, f[i - 1], f[i]) for k, f in sg.curved_faces() for i in range(len(f))]
+        return np.array(rows, np.int64).reshape(-1, 3)
+    return sg._cached("face_edges", compute)
 
 
 @numba.njit(cache=True)
