@@ -337,3 +337,40 @@ def test_ruling_admissibility_in_numba_is_the_numpy_test():
                     assert got == want
                     answers.append(got)
     assert any(answers) and not all(answers)
+
+
+def _contains_reference(poly, point, tol):
+    """outline.contains as it was written with numpy (session 17)."""
+    p = np.asarray(point, dtype=float)
+    a, b = poly, np.roll(poly, -1, axis=0)
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+    if np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)) <= tol:
+        return True
+    crosses = (a[:, 1] > p[1]) != (b[:, 1] > p[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = a[:, 0] + (p[1] - a[:, 1]) * ab[:, 0] / ab[:, 1]
+    return bool(np.count_nonzero(crosses & (p[0] < x_at)) % 2 == 1)
+
+
+def test_point_in_outline_in_numba_is_the_numpy_test():
+    """outline.contains (numba) answers as the numpy version on a notched outline and a
+    torn piece's, for points inside, outside, on the border and on its vertices, with
+    negative, zero and positive tolerances."""
+    from paper_ros.sheet.outline import contains
+
+    rng = np.random.default_rng(5)
+    notched = np.array([[0.0, 0.0], [0.14, 0.0], [0.14, 0.1], [0.052, 0.1], [0.05, 0.097], [0.048, 0.1],
+                        [0.0, 0.1]])
+    star = np.array([[np.cos(a) * r, np.sin(a) * r] for a, r in
+                     zip(np.linspace(0, 2 * np.pi, 14, endpoint=False), [0.05, 0.02] * 7)])
+    inside = 0
+    for poly in (notched, star):
+        pts = np.vstack([rng.uniform(poly.min(0) - 0.01, poly.max(0) + 0.01, (400, 2)), poly,
+                         0.5 * (poly + np.roll(poly, -1, axis=0))])
+        for p in pts:
+            for tol in (-1e-9, 0.0, 1e-6, 2e-3):
+                got = contains(poly, p, tol)
+                assert got == _contains_reference(poly, p, tol), (p, tol)
+                inside += got
+    assert 0 < inside < 4 * 2 * 414

@@ -5,6 +5,7 @@ outline (Ch. 3).
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -45,17 +46,35 @@ def _segments_intersect(p1, p2, q1, q2) -> bool:
 
 
 def contains(poly: np.ndarray, point: np.ndarray, tol: float = 1e-9) -> bool:
-    """True when ``point`` (2,) lies inside the polygon or within ``tol`` of its border."""
-    p = np.asarray(point, dtype=float)
-    a = poly
-    b = np.roll(poly, -1, axis=0)
-    # On the border: distance to any edge below tol.
-    ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-    if np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)) <= tol:
+    """True when ``point`` (2,) lies inside the polygon or within ``tol`` of its border
+    (even-odd ray casting; one numba call: ruling alignment asks on most frames)."""
+    p = np.asarray(point, dtype=float).reshape(2)
+    return bool(_contains(np.ascontiguousarray(poly, float).reshape(-1, 2), float(p[0]), float(p[1]), float(tol)))
+
+
+@numba.njit(cache=True)
+def _contains(poly, px, py, tol):
+    """contains' arithmetic, edge a = poly[i] → b = poly[i + 1]: the distance to each edge,
+    then the crossings of the ray to +x (x where the edge meets y = py, (py − a_y) b̄_x / b̄_y
+    past a_x)."""
+    n = poly.shape[0]
+    best = np.inf
+    for i in range(n):
+        j = (i + 1) % n
+        ax, ay = poly[i, 0], poly[i, 1]
+        abx, aby = poly[j, 0] - ax, poly[j, 1] - ay
+        t = ((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300)
+        t = min(max(t, 0.0), 1.0)
+        dx, dy = ax + t * abx - px, ay + t * aby - py
+        best = min(best, np.sqrt(dx * dx + dy * dy))
+    if best <= tol:
         return True
-    # Even-odd ray casting.
-    crosses = (a[:, 1] > p[1]) != (b[:, 1] > p[1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = a[:, 0] + (p[1] - a[:, 1]) * ab[:, 0] / ab[:, 1]
-    return bool(np.count_nonzero(crosses & (p[0] < x_at)) % 2 == 1)
+    count = 0
+    for i in range(n):
+        j = (i + 1) % n
+        ax, ay, bx, by = poly[i, 0], poly[i, 1], poly[j, 0], poly[j, 1]
+        if (ay > py) != (by > py):
+            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
+            if px < x_at:
+                count += 1
+    return count % 2 == 1
