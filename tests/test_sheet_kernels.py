@@ -374,3 +374,52 @@ def test_point_in_outline_in_numba_is_the_numpy_test():
                 assert got == _contains_reference(poly, p, tol), (p, tol)
                 inside += got
     assert 0 < inside < 4 * 2 * 414
+
+
+def _flat_edges_and_regions_reference(sg):
+    """Structure.flat_edges and flat_regions as they were written with dictionaries."""
+    from paper_ros.sheet.structure import edge_key
+
+    half = {}
+    for t, (i, j, k) in enumerate(sg.flat_tris.tolist()):
+        for a, b in ((i, j), (j, k), (k, i)):
+            half[(a, b)] = t
+    E = np.array([(a, b, t, half[(b, a)]) for (a, b), t in half.items() if a < b and (b, a) in half],
+                 np.int64).reshape(-1, 4)
+    parent = list(range(len(sg.flat_tris)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    cut = sg.sharp | sg.creases
+    for a, b, t0, t1 in E.tolist():
+        if edge_key(a, b) not in cut:
+            parent[find(t0)] = find(t1)
+    _, labels = np.unique([find(i) for i in range(len(parent))], return_inverse=True)
+    return E, labels.astype(np.int64)
+
+
+def test_flat_edges_and_regions_in_numba_are_the_dictionary_ones():
+    """S_G's flat interior edges (half-edge order) and flat-region labels equal the
+    dictionary/union-find versions on crumpled, creased and torn S_G, with and
+    without sharp edges; some sheets have several flat regions."""
+    from paper_ros.core_run import run_scenario
+
+    several = 0
+    for name, frames in (("progressive_crumple", 250), ("newspaper", 60), ("crumple_tear", 200),
+                         ("first_sharp_feature", 120)):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        layers = [sheet.layer] if sheet.parts is None else [p.layer for p in sheet.parts]
+        for layer in layers:
+            sg = layer.sg
+            for sharp in (set(sg.sharp), set()):
+                sg.sharp = sharp
+                sg.touch()
+                E, labels = _flat_edges_and_regions_reference(sg)
+                assert np.array_equal(sg.flat_edges(), E)
+                assert np.array_equal(sg.flat_regions(), labels)
+                several += labels.max(initial=0) > 0
+    assert several > 0

@@ -31,6 +31,7 @@ import numpy as np
 import triangle
 
 from paper_ros.sheet.pattern2d import OutlineLoop, np_mod, point_in_polygon, polygon_area
+from paper_ros.sheet.topology import interior_edge_triangles, union_labels
 from paper_ros.sheet.vec3 import unit_normal
 
 BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE = 1, 2, 4, 8, 16
@@ -333,8 +334,11 @@ class Structure:
     def flat_edges(self) -> np.ndarray:
         """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] (cached)."""
         def compute():
-            T = self.flat_tris
-            half = {}
+            T = np.ascontiguousarray(self.flat_tris, np.int64).reshape(-1, 3)
+            ok, rows = interior_edge_triangles(T, max(self.n, 1))
+            if ok:
+                return rows
+            half = {}                    # a directed edge twice: the dictionary's answer
             for t, (i, j, k) in enumerate(T.tolist()):
                 for a, b in ((i, j), (j, k), (k, i)):
                     half[(a, b)] = t
@@ -356,20 +360,16 @@ class Structure:
         return self._cached("flat_regions", self._flat_regions)
 
     def _flat_regions(self) -> np.ndarray:
+        """Union-find of the flat triangles across their shared edges but the sharp
+        ones and creases (union_labels), labels numbered by root."""
         E = self.flat_edges()
-        parent = list(range(len(self.flat_tris)))
-
-        def find(i):
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
         cut = self.sharp | self.creases
-        for a, b, t0, t1 in E.tolist():
-            if edge_key(a, b) not in cut:
-                parent[find(t0)] = find(t1)
-        roots = [find(i) for i in range(len(parent))]
+        join = np.ones(len(E), np.bool_)
+        if cut and len(E):
+            n = max(self.n, 1)
+            keys = np.array([a * n + b for a, b in cut], np.int64)      # edge_key order: a < b
+            join = ~np.isin(E[:, 0] * n + E[:, 1], keys)
+        roots = union_labels(len(self.flat_tris), np.ascontiguousarray(E[:, 2:4]), join)
         _, labels = np.unique(roots, return_inverse=True)
         return labels.astype(np.int64)
 

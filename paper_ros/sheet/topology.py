@@ -147,3 +147,58 @@ def _build_topology_dict(F: np.ndarray, n_vertices: int) -> Topology:
     return Topology(np.array(sorted(edges), np.int64).reshape(-1, 2), np.array(hinges, np.int64).reshape(-1, 4),
                     np.array(bnd, np.int64).reshape(-1, 2), _loops(bnd), is_b,
                     [np.array(sorted(s), np.int64) for s in nbrs])
+
+
+@njit(cache=True)
+def interior_edge_triangles(F, n):
+    """(ok, rows (E, 4) [a, b, t, t']) of every interior edge a < b of the triangles F:
+    t holds the half-edge a→b, t' its twin b→a, in the order of the half-edges (as a
+    dictionary of half-edges iterates); ok False when a directed edge repeats."""
+    T = F.shape[0]
+    m = 3 * T
+    key = np.empty(m, np.int64)
+    for t in range(T):
+        i, j, k = F[t, 0], F[t, 1], F[t, 2]
+        key[3 * t], key[3 * t + 1], key[3 * t + 2] = i * n + j, j * n + k, k * n + i
+    order = np.argsort(key)
+    skey = key[order]
+    rows = np.empty((m, 4), np.int64)
+    for q in range(1, m):
+        if skey[q] == skey[q - 1]:
+            return False, rows[:0]
+    nr = 0
+    for q in range(m):
+        a, b = key[q] // n, key[q] % n
+        if a < b:
+            r = np.searchsorted(skey, b * n + a)
+            if r < m and skey[r] == b * n + a:
+                rows[nr, 0], rows[nr, 1], rows[nr, 2], rows[nr, 3] = a, b, q // 3, order[r] // 3
+                nr += 1
+    return True, rows[:nr].copy()
+
+
+@njit(cache=True)
+def union_labels(n_items, pairs, join):
+    """Roots of the union-find over n_items joined along pairs[k] where join[k], in order
+    (union: the root of the first under the root of the second; find with path halving)."""
+    parent = np.arange(n_items)
+    for k in range(pairs.shape[0]):
+        if not join[k]:
+            continue
+        j = pairs[k, 1]                  # parent[find(i)] = find(j): Python finds j first
+        while parent[j] != j:
+            parent[j] = parent[parent[j]]
+            j = parent[j]
+        i = pairs[k, 0]
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        parent[i] = j
+    roots = np.empty(n_items, np.int64)
+    for i in range(n_items):
+        r = i
+        while parent[r] != r:
+            parent[r] = parent[parent[r]]
+            r = parent[r]
+        roots[i] = r
+    return roots
