@@ -423,3 +423,27 @@ def test_flat_edges_and_regions_in_numba_are_the_dictionary_ones():
                 assert np.array_equal(sg.flat_regions(), labels)
                 several += labels.max(initial=0) > 0
     assert several > 0
+
+
+def test_vertex_face_pairs_in_numba_are_the_numpy_ones():
+    """contact_pairs' vertex–face filter (inside the face, not in its plane) gives the
+    pairs the numpy version gave, on a crumpled sheet touching itself."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.self_collision import find_contacts
+    from paper_ros.sheet.self_contact import _face_pairs
+
+    sheet, _ = run_scenario("config/scenarios/progressive_crumple.yaml", frames=300)
+    X, F = sheet.X, sheet.mesh.F
+    counts = []
+    for radius in (sheet.cfg.contact_thickness, 3 * sheet.cfg.contact_thickness, 0.02):
+        pairs, bary, side = find_contacts(X, X, F, radius, float(np.max(sheet.mesh.rest_length)))
+        inside = np.all(bary > 1e-6, axis=1)
+        a, b, c = X[F[pairs[:, 1], 0]], X[F[pairs[:, 1], 1]], X[F[pairs[:, 1], 2]]
+        n = np.cross(b - a, c - a)
+        d = np.abs(np.einsum("ij,ij->i", n, X[pairs[:, 0]] - a)) / np.maximum(np.linalg.norm(n, axis=1), 1e-300)
+        inside &= d > 1e-3 * radius
+        want = np.c_[F[pairs[inside, 1]], pairs[inside, 0]].astype(np.int64)
+        got, sides = _face_pairs(X, F.astype(np.int64), pairs, bary, side.astype(float), 1e-3 * radius)
+        assert np.array_equal(got, want) and np.array_equal(sides, side[inside])
+        counts.append(len(got))
+    assert counts[-1] > counts[0] and counts[-1] > 0 and np.count_nonzero(~inside) > 0

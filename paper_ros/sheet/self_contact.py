@@ -68,15 +68,9 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
     are not paired), tracked for this step. The edge pairs are within radius too, or,
     with edge_grow = (delta, grow), within find_edge_contacts' per-vertex reach."""
     pairs, bary, side = find_contacts(X0, X0, F, radius, cell)
-    inside = np.all(bary > 1e-6, axis=1)
-    # Not already (nearly) in the face's plane: the barrier is infinite there.
-    if len(pairs):
-        a, b, c = X0[F[pairs[:, 1], 0]], X0[F[pairs[:, 1], 1]], X0[F[pairs[:, 1], 2]]
-        n = np.cross(b - a, c - a)
-        d = np.abs(np.einsum("ij,ij->i", n, X0[pairs[:, 0]] - a)) / np.maximum(np.linalg.norm(n, axis=1), 1e-300)
-        inside &= d > 1e-3 * radius
-    pairs, side = pairs[inside], side[inside]
-    vf = np.c_[F[pairs[:, 1]], pairs[:, 0]].astype(np.int64).reshape(-1, 4)
+    f = np.ascontiguousarray
+    vf, side = _face_pairs(f(X0, float), f(F, np.int64), f(pairs, np.int64).reshape(-1, 2),
+                           f(bary, float).reshape(-1, 3), f(side, float).reshape(-1), 1e-3 * radius)
     ee, es = np.zeros((0, 4), np.int64), np.zeros(0)
     if edges is not None:
         edges = np.ascontiguousarray(edges, np.int64)
@@ -91,6 +85,31 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
     quads = np.ascontiguousarray(np.r_[vf, ee])
     kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)
     return Contacts(quads, np.ascontiguousarray(np.r_[side, es], float), kinds)
+
+
+@njit(cache=True)
+def _face_pairs(X, F, pairs, bary, side, d_min):
+    """The vertex–face pairs to track, as stencils (a, b, c, p) with their sides: those
+    whose vertex projects inside the face (barycentrics > 1e-6) and is not already
+    (nearly) in its plane (distance > d_min: the barrier is infinite there)."""
+    k = pairs.shape[0]
+    quads = np.empty((k, 4), np.int64)
+    sides = np.empty(k)
+    m = 0
+    for r in range(k):
+        if not (bary[r, 0] > 1e-6 and bary[r, 1] > 1e-6 and bary[r, 2] > 1e-6):
+            continue
+        ia, ib, ic, ip = F[pairs[r, 1], 0], F[pairs[r, 1], 1], F[pairs[r, 1], 2], pairs[r, 0]
+        u0, u1, u2 = X[ib, 0] - X[ia, 0], X[ib, 1] - X[ia, 1], X[ib, 2] - X[ia, 2]
+        v0, v1, v2 = X[ic, 0] - X[ia, 0], X[ic, 1] - X[ia, 1], X[ic, 2] - X[ia, 2]
+        n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+        q0, q1, q2 = X[ip, 0] - X[ia, 0], X[ip, 1] - X[ia, 1], X[ip, 2] - X[ia, 2]
+        d = abs(n0 * q0 + n1 * q1 + n2 * q2) / max(np.sqrt(n0 * n0 + n1 * n1 + n2 * n2), 1e-300)
+        if d > d_min:
+            quads[m, 0], quads[m, 1], quads[m, 2], quads[m, 3] = ia, ib, ic, ip
+            sides[m] = side[r]
+            m += 1
+    return quads[:m].copy(), sides[:m].copy()
 
 
 @njit(cache=True, inline="always")
