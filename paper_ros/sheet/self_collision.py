@@ -336,13 +336,13 @@ def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: n
     now = find_crossings(X, F, edges)
     if not len(now):                          # nearly always: nothing to compare with X0
         return X, back
-    old = {(int(e), int(t)) for e, t in find_crossings(np.ascontiguousarray(X0, float), F, edges)}
+    old = set(map(tuple, find_crossings(np.ascontiguousarray(X0, float), F, edges).tolist()))
     while True:
-        new = [(e, t) for e, t in now if (int(e), int(t)) not in old]
+        new = [p for p in map(tuple, now.tolist()) if p not in old]
         if not new:
             return X, back
-        for e, t in new:
-            for v in (*edges[e], *F[t]):
-                back[v] = True
+        e, t = np.array(new, np.int64).T
+        back[edges[e].ravel()] = True
+        back[F[t].ravel()] = True
         X[back] = X0[back]
         now = find_crossings(X, F, edges)
