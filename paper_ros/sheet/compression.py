@@ -12,6 +12,8 @@
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -103,12 +105,12 @@ def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int =
         T = sg.flat_tris
         done = False
         hot = edge_compression(sg.uv, sg.x, E[:, 0], E[:, 1]) > eps_c if len(E) else np.zeros(0, bool)
-        for a, b, t0, t1 in E[hot]:
+        for a, b, t0, t1 in E[hot].tolist():
             if labels[t0] != labels[t1] or edge_key(a, b) in locked:
                 continue
-            c = int(next(v for v in T[t0] if v not in (a, b)))
-            d = int(next(v for v in T[t1] if v not in (a, b)))
-            if edge_compression(sg.uv, sg.x, c, d) > eps_c:
+            c = next(v for v in T[t0].tolist() if v not in (a, b))
+            d = next(v for v in T[t1].tolist() if v not in (a, b))
+            if _compression_of(sg.uv, sg.x, c, d) > eps_c:
                 continue
             if _orient(sg.uv, c, d, a) * _orient(sg.uv, c, d, b) >= 0:
                 continue  # not a convex quad in the pattern
@@ -123,6 +125,14 @@ def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int =
         if not done:
             break
     return flips
+
+
+def _compression_of(uv: np.ndarray, x: np.ndarray, a: int, b: int) -> float:
+    """edge_compression of one edge, in floats (the same sums: norm adds the squares in order)."""
+    u0, u1 = uv[b, 0] - uv[a, 0], uv[b, 1] - uv[a, 1]
+    x0, x1, x2 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
+    rest = math.sqrt(u0 * u0 + u1 * u1)
+    return (rest - math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)) / rest
 
 
 def _orient(uv, a, b, c) -> float:

@@ -369,9 +369,7 @@ class Structure:
             n = max(self.n, 1)
             keys = np.array([a * n + b for a, b in cut], np.int64)      # edge_key order: a < b
             join = ~np.isin(E[:, 0] * n + E[:, 1], keys)
-        roots = union_labels(len(self.flat_tris), np.ascontiguousarray(E[:, 2:4]), join)
-        _, labels = np.unique(roots, return_inverse=True)
-        return labels.astype(np.int64)
+        return union_labels(len(self.flat_tris), np.ascontiguousarray(E[:, 2:4]), join)
 
     # ------------------------------------------------------------- clean-up
     def compact(self, keep_extra: set = frozenset()) -> np.ndarray | None:

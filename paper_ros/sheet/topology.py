@@ -179,7 +179,7 @@ def interior_edge_triangles(F, n):
 
 @njit(cache=True)
 def union_labels(n_items, pairs, join):
-    """Roots of the union-find over n_items joined along pairs[k] where join[k], in order
+    """Component labels (0, 1, … in the order of their roots) of the union-find over n_items joined along pairs[k] where join[k], in order
     (union: the root of the first under the root of the second; find with path halving)."""
     parent = np.arange(n_items)
     for k in range(pairs.shape[0]):
@@ -195,10 +195,15 @@ def union_labels(n_items, pairs, join):
             i = parent[i]
         parent[i] = j
     roots = np.empty(n_items, np.int64)
+    is_root = np.zeros(n_items, np.int64)
     for i in range(n_items):
         r = i
         while parent[r] != r:
             parent[r] = parent[parent[r]]
             r = parent[r]
         roots[i] = r
+        is_root[r] = 1
+    rank = np.cumsum(is_root) - 1          # labels numbered by root, as np.unique's inverse
+    for i in range(n_items):
+        roots[i] = rank[roots[i]]
     return roots
