@@ -209,8 +209,9 @@ class GeometricLayer:
             # layer, those vertices keep the physics' positions (the solve's barriers
             # hold only for the side a pair starts on), and the rest is projected again
             # around them.
+            memo: dict = {}                  # sheet.X's own crossings, found once
             for rounds in range(self.REPROJECT + 1):
-                put_back, more = revert_new_crossings(sheet.X, X, m.F, m.edges)
+                put_back, more = revert_new_crossings(sheet.X, X, m.F, m.edges, memo)
                 if not more.any():
                     break
                 if rounds == self.REPROJECT or not np.any(more & ~back):

@@ -324,11 +324,13 @@ def find_crossings(X, F, edges):
     return res
 
 
-def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: np.ndarray,
+                         memo: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """X1 (a geometric move of X0: the isometric projection) with the vertices of every
     edge–triangle crossing that X0 does not have put back at X0, round after round
     until none is new. Each round puts back at least one vertex (a crossing among
-    put-back vertices only is one of X0's), so it ends. Returns (X, the (n,) mask put back)."""
+    put-back vertices only is one of X0's), so it ends. Returns (X, the (n,) mask put back).
+    ``memo``: a dict kept by a caller that asks again about the same X0 (X0's crossings)."""
     F = np.ascontiguousarray(F, np.int64)
     edges = np.ascontiguousarray(edges, np.int64)
     X = np.array(X1, float)
@@ -336,7 +338,11 @@ def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: n
     now = find_crossings(X, F, edges)
     if not len(now):                          # nearly always: nothing to compare with X0
         return X, back
-    old = set(map(tuple, find_crossings(np.ascontiguousarray(X0, float), F, edges).tolist()))
+    old = None if memo is None else memo.get("old")
+    if old is None:
+        old = set(map(tuple, find_crossings(np.ascontiguousarray(X0, float), F, edges).tolist()))
+        if memo is not None:
+            memo["old"] = old
     while True:
         new = [p for p in map(tuple, now.tolist()) if p not in old]
         if not new:
