@@ -118,7 +118,7 @@ def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int =
             if n0 is None or n1 is None:
                 continue
             T[t0], T[t1] = n0, n1
-            sg.touch()
+            sg.touch_flat()
             flips += 1
             done = True
             break

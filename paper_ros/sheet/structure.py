@@ -96,9 +96,19 @@ class Structure:
 
     def touch(self) -> None:
         """Record a change of topology: S_P is rebuilt, cached queries recomputed.
-        Every edit of vertices, rulings, creases, sharp edges or flat_tris calls it."""
+        Every edit of vertices, rulings, creases, sharp edges or flat_tris calls it
+        (touch_flat: an edit of flat_tris alone)."""
         self.version += 1
         self._cache.clear()
+
+    FLAT_CACHE = ("flat_edges", "flat_regions")   # the cached queries that read flat_tris
+
+    def touch_flat(self) -> None:
+        """Record a change of flat_tris alone (a retriangulation, an edge flip): S_P is
+        rebuilt, but the queries on the boundary and the curved regions stay cached."""
+        self.version += 1
+        for key in self.FLAT_CACHE:
+            self._cache.pop(key, None)
 
     def __deepcopy__(self, memo) -> "Structure":
         """A snapshot for undoing edits: arrays, regions and their lists, sets and
@@ -329,7 +339,7 @@ class Structure:
             T = T[np.asarray(out["triangle_attributes"]).ravel() < 0.5]
         T = _ccw(self.uv, T)
         self.flat_tris = T
-        self.touch()
+        self.touch_flat()
 
     def flat_edges(self) -> np.ndarray:
         """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] (cached)."""
