@@ -447,3 +447,34 @@ def test_vertex_face_pairs_in_numba_are_the_numpy_ones():
         assert np.array_equal(got, want) and np.array_equal(sides, side[inside])
         counts.append(len(got))
     assert counts[-1] > counts[0] and counts[-1] > 0 and np.count_nonzero(~inside) > 0
+
+
+def test_a_retriangulation_with_nothing_edited_keeps_the_triangles_and_counts_as_one():
+    """Structure.retriangulate asked again with the same input keeps the triangulation
+    (the one a fresh triangulation gives) and bumps the version as a run does; a flip,
+    a touch or a changed region makes it triangulate again."""
+    from paper_ros.core_run import run_scenario
+
+    sheet, _ = run_scenario("config/scenarios/progressive_crumple.yaml", frames=200)
+    sg = sheet.layer.sg
+    assert sg.curved
+    sg.retriangulate()
+    T, v = sg.flat_tris.copy(), sg.version
+    sg.retriangulate()                                         # kept
+    assert np.array_equal(sg.flat_tris, T) and sg.version == v + 2
+    sg._tri_sig = None                                         # forced: a fresh triangulation
+    sg.retriangulate()
+    assert np.array_equal(sg.flat_tris, T)
+    sg.flat_tris[[0, 1]] = sg.flat_tris[[1, 0]]                # edited in place (as a flip does) ...
+    sg.touch_flat()                                            # ... and said so
+    sg.retriangulate()
+    assert np.array_equal(sg.flat_tris, T)
+    c = max(sg.curved, key=lambda r: len(r.rulings))
+    assert len(c.rulings) > 2
+    c.rulings = c.rulings[1:]                                  # an edit nobody touched for
+    sg.retriangulate()
+    changed = sg.flat_tris.copy()
+    assert len(changed) > len(T)                               # it ran: the dropped face is flat now
+    sg._tri_sig = None
+    sg.retriangulate()
+    assert np.array_equal(sg.flat_tris, changed)

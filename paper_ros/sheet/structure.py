@@ -100,6 +100,7 @@ class Structure:
         (touch_flat: an edit of flat_tris alone)."""
         self.version += 1
         self._cache.clear()
+        self._tri_sig = None
 
     FLAT_CACHE = ("flat_edges", "flat_regions")   # the cached queries that read flat_tris
 
@@ -109,6 +110,7 @@ class Structure:
         self.version += 1
         for key in self.FLAT_CACHE:
             self._cache.pop(key, None)
+        self._tri_sig = None
 
     def __deepcopy__(self, memo) -> "Structure":
         """A snapshot for undoing edits: arrays, regions and their lists, sets and
@@ -123,6 +125,8 @@ class Structure:
                 pass
             elif k == "_cache":
                 v = {}
+            elif k == "_tri_sig":
+                pass                      # immutable: shared
             elif k == "curved":
                 v = [CurvedRegion(list(c.rulings), c.apex, c.rid, list(c.settle), list(c.blocked), list(c.swings))
                      for c in v]
@@ -321,8 +325,17 @@ class Structure:
     # ------------------------------------------------------------ flat part
     def retriangulate(self) -> None:
         """Constrained Delaunay triangulation of the flat domain over the S_G
-        vertices (curved faces are left out)."""
+        vertices (curved faces are left out). Asked again with nothing edited since
+        (no touch, the same vertices, regions, creases and sharp edges: a stage that
+        retriangulated, then the layer's step), the triangulation is kept: the same
+        input gives the same triangles. The version and caches change as if it ran."""
+        sig = self._triangulation_input()
+        kept = self.__dict__.get("_tri_sig")
         self.touch()
+        if kept is not None and kept[0] == sig and kept[1] == self.flat_tris.tobytes():
+            self.touch_flat()
+            self._tri_sig = kept
+            return
         faces = self.curved_faces()
         seg = np.array(sorted(self.segments()), np.int64).reshape(-1, 2)
         # Edges of the current flat triangulation that are sharp stay (self.sharp) — the rest is free.
@@ -340,6 +353,14 @@ class Structure:
         T = _ccw(self.uv, T)
         self.flat_tris = T
         self.touch_flat()
+        self._tri_sig = (sig, T.tobytes())
+
+    def _triangulation_input(self) -> tuple:
+        """What retriangulate reads: the outline, the vertices (pattern, flags, outline
+        parameters), the curved regions, creases and sharp edges."""
+        return (self.loop.poly.tobytes(), self.uv.tobytes(), self.flags.tobytes(), self.s.tobytes(),
+                tuple((tuple(map(tuple, c.rulings)), c.apex) for c in self.curved),
+                frozenset(self.creases), frozenset(self.sharp))
 
     def flat_edges(self) -> np.ndarray:
         """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] (cached)."""
