@@ -478,3 +478,19 @@ def test_a_retriangulation_with_nothing_edited_keeps_the_triangles_and_counts_as
     sg._tri_sig = None
     sg.retriangulate()
     assert np.array_equal(sg.flat_tris, changed)
+
+
+def test_the_projection_laplacian_is_the_edge_operator_product():
+    """IsometricProjection's DᵀD, summed edge by edge, is exactly scipy's product of the
+    edge-difference operator with itself (whole numbers)."""
+    import scipy.sparse as sp
+
+    from paper_ros.sheet.isometry import _edge_laplacian
+
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.sheet import Sheet
+
+    m = Sheet.rectangle(0.1, 0.07, SheetConfig(geometric=False)).mesh
+    E, n = m.edges.astype(np.int64), len(m.P)
+    D = sp.csr_matrix((np.tile([-1.0, 1.0], len(E)), (np.repeat(np.arange(len(E)), 2), E.ravel())), shape=(len(E), n))
+    assert np.array_equal(_edge_laplacian(E, n), (D.T @ D).toarray())

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-import scipy.sparse as sp
 from scipy.linalg import cho_factor
 from scipy.linalg.lapack import dpotrs
 
@@ -52,16 +51,25 @@ def _scatter_targets(X, edges, rest, out):
         out[a, 2] -= f * d2
 
 
+@numba.njit(cache=True)
+def _edge_laplacian(edges, n):
+    """DᵀD (n, n) of the edge-difference operator: degree on the diagonal, −1 per edge."""
+    L = np.zeros((n, n))
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        L[a, a] += 1.0
+        L[b, b] += 1.0
+        L[a, b] -= 1.0
+        L[b, a] -= 1.0
+    return L
+
+
 class IsometricProjection:
     def __init__(self, edges: np.ndarray, rest: np.ndarray, n: int, mu: float = 1e-2):
         self.edges = np.ascontiguousarray(edges, np.int64).reshape(-1, 2)
         self.rest, self.n, self.mu = np.ascontiguousarray(rest, float), n, mu
         self._factors: dict[bytes, tuple] = {}      # fixed mask -> (free vertices, Cholesky factor)
         self._laplacian = None                        # DᵀD, dense (formed once)
-        m = len(self.edges)
-        rows = np.repeat(np.arange(m), 2)
-        # D: (m, n) edge-difference operator, (D x)_e = x_b − x_a; only DᵀD is formed from it.
-        self.D = sp.csr_matrix((np.tile([-1.0, 1.0], m), (rows, self.edges.ravel())), shape=(m, n))
 
     FACTORS_KEPT = 4
 
@@ -69,7 +77,9 @@ class IsometricProjection:
         key = fixed.tobytes()
         if key not in self._factors:
             if self._laplacian is None:
-                self._laplacian = (self.D.T @ self.D).toarray()
+                # D (m, n): the edge differences, (D x)_e = x_b − x_a; DᵀD is the graph
+                # Laplacian, whole numbers, so summed edge by edge it is exact.
+                self._laplacian = _edge_laplacian(self.edges, self.n)
             A = self._laplacian
             free = np.nonzero(~fixed)[0]
             if len(self._factors) >= self.FACTORS_KEPT:
