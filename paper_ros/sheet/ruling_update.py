@@ -21,7 +21,7 @@ from paper_ros.sheet.cones import pattern_apex, planes_of, segment
 from paper_ros.sheet.outline import contains
 from paper_ros.sheet.pattern2d import crosses_one, segments_cross
 from paper_ros.sheet.remesh import boundary_vertex
-from paper_ros.sheet.structure import Structure, edge_key
+from paper_ros.sheet.structure import Structure
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import crosses_slit
 
