@@ -110,7 +110,7 @@ def main() -> None:
                     help="run each scenario once per seed (default: the scenario's own seed); the "
                          "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
     ap.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default=None,
-                    help="Newton's linear solver (default: the scenario's, i.e. the sheet default banded); "
+                    help="Newton's linear solver (default: the scenario's, i.e. the sheet default ldl); "
                          "the other one's figures for an A/B in the same machine phase")
     args = ap.parse_args()
     core = pin_to_one_core()
