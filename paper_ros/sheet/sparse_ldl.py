@@ -99,6 +99,27 @@ def _minimum_degree_dense(adj):
 
 
 @njit(cache=True)
+def _number_blocks(pos):
+    """The upper block CSC (Bp, Bi) of the blocks marked pos[a, b] >= 0 (a ≤ b), which
+    are numbered in place: pos[a, b] becomes the block's index (column b, rows ascending)."""
+    nv = pos.shape[0]
+    Bp = np.zeros(nv + 1, np.int64)
+    m = 0
+    for b in range(nv):
+        for a in range(b + 1):
+            if pos[a, b] >= 0:
+                pos[a, b] = m
+                m += 1
+        Bp[b + 1] = m
+    Bi = np.empty(m, np.int64)
+    for b in range(nv):
+        for a in range(b + 1):
+            if pos[a, b] >= 0:
+                Bi[pos[a, b]] = a
+    return Bp, Bi
+
+
+@njit(cache=True)
 def block_pattern(rows, cols, rank, nv):
     """The upper block CSC pattern (Bp, Bi) of the permuted matrix (vertex blocks of 3×3;
     every diagonal block present), and where each COO value goes: where[k] is its flat
@@ -111,19 +132,7 @@ def block_pattern(rows, cols, rank, nv):
         a, b = rank[rows[k] // 3], rank[cols[k] // 3]
         if a < b:
             pos[a, b] = 0
-    Bp = np.zeros(nv + 1, np.int64)
-    m = 0
-    for b in range(nv):                 # block column b, rows a ≤ b ascending
-        for a in range(b + 1):
-            if pos[a, b] >= 0:
-                pos[a, b] = m
-                m += 1
-        Bp[b + 1] = m
-    Bi = np.empty(m, np.int64)
-    for b in range(nv):
-        for a in range(b + 1):
-            if pos[a, b] >= 0:
-                Bi[pos[a, b]] = a
+    Bp, Bi = _number_blocks(pos)
     where = np.empty(rows.shape[0], np.int64)
     for k in range(rows.shape[0]):
         r, c = rows[k], cols[k]
@@ -149,19 +158,7 @@ def block_pattern_dense(adj, rank):
                 a, b = rank[u], rank[v]
                 if a <= b:
                     pos[a, b] = 0
-    Bp = np.zeros(nv + 1, np.int64)
-    m = 0
-    for b in range(nv):
-        for a in range(b + 1):
-            if pos[a, b] >= 0:
-                pos[a, b] = m
-                m += 1
-        Bp[b + 1] = m
-    Bi = np.empty(m, np.int64)
-    for b in range(nv):
-        for a in range(b + 1):
-            if pos[a, b] >= 0:
-                Bi[pos[a, b]] = a
+    Bp, Bi = _number_blocks(pos)
     diag = np.empty(nv, np.int64)
     for v in range(nv):
         diag[v] = pos[v, v]
