@@ -67,25 +67,36 @@ def _loops(bnd: list) -> list:
 
 
 @njit(cache=True)
+def _half_edge_keys(F, n):
+    """(ok, key, order, sorted keys) of the half-edges of the triangles F: half-edge 3t + e
+    is i→j, j→k, k→i for e = 0, 1, 2, keyed a·n + b; ok False when a key repeats (a
+    directed edge twice: not a consistently oriented manifold)."""
+    T = F.shape[0]
+    key = np.empty(3 * T, np.int64)
+    for t in range(T):
+        i, j, k = F[t, 0], F[t, 1], F[t, 2]
+        key[3 * t], key[3 * t + 1], key[3 * t + 2] = i * n + j, j * n + k, k * n + i
+    order = np.argsort(key)
+    skey = key[order]
+    for q in range(1, skey.shape[0]):
+        if skey[q] == skey[q - 1]:
+            return False, key, order, skey
+    return True, key, order, skey
+
+
+@njit(cache=True)
 def _half_edges(F, n):
     """(ok, edges, hinges, boundary half-edges, neighbour CSR) of build_topology; ok False
     when a directed edge repeats. A half-edge a→b of triangle (a, b, c) is the key a·n + b
     with opposite vertex c; its twin b→a is found by binary search in the sorted keys."""
-    T = F.shape[0]
-    m = 3 * T
-    key = np.empty(m, np.int64)
-    opp = np.empty(m, np.int64)
-    for t in range(T):
-        i, j, k = F[t, 0], F[t, 1], F[t, 2]
-        key[3 * t], opp[3 * t] = i * n + j, k
-        key[3 * t + 1], opp[3 * t + 1] = j * n + k, i
-        key[3 * t + 2], opp[3 * t + 2] = k * n + i, j
-    order = np.argsort(key)
-    skey = key[order]
-    for q in range(1, m):
-        if skey[q] == skey[q - 1]:
-            return (False, np.zeros((0, 2), np.int64), np.zeros((0, 4), np.int64), np.zeros((0, 2), np.int64),
-                    np.zeros(1, np.int64), np.zeros(0, np.int64))
+    ok, key, order, skey = _half_edge_keys(F, n)
+    if not ok:
+        return (False, np.zeros((0, 2), np.int64), np.zeros((0, 4), np.int64), np.zeros((0, 2), np.int64),
+                np.zeros(1, np.int64), np.zeros(0, np.int64))
+    m = key.shape[0]
+    opp = np.empty(m, np.int64)                  # the vertex opposite half-edge 3t + e: F[t, e + 2]
+    for q in range(m):
+        opp[q] = F[q // 3, (q % 3 + 2) % 3]
     hinges = np.empty((m, 4), np.int64)
     bnd = np.empty((m, 2), np.int64)
     ekey = np.empty(m, np.int64)
@@ -154,18 +165,11 @@ def interior_edge_triangles(F, n):
     """(ok, rows (E, 4) [a, b, t, t']) of every interior edge a < b of the triangles F:
     t holds the half-edge a→b, t' its twin b→a, in the order of the half-edges (as a
     dictionary of half-edges iterates); ok False when a directed edge repeats."""
-    T = F.shape[0]
-    m = 3 * T
-    key = np.empty(m, np.int64)
-    for t in range(T):
-        i, j, k = F[t, 0], F[t, 1], F[t, 2]
-        key[3 * t], key[3 * t + 1], key[3 * t + 2] = i * n + j, j * n + k, k * n + i
-    order = np.argsort(key)
-    skey = key[order]
+    ok, key, order, skey = _half_edge_keys(F, n)
+    m = key.shape[0]
     rows = np.empty((m, 4), np.int64)
-    for q in range(1, m):
-        if skey[q] == skey[q - 1]:
-            return False, rows[:0]
+    if not ok:
+        return False, rows[:0]
     nr = 0
     for q in range(m):
         a, b = key[q] // n, key[q] % n
