@@ -494,3 +494,21 @@ def test_the_projection_laplacian_is_the_edge_operator_product():
     E, n = m.edges.astype(np.int64), len(m.P)
     D = sp.csr_matrix((np.tile([-1.0, 1.0], len(E)), (np.repeat(np.arange(len(E)), 2), E.ravel())), shape=(len(E), n))
     assert np.array_equal(_edge_laplacian(E, n), (D.T @ D).toarray())
+
+
+def test_ruling_alignment_distances_and_orientation_are_numpys():
+    """ruling_update._dist gives np.linalg.norm's bits on pattern points, and
+    _orient_family flips the normals the Python loop flipped."""
+    from paper_ros.sheet.ruling_update import _dist, _orient_family
+
+    rng = np.random.default_rng(11)
+    P, Q = rng.uniform(-0.2, 0.2, (20000, 2)), rng.uniform(-0.2, 0.2, (20000, 2))
+    assert all(_dist(p, q) == np.linalg.norm(p - q) for p, q in zip(P, Q))
+    N = rng.normal(size=(40, 3))
+    want = N.copy()
+    for i in range(1, len(want)):
+        if want[i] @ want[i - 1] < 0:
+            want[i] = -want[i]
+    got = N.copy()
+    _orient_family(got)
+    assert np.array_equal(got, want) and not np.array_equal(got, N)

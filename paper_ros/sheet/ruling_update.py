@@ -14,12 +14,14 @@ sampling is kept at ρ_bound. Endpoints move only when the change exceeds
 """
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 from paper_ros.sheet.cones import pattern_apex, planes_of, segment
 from paper_ros.sheet.outline import contains
-from paper_ros.sheet.pattern2d import crosses_one, segments_cross
+from paper_ros.sheet.pattern2d import crosses_one
 from paper_ros.sheet.remesh import boundary_vertex
 from paper_ros.sheet.structure import Structure
 from paper_ros.sheet.surface_map import SurfaceMap
@@ -31,12 +33,19 @@ def ruling_frame(sg: Structure, surf: SurfaceMap, rulings: list):
     normals = surf.edge_normals(rulings)
     if normals is None:
         return None
-    for i in range(1, len(normals)):          # one orientation along the family
-        if normals[i] @ normals[i - 1] < 0:
-            normals[i] = -normals[i]
+    _orient_family(normals)
     r = np.array(rulings)
     mids = 0.5 * (sg.x[r[:, 0]] + sg.x[r[:, 1]])
     return normals, planes_of(mids, normals), mids
+
+
+@numba.njit(cache=True)
+def _orient_family(normals):
+    """One orientation along the family: each normal flipped to face like the one before."""
+    for i in range(1, normals.shape[0]):
+        if normals[i, 0] * normals[i - 1, 0] + normals[i, 1] * normals[i - 1, 1] + normals[i, 2] * normals[i - 1, 2] < 0:
+            for a in range(3):
+                normals[i, a] = -normals[i, a]
 
 
 def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bound: float,
@@ -113,11 +122,11 @@ def _aligned(sg, rulings, segs, tol):
                 new.append((ra, rb))
                 continue
             p, q = ch
-            if np.linalg.norm(p - sg.uv[ra]) + np.linalg.norm(q - sg.uv[rb]) > \
-               np.linalg.norm(q - sg.uv[ra]) + np.linalg.norm(p - sg.uv[rb]):
+            ua, ub = sg.uv[ra], sg.uv[rb]
+            if _dist(p, ua) + _dist(q, ub) > _dist(q, ua) + _dist(p, ub):
                 p, q = q, p
-            na = ra if np.linalg.norm(p - sg.uv[ra]) < tol else p
-            nb = rb if np.linalg.norm(q - sg.uv[rb]) < tol else q
+            na = ra if _dist(p, ua) < tol else p
+            nb = rb if _dist(q, ub) < tol else q
             moved |= na is p or nb is q
             new.append((na, nb))
     if not moved:
@@ -126,9 +135,15 @@ def _aligned(sg, rulings, segs, tol):
     for k in range(len(new) - 1):
         (a0, b0), (a1, b1) = new[k], new[k + 1]
         P = [_pt(sg, v) for v in (a0, b0, a1, b1)]
-        if segments_cross(P[0], P[1], P[2][None], P[3][None])[0]:
+        if crosses_one(P[0][0], P[0][1], P[1][0], P[1][1], P[2][0], P[2][1], P[3][0], P[3][1], 1e-10):
             new[k + 1] = (a0, b1) if np.linalg.norm(P[0] - P[2]) < np.linalg.norm(P[1] - P[3]) else (a1, b0)
     return new if len(new) >= 2 else None
+
+
+def _dist(p: np.ndarray, q: np.ndarray) -> float:
+    """‖p − q‖ of two pattern points, in floats (np.linalg.norm's sum of the two squares)."""
+    d0, d1 = float(p[0] - q[0]), float(p[1] - q[1])
+    return math.sqrt(d0 * d0 + d1 * d1)
 
 
 def _already_aligned(sg, sub, kind, val, tol) -> bool:
