@@ -235,7 +235,7 @@ class GeometricLayer:
         """Hysteresis on the edges that split flat regions (module docstring)."""
         sg, cfg = self.sg, self.cfg
         E, ang = sg.flat_edge_dihedrals()
-        present = {edge_key(a, b): k for k, (a, b, _, _) in enumerate(E)}
+        present = {edge_key(a, b): k for k, (a, b, _, _) in enumerate(E.tolist())}
         changed = False
         for e in list(sg.sharp):
             k = present.get(e)
