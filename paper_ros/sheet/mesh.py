@@ -16,7 +16,7 @@ import numba
 import numpy as np
 import triangle
 
-from paper_ros.sheet.pattern2d import _point_in_polygon
+from paper_ros.sheet.pattern2d import _point_in_polygon, outline_distance
 
 
 def sample_boundary(outline: np.ndarray, rho_bound: float) -> np.ndarray:
@@ -63,13 +63,7 @@ def _inside_by(pts, poly, r):
     keep = np.zeros(n, np.bool_)
     for i in range(n):
         px, py = pts[i, 0], pts[i, 1]
-        near = np.inf
-        for k in range(m):
-            ax, ay = poly[k, 0], poly[k, 1]
-            abx, aby = poly[(k + 1) % m, 0] - ax, poly[(k + 1) % m, 1] - ay
-            t = min(max(((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300), 0.0), 1.0)
-            dx, dy = ax + t * abx - px, ay + t * aby - py
-            near = min(near, np.sqrt(dx * dx + dy * dy))
+        near = outline_distance(px, py, poly)
         keep[i] = near > 0.0 and near >= r and _point_in_polygon(px, py, poly)
     return keep
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from paper_ros.sheet.pattern2d import _point_in_polygon, outline_distance
+
 
 def rectangle(width: float, height: float) -> np.ndarray:
     """Counter-clockwise rectangle [0, width] × [0, height]: (4, 2) array."""
@@ -54,27 +56,5 @@ def contains(poly: np.ndarray, point: np.ndarray, tol: float = 1e-9) -> bool:
 
 @numba.njit(cache=True)
 def _contains(poly, px, py, tol):
-    """contains' arithmetic, edge a = poly[i] → b = poly[i + 1]: the distance to each edge,
-    then the crossings of the ray to +x (x where the edge meets y = py, (py − a_y) b̄_x / b̄_y
-    past a_x)."""
-    n = poly.shape[0]
-    best = np.inf
-    for i in range(n):
-        j = (i + 1) % n
-        ax, ay = poly[i, 0], poly[i, 1]
-        abx, aby = poly[j, 0] - ax, poly[j, 1] - ay
-        t = ((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300)
-        t = min(max(t, 0.0), 1.0)
-        dx, dy = ax + t * abx - px, ay + t * aby - py
-        best = min(best, np.sqrt(dx * dx + dy * dy))
-    if best <= tol:
-        return True
-    count = 0
-    for i in range(n):
-        j = (i + 1) % n
-        ax, ay, bx, by = poly[i, 0], poly[i, 1], poly[j, 0], poly[j, 1]
-        if (ay > py) != (by > py):
-            x_at = ax + (py - ay) * (bx - ax) / (by - ay)
-            if px < x_at:
-                count += 1
-    return count % 2 == 1
+    """contains' arithmetic: within tol of a side, else the even-odd ray crossings."""
+    return outline_distance(px, py, poly) <= tol or _point_in_polygon(px, py, poly)

@@ -262,6 +262,27 @@ def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
     return _point_in_polygon(float(p[0]), float(p[1]), np.ascontiguousarray(poly, np.float64))
 
 
+@numba.njit(cache=True, inline="always")
+def segment_distance(px, py, ax, ay, abx, aby):
+    """Distance of the point (px, py) to the segment from (ax, ay) along (abx, aby)
+    (point_segment_distance's arithmetic, in scalars; the kernels that clear points
+    of edges and obstacles share it)."""
+    t = min(max(((px - ax) * abx + (py - ay) * aby) / max(abx * abx + aby * aby, 1e-300), 0.0), 1.0)
+    dx, dy = ax + t * abx - px, ay + t * aby - py
+    return np.sqrt(dx * dx + dy * dy)
+
+
+@numba.njit(cache=True, inline="always")
+def outline_distance(px, py, poly):
+    """Distance of (px, py) to the closed polygon's sides."""
+    m = poly.shape[0]
+    near = np.inf
+    for k in range(m):
+        ax, ay = poly[k, 0], poly[k, 1]
+        near = min(near, segment_distance(px, py, ax, ay, poly[(k + 1) % m, 0] - ax, poly[(k + 1) % m, 1] - ay))
+    return near
+
+
 @numba.njit(cache=True)
 def _point_in_polygon(px, py, poly):
     inside = False

@@ -22,7 +22,7 @@ import numpy as np
 import triangle
 
 from paper_ros.sheet.mesh import hex_lattice
-from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
+from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate, segment_distance
 from paper_ros.sheet.structure import Structure, _ccw, edge_key, face_index, face_marks
 
 
@@ -53,10 +53,7 @@ def _clear_of(lat, keep, V, segs, r):
         px, py = lat[i, 0], lat[i, 1]
         for k in range(segs.shape[0]):
             ax, ay = V[segs[k, 0], 0], V[segs[k, 0], 1]
-            bx, by = V[segs[k, 1], 0] - ax, V[segs[k, 1], 1] - ay
-            t = min(max(((px - ax) * bx + (py - ay) * by) / max(bx * bx + by * by, 1e-300), 0.0), 1.0)
-            dx, dy = ax + t * bx - px, ay + t * by - py
-            if np.sqrt(dx * dx + dy * dy) < r:
+            if segment_distance(px, py, ax, ay, V[segs[k, 1], 0] - ax, V[segs[k, 1], 1] - ay) < r:
                 keep[i] = False
                 break
         if not keep[i]:

@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.sheet.pattern2d import _locate, _param, crosses_one, point_in_polygon
+from paper_ros.sheet.pattern2d import _locate, _param, crosses_one, point_in_polygon, segment_distance
 from paper_ros.sheet.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.surface_map import SurfaceMap
 
@@ -88,7 +88,6 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
                 skip = True
         if not skip and crosses_one(p[0], p[1], q[0], q[1], uv[a, 0], uv[a, 1], uv[b, 0], uv[b, 1], 1e-10):
             return False
-    den = max(d0 * d0 + d1 * d1, 1e-300)
     for o in obstacles:
         skip = False
         for v in allowed:
@@ -96,10 +95,7 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
                 skip = True
         if skip:
             continue
-        t = ((uv[o, 0] - p[0]) * d0 + (uv[o, 1] - p[1]) * d1) / den
-        t = min(max(t, 0.0), 1.0)
-        e0, e1 = p[0] + t * d0 - uv[o, 0], p[1] + t * d1 - uv[o, 1]
-        if np.sqrt(e0 * e0 + e1 * e1) < 0.3 * spacing:
+        if segment_distance(uv[o, 0], uv[o, 1], p[0], p[1], d0, d1) < 0.3 * spacing:
             return False
     k = samples.shape[0]
     pts = np.empty((k, 2))

@@ -21,7 +21,7 @@ import numpy as np
 
 from paper_ros.sheet.cones import pattern_apex, planes_of, segment
 from paper_ros.sheet.outline import contains
-from paper_ros.sheet.pattern2d import crosses_one
+from paper_ros.sheet.pattern2d import crosses_one, segment_distance
 from paper_ros.sheet.remesh import boundary_vertex
 from paper_ros.sheet.structure import Structure
 from paper_ros.sheet.surface_map import SurfaceMap
@@ -207,13 +207,10 @@ def _rulings_ok(A, B, ids, uv, seg, slit_a, slit_b, obs):
                 return False
     for i in range(k):
         ab0, ab1 = B[i, 0] - A[i, 0], B[i, 1] - A[i, 1]
-        den = max(ab0 * ab0 + ab1 * ab1, 1e-300)
         for o in obs:
             if o == ids[i, 0] or o == ids[i, 1]:
                 continue
-            t = min(max(((uv[o, 0] - A[i, 0]) * ab0 + (uv[o, 1] - A[i, 1]) * ab1) / den, 0.0), 1.0)
-            d0, d1 = A[i, 0] + t * ab0 - uv[o, 0], A[i, 1] + t * ab1 - uv[o, 1]
-            if np.sqrt(d0 * d0 + d1 * d1) < 1e-4:      # point_segment_distance's arithmetic
+            if segment_distance(uv[o, 0], uv[o, 1], A[i, 0], A[i, 1], ab0, ab1) < 1e-4:
                 return False
     return True
 
