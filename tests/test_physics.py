@@ -265,8 +265,11 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     """exact_tail: the projected Hessian while the steps are large (it decides where the
     sheet buckles), the exact one (where positive definite) once they are under 10 µm.
     On progressive_crumple with pressing fingers (15 mm tangent-plane patches), the first
-    frame from 150 on that the projected Newton ends at its 40-iteration cap (it creeps
-    at ~0.98 per iteration from a few µm) converges with the exact tail."""
+    frame from 150 on that the projected Newton ends at its 40-iteration cap creeping
+    under 10 µm steps (at ~0.98 per iteration) converges with the exact tail. Capped
+    frames whose steps stay above 10 µm are not that tail: there exact_tail never takes
+    over and the frame is the same bit for bit (frame 155 since session 19; 27 of the
+    73 capped frames of 150-249 converge sooner with it, NOTES)."""
     import copy
 
     from paper_ros.core_run import run_scenario
@@ -281,13 +284,14 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
         s0 = copy.deepcopy(sheet)
         _, (r0,) = run_scenario(sc, sheet=s0, start=k, frames=k + 1)
         if r0.newton_iterations == sheet.cfg.newton_iterations and not r0.converged:
-            break
+            s1 = copy.deepcopy(sheet)
+            s1._solver.p["exact_tail"] = 1e-5
+            _, (r1,) = run_scenario(sc, sheet=s1, start=k, frames=k + 1)
+            if not np.array_equal(s1.X, s0.X):       # the exact tail took over
+                break
         sheet = s0
     else:
-        pytest.fail("no frame of 150-249 ends at the iteration cap")
-    s1 = copy.deepcopy(sheet)
-    s1._solver.p["exact_tail"] = 1e-5
-    _, (r1,) = run_scenario(sc, sheet=s1, start=k, frames=k + 1)
+        pytest.fail("no frame of 150-249 ends at the iteration cap in steps under 10 µm")
     assert r1.converged and r1.newton_iterations < r0.newton_iterations, (k, r0.newton_iterations,
                                                                          r1.newton_iterations)
     # the same sheet, but for what the creep had left (µm steps shrinking by 0.98 go ~50 steps

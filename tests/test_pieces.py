@@ -122,10 +122,14 @@ def test_a_handle_that_regrips_goes_to_the_piece_under_it(torn_in_two):
     assert sheet.step().ok
 
 
-def test_one_solve_sees_both_pieces():
+def test_one_solve_sees_both_pieces(monkeypatch):
     """The physics steps all parts as one S_P: a piece carried over the other is
     paired with it for self-contact (pairs whose stencil spans both parts). The carry
-    starts 10 frames into the push, while the right piece is still low."""
+    starts 10 frames into the push, while the right piece is still low. The pairs are
+    read where the solve receives them: a frame that rebuilds S_P replaces the
+    solver, so the one left after the step may not have solved anything yet."""
+    from paper_ros.sheet.integrator import ImplicitEuler
+
     sheet, log = _session(40)
     assert sheet.parts is not None
     h = {k: sheet.handles[k] for k in GRIPS}
@@ -137,16 +141,25 @@ def test_one_solve_sees_both_pieces():
     # the left piece hangs from L1 and lands on the right one
     path = [start + (k + 1) / 60 * (top + [0, 0, 0.03] - start) for k in range(60)] + \
         [top + [0, 0, 0.03 - 0.028 * (k + 1) / 30] for k in range(30)]
+    solved = []
+    solve = ImplicitEuler.step
+
+    def spy(self, X0, V0, fixed, targets, h, contacts=None):
+        solved.append(contacts)
+        return solve(self, X0, V0, fixed, targets, h, contacts)
+    monkeypatch.setattr(ImplicitEuler, "step", spy)
     pairs_across = 0
     for target in path:
         sheet.set_handles([HandleState("L1", h["L1"].pattern_point, target)])
+        solved.clear()
+        lo_n = {id(p): (o, len(p.X)) for p, o in zip(sheet.parts, sheet.part_offsets())}
+        left = next(p for p in sheet.parts if "L1" in p.grips)
         r = sheet.step()
         assert r.ok, r.reason
-        left = next(p for p in sheet.parts if "L1" in p.grips)
-        lo = dict(zip(map(id, sheet.parts), sheet.part_offsets()))[id(left)]
-        n, c = len(left.X), sheet._solver.contacts
-        on_left = (c.quads >= lo) & (c.quads < lo + n)
-        pairs_across += int(np.count_nonzero(on_left.any(axis=1) & ~on_left.all(axis=1)))
+        lo, n = lo_n[id(left)]
+        for c in solved:
+            on_left = (c.quads >= lo) & (c.quads < lo + n)
+            pairs_across += int(np.count_nonzero(on_left.any(axis=1) & ~on_left.all(axis=1)))
     assert pairs_across > 0, "the solver kept contact pairs between the two pieces"
 
 
