@@ -65,7 +65,7 @@ paper_simulation:
     max_remesh: 4
     ruling_compression: 0.005
     align_tolerance: 0.2
-    isometry_iterations: 4
+    isometry_iterations: 8
     isometry_weight: 0.01
     debug_invariants: false
     paper: printer

@@ -429,3 +429,53 @@ def test_an_end_that_keeps_giving_way_waits_twice_as_long_each_time(monkeypatch)
         c.rulings.insert(0, first)                         # the stub grew nothing: put the ruling back
     assert settles == [SETTLE_FRAMES, 2 * SETTLE_FRAMES, 4 * SETTLE_FRAMES]
     assert c.swings[0] == 3
+
+
+def test_a_ruling_grown_during_the_settle_does_not_split_its_region(monkeypatch):
+    """An end that grows twice makes its first new ruling inner. That ruling lies
+    where S_P was flat, under θ_low, like a grown border: the region is not split
+    there until the end's settle has run out (singular_unload seed 1 grew, grew and
+    split every three frames for 100 frames with 8 projection rounds)."""
+    from paper_ros.sheet import junctions
+    from paper_ros.sheet.junctions import SETTLE_FRAMES
+
+    s = bent_sheet()
+    sg = s.layer.sg
+    add_rulings(sg, [0.04, 0.05, 0.06, 0.07])
+    rebuild(s)
+    c = sg.curved[0]
+    spare = iter([0.03, 0.02])
+    angles = {}
+
+    class Surf:                       # S_G's own positions: no ruling is compressed
+        X = property(lambda self: sg.x)
+
+        @staticmethod
+        def edge_angle(a, b):
+            return angles.get(tuple(sorted((a, b))), 0.005)     # between θ_low and θ_high
+
+    def grow(sg_, surf, c_, end, th, sp):                       # a real new ruling at the first end
+        x = next(spare)
+        a = sg_.add_vertex(np.array([x, 0.0]), np.array([x, 0.0, 0.0]), BOUNDARY)
+        b = sg_.add_vertex(np.array([x, W]), np.array([x, W, 0.0]), BOUNDARY)
+        c_.rulings.insert(0, (a, b))
+        return True
+    monkeypatch.setattr(junctions, "_grow", grow)
+
+    def frame():
+        return junctions.update_junctions(sg, Surf(), 1e-3, 1e-2, 120.0, eps_c=5e-3, theta0=1e-2)
+
+    for _ in range(2):                                          # the first end grows twice
+        angles[tuple(sorted(c.rulings[0]))] = 0.05
+        assert frame()["grown"] == 1
+        angles.pop(tuple(sorted(c.rulings[1])))
+    assert c.young == [2, 0]
+    first_grown = tuple(sorted(c.rulings[1]))
+    angles.clear()
+    angles[first_grown] = 0.0                                   # inner now, and flat
+    waited = 0
+    while frame()["split"] == 0:
+        waited += 1
+        assert c in sg.curved and waited < 4 * SETTLE_FRAMES
+    assert waited == SETTLE_FRAMES                              # the settle the second growth set
+    assert c not in sg.curved                                   # then it may split there, as before

@@ -42,7 +42,7 @@ class SheetConfig:
     max_remesh: int = 4               # new regions per frame at most (treat_compression loop)
     ruling_compression: float = 0.005  # a ruling S_P shortens by more gives way (released or a singular point)
     align_tolerance: float = 0.2      # ruling endpoints move when off by more than this × 1/rho_bound
-    isometry_iterations: int = 4      # two-phase projection rounds per frame (0: off)
+    isometry_iterations: int = 8      # two-phase projection rounds per frame (0: off; 4 until session 19, NOTES)
     isometry_weight: float = 1e-2     # μ, pull towards the input positions (minimal displacement)
     debug_invariants: bool = False    # check every S_G invariant each frame (raises on violation)
     # Physics (Sec. 2.3.1)

@@ -41,7 +41,9 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
     doubles each time that end has shrunk before (up to 2^MAX_BACKOFF): where
     the bend does not spread onto the new ruling (it stays compressed, or its
     angle falls back under θ_low), the end would otherwise give way and grow
-    back every settle_frames + 1 frames, rebuilding S_P twice a cycle.
+    back every settle_frames + 1 frames, rebuilding S_P twice a cycle. For
+    the same reason a ruling an end grew during its settle does not split C
+    when it is inner (the end grew again beyond it): see _young.
 
     With ``eps_c`` and ``theta0``, a border ruling that S_P compresses by more
     than ε_c while it is bent less than θ0 is released too: a ruling is a
@@ -72,7 +74,8 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
             sg.retriangulate()
             out["flattened"] += 1
             continue
-        inner = [k for k in range(1, len(c.rulings) - 1) if eps_c is not None and released(c.rulings[k])]
+        inner = [k for k in range(1, len(c.rulings) - 1)
+                 if eps_c is not None and not _young(c, k) and released(c.rulings[k])]
         if inner:
             # An inner ruling gives way: the region splits there, the face around it turns flat.
             k = inner[0]
@@ -88,6 +91,8 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
             changed = False
             if c.settle[side] > 0:
                 c.settle[side] -= 1
+                if c.settle[side] == 0:
+                    c.young[side] = 0
             while c.settle[side] == 0 and len(c.rulings) > 2 and released(c.rulings[end]):
                 c.rulings.pop(end)
                 changed = True
@@ -101,11 +106,21 @@ def update_junctions(sg: Structure, surf: SurfaceMap, theta_low: float, theta_hi
                 grown = _grow(sg, surf, c, end, theta_cf, spacing)
                 if grown:
                     c.settle[side] = settle_frames << min(c.swings[side], MAX_BACKOFF)
+                    c.young[side] += 1
                     out["grown"] += 1
                     sg.retriangulate()   # the next test must see this region's new extent
                 elif grown is False:
                     c.blocked[side] = sg.version   # geometry forbids it: retried once S_G changes
     return out
+
+
+def _young(c, k: int) -> bool:
+    """Whether ruling k of C grew during its end's current settle. Such a
+    ruling lies where S_P was flat and starts under θ_low, like a grown border
+    ruling; once the end grows again it is inner, and splitting C there would
+    undo the growth the next frame (singular_unload seed 1 with 8 projection
+    rounds: grow, grow, split, every three frames for 100 frames)."""
+    return k < c.young[0] or k > len(c.rulings) - 1 - c.young[1]
 
 
 def _outward(sg: Structure, v_border: int, v_next: int, step: float) -> float | None:

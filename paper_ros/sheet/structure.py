@@ -45,6 +45,7 @@ class CurvedRegion:
     settle: list = field(default_factory=lambda: [0, 0])  # frames each end (first, last) may not shrink
     blocked: list = field(default_factory=lambda: [-1, -1])  # S_G version at which growing that end failed
     swings: list = field(default_factory=lambda: [0, 0])  # times each end has shrunk (junctions.py: its settle doubles)
+    young: list = field(default_factory=lambda: [0, 0])   # rulings each end grew during its current settle
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
