@@ -98,3 +98,18 @@ def test_boundary_interpolation_does_not_swing_round_a_corner():
         assert np.linalg.norm(x - want) < 1e-9
         x_averaged, _ = _catmull_rom(arc, s, X, V, 0.4)
         assert np.linalg.norm(x_averaged - want) > 1e-4   # what the corner rule prevents
+
+
+def test_compaction_renumbers_the_failed_remeshes_and_the_grips():
+    """The layer remembers failed remeshes by S_G vertex triple; Structure.compact
+    renumbers S_G, so the memo must follow (it named other triangles before)."""
+    from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.geometric_layer import GeometricLayer
+
+    layer = GeometricLayer(rectangle(0.1, 0.1), SheetConfig(), 0.0)
+    layer.failed = {(0, 3, 5): 0.02, (1, 2, 4): 0.03, (2, 5, 6): 0.04}
+    layer.grip_vertex = {"a": 5, "b": 1}
+    remap = np.array([0, -1, 1, 2, 3, 4, 5])          # vertex 1 dropped, the rest shift down
+    layer.renumber(remap)
+    assert layer.failed == {(0, 2, 4): 0.02, (1, 4, 5): 0.04}
+    assert layer.grip_vertex == {"a": 4}

@@ -145,7 +145,7 @@ class GeometricLayer:
         rep.events["crumple"] = {"regions": log.regions, "cases": [c[0] for c in log.cases], "skipped": log.skipped}
         remap = sg.compact(keep_extra=set(self.grip_vertex.values()))
         if remap is not None:
-            self.grip_vertex = {h: int(remap[v]) for h, v in self.grip_vertex.items() if remap[v] >= 0}
+            self.renumber(remap)
             rep.new_singular = [int(remap[v]) for v in rep.new_singular if remap[v] >= 0]
         t3 = time.perf_counter()
         if sg.version != self.built_version:
@@ -160,6 +160,18 @@ class GeometricLayer:
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
         return rep
+
+    def renumber(self, remap: np.ndarray) -> None:
+        """Follow Structure.compact's old→new vertex map (−1: removed) in what the
+        layer keeps by S_G vertex: the grips, and the failed remeshes' vertex triples
+        (a triple with a removed vertex names no triangle any more)."""
+        self.grip_vertex = {h: int(remap[v]) for h, v in self.grip_vertex.items() if remap[v] >= 0}
+        failed = {}
+        for key, ratio in self.failed.items():
+            new = remap[list(key)]
+            if (new >= 0).all():
+                failed[tuple(sorted(int(v) for v in new))] = ratio
+        self.failed = failed
 
     def _guarded(self, rep: GeometryReport, stage: str, edit):
         """Run one S_G edit; on a torn sheet or a non-convex outline (a torn-off

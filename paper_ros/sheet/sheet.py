@@ -398,7 +398,7 @@ class Sheet:
 
         layer = self.layer
         layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
-        snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
+        snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex), dict(layer.failed))
         keep = set(layer.grip_vertex.values())
         surf = SurfaceMap.of(self.mesh, self.X, self.V, layer.sg.loop)
 
@@ -413,11 +413,11 @@ class Sheet:
                     covered, area = layer.sg.coverage()
                     raise ValueError(f"torn S_G covers {covered:.6g} m² of {area:.6g} m²")
                 if remap is not None:
-                    layer.grip_vertex = {h: int(remap[v]) for h, v in layer.grip_vertex.items() if remap[v] >= 0}
+                    layer.renumber(remap)
                 layout = layer.rebuild()
                 break
             except (ValueError, RuntimeError, IndexError) as exc:
-                layer.sg, layer.grip_vertex = copy.deepcopy(snap[0]), dict(snap[1])
+                layer.sg, layer.grip_vertex, layer.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
                 layer.sg.touch()
                 error = exc
         else:
@@ -611,7 +611,7 @@ class Sheet:
 
         layer = self.layer
         if getattr(self, "_sg_snapshot_version", None) != layer.sg.version:
-            self._sg_snapshot = (copy.deepcopy(layer.sg), dict(layer.grip_vertex))
+            self._sg_snapshot = (copy.deepcopy(layer.sg), dict(layer.grip_vertex), dict(layer.failed))
             self._sg_snapshot_version = layer.sg.version
 
     def _recover_structure(self, exc: Exception):
@@ -623,7 +623,7 @@ class Sheet:
         layer = self.layer
         snap = getattr(self, "_sg_snapshot", None)
         if snap is not None:
-            layer.sg, layer.grip_vertex = copy.deepcopy(snap[0]), dict(snap[1])
+            layer.sg, layer.grip_vertex, layer.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
             layer.sg.x = np.array([self._x_at(uv) for uv in layer.sg.uv])
             layer.sg.touch()
             self.apply_layout(layer.rebuild())
