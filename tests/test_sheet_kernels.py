@@ -81,6 +81,20 @@ def test_outline_parameter_is_the_numpy_formulation_bit_for_bit():
                                      float(d[i]))
 
 
+def test_batch_outline_distances_and_clearance_are_the_per_point_ones():
+    """Tearing.candidates asks every boundary vertex at once: the same answers as one by one."""
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        ang = np.sort(rng.random(rng.integers(3, 9))) * 2 * np.pi
+        loop = pattern2d.OutlineLoop(np.c_[np.cos(ang), np.sin(ang)] * 0.1)
+        pts = rng.normal(size=(15, 2)) * 0.1
+        assert np.array_equal(loop.distances(pts), [loop.param(p)[1] for p in pts])
+        Q = rng.normal(size=(int(rng.integers(0, 4)), 2)) * 0.1
+        r = 0.05
+        expect = [all(np.linalg.norm(p - q) > r for q in Q) for p in pts]
+        assert pattern2d.far_from(pts, Q.reshape(-1, 2), r).tolist() == expect
+
+
 def test_polygon_area_sums_like_np_sum():
     rng = np.random.default_rng(2)
     for n in range(3, 140):

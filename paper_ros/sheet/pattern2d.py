@@ -41,6 +41,11 @@ class OutlineLoop:
         s, d = _param(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.asarray(p, float))
         return float(s), float(d)
 
+    def distances(self, pts: np.ndarray) -> np.ndarray:
+        """param(p)[1] of each point of pts (k, 2), in one call."""
+        return _distances(self.a, self.b, self.cum, self.seg_len, self.perimeter,
+                          np.ascontiguousarray(pts, float).reshape(-1, 2))
+
     def arc(self, s0: float, s1: float) -> float:
         """Length of the ccw arc from s0 to s1."""
         return float(np.mod(s1 - s0, self.perimeter))
@@ -113,6 +118,28 @@ def _param(A, B, cum, seg_len, perimeter, p):
             if np.isnan(d):
                 break
     return np_mod(cum[i_best] + t_best * seg_len[i_best], perimeter), best
+
+
+@numba.njit(cache=True)
+def _distances(A, B, cum, seg_len, perimeter, pts):
+    out = np.empty(pts.shape[0])
+    for k in range(pts.shape[0]):
+        out[k] = _param(A, B, cum, seg_len, perimeter, pts[k])[1]
+    return out
+
+
+@numba.njit(cache=True)
+def far_from(pts, Q, r):
+    """(k,) bool: is each point of pts (k, 2) farther than r from every point of Q (m, 2)?
+    (|p − q| as np.linalg.norm computes it for one pair: the squares summed in order.)"""
+    out = np.ones(pts.shape[0], np.bool_)
+    for k in range(pts.shape[0]):
+        for j in range(Q.shape[0]):
+            dx, dy = pts[k, 0] - Q[j, 0], pts[k, 1] - Q[j, 1]
+            if not np.sqrt(dx * dx + dy * dy) > r:
+                out[k] = False
+                break
+    return out
 
 
 @numba.njit(cache=True)

@@ -35,7 +35,7 @@ import numpy as np
 
 from paper_ros.sheet.fibers import FibreTexture, detail_path
 from paper_ros.sheet.mesh_cut import MeshState, cut, insert_path
-from paper_ros.sheet.pattern2d import point_segment_distance
+from paper_ros.sheet.pattern2d import far_from, point_segment_distance
 from paper_ros.sheet.tear_forces import TearTest, tear_tests
 from paper_ros.sheet.tear_remesh import ON_LOOP, vertex_at
 
@@ -125,30 +125,36 @@ class Tearing:
         sg = sheet.layer.sg if sheet.layer is not None else None
         if sg is not None:
             junction = set(int(v) for v in sg.junctions())
+        eps = self.cfg.eps_a
         for loop in mesh.topo.boundary_loops:
             n = len(loop)
+            starts = self._starts(sg, P[loop]) if sg is not None else None
             loop = loop.tolist()
             for k in range(n):
                 v, prev, nxt = loop[k], loop[k - 1], loop[(k + 1) % n]
-                if sg is None and not (v in tips or corner[v] or v in junction
-                                       or (v not in held and (prev in held or nxt in held))):
+                if v in tips:
+                    out.append((v, TIP, _interior_angle(P[prev], P[v], P[nxt])[1]))
+                    continue
+                if starts is not None:
+                    off, clear = starts[0][k], starts[1][k]
+                    if off:                       # a lip: only an inward corner clear of the tips
+                        if not clear:
+                            continue
+                        angle, bis = _interior_angle(P[prev], P[v], P[nxt])
+                        if angle > np.pi + eps:   # the tear branches there
+                            out.append((v, CORNER, bis))
+                        continue
+                    if not clear:                 # on the first outline, by a tear's mouth
+                        continue
+                finger = v not in held and (prev in held or nxt in held)
+                if not (corner[v] or v in junction or finger):
                     continue                       # no candidate: skip its angle
                 angle, bis = _interior_angle(P[prev], P[v], P[nxt])
-                if v in tips:
-                    out.append((v, TIP, bis))
-                    continue
-                if sg is not None:
-                    start = self._may_start(sg, P[v], angle)
-                    if start is None:
-                        continue
-                    if start == CORNER:            # a lip's inward corner: a tear may branch there
-                        out.append((v, CORNER, bis))
-                        continue
-                if corner[v] and angle > np.pi + self.cfg.eps_a:
+                if corner[v] and angle > np.pi + eps:
                     out.append((v, CORNER, bis))
                 elif v in junction:
                     out.append((v, JUNCTION, bis))
-                elif v not in held and (prev in held or nxt in held):
+                elif finger:
                     out.append((v, FINGER, bis))
         return out
 
@@ -160,21 +166,24 @@ class Tearing:
             if t.active and t.outline_path:
                 t.tip = vertex_at(sheet.mesh.P, t.outline_path[-1])
 
-    def _may_start(self, sg, p: np.ndarray, angle: float) -> str | None:
-        """Coupled mode: where may a new tear start? On the first outline, clear of
-        the tears' mouths ("outline"); on a lip, only at an inward corner (the
-        path turned there by more than ε_a, Fig. 3.20 right) clear of the tips
-        (CORNER: the tear branches); elsewhere not (None)."""
-        clear = 4.0 * self.cfg.tear_max_step
+    def _starts(self, sg, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Coupled mode: where may a new tear start, for each of the points pts (k, 2)?
+        (off, clear): off the first outline (on a lip), and clear of what bars a start
+        there. On the first outline a tear starts clear of the tears' starts and
+        mouths (by 4 × tear_max_step); on a lip only at an inward corner (the path
+        turned there by more than ε_a, Fig. 3.20 right: the caller tests the angle)
+        clear of the active tips (by tear_max_step): the tear branches. With no first
+        outline nothing starts (off, and never clear)."""
+        k = len(pts)
         if sg.first_loop is None:
-            return None
-        if sg.first_loop.param(p)[1] > ON_LOOP:
-            if angle <= np.pi + self.cfg.eps_a:
-                return None
-            tips = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
-            return CORNER if all(np.linalg.norm(p - q) > self.cfg.tear_max_step for q in tips) else None
+            return np.ones(k, bool), np.zeros(k, bool)
+        off = sg.first_loop.distances(pts) > ON_LOOP
+        tips = [t.outline_path[-1] for t in self.tears if t.active and t.outline_path]
         starts = [t.pattern[0] for t in self.tears] + self.mouths
-        return "outline" if all(np.linalg.norm(p - q) > clear for q in starts) else None
+        pts = np.ascontiguousarray(pts, float)
+        clear = np.where(off, far_from(pts, np.array(tips, float).reshape(-1, 2), self.cfg.tear_max_step),
+                         far_from(pts, np.array(starts, float).reshape(-1, 2), 4.0 * self.cfg.tear_max_step))
+        return off, clear
 
     # ------------------------------------------------------------------ step
     def step(self, sheet, dt: float) -> list[Advance]:
