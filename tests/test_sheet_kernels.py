@@ -95,6 +95,23 @@ def test_batch_outline_distances_and_clearance_are_the_per_point_ones():
         assert pattern2d.far_from(pts, Q.reshape(-1, 2), r).tolist() == expect
 
 
+def test_segment_reaching_into_a_polygon_is_the_sampled_numpy_test():
+    """tear_remesh asks whether a tear step reaches into a curved face: nine samples
+    along it strictly inside, or a proper crossing of a side, as numpy did it."""
+    rng = np.random.default_rng(3)
+    hits = 0
+    for _ in range(300):
+        ang = np.sort(rng.random(rng.integers(3, 7))) * 2 * np.pi
+        poly = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.01, 0.05) + rng.normal(size=2) * 0.02
+        p, q = rng.normal(size=(2, 2)) * 0.04
+        samples = p + np.linspace(0.05, 1.0, 9)[:, None] * (q - p)
+        expect = (any(pattern2d.point_in_polygon(x, poly) for x in samples)
+                  or bool(pattern2d.segments_cross(p, q, poly, np.roll(poly, -1, axis=0)).any()))
+        assert pattern2d.segment_reaches_into(p, q, poly) == expect
+        hits += expect
+    assert 30 < hits < 270                         # both answers were exercised
+
+
 def test_polygon_area_sums_like_np_sum():
     rng = np.random.default_rng(2)
     for n in range(3, 140):

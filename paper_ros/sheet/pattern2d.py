@@ -289,6 +289,32 @@ def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
     return _point_in_polygon(float(p[0]), float(p[1]), np.ascontiguousarray(poly, np.float64))
 
 
+SEGMENT_SAMPLES = np.linspace(0.05, 1.0, 9)     # where segment_reaches_into samples p → q
+
+
+def segment_reaches_into(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
+    """Does the segment p–q reach inside the polygon: one of the points
+    p + f (q − p), f in SEGMENT_SAMPLES, strictly inside it, or p–q properly
+    crossing one of its sides (segments_cross)?"""
+    f = np.ascontiguousarray
+    return bool(_reaches_into(f(p, float).reshape(2), f(q, float).reshape(2), f(poly, np.float64),
+                              SEGMENT_SAMPLES))
+
+
+@numba.njit(cache=True)
+def _reaches_into(p, q, poly, f):
+    d0, d1 = q[0] - p[0], q[1] - p[1]
+    for k in range(f.shape[0]):
+        if _point_in_polygon(p[0] + f[k] * d0, p[1] + f[k] * d1, poly):
+            return True
+    m = poly.shape[0]
+    for i in range(m):
+        j = (i + 1) % m
+        if crosses_one(p[0], p[1], q[0], q[1], poly[i, 0], poly[i, 1], poly[j, 0], poly[j, 1], 1e-10):
+            return True
+    return False
+
+
 @numba.njit(cache=True, inline="always")
 def segment_distance(px, py, ax, ay, abx, aby):
     """Distance of the point (px, py) to the segment from (ax, ay) along (abx, aby)

@@ -31,23 +31,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import OutlineLoop, edges_crossing, point_in_polygon, segments_cross
+from paper_ros.sheet.pattern2d import (OutlineLoop, edges_crossing, point_in_polygon, segment_reaches_into,
+                                       segments_cross)
 from paper_ros.sheet.structure import BOUNDARY, CORNER, Structure, edge_key
 
 ON_LOOP = 1e-9       # m: a vertex this close to the outline lies on it
 
 
-def _samples(p: np.ndarray, q: np.ndarray, n: int = 9) -> np.ndarray:
-    f = np.linspace(0.05, 1.0, n)
-    return p + f[:, None] * (q - p)
-
-
 def _hits_polygon(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
     """Does the segment p–q reach inside the polygon (crossing or ending in it)?"""
-    if any(point_in_polygon(s, poly) for s in _samples(p, q)):
-        return True
-    a, b = poly, np.roll(poly, -1, axis=0)
-    return bool(segments_cross(p, q, a, b).any())
+    return segment_reaches_into(p, q, poly)
 
 
 def _split_regions(sg: Structure, steps: list, skip: set, bent=None) -> list:
