@@ -22,6 +22,7 @@ curved region.
 """
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 
@@ -160,6 +161,15 @@ class GeometricLayer:
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
         return rep
+
+    def snapshot(self) -> tuple:
+        """What restore() goes back to: S_G (a deep copy) and what the layer keeps by its vertices."""
+        return copy.deepcopy(self.sg), dict(self.grip_vertex), dict(self.failed)
+
+    def restore(self, snap: tuple) -> None:
+        """Back to a snapshot() (it stays usable for another restore). The caller places
+        S_G on the surface if it must, then touches it: S_P is rebuilt from it."""
+        self.sg, self.grip_vertex, self.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
 
     def renumber(self, remap: np.ndarray) -> None:
         """Follow Structure.compact's old→new vertex map (−1: removed) in what the

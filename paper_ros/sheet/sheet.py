@@ -391,14 +391,12 @@ class Sheet:
         """Coupled tearing: the outline with its notches changed by the tear
         ``steps`` [(s_t, s_{t+1}), …]; S_G is moved onto it (tear_remesh.retear)
         and S_P rebuilt from S_G. False (nothing changed) if S_G cannot take it."""
-        import copy
-
         from paper_ros.sheet.surface_map import SurfaceMap
         from paper_ros.sheet.tear_remesh import retear
 
         layer = self.layer
         layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
-        snap = (copy.deepcopy(layer.sg), dict(layer.grip_vertex), dict(layer.failed))
+        snap = layer.snapshot()
         keep = set(layer.grip_vertex.values())
         surf = SurfaceMap.of(self.mesh, self.X, self.V, layer.sg.loop)
 
@@ -417,7 +415,7 @@ class Sheet:
                 layout = layer.rebuild()
                 break
             except (ValueError, RuntimeError, IndexError) as exc:
-                layer.sg, layer.grip_vertex, layer.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
+                layer.restore(snap)
                 layer.sg.touch()
                 error = exc
         else:
@@ -607,23 +605,19 @@ class Sheet:
 
     def _keep_structure(self) -> None:
         """Snapshot S_G when it changed (to fall back on if a later geometric step fails)."""
-        import copy
-
         layer = self.layer
         if getattr(self, "_sg_snapshot_version", None) != layer.sg.version:
-            self._sg_snapshot = (copy.deepcopy(layer.sg), dict(layer.grip_vertex), dict(layer.failed))
+            self._sg_snapshot = layer.snapshot()
             self._sg_snapshot_version = layer.sg.version
 
     def _recover_structure(self, exc: Exception):
         """Back to the last good S_G, placed on the current surface, and S_P rebuilt from it."""
-        import copy
-
         from paper_ros.sheet.geometric_layer import GeometryReport
 
         layer = self.layer
         snap = getattr(self, "_sg_snapshot", None)
         if snap is not None:
-            layer.sg, layer.grip_vertex, layer.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
+            layer.restore(snap)
             layer.sg.x = np.array([self._x_at(uv) for uv in layer.sg.uv])
             layer.sg.touch()
             self.apply_layout(layer.rebuild())

@@ -38,11 +38,6 @@ from paper_ros.sheet.structure import BOUNDARY, CORNER, Structure, edge_key
 ON_LOOP = 1e-9       # m: a vertex this close to the outline lies on it
 
 
-def _hits_polygon(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool:
-    """Does the segment p–q reach inside the polygon (crossing or ending in it)?"""
-    return segment_reaches_into(p, q, poly)
-
-
 def _split_regions(sg: Structure, steps: list, skip: set, bent=None) -> list:
     """For each curved region (but those in ``skip``), (region, parts, holes): its
     rulings cut where a step crosses a ruling or runs into a face, and for each
@@ -63,7 +58,7 @@ def _split_regions(sg: Structure, steps: list, skip: set, bent=None) -> list:
         for p, q in steps:
             cross |= segments_cross(p, q, sg.uv[R[:, 0]], sg.uv[R[:, 1]])
             for k, f in enumerate(faces):
-                if _hits_polygon(p, q, sg.uv[f]):
+                if segment_reaches_into(p, q, sg.uv[f]):
                     cut_after.add(k)
             if not any(np.allclose(q, p2, atol=ON_LOOP, rtol=0.0) for p2 in starts):
                 k = next((k for k, f in enumerate(faces) if point_in_polygon(q, sg.uv[f])), None)
