@@ -106,6 +106,54 @@ def test_cluster_splits_two_opposite_pulls_and_settles_fast():
     assert abs(bis / np.linalg.norm(bis) @ b) == pytest.approx(1.0)
 
 
+def test_the_pulls_on_a_tip_come_from_its_own_piece_within_the_radius():
+    """pull_forces: a triangle pulls with its tensile traction towards the tip,
+    A·S⁺·u / R, if its centroid lies within R and the sheet joins it to the tip
+    inside the disc. Two pieces side by side (a cut along x = 0.05): the left one
+    stretched along y, the right one along x; a tip on the left sees only y-pulls."""
+    from paper_ros.sheet.physical_mesh import PhysicalMesh
+    from paper_ros.sheet.tear_forces import pull_forces
+
+    Pl, Fl = grid(np.linspace(0, 0.05, 6), np.linspace(0, 0.1, 11))
+    Pr, Fr = grid(np.linspace(0.05, 0.1, 6), np.linspace(0, 0.1, 11))
+    P, F = np.r_[Pl, Pr], np.r_[Fl, Fr + len(Pl)]
+    mesh = PhysicalMesh.build(P, F, 0.08, 1e-4)
+    X = np.c_[P, np.zeros(len(P))]
+    X[:len(Pl), 1] *= 1.01                                   # left: 1 % along y
+    X[len(Pl):, 0] = 0.05 + (X[len(Pl):, 0] - 0.05) * 1.01   # right: 1 % along x
+    v = int(np.argmin(np.linalg.norm(P - [0.04, 0.05], axis=1)))
+    tris, starts = mesh.incidence()
+    mu, R = 1e3, 0.03
+    pulls = pull_forces(X, mesh.P, mesh.F, mesh.G, mesh.area, mu, 0.0, tris, starts, v, R)
+    c = P[F].mean(axis=1) - P[v]
+    r = np.linalg.norm(c, axis=1)
+    near = np.nonzero((r < R) & (np.arange(len(F)) < len(Fl)))[0]
+    assert len(pulls) == len(near) < np.count_nonzero(r < R)   # the right piece's triangles do not pull
+    assert np.abs(pulls[:, 0]).max() < 1e-12 * np.abs(pulls[:, 1]).max()
+    S = mu * (1.01 ** 2 - 1.0)                                # 2μ·E_yy, E_yy = (1.01² − 1)/2
+    expect = mesh.area[near] * S * np.abs(c[near, 1]) / r[near] / R
+    assert np.sort(np.abs(pulls[:, 1])) == pytest.approx(np.sort(expect), rel=1e-9)
+    assert pull_forces(X, mesh.P, mesh.F, mesh.G, mesh.area, mu, 0.0, tris, starts, v, 1e-9).shape == (0, 2)
+
+
+def test_the_pulls_tear_along_their_bisector_on_the_side_of_the_tear():
+    """pull_direction: two clusters of pulls along the rays to A and to B; the tear goes
+    away from both, along the bisector (Roman's hyperbola tangent), never back into its
+    own slit; pulls that do not form two clusters leave the expected direction."""
+    from paper_ros.sheet.tear_forces import pull_direction
+
+    a, b = np.radians(125.0), np.radians(40.0)
+    ua, ub = np.array([np.cos(a), np.sin(a)]), np.array([np.cos(b), np.sin(b)])
+    pulls = np.array([3.0 * ua, 1.0 * ua, 0.5 * ua, 2.0 * ub, 0.2 * ub])
+    want = -(ua + ub) / np.linalg.norm(ua + ub)
+    assert pull_direction(pulls, np.array([0.0, -1.0])) == pytest.approx(want, abs=1e-12)
+    assert pull_direction(pulls, np.array([0.3, -1.0]) / np.hypot(0.3, 1.0)) == pytest.approx(want, abs=1e-12)
+    assert pull_direction(pulls, np.array([0.0, 1.0])) == pytest.approx(-want, abs=1e-12)    # the tear's side
+    t = np.array([0.6, -0.8])
+    assert np.array_equal(pull_direction(np.array([ua, 2.0 * ua]), t), t)      # one cluster only
+    assert np.array_equal(pull_direction(np.array([ua, -ua]), t), t)           # exactly opposite
+
+
 def test_detail_path_stays_in_its_band_and_is_reproducible():
     tex = FibreTexture([0, 0], [0.1, 0.1], 2.5e-4, 0.002, np.random.default_rng(4))
     a, b = np.array([0.02, 0.08]), np.array([0.05, 0.04])
@@ -164,8 +212,7 @@ def test_unequal_pull_follows_the_bisector_of_the_pulling_points(unequal):
         a, b = (p[k] - A) / np.linalg.norm(p[k] - A), (p[k] - B) / np.linalg.norm(p[k] - B)
         errs.append(np.degrees(np.arccos(np.clip(tan @ ((a + b) / np.linalg.norm(a + b)), -1, 1))))
     errs = np.array(errs)
-    assert np.median(errs) <= 10.0 and errs.mean() <= 10.0, errs.round(1)
-    assert np.mean(errs <= 10.0) >= 0.65, errs.round(1)        # the issue asks every point: see NOTES
+    assert errs.max() <= 10.0, errs.round(1)                    # at every point
     # it curves towards the nearer point's side, as the hyperbola |SA| − |SB| = const does
     assert p[-1][0] < 0.05 - 0.005
 

@@ -334,7 +334,7 @@ def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     first = crumple_tear[2]
     measured = [_worst_piece_c_mean(first)]
     pieces = [len(first["frames"][-1]["parts"] or [])]
-    for seed in (1, 2, 3):
+    for seed in (0, 2, 3):                            # (the fixture's is the scenario's, 1)
         _, _, log = _record("crumple_tear", seed=seed)
         pieces.append(len(log["frames"][-1]["parts"] or []))
         if any(f["parts"] is not None for f in log["frames"]):

@@ -14,6 +14,18 @@ it carries tension only (tension-field theory): each triangle's force on s
 is made from the positive part of its stress (the second Piola–Kirchhoff
 stress S of the StVK membrane with its negative principal values cut to
 zero), f = −A·F·S⁺·∇N_s. A compressed sheet therefore never tears.
+
+Where a running tear goes. The thesis' S_P is coarse: the triangles at a tip
+reach centimetres, to where the sheet's tension runs along the lines from the
+pulling points, and the bisector of those two pulls is Roman's hyperbola
+tangent (Fig. 3.13). Our S_P is refined at a tip (its triangles reach ~4 mm);
+there they see the crack's own opening field: two nearly opposite pulls
+across the slit, whose bisector is set by how far they miss being opposite,
+and swings by ±10–20° (NOTES, session 21). So a tip's direction is taken from
+the pulls of the sheet within ``tear_force_radius`` of it (pull_forces): each
+triangle of that disc pulls the tip with its tensile traction towards it,
+and the same bisector split, in the pattern, gives the two pulls. E_r (the
+Griffith test and the speed) stays that of the tip's own triangles, Eq. 3.4.
 """
 from __future__ import annotations
 
@@ -41,6 +53,45 @@ class TearTest:
 
 
 @numba.njit(cache=True)
+def _deformation(X, F, G, t):
+    """The 3×2 deformation gradient of triangle t (pattern → 3D)."""
+    Fd = np.zeros((3, 2))
+    for a in range(3):
+        ia = F[t, a]
+        for i in range(3):
+            for j in range(2):
+                Fd[i, j] += X[ia, i] * G[t, a, j]
+    return Fd
+
+
+@numba.njit(cache=True)
+def _positive_stress(Fd, mu, lam):
+    """(p00, p01, p11): the StVK second Piola–Kirchhoff stress of Fd with its
+    negative principal values cut to zero (all zero when nothing is in tension)."""
+    C = Fd.T @ Fd
+    e00, e01, e11 = 0.5 * (C[0, 0] - 1.0), 0.5 * C[0, 1], 0.5 * (C[1, 1] - 1.0)
+    tr = e00 + e11
+    s00, s01, s11 = 2 * mu * e00 + lam * tr, 2 * mu * e01, 2 * mu * e11 + lam * tr
+    # positive part of the symmetric 2×2 stress (closed-form eigen-decomposition)
+    m, d = 0.5 * (s00 + s11), np.sqrt(0.25 * (s00 - s11) ** 2 + s01 * s01)
+    l1, l2 = m + d, m - d
+    if l1 <= 0.0:
+        return 0.0, 0.0, 0.0
+    if d < 1e-300:
+        return l1, 0.0, l1
+    # eigenvector of l1: (l1 - s11, s01), or (s01, l1 - s00) when that one vanishes
+    # (s01 = 0 with s11 > s00: the first is (0, 0), the second (0, s11 - s00))
+    vx, vy = l1 - s11, s01
+    nv = np.sqrt(vx * vx + vy * vy)
+    if nv < 1e-300:
+        vx, vy = s01, l1 - s00
+        nv = np.sqrt(vx * vx + vy * vy)
+    vx, vy = vx / nv, vy / nv
+    a1, a2 = l1, max(l2, 0.0)
+    return a1 * vx * vx + a2 * vy * vy, (a1 - a2) * vx * vy, a1 * vy * vy + a2 * vx * vx
+
+
+@numba.njit(cache=True)
 def tension_forces(X, P, F, G, area, mu, lam, tris, v):
     """Tensile stretching forces on vertex v from each triangle of ``tris``:
     3D (k, 3) and mapped to the pattern (k, 2) by that triangle's tangent map."""
@@ -51,35 +102,10 @@ def tension_forces(X, P, F, G, area, mu, lam, tris, v):
     for r in range(k):
         t = tris[r]
         i0, i1, i2 = F[t, 0], F[t, 1], F[t, 2]
-        Fd = np.zeros((3, 2))
-        for a, ia in enumerate((i0, i1, i2)):
-            for i in range(3):
-                for j in range(2):
-                    Fd[i, j] += X[ia, i] * G[t, a, j]
-        C = Fd.T @ Fd
-        e00, e01, e11 = 0.5 * (C[0, 0] - 1.0), 0.5 * C[0, 1], 0.5 * (C[1, 1] - 1.0)
-        tr = e00 + e11
-        s00, s01, s11 = 2 * mu * e00 + lam * tr, 2 * mu * e01, 2 * mu * e11 + lam * tr
-        # positive part of the symmetric 2×2 stress (closed-form eigen-decomposition)
-        m, d = 0.5 * (s00 + s11), np.sqrt(0.25 * (s00 - s11) ** 2 + s01 * s01)
-        l1, l2 = m + d, m - d
-        if l1 <= 0.0:
+        Fd = _deformation(X, F, G, t)
+        p00, p01, p11 = _positive_stress(Fd, mu, lam)
+        if p00 == 0.0 and p01 == 0.0 and p11 == 0.0:
             continue
-        if d < 1e-300:
-            p00, p01, p11 = max(l1, 0.0), 0.0, max(l1, 0.0)
-        else:
-            # eigenvector of l1: (l1 - s11, s01), or (s01, l1 - s00) when that one vanishes
-            # (s01 = 0 with s11 > s00: the first is (0, 0), the second (0, s11 - s00))
-            vx, vy = l1 - s11, s01
-            nv = np.sqrt(vx * vx + vy * vy)
-            if nv < 1e-300:
-                vx, vy = s01, l1 - s00
-                nv = np.sqrt(vx * vx + vy * vy)
-            vx, vy = vx / nv, vy / nv
-            a1, a2 = max(l1, 0.0), max(l2, 0.0)
-            p00 = a1 * vx * vx + a2 * vy * vy
-            p01 = (a1 - a2) * vx * vy
-            p11 = a1 * vy * vy + a2 * vx * vx
         loc = 0 if v == i0 else (1 if v == i1 else 2)
         g0, g1 = G[t, loc, 0], G[t, loc, 1]
         q0, q1 = p00 * g0 + p01 * g1, p01 * g0 + p11 * g1
@@ -99,6 +125,86 @@ def tension_forces(X, P, F, G, area, mu, lam, tris, v):
             f2[r, j] = (P[i1, j] - P[i0, j]) * c1 + (P[i2, j] - P[i0, j]) * c2
         keep[r] = True
     return f3[keep], f2[keep]
+
+
+@numba.njit(cache=True)
+def pull_forces(X, P, F, G, area, mu, lam, tris, starts, v, radius):
+    """The pulls on v from the sheet around it (pattern, (k, 2)): every triangle
+    whose pattern centroid lies within ``radius`` of v and that the sheet joins to
+    v inside that disc (a walk over shared vertices from v's own triangles, so a
+    piece torn off or a lip reached only around another tear does not pull) pulls v
+    with its tensile traction towards v, f = A·S⁺·u / radius, u the unit vector
+    from v to its centroid (for a triangle at v of size ~radius this is its force
+    −A·S⁺·∇N_v of tension_forces)."""
+    nt = F.shape[0]
+    seen_t = np.zeros(nt, np.bool_)
+    seen_v = np.zeros(P.shape[0], np.bool_)
+    queue = np.empty(P.shape[0], np.int64)
+    queue[0] = v
+    seen_v[v] = True
+    head, tail = 0, 1
+    out = np.zeros((nt, 2))
+    k = 0
+    r2 = radius * radius
+    while head < tail:
+        w = queue[head]
+        head += 1
+        for t in tris[starts[w]:starts[w + 1]]:
+            if seen_t[t]:
+                continue
+            seen_t[t] = True
+            cx = (P[F[t, 0], 0] + P[F[t, 1], 0] + P[F[t, 2], 0]) / 3.0 - P[v, 0]
+            cy = (P[F[t, 0], 1] + P[F[t, 1], 1] + P[F[t, 2], 1]) / 3.0 - P[v, 1]
+            d2 = cx * cx + cy * cy
+            if d2 >= r2:
+                continue
+            for a in range(3):
+                ia = F[t, a]
+                if not seen_v[ia]:
+                    seen_v[ia] = True
+                    queue[tail] = ia
+                    tail += 1
+            p00, p01, p11 = _positive_stress(_deformation(X, F, G, t), mu, lam)
+            if (p00 == 0.0 and p01 == 0.0 and p11 == 0.0) or d2 == 0.0:
+                continue
+            d = np.sqrt(d2)
+            ux, uy = cx / d, cy / d
+            out[k, 0] = area[t] * (p00 * ux + p01 * uy) / radius
+            out[k, 1] = area[t] * (p01 * ux + p11 * uy) / radius
+            k += 1
+    return out[:k]
+
+
+@numba.njit(cache=True)
+def pull_direction(pulls, t):
+    """Where the pulls (k, 2) tear: the two clusters of the bisector split (in the
+    pattern, started from t), and the direction away from both, on the side of t
+    (a tip does not turn back into its own slit). t itself when the pulls do not
+    form two clusters."""
+    k = pulls.shape[0]
+    f3 = np.zeros((k, 3))
+    f3[:, :2] = pulls
+    b0 = np.array([t[0], t[1], 0.0])
+    left, _, _, _ = cluster(f3, b0, np.array([0.0, 0.0, 1.0]))
+    fl = np.zeros(2)
+    fr = np.zeros(2)
+    for r in range(k):
+        if left[r]:
+            fl += pulls[r]
+        else:
+            fr += pulls[r]
+    nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
+    out = t.copy()
+    if nl == 0.0 or nr == 0.0:
+        return out
+    away = -(fl / nl + fr / nr)
+    na = np.sqrt(away @ away)
+    if na < 1e-12:
+        return out
+    away /= na
+    if away @ t < 0.0:
+        away = -away
+    return away
 
 
 @numba.njit(cache=True)
@@ -137,21 +243,24 @@ def cluster(forces, b0, n, iterations=10):
 
 
 def tear_tests(mesh, X: np.ndarray, verts: np.ndarray, t_pattern: np.ndarray, mu: float, lam: float,
-               E_f: np.ndarray) -> list[TearTest]:
+               E_f: np.ndarray, radius: float = 0.0, far: np.ndarray | None = None) -> list[TearTest]:
     """The criterion at each vertex of ``verts``; t_pattern (k, 2): the expected tear
     directions in the pattern (each the first split plane), E_f (k,) the fracture
-    energies. One numba call for all of them (_tear_tests)."""
+    energies. Where ``far`` (k,) is set and radius > 0 the direction is that of the
+    pulls within ``radius`` (pull_forces, pull_direction) instead of the vertex's own
+    triangles'. One numba call for all of them (_tear_tests)."""
     verts = np.ascontiguousarray(verts, np.int64).reshape(-1)
     t_pattern = np.ascontiguousarray(t_pattern, float).reshape(-1, 2)
+    far = np.zeros(len(verts), np.bool_) if far is None else np.ascontiguousarray(far, np.bool_).reshape(-1)
     tris, starts = mesh.incidence()
     E_r, direction, Fl, Fr, its = _tear_tests(np.ascontiguousarray(X, float), mesh.P, mesh.F, mesh.G, mesh.area,
-                                               mu, lam, tris, starts, verts, t_pattern)
+                                               mu, lam, tris, starts, verts, t_pattern, float(radius), far)
     return [TearTest(int(v), float(E_r[k]), float(E_f[k]), direction[k], Fl[k], Fr[k], int(its[k]))
             for k, v in enumerate(verts)]
 
 
 @numba.njit(cache=True)
-def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern):
+def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radius, far):
     """tear_tests' arithmetic per candidate v: the tension forces of v's triangles,
     the bisector split about the area-weighted normal at v, started from t_pattern
     mapped to 3D by v's first triangle (Ds Dm⁻¹), then Eq. 3.4 in the pattern.
@@ -198,6 +307,10 @@ def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern):
             continue
         cth = min(max(fl @ fr / (nl * nr), -1.0), 1.0)
         E_r[c] = (nl + nr) * np.cos(0.5 * np.arccos(cth))        # θ: the angle between the two pulls
+        if far[c] and radius > 0.0:
+            direction[c] = pull_direction(pull_forces(X, P, F, G, area, mu, lam, tris, starts, v, radius),
+                                          t_pattern[c])
+            continue
         away = -(fl / nl + fr / nr)
         na = np.sqrt(away @ away)
         if na > 1e-12:

@@ -218,8 +218,9 @@ class Tearing:
         d_p = np.array([c.tear_damage if kind == TIP or self._damaged(P[v]) else 1.0 for v, kind, _ in cands])
         E_f = c.tear_c * self.resistances(P[verts]) * d_p
         go = []
+        tips = np.array([kind == TIP for _, kind, _ in cands])
         for (v, kind, bis), test in zip(cands, tear_tests(sheet.mesh, sheet.X, verts, [b for _, _, b in cands],
-                                                          mu, lam, E_f)):
+                                                          mu, lam, E_f, c.tear_force_radius, tips)):
             test.kind = kind
             self.tested.append(test)
             # Into the sheet; a new tear within 60° of the bisector (one that grazes the
