@@ -137,21 +137,27 @@ def test_the_pulls_on_a_tip_come_from_its_own_piece_within_the_radius():
 
 
 def test_the_pulls_tear_along_their_bisector_on_the_side_of_the_tear():
-    """pull_direction: two clusters of pulls along the rays to A and to B; the tear goes
-    away from both, along the bisector (Roman's hyperbola tangent), never back into its
-    own slit; pulls that do not form two clusters leave the expected direction."""
-    from paper_ros.sheet.tear_forces import pull_direction
+    """pull_test: two clusters of pulls along the rays to A and to B; their opening
+    cos(θ/2) (Eq. 3.4), and the tear goes away from both, along the bisector (Roman's
+    hyperbola tangent), never back into its own slit; pulls that do not form two
+    clusters, or pull straight across, open nothing."""
+    from paper_ros.sheet.tear_forces import pull_test
 
     a, b = np.radians(125.0), np.radians(40.0)
     ua, ub = np.array([np.cos(a), np.sin(a)]), np.array([np.cos(b), np.sin(b)])
     pulls = np.array([3.0 * ua, 1.0 * ua, 0.5 * ua, 2.0 * ub, 0.2 * ub])
     want = -(ua + ub) / np.linalg.norm(ua + ub)
-    assert pull_direction(pulls, np.array([0.0, -1.0])) == pytest.approx(want, abs=1e-12)
-    assert pull_direction(pulls, np.array([0.3, -1.0]) / np.hypot(0.3, 1.0)) == pytest.approx(want, abs=1e-12)
-    assert pull_direction(pulls, np.array([0.0, 1.0])) == pytest.approx(-want, abs=1e-12)    # the tear's side
+    opening, d, fl, fr, it = pull_test(pulls, np.array([0.0, -1.0]))
+    assert d == pytest.approx(want, abs=1e-12) and it <= 10
+    assert {round(np.linalg.norm(fl), 9), round(np.linalg.norm(fr), 9)} == {4.5, 2.2}
+    assert opening == pytest.approx(np.cos(0.5 * (a - b)), rel=1e-12)
+    assert pull_test(pulls, np.array([0.3, -1.0]) / np.hypot(0.3, 1.0))[1] == pytest.approx(want, abs=1e-12)
+    assert pull_test(pulls, np.array([0.0, 1.0]))[1] == pytest.approx(-want, abs=1e-12)    # the tear's side
     t = np.array([0.6, -0.8])
-    assert np.array_equal(pull_direction(np.array([ua, 2.0 * ua]), t), t)      # one cluster only
-    assert np.array_equal(pull_direction(np.array([ua, -ua]), t), t)           # exactly opposite
+    opening, d, *_ = pull_test(np.array([ua, 2.0 * ua]), t)                # one cluster only
+    assert opening == 0.0 and np.array_equal(d, t)
+    opening, d, *_ = pull_test(np.array([ua, -ua]), t)                     # straight across the tip
+    assert opening == pytest.approx(0.0, abs=1e-12) and np.array_equal(d, t)
 
 
 def test_detail_path_stays_in_its_band_and_is_reproducible():

@@ -3,15 +3,13 @@
 # half buckles into a curved region), then one of them is pushed up across the
 # rulings (singular points, sharp creases); then two points of the top edge,
 # equidistant from the notch, are pulled apart (Fig. 3.28). Tears start at
-# candidate points of the top edge and the borders; on this seed one runs from
-# the top edge down through the crumpled sheet to the far edge, cutting across
-# its regions, and the pieces go on crumpling and tearing (geometric layer and
-# tearing both on, Sec. 3.3.3). Seed 1: on seed 0 the tears turn across the
-# pulls between a and the bottom-left finger and stop short of a border (one
-# piece; NOTES, session 21).
+# candidate points of the top edge and the borders and run down through the
+# crumpled sheet, cutting across its regions, until it falls into pieces,
+# which go on crumpling and tearing (geometric layer and tearing both on,
+# Sec. 3.3.3).
 name: crumple_tear
 description: crumple the lower half, then tear the sheet from a notch through the creases
-seed: 1
+seed: 0
 sheet:
   outline: [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.052, 0.1], [0.05, 0.097], [0.048, 0.1], [0.0, 0.1]]
   paper: printer

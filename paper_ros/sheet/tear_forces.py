@@ -24,8 +24,13 @@ across the slit, whose bisector is set by how far they miss being opposite,
 and swings by ±10–20° (NOTES, session 21). So a tip's direction is taken from
 the pulls of the sheet within ``tear_force_radius`` of it (pull_forces): each
 triangle of that disc pulls the tip with its tensile traction towards it,
-and the same bisector split, in the pattern, gives the two pulls. E_r (the
-Griffith test and the speed) stays that of the tip's own triangles, Eq. 3.4.
+and the same bisector split, in the pattern, gives the two pulls: their
+angle θ is Roman's angle between SA and SB. In E_r = (|F_left| + |F_right|)·
+cos(θ/2) the forces' sizes stay those of the tip's own triangles (how hard the
+sheet pulls at the tip, what E_f = C·T·D was set against); only θ comes from
+the disc. With the tip's own θ, a straight tear pulled symmetrically has two
+exactly opposite forces and E_r ≈ 0 however hard it is pulled (tear_equidistant
+stalled for 80 frames at 6 % strain with the disc's direction alone).
 """
 from __future__ import annotations
 
@@ -176,16 +181,18 @@ def pull_forces(X, P, F, G, area, mu, lam, tris, starts, v, radius):
 
 
 @numba.njit(cache=True)
-def pull_direction(pulls, t):
-    """Where the pulls (k, 2) tear: the two clusters of the bisector split (in the
-    pattern, started from t), and the direction away from both, on the side of t
-    (a tip does not turn back into its own slit). t itself when the pulls do not
-    form two clusters."""
+def pull_test(pulls, t):
+    """Roman's geometry from the pulls (k, 2): the bisector split (in the pattern,
+    started from t) into F_left and F_right, the opening cos(θ/2) of Eq. 3.4 (θ
+    the angle between them), and the direction away from both, on the side of t (a
+    tip does not turn back into its own slit). Pulls that do not form two
+    clusters open nothing (0) and leave t.
+    Returns (cos(θ/2), direction, F_left, F_right, iterations)."""
     k = pulls.shape[0]
     f3 = np.zeros((k, 3))
     f3[:, :2] = pulls
     b0 = np.array([t[0], t[1], 0.0])
-    left, _, _, _ = cluster(f3, b0, np.array([0.0, 0.0, 1.0]))
+    left, _, _, it = cluster(f3, b0, np.array([0.0, 0.0, 1.0]))
     fl = np.zeros(2)
     fr = np.zeros(2)
     for r in range(k):
@@ -194,17 +201,18 @@ def pull_direction(pulls, t):
         else:
             fr += pulls[r]
     nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
-    out = t.copy()
     if nl == 0.0 or nr == 0.0:
-        return out
+        return 0.0, t.copy(), fl, fr, it
+    cth = min(max(fl @ fr / (nl * nr), -1.0), 1.0)
+    opening = np.cos(0.5 * np.arccos(cth))
     away = -(fl / nl + fr / nr)
     na = np.sqrt(away @ away)
     if na < 1e-12:
-        return out
+        return opening, t.copy(), fl, fr, it
     away /= na
     if away @ t < 0.0:
         away = -away
-    return away
+    return opening, away, fl, fr, it
 
 
 @numba.njit(cache=True)
@@ -246,9 +254,10 @@ def tear_tests(mesh, X: np.ndarray, verts: np.ndarray, t_pattern: np.ndarray, mu
                E_f: np.ndarray, radius: float = 0.0, far: np.ndarray | None = None) -> list[TearTest]:
     """The criterion at each vertex of ``verts``; t_pattern (k, 2): the expected tear
     directions in the pattern (each the first split plane), E_f (k,) the fracture
-    energies. Where ``far`` (k,) is set and radius > 0 the direction is that of the
-    pulls within ``radius`` (pull_forces, pull_direction) instead of the vertex's own
-    triangles'. One numba call for all of them (_tear_tests)."""
+    energies. Where ``far`` (k,) is set and radius > 0, θ and the direction are those of
+    the pulls within ``radius`` (pull_forces, pull_test) instead of the vertex's own
+    triangles' (their forces' sizes stay E_r's). One numba call for all of them
+    (_tear_tests)."""
     verts = np.ascontiguousarray(verts, np.int64).reshape(-1)
     t_pattern = np.ascontiguousarray(t_pattern, float).reshape(-1, 2)
     far = np.zeros(len(verts), np.bool_) if far is None else np.ascontiguousarray(far, np.bool_).reshape(-1)
@@ -305,12 +314,13 @@ def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radiu
         nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
         if nl == 0.0 or nr == 0.0:
             continue
+        if far[c] and radius > 0.0:                               # θ and the direction: the pulls around v
+            opening, direction[c], _, _, _ = pull_test(
+                pull_forces(X, P, F, G, area, mu, lam, tris, starts, v, radius), t_pattern[c])
+            E_r[c] = (nl + nr) * opening
+            continue
         cth = min(max(fl @ fr / (nl * nr), -1.0), 1.0)
         E_r[c] = (nl + nr) * np.cos(0.5 * np.arccos(cth))        # θ: the angle between the two pulls
-        if far[c] and radius > 0.0:
-            direction[c] = pull_direction(pull_forces(X, P, F, G, area, mu, lam, tris, starts, v, radius),
-                                          t_pattern[c])
-            continue
         away = -(fl / nl + fr / nr)
         na = np.sqrt(away @ away)
         if na > 1e-12:
