@@ -113,3 +113,32 @@ def test_compaction_renumbers_the_failed_remeshes_and_the_grips():
     layer.renumber(remap)
     assert layer.failed == {(0, 2, 4): 0.02, (1, 4, 5): 0.04}
     assert layer.grip_vertex == {"a": 4}
+
+
+def test_a_refused_ruling_leaves_sg_as_it_was():
+    """A ruling that _densify (or the alignment) tries and the region check refuses
+    leaves S_G as it was: no new boundary point, the same version, so S_P is not
+    rebuilt for it. (It used to keep the point until compaction and touch S_G:
+    crumple_tear's torn piece rebuilt S_P on 62 frames for a point that the
+    compaction dropped again each frame; NOTES, session 21.)"""
+    from paper_ros.sheet.ruling_update import _densify
+    from paper_ros.sheet.surface_map import SurfaceMap
+
+    sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
+    ids = [(sg.add_vertex(np.array([x, 0.0]), np.zeros(3), BOUNDARY),
+            sg.add_vertex(np.array([x, 0.1]), np.zeros(3), BOUNDARY)) for x in (0.02, 0.08)]
+    c = sg.new_curved(ids)
+    sg.retriangulate()
+    L = build_physical(sg, 30.0, 6000.0)
+    mesh = PhysicalMesh.build(L.P, L.F, 0.08, 1e-4)
+    X = np.c_[mesh.P, np.zeros(len(mesh.P))]
+    surf = SurfaceMap.of(mesh, X, np.zeros_like(X), sg.loop)
+    n, version, uv, flags = sg.n, sg.version, sg.uv.copy(), sg.flags.copy()
+    sg.region_consistent = lambda rulings, apex=-1: False      # the trial is refused
+    assert not _densify(sg, surf, c, 1.0 / 30.0)
+    assert (sg.n, sg.version) == (n, version)
+    assert np.array_equal(sg.uv, uv) and np.array_equal(sg.flags, flags) and c.rulings == ids
+    del sg.region_consistent
+    assert _densify(sg, surf, c, 1.0 / 30.0)                    # allowed: a ruling between the two
+    assert sg.version != version and len(c.rulings) == 3 and sg.n > n
+    assert np.allclose(sg.uv[list(c.rulings[1])], [[0.05, 0.0], [0.05, 0.1]])

@@ -62,14 +62,14 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
                 out["cones"] += sum(1 for s in segs if s[2] is not None)
                 new = _aligned(sg, c.rulings, segs, tol)
                 if new is not None and _admissible(sg, c, new):
-                    snap = (sg.n, list(c.rulings))
+                    mark, old = sg.mark(), list(c.rulings)
                     c.rulings = _materialise(sg, surf, new, spacing)
                     if sg.region_consistent(c.rulings, c.apex) and not sg.holds_obstacle(c):
                         sg.touch()
                         out["aligned"] += 1
-                    else:          # faces would overlap: keep the old rulings (new vertices go at compaction)
-                        c.rulings = snap[1]
-                        sg.touch()
+                    else:          # faces would overlap: keep the old rulings, drop the new vertices
+                        c.rulings = old
+                        sg.undo_vertices(mark)
         if _densify(sg, surf, c, spacing):
             out["densified"] += 1
     return out
@@ -230,6 +230,7 @@ def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
             gap_a = sg.loop.arc(sg.s[a0], sg.s[a1]) if a0 != a1 else 0.0
             gap_a = min(gap_a, sg.loop.perimeter - gap_a)
         if max(gap_a, gap_b) > 1.6 * spacing:
+            mark = sg.mark()
             mb = _mid_param(sg, b0, b1) if b0 != b1 else None
             nb = b0 if mb is None else boundary_vertex(sg, sg.loop.point(mb), surf, 1e-9)
             if c.apex >= 0:
@@ -237,13 +238,16 @@ def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
             else:
                 ma = _mid_param(sg, a0, a1) if a0 != a1 else None
                 na = a0 if ma is None else boundary_vertex(sg, sg.loop.point(ma), surf, 1e-9)
+            kept = False
             if na != nb and (na, nb) not in c.rulings and not crosses_slit(sg, sg.uv[na], sg.uv[nb]):
                 trial = c.rulings[:k + 1] + [(na, nb)] + c.rulings[k + 1:]
                 if sg.region_consistent(trial, c.apex):
                     c.rulings = trial
-                    changed = True
+                    changed = kept = True
                     k += 1
-                sg.touch()
+                    sg.touch()
+            if not kept:                  # refused: S_G as it was (the new boundary points go)
+                sg.undo_vertices(mark)
         k += 1
     return changed
 

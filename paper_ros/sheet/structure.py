@@ -142,6 +142,20 @@ class Structure:
         """Back to a deep copy taken earlier, version included: nothing changed."""
         self.__dict__.update(snap.__dict__)
 
+    def mark(self) -> tuple:
+        """What undo_vertices() goes back to: the vertices and the version, before a
+        trial that may only add vertices (rulings are the caller's to put back)."""
+        return self.n, self.version, self._tri_sig, self.flags.copy(), self._faces
+
+    def undo_vertices(self, mark: tuple) -> None:
+        """Back to mark(): the vertices added since are dropped (nothing may use them)
+        and the version is the old one, so a trial that was refused leaves S_G as it
+        was and S_P is not rebuilt for it (NOTES, session 21)."""
+        n, version, tri_sig, flags, faces = mark
+        self.uv, self.x, self.flags, self.s = self.uv[:n], self.x[:n], flags, self.s[:n]
+        self._cache.clear()
+        self.version, self._tri_sig, self._faces = version, tri_sig, faces
+
     def _cached(self, name, fn):
         if name not in self._cache:
             self._cache[name] = fn()
