@@ -193,13 +193,7 @@ def pull_test(pulls, t):
     f3[:, :2] = pulls
     b0 = np.array([t[0], t[1], 0.0])
     left, _, _, it = cluster(f3, b0, np.array([0.0, 0.0, 1.0]))
-    fl = np.zeros(2)
-    fr = np.zeros(2)
-    for r in range(k):
-        if left[r]:
-            fl += pulls[r]
-        else:
-            fr += pulls[r]
+    fl, fr = side_sums(pulls, left)
     nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
     if nl == 0.0 or nr == 0.0:
         return 0.0, t.copy(), fl, fr, it
@@ -216,6 +210,19 @@ def pull_test(pulls, t):
 
 
 @numba.njit(cache=True)
+def side_sums(forces, left):
+    """(the sum of the rows of ``forces`` where ``left``, the sum of the others), added in row order."""
+    fl = np.zeros(forces.shape[1])
+    fr = np.zeros(forces.shape[1])
+    for r in range(forces.shape[0]):
+        if left[r]:
+            fl += forces[r]
+        else:
+            fr += forces[r]
+    return fl, fr
+
+
+@numba.njit(cache=True)
 def cluster(forces, b0, n, iterations=10):
     """Iterative bisector split of ``forces`` (k, 3) around the surface normal n.
     Returns (left mask, right mask, b, iterations used)."""
@@ -226,13 +233,7 @@ def cluster(forces, b0, n, iterations=10):
     for it in range(1, iterations + 1):
         d = np.cross(b, n)
         new_left = forces @ d > 0.0
-        Fl = np.zeros(3)
-        Fr = np.zeros(3)
-        for r in range(k):
-            if new_left[r]:
-                Fl += forces[r]
-            else:
-                Fr += forces[r]
+        Fl, Fr = side_sums(forces, new_left)
         nl, nr = np.sqrt(Fl @ Fl), np.sqrt(Fr @ Fr)
         if nl == 0.0 or nr == 0.0:
             left = new_left
@@ -303,13 +304,7 @@ def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radiu
         b0 = (X[i1] - X[i0]) * a0 + (X[i2] - X[i0]) * a1             # Ds Dm⁻¹ t
         left, right, _, it = cluster(forces, b0, n)
         its[c] = it
-        fl = np.zeros(2)
-        fr = np.zeros(2)
-        for r in range(forces.shape[0]):
-            if left[r]:
-                fl += pf[r]
-            else:
-                fr += pf[r]
+        fl, fr = side_sums(pf, left)
         FL[c], FR[c] = fl, fr
         nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
         if nl == 0.0 or nr == 0.0:
