@@ -99,7 +99,7 @@ paper_simulation:
     tear_damage: 0.5           # D: d_p at a tear's tip
     tear_speed: 0.004          # m/N, V: the tip advances V * E_r per frame ...
     tear_max_step: 0.004       # m ... at most this much
-    tear_force_radius: 0.04    # m: a running tear turns along the pulls of the sheet within this of its tip (0: its own triangles')
+    tear_force_radius: 0.04    # m: a running tear's theta and direction come from the pulls within this of its tip (0: its own triangles')
     tear_snap: 0.1             # a step passes through a vertex closer than this x the edge length
     eps_a: 0.1                 # rad: an outline corner sharper than pi + eps_a inward is a candidate
     tear_gap: 0.0001           # m, width of a tear's notch in the pattern (geometric layer on)

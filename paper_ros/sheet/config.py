@@ -84,8 +84,8 @@ class SheetConfig:
     tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
     tear_speed: float = 0.004         # m/N, V: the tip advances V·E_r per frame ...
     tear_max_step: float = 0.004      # m ... at most this much
-    tear_force_radius: float = 0.04  # m, a running tear turns along the pulls of the sheet within this of its
-                                      # tip (tear_forces.pull_forces; 0: its own triangles', as Eq. 3.4; NOTES)
+    tear_force_radius: float = 0.04   # m, a running tear's θ and direction: the pulls of the sheet within this
+                                      # of its tip (tear_forces.pull_forces; 0: its own triangles'; NOTES)
     tear_snap: float = 0.1            # a tear step passes through a vertex closer than this × the edge length
     eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
     tear_gap: float = 1e-4            # m, width of a tear's notch in the pattern (geometric layer on)
@@ -114,7 +114,8 @@ class SheetConfig:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
         for k in ("grip_radius", "exact_tail", "tear_force_radius", "damping", "friction", "sigma", "damage",
-                  "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse", "align_tolerance", "isometry_weight", "ruling_compression"):
+                  "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse", "align_tolerance",
+                  "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
         if self.max_remesh < 0 or self.isometry_iterations < 0:
