@@ -30,7 +30,7 @@ cos(θ/2) the forces' sizes stay those of the tip's own triangles (how hard the
 sheet pulls at the tip, what E_f = C·T·D was set against); only θ comes from
 the disc. With the tip's own θ, a straight tear pulled symmetrically has two
 exactly opposite forces and E_r ≈ 0 however hard it is pulled (tear_equidistant
-stalled for 80 frames at 6 % strain with the disc's direction alone).
+stalled from frame 80 to 165, at up to 6.4 % strain, with the disc's direction alone).
 """
 from __future__ import annotations
 
