@@ -7,6 +7,13 @@ at the table does not dip under it). Orientations: spherical linear
 interpolation between keyframes (held for ``step``). A handle exists from its
 first keyframe on and holds its last pose after the last one; its grip is the
 last grip event at or before t (true before any event).
+
+Both curves are sampled here without scipy's per-call overhead (a few hundred µs
+per handle and frame: more than a sheet step on ten handles), with the same
+arithmetic, so the same bits (tests/test_timeline_fast.py): the PCHIP polynomial
+by the Horner-like sum scipy's PPoly evaluates, and an orientation held over a
+segment (its relative rotation exactly zero) as the quaternion scipy's slerp
+returns anywhere on it.
 """
 from __future__ import annotations
 
@@ -29,6 +36,19 @@ class HandleTrack:
         self._pchip = PchipInterpolator(self.times, self.positions, axis=0) if len(self.times) > 1 else None
         self._slerp = Slerp(self.times, Rotation.from_quat(quats)) if len(self.times) > 1 else None
         self._quats = quats
+        self._held = self._held_orientations()
+
+    def _held_orientations(self) -> list:
+        """Per keyframe segment, the quaternion slerp gives all along it when its relative
+        rotation is exactly zero (rotvec·α is then zero for every α: the same input to
+        from_rotvec, so the same output), else None."""
+        if self._slerp is None:
+            return []
+        held = []
+        for i, rv in enumerate(self._slerp.rotvecs):
+            mid = 0.5 * (self.times[i] + self.times[i + 1])
+            held.append(self._slerp([mid]).as_quat()[0] if not np.any(rv) else None)
+        return held
 
     def at(self, t: float) -> HandleState | None:
         if t < self.times[0] - 1e-12:
@@ -44,13 +64,15 @@ class HandleTrack:
             return self.positions[max(i, 0)].copy()
         if mode == "linear":
             return np.array([np.interp(t, self.times, self.positions[:, d]) for d in range(3)])
-        return np.asarray(self._pchip(t), dtype=float)
+        return _ppoly_at(self._pchip, t)
 
     def _orientation(self, t: float) -> np.ndarray:
         if self._slerp is None or self.spec.interpolation == "step":
             i = int(np.searchsorted(self.times, t, side="right")) - 1
             return self._quats[max(i, 0)].copy()
-        return self._slerp([t]).as_quat()[0]
+        i = int(np.searchsorted(self.times, t)) - 1       # Slerp's segment: [t_i, t_i+1), t_0 in the first
+        q = self._held[max(i, 0)]
+        return q.copy() if q is not None else self._slerp([t]).as_quat()[0]
 
     def _grip(self, t: float) -> bool:
         grip = True
@@ -58,6 +80,23 @@ class HandleTrack:
             if e.t <= t + 1e-12:
                 grip = e.grip
         return grip
+
+
+def _ppoly_at(pp: PchipInterpolator, t: float) -> np.ndarray:
+    """pp(t) for a scalar t inside pp's breakpoints, as scipy's PPoly evaluates it: the
+    interval [x_i, x_i+1) (the last one closed), s = t − x_i, and
+    res = 0 + c₃ + c₂ s + c₁ s² + c₀ s³ summed in that order, s^k by repeated products."""
+    x, c = pp.x, pp.c
+    i = min(max(int(np.searchsorted(x, t, side="right")) - 1, 0), len(x) - 2)
+    s = t - x[i]
+    res = np.zeros(c.shape[2:])
+    z = 1.0
+    k = c.shape[0]
+    for kp in range(k):
+        res = res + c[k - kp - 1, i] * z
+        if kp < k - 1:
+            z *= s
+    return res
 
 
 class Timeline:
