@@ -13,13 +13,19 @@ per handle and frame: more than a sheet step on ten handles), with the same
 arithmetic, so the same bits (tests/test_timeline_fast.py): the PCHIP polynomial
 by the Horner-like sum scipy's PPoly evaluates, and an orientation held over a
 segment (its relative rotation exactly zero) as the quaternion scipy's slerp
-returns anywhere on it.
+returns anywhere on it; a turning one by the kernels scipy's Slerp calls
+(from_rotvec, compose_quat and the normalising from_quat), called directly.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.spatial.transform import Rotation, Slerp
+
+try:        # scipy's own quaternion kernels, without the Rotation wrappers' overhead (same bits)
+    from scipy.spatial.transform import _rotation_cy as _quat_kernels
+except ImportError:  # another scipy layout: the public Slerp
+    _quat_kernels = None
 
 from paper_ros.io.scenario import HandleSpec, Scenario
 from paper_ros.sheet.handles import HandleState
@@ -37,6 +43,7 @@ class HandleTrack:
         self._slerp = Slerp(self.times, Rotation.from_quat(quats)) if len(self.times) > 1 else None
         self._quats = quats
         self._held = self._held_orientations()
+        self._rq = self._slerp.rotations.as_quat() if self._slerp is not None else None
 
     def _held_orientations(self) -> list:
         """Per keyframe segment, the quaternion slerp gives all along it when its relative
@@ -71,8 +78,16 @@ class HandleTrack:
             i = int(np.searchsorted(self.times, t, side="right")) - 1
             return self._quats[max(i, 0)].copy()
         i = int(np.searchsorted(self.times, t)) - 1       # Slerp's segment: [t_i, t_i+1), t_0 in the first
-        q = self._held[max(i, 0)]
-        return q.copy() if q is not None else self._slerp([t]).as_quat()[0]
+        i = max(i, 0)
+        q = self._held[i]
+        if q is not None:
+            return q.copy()
+        if _quat_kernels is None:
+            return self._slerp([t]).as_quat()[0]
+        sl = self._slerp                                   # Slerp.__call__'s arithmetic, one time
+        alpha = (t - sl.times[i]) / sl.timedelta[i]
+        step = _quat_kernels.from_rotvec((sl.rotvecs[i] * alpha)[None])
+        return _quat_kernels.from_quat(_quat_kernels.compose_quat(self._rq[i][None], step))[0]
 
     def _grip(self, t: float) -> bool:
         grip = True

@@ -1,8 +1,8 @@
 """The timeline's own sampling of the keyframe curves gives scipy's bits.
 
 timeline.py evaluates the PCHIP positions and the held orientations itself
-(scipy's per-call overhead was a few hundred µs a handle a frame, in the
-script node's 60 Hz tick); a scenario's handle stream must not change by a
+(scipy's per-call overhead was 0.2-3.6 ms a frame on the shipped scenarios,
+in the script node's 60 Hz tick); a scenario's handle stream must not change by a
 bit, or every recorded session would.
 """
 from __future__ import annotations
@@ -37,9 +37,12 @@ def _tracks(scenarios_dir):
                 yield sc, tr
 
 
-def test_positions_and_orientations_match_scipy_bit_for_bit(scenarios_dir):
+@pytest.mark.parametrize("kernels", [True, False])
+def test_positions_and_orientations_match_scipy_bit_for_bit(scenarios_dir, kernels, monkeypatch):
+    if not kernels:                               # the fallback on a scipy without _rotation_cy
+        monkeypatch.setattr("paper_ros.timeline._quat_kernels", None)
     rng = np.random.default_rng(0)
-    checked = held = 0
+    checked = held = turning = 0
     for sc, tr in _tracks(scenarios_dir):
         for t in _times(tr, sc.rate, rng):
             t = float(t)
@@ -48,9 +51,11 @@ def test_positions_and_orientations_match_scipy_bit_for_bit(scenarios_dir):
             if tr.spec.interpolation != "step":
                 q = tr._orientation(t)
                 assert np.array_equal(q, _scipy_orientation(tr, t)), (sc.name, tr.spec.id, t)
-                held += tr._held[max(int(np.searchsorted(tr.times, t)) - 1, 0)] is not None
+                is_held = tr._held[max(int(np.searchsorted(tr.times, t)) - 1, 0)] is not None
+                held += is_held
+                turning += not is_held
             checked += 1
-    assert checked > 10_000 and held > 5_000      # both paths ran on the shipped scenarios
+    assert checked > 10_000 and held > 5_000 and turning > 1_000   # every path ran
 
 
 def test_a_rotating_segment_still_slerps_and_a_held_one_returns_a_copy():
