@@ -249,6 +249,24 @@ def test_a_structure_snapshot_shares_nothing_an_edit_changes():
     assert sg.curved[0].rulings == [(b[0], b[1]), (b[2], b[3])]
 
 
+def test_a_snapshot_keeps_every_field_of_a_curved_region():
+    """A restore puts back the junction counters too: young (session 19) was left out
+    of the snapshot copy until session 22, so every failed remesh attempt's restore
+    reset it and the young-ruling rule of junctions.py lapsed (NOTES, session 22)."""
+    import dataclasses
+    sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
+    b = [int(v) for v in np.nonzero(sg.flags & BOUNDARY)[0][:4]]
+    c = CurvedRegion([(b[0], b[1]), (b[2], b[3])], -1, 7, [3, 4], [11, 12], [1, 2], [2, 1])
+    sg.curved.append(c)
+    snap = copy.deepcopy(sg)
+    c.settle[0], c.blocked[1], c.swings[0], c.young[1] = 0, -1, 9, 0   # edits after the snapshot:
+    c.rulings.append((b[1], b[2]))                                     # its lists are its own
+    sg.restore(snap)
+    back = sg.curved[0]
+    assert dataclasses.asdict(back) == dataclasses.asdict(
+        CurvedRegion([(b[0], b[1]), (b[2], b[3])], -1, 7, [3, 4], [11, 12], [1, 2], [2, 1]))
+
+
 def test_region_faces_memo_is_what_a_fresh_computation_gives_across_edits():
     """The faces between two rulings are memoised while the boundary stays; an edit
     elsewhere keeps them, a new boundary vertex between the rulings' ends replaces them."""

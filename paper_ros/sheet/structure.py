@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numba
 import numpy as np
@@ -46,6 +46,12 @@ class CurvedRegion:
     blocked: list = field(default_factory=lambda: [-1, -1])  # S_G version at which growing that end failed
     swings: list = field(default_factory=lambda: [0, 0])  # times each end has shrunk (junctions.py: its settle doubles)
     young: list = field(default_factory=lambda: [0, 0])   # rulings each end grew during its current settle
+
+    def copy(self) -> "CurvedRegion":
+        """Every field, its lists copied (a snapshot's region: junctions.py's counters
+        included, which a restore must not reset; NOTES, session 22)."""
+        return CurvedRegion(**{f.name: list(v) if isinstance(v, list) else v
+                               for f in fields(self) for v in (getattr(self, f.name),)})
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
@@ -129,8 +135,7 @@ class Structure:
             elif k == "_tri_sig":
                 pass                      # immutable: shared
             elif k == "curved":
-                v = [CurvedRegion(list(c.rulings), c.apex, c.rid, list(c.settle), list(c.blocked), list(c.swings))
-                     for c in v]
+                v = [c.copy() for c in v]
             elif isinstance(v, (set, dict, list)):
                 v = copy.copy(v)          # of tuples, numbers and arrays no edit changes in place
             else:
