@@ -50,8 +50,8 @@ class CurvedRegion:
     def copy(self) -> "CurvedRegion":
         """Every field, its lists copied (a snapshot's region: junctions.py's counters
         included, which a restore must not reset; NOTES, session 22)."""
-        return CurvedRegion(**{f.name: list(v) if isinstance(v, list) else v
-                               for f in fields(self) for v in (getattr(self, f.name),)})
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        return CurvedRegion(**{k: list(v) if isinstance(v, list) else v for k, v in values.items()})
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
