@@ -8,10 +8,10 @@ interpolation between keyframes (held for ``step``). A handle exists from its
 first keyframe on and holds its last pose after the last one; its grip is the
 last grip event at or before t (true before any event).
 
-Both curves are sampled here without scipy's per-call overhead (a few hundred µs
-per handle and frame: more than a sheet step on ten handles), with the same
-arithmetic, so the same bits (tests/test_timeline_fast.py): the PCHIP polynomial
-by the Horner-like sum scipy's PPoly evaluates, and an orientation held over a
+Both curves are sampled here without scipy's per-call overhead (up to 1.6 ms a
+frame on ten handles: more than a sheet step), with the same arithmetic, so the
+same bits (tests/test_timeline_fast.py): the PCHIP polynomial by the power sum
+in the order scipy's PPoly adds it (not Horner's), and an orientation held over a
 segment (its relative rotation exactly zero) as the quaternion scipy's slerp
 returns anywhere on it; a turning one by the kernels scipy's Slerp calls
 (from_rotvec, compose_quat and the normalising from_quat), called directly.
@@ -77,8 +77,7 @@ class HandleTrack:
         if self._slerp is None or self.spec.interpolation == "step":
             i = int(np.searchsorted(self.times, t, side="right")) - 1
             return self._quats[max(i, 0)].copy()
-        i = int(np.searchsorted(self.times, t)) - 1       # Slerp's segment: [t_i, t_i+1), t_0 in the first
-        i = max(i, 0)
+        i = max(int(np.searchsorted(self.times, t)) - 1, 0)   # Slerp's segment: [t_i, t_i+1), t_0 in the first
         q = self._held[i]
         if q is not None:
             return q.copy()
