@@ -279,7 +279,9 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     # (edge contact off: the frame of this creep was found without it; with it the capped
     # frames' tails are the contact pairs' as well, which the exact stretching Hessian
     # does not change)
-    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015, edge_contact=False)
+    # (chord iterations off: they are the other remedy for that tail, tested below)
+    sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015, edge_contact=False,
+                            newton_chord_every=1)
     for k in range(150, 250):
         s0 = copy.deepcopy(sheet)
         _, (r0,) = run_scenario(sc, sheet=s0, start=k, frames=k + 1)
@@ -297,6 +299,49 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     # the same sheet, but for what the creep had left (µm steps shrinking by 0.98 go ~50 steps
     # further: 0.2 mm on the frame of session 9, 0.58 mm on the one since the edge–edge pairs)
     assert np.max(np.abs(s1.X - s0.X)) < 1e-3
+
+
+def test_chord_iterations_reach_the_fresh_newtons_sheet_with_far_fewer_factorisations():
+    """newton_chord_every: in the projected Newton's slow tail (full steps under
+    newton_chord_below) the factor is reused for up to that many iterations. On
+    progressive_crumple's frames 150-159 (four of them at the 40-iteration cap, creeping
+    in µm steps) each frame, from the same state, ends within 2 µm of the Newton that
+    refactors every iteration, in as many iterations or at most one more, and the ten
+    frames take under half its factorisations (0.5 µm and 108 of 271 when measured)."""
+    import copy
+
+    from paper_ros.core_run import run_scenario
+    from paper_ros.io.scenario import load_scenario
+
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
+    count = [0]
+    factor = SparseSystem.factor
+
+    def counting(self, *a, **k):
+        count[0] += 1
+        return factor(self, *a, **k)
+
+    sheet, _ = run_scenario(sc, frames=150, newton_chord_every=1)
+    factors = {1: 0, 8: 0}
+    SparseSystem.factor = counting
+    try:
+        for k in range(150, 160):
+            ends = {}
+            for every in (1, 8):
+                s = copy.deepcopy(sheet)
+                s._solver.p["chord_every"] = every
+                count[0] = 0
+                _, (r,) = run_scenario(sc, sheet=s, start=k, frames=k + 1)
+                assert r.ok
+                factors[every] += count[0]
+                ends[every] = (s, r.newton_iterations)
+            (fresh, it_fresh), (chord, it_chord) = ends[1], ends[8]
+            assert it_fresh <= it_chord <= it_fresh + 1, (k, it_fresh, it_chord)
+            assert np.max(np.abs(chord.X - fresh.X)) < 2e-6, k
+            sheet = fresh
+    finally:
+        SparseSystem.factor = factor
+    assert factors[8] < factors[1] / 2, factors
 
 
 @pytest.mark.parametrize("solver", ["ldl", "banded"])

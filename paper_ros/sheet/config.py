@@ -59,6 +59,8 @@ class SheetConfig:
                                       # it is not positive definite (false: always the projected one)
     exact_tail: float = 0.0           # m: ... and so it does (exact_hessian off) once a Newton step moved no
                                       # vertex this far, ending the projected one's slow tail (0: never; NOTES)
+    newton_chord_every: int = 8       # a fresh Hessian factor every this many iterations once the steps are
+    newton_chord_below: float = 2e-5  # m, full and under this; the chord ones between reuse it (1: off; NOTES)
     linear_solver: str = "ldl"        # Newton systems: "ldl" (sparse block LDLᵀ, minimum degree) or "banded"
                                       # (banded Cholesky; ~2x slower physics, other last bits: NOTES, sessions 16-17)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
@@ -113,15 +115,16 @@ class SheetConfig:
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("grip_radius", "exact_tail", "tear_force_radius", "damping", "friction", "sigma", "damage",
+        for k in ("grip_radius", "exact_tail", "newton_chord_below", "tear_force_radius", "damping", "friction", "sigma", "damage",
                   "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse", "align_tolerance",
                   "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")
         if self.max_remesh < 0 or self.isometry_iterations < 0:
             raise ValueError("sheet parameters max_remesh and isometry_iterations must be >= 0")
-        if self.substeps < 1 or self.newton_iterations < 1 or self.max_substep_halvings < 0:
-            raise ValueError("sheet parameters substeps and newton_iterations must be >= 1, "
+        if (self.substeps < 1 or self.newton_iterations < 1 or self.newton_chord_every < 1
+                or self.max_substep_halvings < 0):
+            raise ValueError("sheet parameters substeps, newton_iterations and newton_chord_every must be >= 1, "
                              "max_substep_halvings >= 0")
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ValueError(f"sheet parameter 'linear_solver': unknown {self.linear_solver!r}; "

@@ -226,6 +226,28 @@ class ImplicitEuler:
         blocks = self.blocks if len(self.contacts) or len(self.fr_idx) else None
         return self._solve(diag, fixed3, -g, blocks)
 
+    def _chord_step(self, g) -> np.ndarray | None:
+        """−(A + U Uᵀ)⁻¹ g with the factor and contact terms of the last assembled Hessian
+        (no assembly, no factorisation), or None if the solve refuses g."""
+        try:
+            k = self._u_count
+            if k == 0:
+                return self.system.apply(-g)
+            return self.system.apply_low_rank(-g, self._u_idx, self._u_val, k)
+        except np.linalg.LinAlgError:
+            return None
+
+    def _chord_next(self, step: float, age: int) -> bool:
+        """Whether the iteration after a full step of ``step`` (m) reuses the factor that
+        is ``age`` iterations old by then: in the projected Newton's slow tail (full steps
+        under chord_below, shrinking a few % an iteration, NOTES) the Hessian hardly
+        changes, and a chord iteration costs an energy-and-gradient assembly and a back
+        substitution instead of the Hessian's assembly and factor (Shamanskii's method:
+        a fresh factor every chord_every iterations)."""
+        p = self.p
+        every = int(p.get("chord_every", 1))
+        return every > 1 and self._psd and age < every and step < float(p.get("chord_below", 0.0))
+
     def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
         """(A + U Uᵀ) x = rhs: A the sparse or banded system (system.factor), U the touching
         contact pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks).
@@ -238,10 +260,11 @@ class ImplicitEuler:
             return system.apply(rhs)
         return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
 
-    def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail):
+    def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail, chord_next=False):
         """Backtracking from the full step to the first Armijo decrease: (alpha, X, phi,
         elastic energy, its gradient, whether the Hessian was assembled there), or None
-        when none is found down to alpha 1e-8."""
+        when none is found down to alpha 1e-8. chord_next: a full step will be followed
+        by a chord iteration (_chord_next), which needs no Hessian there."""
         p = self.p
         alpha = 1.0
         while alpha >= 1e-8:
@@ -251,7 +274,7 @@ class ImplicitEuler:
             # A step cut back is a sign of more cuts to come (a barrier crossed, a buckle):
             # its trials are energy-only, and the next iteration assembles where it lands.
             last = alpha * dx_max < p["tolerance"]
-            whole = not last and alpha == 1.0
+            whole = not last and alpha == 1.0 and not chord_next
             self._psd = not (exact or alpha * dx_max < tail)
             en, gn = self._energy(Xn, whole)
             phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
@@ -316,53 +339,71 @@ class ImplicitEuler:
         exact = bool(p.get("exact_hessian", False))
         tail = float(p.get("exact_tail", 0.0))
         step_max = np.inf                        # the last Newton step's largest vertex move (m)
-        ahead = None                             # (X, e, grad) the line search assembled, Hessian included
+        ahead = None                             # (X, e, grad, Hessian too) the line search assembled
+        chord, age = False, 0                    # this iteration reuses the factor; iterations since it
         for it in range(1, p["iterations"] + 1):
             # The projected Hessian far from the solution (it picks the buckling branch), the exact
             # one where it is positive definite once the steps are under exact_tail (_newton_step).
             self._psd = not (exact or step_max < tail)
-            if ahead is not None and ahead[0] is X:   # the accepted trial point, assembled with this _psd:
-                e, grad = ahead[1], ahead[2]          # its Hessian is in self.vals
+            chord = chord and self._psd
+            if ahead is not None and ahead[0] is X and (ahead[3] or chord):
+                e, grad = ahead[1], ahead[2]          # the accepted trial point (its Hessian in self.vals)
             else:
-                e, grad = self._energy(X, True)
+                e, grad = self._energy(X, not chord)
             g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
             # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
             if bound < p["tolerance"]:
                 it -= 1
                 break
             searched = None
-            for true_gradient in (False, True):
-                if true_gradient:
-                    # No decrease along a descent direction: the gradient is not the energy's. A
-                    # wing squashed under H_MIN gets a floored bending gradient (bending.py); the
-                    # energy keeps the true one (crumple_tear, 2 frames rolled back). Once more
-                    # with the true gradient: the floored Hessian stays (its conditioning is what
-                    # the floor is for), and a PSD matrix makes that a descent direction too.
-                    self._psd = not (exact or step_max < tail)
+            if chord:
+                dx = self._chord_step(g)
+                if dx is not None:
+                    finite, slope, dx_max = _slope(g, dx)
+                    if finite and slope < 0.0:
+                        dx = dx.reshape(-1, 3)
+                        searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail,
+                                                     self._chord_next(dx_max, age + 1))
+                if searched is None:              # the stale factor gave no decrease: a fresh step
+                    chord = False
                     e, grad = self._energy(X, True)
-                    grad = grad + self._unfloored_bending(X)
                     g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
-                try:
-                    dx = self._newton_step(X, diag, fixed3, g)
-                except np.linalg.LinAlgError as exc:  # not positive definite
-                    return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
-                finite, slope, dx_max = _slope(g, dx)
-                if not finite:
-                    return StepResult(False, X0, V0, it, e, "non-finite Newton step")
-                dx = dx.reshape(-1, 3)
-                if slope >= 0.0:
-                    break  # no descent left: converged as far as the PSD model allows
-                searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail)
-                if searched is not None:
-                    break
-            if slope >= 0.0:
-                break
             if searched is None:
-                return StepResult(False, X0, V0, it, phi, "line search found no decrease")
+                for true_gradient in (False, True):
+                    if true_gradient:
+                        # No decrease along a descent direction: the gradient is not the energy's. A
+                        # wing squashed under H_MIN gets a floored bending gradient (bending.py); the
+                        # energy keeps the true one (crumple_tear, 2 frames rolled back). Once more
+                        # with the true gradient: the floored Hessian stays (its conditioning is what
+                        # the floor is for), and a PSD matrix makes that a descent direction too.
+                        self._psd = not (exact or step_max < tail)
+                        e, grad = self._energy(X, True)
+                        grad = grad + self._unfloored_bending(X)
+                        g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
+                    try:
+                        dx = self._newton_step(X, diag, fixed3, g)
+                    except np.linalg.LinAlgError as exc:  # not positive definite
+                        return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
+                    finite, slope, dx_max = _slope(g, dx)
+                    if not finite:
+                        return StepResult(False, X0, V0, it, e, "non-finite Newton step")
+                    dx = dx.reshape(-1, 3)
+                    if slope >= 0.0:
+                        break  # no descent left: converged as far as the PSD model allows
+                    searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail,
+                                                 self._chord_next(dx_max, 1))
+                    if searched is not None:
+                        break
+                if slope >= 0.0:
+                    break
+                if searched is None:
+                    return StepResult(False, X0, V0, it, phi, "line search found no decrease")
+            age = age + 1 if chord else 1
             alpha, Xn, phin, en, gn, whole = searched
             X, phi = Xn, phin
-            ahead = (Xn, en, gn) if whole else None
+            ahead = (Xn, en, gn, whole)
             step_max = alpha * dx_max
+            chord = alpha == 1.0 and self._chord_next(step_max, age)
             if step_max < p["tolerance"]:
                 break
         else:

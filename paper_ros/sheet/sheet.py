@@ -155,6 +155,7 @@ class Sheet:
                 "friction": c.friction,
                 "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
                 "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail, "linear_solver": c.linear_solver,
+                "chord_every": c.newton_chord_every, "chord_below": c.newton_chord_below,
                 # stacked layers touch through many edge pairs: the whole contact Hessian keeps
                 # their Newton quiet (a fold at rest took 10–12 iterations with the blocks, 0–1)
                 **({"rank_one_max": 64} if c.edge_contact else {})}
