@@ -104,10 +104,12 @@ class BandedSystem:
         else:
             self._factor = ("lapack", cholesky_banded(self.ab, lower=False, check_finite=False))
 
-    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int) -> np.ndarray:
+    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int,
+                       reuse: bool = False) -> np.ndarray:
         """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
         3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury:
-        x = y − Z (I + UᵀZ)⁻¹ Uᵀy, y = A⁻¹rhs, Z = A⁻¹U. Fixed DOFs stay 0."""
+        x = y − Z (I + UᵀZ)⁻¹ Uᵀy, y = A⁻¹rhs, Z = A⁻¹U. Fixed DOFs stay 0. (reuse: the
+        sparse system's hint that U is unchanged; the banded one recomputes Z, same result.)"""
         b = self._band_rhs(rhs)
         Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
         kind, f = self._factor

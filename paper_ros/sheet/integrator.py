@@ -233,7 +233,7 @@ class ImplicitEuler:
             k = self._u_count
             if k == 0:
                 return self.system.apply(-g)
-            return self.system.apply_low_rank(-g, self._u_idx, self._u_val, k)
+            return self.system.apply_low_rank(-g, self._u_idx, self._u_val, k, reuse=True)
         except np.linalg.LinAlgError:
             return None
 

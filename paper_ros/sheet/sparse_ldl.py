@@ -403,14 +403,19 @@ def _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
 
 
 @njit(cache=True)
-def _woodbury(Lp, Li, Lx, Dinv, b, Uq):
-    """(A + Uqᵀ Uq)⁻¹ b with A = L D Lᵀ, by Woodbury (k = rows of Uq)."""
+def _woodbury_terms(Lp, Li, Lx, Dinv, Uq):
+    """Z = A⁻¹Uqᵀ (as rows) and C = I + Uq Z for Woodbury, A = L D Lᵀ (k = rows of Uq)."""
     k = Uq.shape[0]
-    y = ldl_apply(Lp, Li, Lx, Dinv, b)
     Z = np.empty_like(Uq)
     for j in range(k):
         Z[j] = ldl_apply(Lp, Li, Lx, Dinv, Uq[j])
-    C = np.eye(k) + Uq @ Z.T
+    return Z, np.eye(k) + Uq @ Z.T
+
+
+@njit(cache=True)
+def _woodbury_apply(Lp, Li, Lx, Dinv, b, Uq, Z, C):
+    """(A + Uqᵀ Uq)⁻¹ b = y − Zᵀ C⁻¹ Uq y with y = A⁻¹b (_woodbury_terms' Z and C)."""
+    y = ldl_apply(Lp, Li, Lx, Dinv, b)
     s = np.linalg.solve(C, Uq @ y)
     return y - Z.T @ s
 
@@ -523,6 +528,7 @@ class SparseSystem:
         finite = _load(vals, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
                        fixed, self.rank, self.Bp, self.Bi, self.Ax, fixed_q)
         self._fixed_q = fixed_q
+        self._low_rank = None                 # apply_low_rank's terms belong to one factor
         if not finite:
             raise np.linalg.LinAlgError("the Newton system is not finite")
         if not ldl_numeric(self.Bp, self.Bi, self.Ax, self.parent, self.Lp, self.Li, self.Lx, self.Dinv):
@@ -535,14 +541,20 @@ class SparseSystem:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
         return x
 
-    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int) -> np.ndarray:
+    def apply_low_rank(self, rhs: np.ndarray, idx: np.ndarray, val: np.ndarray, k: int,
+                       reuse: bool = False) -> np.ndarray:
         """(A + U Uᵀ)⁻¹ rhs with the last factor of A and k rank-one terms u_j (column j:
-        3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury. Fixed DOFs stay 0."""
+        3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury. Fixed DOFs stay 0.
+        reuse: the terms are those of the last call since this factor (a chord iteration):
+        its k back substitutions A⁻¹U are kept, and only rhs's is done (the same result)."""
         b, finite = gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
-        x = _woodbury(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq)
+        if not reuse or getattr(self, "_low_rank", None) is None:
+            Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
+            self._low_rank = (Uq, *_woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
+        Uq, Z, C = self._low_rank
+        x = _woodbury_apply(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq, Z, C)
         return x[self.dof_perm]
 
 
