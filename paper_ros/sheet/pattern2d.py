@@ -48,7 +48,7 @@ class OutlineLoop:
 
     def arc(self, s0: float, s1: float) -> float:
         """Length of the ccw arc from s0 to s1."""
-        return float(np.mod(s1 - s0, self.perimeter))
+        return float(s1 - s0) % self.perimeter      # Python's float % is np.mod's, bit for bit
 
     def between(self, s: np.ndarray, s0: float, s1: float) -> np.ndarray:
         """Mask of parameters strictly inside the ccw arc s0 → s1."""

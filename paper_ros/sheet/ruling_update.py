@@ -70,8 +70,14 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
                     else:          # faces would overlap: keep the old rulings, drop the new vertices
                         c.rulings = old
                         sg.undo_vertices(mark)
-        if _densify(sg, surf, c, spacing):
-            out["densified"] += 1
+        # Whether a border gap wants a ruling is a question of the pattern alone: asked
+        # again only once S_G or the region changed since it last found none.
+        key = (sg.version, tuple(c.rulings), c.apex)
+        if getattr(c, "_dense_at", None) != key:
+            if _densify(sg, surf, c, spacing):
+                out["densified"] += 1
+            else:
+                c._dense_at = key
     return out
 
 
