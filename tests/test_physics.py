@@ -454,3 +454,20 @@ def test_a_geometric_move_through_another_layer_is_put_back_and_the_rest_kept():
     # a crossing X0 already has is not the move's: nothing goes back for it
     X, back = revert_new_crossings(X1, X1 + (0.0, 0.0, 0.0), F, edges)
     assert not back.any() and np.array_equal(X, X1)
+
+
+def test_the_pairwise_crossing_test_lists_what_find_crossings_lists():
+    """crossing_pairs (revert_new_crossings asks it about X0 for the pairs the move has)
+    answers for each (edge, triangle) exactly as find_crossings' broad and narrow phase
+    do: on a sheet crumpled by noise of its mean edge length, every pair."""
+    from paper_ros.sheet.self_collision import crossing_pairs
+
+    s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
+    F, edges = s.mesh.F, s.mesh.edges
+    rng = np.random.default_rng(3)
+    X = s.X + rng.normal(0.0, float(np.mean(s.mesh.rest_length)), s.X.shape)
+    listed = {tuple(p) for p in find_crossings(X, F, edges).tolist()}
+    assert len(listed) > 20
+    pairs = np.array([(e, t) for e in range(len(edges)) for t in range(len(F))], np.int64)
+    said = crossing_pairs(X, F, edges, pairs)
+    assert {tuple(p) for p in pairs[said].tolist()} == listed

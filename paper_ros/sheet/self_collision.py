@@ -324,13 +324,46 @@ def find_crossings(X, F, edges):
     return res
 
 
+@njit(cache=True)
+def crossing_pairs(X, F, edges, pairs):
+    """For each (edge, triangle) of pairs: would find_crossings(X, F, edges) list it?
+    The same tests in the same arithmetic (boxes, shared vertices, the plane's sides,
+    Möller–Trumbore), for these pairs only."""
+    out = np.zeros(pairs.shape[0], np.bool_)
+    for k in range(pairs.shape[0]):
+        e, t = pairs[k, 0], pairs[k, 1]
+        ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
+        p0, p1 = edges[e, 0], edges[e, 1]
+        if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
+            continue
+        a, b, c = X[ia], X[ib], X[ic]
+        q0, q1 = X[p0], X[p1]
+        inside = True
+        for i in range(3):
+            lo, hi = min(a[i], b[i], c[i]), max(a[i], b[i], c[i])
+            if max(q0[i], q1[i]) < lo or min(q0[i], q1[i]) > hi:
+                inside = False
+        if not inside:
+            continue
+        nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
+        ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
+        nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
+        s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
+        if s0 * s1 >= 0.0:
+            continue
+        out[k] = _segment_triangle(q0, q1, a, b, c) > 0.0
+    return out
+
+
 def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: np.ndarray,
                          memo: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """X1 (a geometric move of X0: the isometric projection) with the vertices of every
     edge–triangle crossing that X0 does not have put back at X0, round after round
     until none is new. Each round puts back at least one vertex (a crossing among
     put-back vertices only is one of X0's), so it ends. Returns (X, the (n,) mask put back).
-    ``memo``: a dict kept by a caller that asks again about the same X0 (X0's crossings)."""
+    ``memo``: a dict kept by a caller that asks again about the same X0 (which of the
+    pairs asked about so far X0 has: only the pairs X has are ever tested on X0)."""
     F = np.ascontiguousarray(F, np.int64)
     edges = np.ascontiguousarray(edges, np.int64)
     X = np.array(X1, float)
@@ -338,13 +371,14 @@ def revert_new_crossings(X0: np.ndarray, X1: np.ndarray, F: np.ndarray, edges: n
     now = find_crossings(X, F, edges)
     if not len(now):                          # nearly always: nothing to compare with X0
         return X, back
-    old = None if memo is None else memo.get("old")
-    if old is None:
-        old = set(map(tuple, find_crossings(np.ascontiguousarray(X0, float), F, edges).tolist()))
-        if memo is not None:
-            memo["old"] = old
+    old = {} if memo is None else memo.setdefault("old", {})
+    X0 = np.ascontiguousarray(X0, float)
     while True:
-        new = [p for p in map(tuple, now.tolist()) if p not in old]
+        pairs = list(map(tuple, now.tolist()))
+        ask = [p for p in pairs if p not in old]
+        if ask:
+            old.update(zip(ask, crossing_pairs(X0, F, edges, np.array(ask, np.int64)).tolist()))
+        new = [p for p in pairs if not old[p]]
         if not new:
             return X, back
         e, t = np.array(new, np.int64).T
