@@ -286,14 +286,24 @@ def _segment_triangle(p, q, a, b, c):
 
 @njit(cache=True)
 def find_crossings(X, F, edges):
-    """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle.
+    """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle, by
+    triangle, then by the edges' order below.
 
-    Broad phase: the edges' boxes sorted by their lowest x; each triangle scans
-    those that start before its box ends (S_G's rulings span the sheet, so a
-    spatial hash's cells would have to as well)."""
-    elo, ehi = _edge_boxes(X, edges, np.zeros(edges.shape[0]))
+    Broad phase: the edges' boxes sorted by their lowest x. A triangle scans the
+    edges that start before its box ends and, of the short ones (x-extent up to
+    twice the median), only those that start at most that extent before its box
+    does: the others end before it. S_G's rulings span the sheet, so the long
+    edges (and a spatial hash's cells) would have to be scanned whole anyway."""
+    m = edges.shape[0]
+    elo, ehi = _edge_boxes(X, edges, np.zeros(m))
+    span = ehi[:, 0] - elo[:, 0]
+    reach = 2.0 * np.median(span) if m else 0.0
+    short = span <= reach
     order = np.argsort(elo[:, 0])
-    xs = elo[order, 0]
+    s_idx = order[short[order]]                  # the short edges, by lowest x
+    l_idx = order[~short[order]]                 # the long ones, by lowest x
+    xs_s = elo[s_idx, 0]
+    xs_l = elo[l_idx, 0]
     out = []
     for t in range(F.shape[0]):
         ia, ib, ic = F[t, 0], F[t, 1], F[t, 2]
@@ -304,20 +314,26 @@ def find_crossings(X, F, edges):
         nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
         ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
         nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        for s in range(np.searchsorted(xs, hi0, side="right")):
-            e = order[s]
-            if ehi[e, 0] < lo0 or ehi[e, 1] < lo1 or elo[e, 1] > hi1 or ehi[e, 2] < lo2 or elo[e, 2] > hi2:
-                continue
-            p0, p1 = edges[e, 0], edges[e, 1]
-            if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
-                continue
-            q0, q1 = X[p0], X[p1]
-            s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
-            s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
-            if s0 * s1 >= 0.0:
-                continue  # both ends on one side of the plane: no crossing
-            if _segment_triangle(q0, q1, a, b, c) > 0.0:
-                out.append((e, t))
+        for group in range(2):
+            idx = s_idx if group == 0 else l_idx
+            xs = xs_s if group == 0 else xs_l
+            # a short edge that starts more than `reach` before lo0 ends before it (a
+            # margin over the rounding of span: the scan may only take in more)
+            first = np.searchsorted(xs, lo0 - reach * (1.0 + 1e-9) - 1e-12, side="left") if group == 0 else 0
+            for k in range(first, np.searchsorted(xs, hi0, side="right")):
+                e = idx[k]
+                if ehi[e, 0] < lo0 or ehi[e, 1] < lo1 or elo[e, 1] > hi1 or ehi[e, 2] < lo2 or elo[e, 2] > hi2:
+                    continue
+                p0, p1 = edges[e, 0], edges[e, 1]
+                if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
+                    continue
+                q0, q1 = X[p0], X[p1]
+                s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
+                s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
+                if s0 * s1 >= 0.0:
+                    continue  # both ends on one side of the plane: no crossing
+                if _segment_triangle(q0, q1, a, b, c) > 0.0:
+                    out.append((e, t))
     res = np.empty((len(out), 2), np.int64)
     for i in range(len(out)):
         res[i, 0], res[i, 1] = out[i]
