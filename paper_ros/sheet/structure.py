@@ -49,9 +49,15 @@ class CurvedRegion:
 
     def copy(self) -> "CurvedRegion":
         """Every field, its lists copied (a snapshot's region: junctions.py's counters
-        included, which a restore must not reset; NOTES, session 22)."""
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        return CurvedRegion(**{k: list(v) if isinstance(v, list) else v for k, v in values.items()})
+        included, which a restore must not reset; NOTES, session 22). The field names
+        are read once (dataclasses.fields per copy was half a snapshot's time)."""
+        d = self.__dict__
+        new = object.__new__(CurvedRegion)
+        new.__dict__ = {k: list(d[k]) if type(d[k]) is list else d[k] for k in _REGION_FIELDS}
+        return new
+
+
+_REGION_FIELDS = tuple(f.name for f in fields(CurvedRegion))
 
 
 def edge_key(a: int, b: int) -> tuple[int, int]:
