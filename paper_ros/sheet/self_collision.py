@@ -284,6 +284,24 @@ def _segment_triangle(p, q, a, b, c):
     return t
 
 
+@njit(cache=True, inline="always")
+def _normal(a, b, c):
+    """(b − a) × (c − a), unnormalised."""
+    return ((b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1]),
+            (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2]),
+            (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+
+
+@njit(cache=True, inline="always")
+def _pierces(q0, q1, a, b, c, nx, ny, nz):
+    """Narrow phase: does segment q0–q1 pierce triangle abc (normal n)?"""
+    s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
+    s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
+    if s0 * s1 >= 0.0:
+        return False  # both ends on one side of the plane: no crossing
+    return _segment_triangle(q0, q1, a, b, c) > 0.0
+
+
 @njit(cache=True)
 def find_crossings(X, F, edges):
     """(edge, triangle) pairs where a mesh edge pierces a non-adjacent triangle, by
@@ -311,9 +329,7 @@ def find_crossings(X, F, edges):
         lo0, hi0 = min(a[0], b[0], c[0]), max(a[0], b[0], c[0])
         lo1, hi1 = min(a[1], b[1], c[1]), max(a[1], b[1], c[1])
         lo2, hi2 = min(a[2], b[2], c[2]), max(a[2], b[2], c[2])
-        nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
-        ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
-        nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        nx, ny, nz = _normal(a, b, c)
         for group in range(2):
             idx = s_idx if group == 0 else l_idx
             xs = xs_s if group == 0 else xs_l
@@ -327,12 +343,7 @@ def find_crossings(X, F, edges):
                 p0, p1 = edges[e, 0], edges[e, 1]
                 if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
                     continue
-                q0, q1 = X[p0], X[p1]
-                s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
-                s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
-                if s0 * s1 >= 0.0:
-                    continue  # both ends on one side of the plane: no crossing
-                if _segment_triangle(q0, q1, a, b, c) > 0.0:
+                if _pierces(X[p0], X[p1], a, b, c, nx, ny, nz):
                     out.append((e, t))
     res = np.empty((len(out), 2), np.int64)
     for i in range(len(out)):
@@ -352,23 +363,15 @@ def crossing_pairs(X, F, edges, pairs):
         p0, p1 = edges[e, 0], edges[e, 1]
         if p0 == ia or p0 == ib or p0 == ic or p1 == ia or p1 == ib or p1 == ic:
             continue
-        a, b, c = X[ia], X[ib], X[ic]
-        q0, q1 = X[p0], X[p1]
+        a, b, c, q0, q1 = X[ia], X[ib], X[ic], X[p0], X[p1]
         inside = True
         for i in range(3):
             lo, hi = min(a[i], b[i], c[i]), max(a[i], b[i], c[i])
             if max(q0[i], q1[i]) < lo or min(q0[i], q1[i]) > hi:
                 inside = False
-        if not inside:
-            continue
-        nx = (b[1] - a[1]) * (c[2] - a[2]) - (b[2] - a[2]) * (c[1] - a[1])
-        ny = (b[2] - a[2]) * (c[0] - a[0]) - (b[0] - a[0]) * (c[2] - a[2])
-        nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        s0 = (q0[0] - a[0]) * nx + (q0[1] - a[1]) * ny + (q0[2] - a[2]) * nz
-        s1 = (q1[0] - a[0]) * nx + (q1[1] - a[1]) * ny + (q1[2] - a[2]) * nz
-        if s0 * s1 >= 0.0:
-            continue
-        out[k] = _segment_triangle(q0, q1, a, b, c) > 0.0
+        if inside:
+            nx, ny, nz = _normal(a, b, c)
+            out[k] = _pierces(q0, q1, a, b, c, nx, ny, nz)
     return out
 
 
