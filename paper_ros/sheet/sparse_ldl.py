@@ -475,6 +475,7 @@ class SparseSystem:
         self.Lx = np.empty((self.Lp[-1], 3, 3))
         self.Dinv = np.empty((n_vertices, 3, 3))
         self._fixed_q = np.zeros(self.n, np.bool_)
+        self._low_rank = None                 # apply_low_rank's (Uq, Z, C) for the current factor
 
     def element_blocks(self, F: np.ndarray, hinges: np.ndarray) -> np.ndarray:
         """assemble's blk for the mesh this system was built on (element_blocks)."""
@@ -550,7 +551,7 @@ class SparseSystem:
         b, finite = gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        if not reuse or getattr(self, "_low_rank", None) is None:
+        if not reuse or self._low_rank is None:
             Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
             self._low_rank = (Uq, *_woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
         Uq, Z, C = self._low_rank
