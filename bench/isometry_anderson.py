@@ -22,7 +22,6 @@ from pathlib import Path
 
 import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
-from scipy.linalg.lapack import dpotrs
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
@@ -43,17 +42,16 @@ def project_anderson(iso: IsometricProjection, X: np.ndarray, fixed: np.ndarray,
                      window: int) -> np.ndarray:
     X0 = np.ascontiguousarray(X, float)
     X = X0.copy()
-    iso._factor(fixed)
-    free = iso._free
+    fac = iso._factor(fixed)
+    free = np.nonzero(~fixed)[0]
     acc = np.empty_like(X)
     _scatter_targets(np.where(fixed[:, None], X, 0.0), iso.edges, np.zeros(0), acc)
     rhs0 = iso.mu * X0[free] - acc[free]
-    c, lower = iso._fac
 
     def plain(x):                         # one local–global round from free positions x
         X[free] = x
         _scatter_targets(X, iso.edges, iso.rest, acc)
-        return dpotrs(c, acc[free] + rhs0, lower=lower)[0]
+        return fac.solve(acc[free] + rhs0)
 
     x, xs, gs = X[free].copy(), [], []
     for _ in range(rounds):

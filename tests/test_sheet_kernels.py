@@ -529,20 +529,35 @@ def test_a_retriangulation_with_nothing_edited_keeps_the_triangles_and_counts_as
     assert np.array_equal(sg.flat_tris, changed)
 
 
-def test_the_projection_laplacian_is_the_edge_operator_product():
-    """IsometricProjection's DᵀD, summed edge by edge, is exactly scipy's product of the
-    edge-difference operator with itself (whole numbers)."""
+def test_the_projection_factor_is_the_edge_operators_normal_matrix():
+    """graph_ldl's L D Lᵀ, in its minimum-degree order, is (DᵀD + μI) over the free
+    vertices, D the edge-difference operator (scipy's product); its solve is that
+    matrix's, for three right-hand sides; and L has far fewer entries than the dense
+    Cholesky it replaces."""
     import scipy.sparse as sp
 
-    from paper_ros.sheet.isometry import _edge_laplacian
-
     from paper_ros.sheet.config import SheetConfig
+    from paper_ros.sheet.graph_ldl import GraphFactor
     from paper_ros.sheet.sheet import Sheet
 
     m = Sheet.rectangle(0.1, 0.07, SheetConfig(geometric=False)).mesh
     E, n = m.edges.astype(np.int64), len(m.P)
     D = sp.csr_matrix((np.tile([-1.0, 1.0], len(E)), (np.repeat(np.arange(len(E)), 2), E.ravel())), shape=(len(E), n))
-    assert np.array_equal(_edge_laplacian(E, n), (D.T @ D).toarray())
+    fixed = np.zeros(n, bool)
+    fixed[[0, 5, n - 1]] = True
+    free = np.nonzero(~fixed)[0]
+    mu = 1e-2
+    A = (D.T @ D).toarray()[np.ix_(free, free)] + mu * np.eye(len(free))
+    fac = GraphFactor(E, n, free, mu)
+    k = len(free)
+    L = np.eye(k)
+    for j in range(k):
+        L[fac.Li[fac.Lp[j]:fac.Lp[j + 1]], j] = fac.Lx[fac.Lp[j]:fac.Lp[j + 1]]
+    P = A[np.ix_(fac.order, fac.order)]
+    assert np.allclose(L @ np.diag(fac.D) @ L.T, P, rtol=0, atol=1e-12)
+    b = np.random.default_rng(3).normal(size=(k, 3))
+    assert np.allclose(fac.solve(b), np.linalg.solve(A, b), rtol=0, atol=1e-10)
+    assert fac.Lp[-1] < 0.25 * k * (k - 1) / 2
 
 
 def test_ruling_alignment_distances_and_orientation_are_numpys():

@@ -9,17 +9,19 @@ Two phases, iterated:
    with the handle-held vertices fixed (μ keeps the displacement minimal).
 
 The phase-2 matrix DᵀD + μI depends only on the mesh and the fixed set; its
-Cholesky factor is computed once and reused across iterations and frames (the
-last few fixed sets' factors are kept: a frame whose contact keeps vertices back
-projects twice, with two fixed sets, and the next frame starts with the first).
-The products with D and Dᵀ run over the edges (numba), not as matrices.
+sparse LDLᵀ factor (graph_ldl.py: DᵀD is the edge graph's Laplacian) is computed
+once and reused across iterations and frames (the last few fixed sets' factors
+are kept: a frame whose contact keeps vertices back projects twice, with two
+fixed sets, and the next frame starts with the first). The products with D and
+Dᵀ run over the edges, not as matrices, and all the rounds of a projection run
+in one numba call (_rounds).
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.linalg import cho_factor
-from scipy.linalg.lapack import dpotrs
+
+from paper_ros.sheet.graph_ldl import GraphFactor, ldl_solve
 
 
 @numba.njit(cache=True)
@@ -52,40 +54,60 @@ def _scatter_targets(X, edges, rest, out):
 
 
 @numba.njit(cache=True)
-def _edge_laplacian(edges, n):
-    """DᵀD (n, n) of the edge-difference operator: degree on the diagonal, −1 per edge."""
-    L = np.zeros((n, n))
-    for e in range(edges.shape[0]):
-        a, b = edges[e, 0], edges[e, 1]
-        L[a, a] += 1.0
-        L[b, b] += 1.0
-        L[a, b] -= 1.0
-        L[b, a] -= 1.0
-    return L
+def _project(X0, fixed, edges, rest, mu, where, Lp, Li, Lx, D, iterations, tol):
+    """IsometricProjection.project's arithmetic: a copy of X0 after the rounds. Phase 1
+    is _scatter_targets, phase 2 a solve with the factor (Lp, Li, Lx, D) of the free rows
+    (where[v]: vertex v's row, −1 when fixed); it stops after a round that leaves every
+    edge within tol of its length."""
+    n, m = X0.shape[0], D.shape[0]
+    X = X0.copy()
+    acc = np.empty((n, 3))
+    # The fixed vertices' part of DᵀD x, moved to the right-hand side (constant).
+    Xf = np.zeros((n, 3))
+    for v in range(n):
+        if fixed[v]:
+            Xf[v] = X0[v]
+    _scatter_targets(Xf, edges, np.zeros(0), acc)
+    rhs0 = np.empty((m, 3))
+    for v in range(n):
+        r = where[v]
+        if r >= 0:
+            for c in range(3):
+                rhs0[r, c] = mu * X0[v, c] - acc[v, c]
+    y = np.empty((m, 3))
+    for _ in range(iterations):
+        _scatter_targets(X, edges, rest, acc)
+        for v in range(n):
+            r = where[v]
+            if r >= 0:
+                for c in range(3):
+                    y[r, c] = acc[v, c] + rhs0[r, c]
+        ldl_solve(Lp, Li, Lx, D, y)
+        for v in range(n):
+            r = where[v]
+            if r >= 0:
+                for c in range(3):
+                    X[v, c] = y[r, c]
+        if _worst_error(X, edges, rest) < tol:
+            break
+    return X
 
 
 class IsometricProjection:
     def __init__(self, edges: np.ndarray, rest: np.ndarray, n: int, mu: float = 1e-2):
         self.edges = np.ascontiguousarray(edges, np.int64).reshape(-1, 2)
         self.rest, self.n, self.mu = np.ascontiguousarray(rest, float), n, mu
-        self._factors: dict[bytes, tuple] = {}      # fixed mask -> (free vertices, Cholesky factor)
-        self._laplacian = None                        # DᵀD, dense (formed once)
+        self._factors: dict[bytes, GraphFactor] = {}      # fixed mask -> factor of its free rows
 
     FACTORS_KEPT = 4
 
-    def _factor(self, fixed: np.ndarray):
+    def _factor(self, fixed: np.ndarray) -> GraphFactor:
         key = fixed.tobytes()
         if key not in self._factors:
-            if self._laplacian is None:
-                # D (m, n): the edge differences, (D x)_e = x_b − x_a; DᵀD is the graph
-                # Laplacian, whole numbers, so summed edge by edge it is exact.
-                self._laplacian = _edge_laplacian(self.edges, self.n)
-            A = self._laplacian
-            free = np.nonzero(~fixed)[0]
             if len(self._factors) >= self.FACTORS_KEPT:
                 del self._factors[next(iter(self._factors))]       # the oldest
-            self._factors[key] = (free, cho_factor(A[np.ix_(free, free)] + self.mu * np.eye(len(free))))
-        self._free, self._fac = self._factors[key]
+            self._factors[key] = GraphFactor(self.edges, self.n, np.nonzero(~fixed)[0], self.mu)
+        return self._factors[key]
 
     def project(self, X: np.ndarray, fixed: np.ndarray, iterations: int = 4, tol: float = 1e-4) -> np.ndarray:
         """Positions with edge lengths closer to the pattern's; fixed rows unchanged.
@@ -93,25 +115,9 @@ class IsometricProjection:
         X = np.ascontiguousarray(X, float)
         if self._worst(X) < tol:
             return X.copy()
-        self._factor(fixed)
-        free = self._free
-        X0 = X
-        X = X.copy()
-        Xf = np.where(fixed[:, None], X, 0.0)
-        acc = np.empty_like(X)
-        # The fixed vertices' part of DᵀD x, moved to the right-hand side (constant).
-        _scatter_targets(Xf, self.edges, np.zeros(0), acc)
-        rhs0 = self.mu * X0[free] - acc[free]
-        c, lower = self._fac
-        for _ in range(iterations):
-            _scatter_targets(X, self.edges, self.rest, acc)
-            x, info = dpotrs(c, acc[free] + rhs0, lower=lower)
-            if info != 0:
-                raise np.linalg.LinAlgError(f"isometric projection: dpotrs info {info}")
-            X[free] = x
-            if self._worst(X) < tol:
-                break
-        return X
+        fac = self._factor(fixed)
+        return _project(X, np.ascontiguousarray(fixed, np.bool_), self.edges, self.rest, float(self.mu), fac.where,
+                        fac.Lp, fac.Li, fac.Lx, fac.D, int(iterations), float(tol))
 
     def _worst(self, X: np.ndarray) -> float:
         return float(_worst_error(X, self.edges, self.rest)) if len(self.edges) else 0.0
