@@ -84,9 +84,10 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         if not np.any(raw[0] > prm.eps_c):
             break
         ratio, vperp = bending_compression(sg, surf, raw)
-        keys = [tuple(sorted(map(int, t))) for t in sg.flat_tris]
+        keys = [tuple(t) for t in np.sort(sg.flat_tris, axis=1).tolist()]
         room = _inradius(sg.uv, sg.flat_tris) >= 0.25 * spacing
-        ok = np.array([r > prm.eps_c and r > 1.5 * failed.get(k, 0.0) for r, k in zip(ratio, keys)]) & room
+        last = np.array([failed.get(k, 0.0) for k in keys]) if failed else np.zeros(len(keys))
+        ok = (ratio > prm.eps_c) & (ratio > 1.5 * last) & room
         if not ok.any():
             break
         t = int(np.argmax(np.where(ok, ratio, -np.inf)))

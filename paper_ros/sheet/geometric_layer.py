@@ -257,7 +257,8 @@ class GeometricLayer:
         """Hysteresis on the edges that split flat regions (module docstring)."""
         sg, cfg = self.sg, self.cfg
         E, ang = sg.flat_edge_dihedrals()
-        present = {edge_key(a, b): k for k, (a, b, _, _) in enumerate(E.tolist())}
+        rows = E.tolist()                 # lists: no numpy scalar per edge below
+        present = {edge_key(a, b): k for k, (a, b, _, _) in enumerate(rows)}
         changed = False
         for e in list(sg.sharp):
             k = present.get(e)
@@ -268,12 +269,13 @@ class GeometricLayer:
         if len(cand):
             spread = self._planarity(sheet, surf)
             ratio, _ = stretch_analysis(sg.uv, sg.x, sg.flat_tris)
-            for k in cand:
-                a, b, t0, t1 = E[k]
+            angles = ang.tolist()
+            for k in cand.tolist():
+                a, b, t0, t1 = rows[k]
                 key = edge_key(a, b)
                 if key in sg.sharp or key in sg.creases:
                     continue
-                lim = min(cfg.theta_high, ang[k] / 3.0)
+                lim = min(cfg.theta_high, angles[k] / 3.0)
                 if spread[t0] < lim and spread[t1] < lim and ratio[t0] <= cfg.eps_c and ratio[t1] <= cfg.eps_c:
                     sg.sharp.add(key)
                     changed = True
