@@ -434,8 +434,8 @@ class Structure:
         its ruling, a released interior grip). Returns the old→new map (−1
         removed) or None when nothing changed."""
         used = self.ruling_vertices() | {v for e in self.creases for v in e} | set(keep_extra)
-        keep = np.array([bool(self.flags[i] & (SINGULAR | CORNER | COARSE | HANDLE)) or i in used
-                         for i in range(self.n)])
+        keep = (self.flags[:self.n] & (SINGULAR | CORNER | COARSE | HANDLE)) != 0
+        keep[[i for i in used if 0 <= i < self.n]] = True
         if keep.all():
             return None
         remap = -np.ones(self.n, np.int64)

@@ -32,6 +32,7 @@ class SurfaceMap:
         self._bl, self._bs, self._hinge = static["bl"], static["bs"], static["hinge"]
         self._static = static
         self.hinges = hinges
+        self._abs_angles: list | None = None      # edge_angle's |dihedrals|, made on first use
 
     @classmethod
     def of(cls, mesh, X: np.ndarray, V: np.ndarray, loop: OutlineLoop) -> "SurfaceMap":
@@ -109,10 +110,10 @@ class SurfaceMap:
 
     def edge_angle(self, a: int, b: int) -> float:
         """|dihedral| of S_P at edge a–b (0 when it is not an interior S_P edge)."""
-        k = self._hinge.get((min(a, b), max(a, b)))
+        k = self._hinge.get((a, b) if a < b else (b, a))
         if k is None:
             return 0.0
-        if getattr(self, "_abs_angles", None) is None:       # a list: no numpy scalar per query
+        if self._abs_angles is None:       # a list: no numpy scalar per query
             self._abs_angles = np.abs(self.angles).tolist()
         return self._abs_angles[k]
 
