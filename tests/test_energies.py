@@ -61,6 +61,39 @@ def test_stretching_is_zero_and_flat_at_rest():
     assert np.max(np.abs(triangle_gradient(x, G, A, MU, LAM))) < 1e-12
 
 
+def test_rest_data_has_the_bits_of_the_lapack_inverse_it_replaced():
+    """rest_data's closed-form D_m⁻¹ (and G = B D_m⁻¹) against the LAPACK inverse and
+    matrix product it replaced, bit for bit (signs of zeros included), on random
+    triangles, a third of them on a 1 cm grid (axis-aligned edges: zero entries); a
+    singular D_m raises LinAlgError as np.linalg.inv did."""
+    from numba import njit
+
+    @njit
+    def lapack(p0, p1, p2):
+        Dm = np.empty((2, 2))
+        Dm[:, 0] = p1 - p0
+        Dm[:, 1] = p2 - p0
+        B = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
+        return B @ np.linalg.inv(Dm), 0.5 * abs(Dm[0, 0] * Dm[1, 1] - Dm[0, 1] * Dm[1, 0])
+
+    rng = np.random.default_rng(11)
+    singular = 0
+    for k in range(20000):
+        P = rng.uniform(-0.1, 0.1, size=(3, 2)) * 10 ** rng.uniform(-3, 0)
+        if k % 3 == 0:
+            P = np.round(P, 2)
+        try:
+            want, area = lapack(P[0], P[1], P[2])
+        except np.linalg.LinAlgError:
+            singular += 1
+            with pytest.raises(np.linalg.LinAlgError):
+                rest_data(P[0], P[1], P[2])
+            continue
+        G, a = rest_data(P[0], P[1], P[2])
+        assert np.array_equal(G, want) and np.array_equal(np.signbit(G), np.signbit(want)) and a == area, P
+    assert singular > 100          # the grid's collinear triples were met
+
+
 @pytest.mark.parametrize("fold", [0.0, 0.4, -1.2, 2.5])
 def test_bending_gradient_and_exact_hessian(fold):
     c, s = np.cos(fold), np.sin(fold)

@@ -200,24 +200,23 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     """
     X = np.zeros((len(new_P), 3))
     V = np.zeros((len(new_P), 3))
-    done = np.zeros(len(new_P), bool)
     # Exact matches.
     key = {tuple(p): i for i, p in enumerate(np.round(old_P, 10).tolist())}
-    for i, p in enumerate(np.round(new_P, 10).tolist()):
-        j = key.get(tuple(p))
-        if j is not None:
-            X[i], V[i], done[i] = old_X[j], old_V[j], True
+    match = np.array([key.get(tuple(p), -1) for p in np.round(new_P, 10).tolist()], np.int64)
+    done = match >= 0
+    X[done], V[done] = old_X[match[done]], old_V[match[done]]
     rest = np.nonzero(~done)[0]
     if not len(rest):
         return X, V
     bl = np.asarray(boundary_loop, np.int64)
     old_loop = OutlineLoop(old_P[bl])
     knots = old_loop.cum[:-1]
+    Xb, Vb, Pb = old_X[bl], old_V[bl], old_P[bl]
     on_b = []
     for i in rest:
         s, d = old_loop.param(new_P[i])
         if d < 1e-9:
-            X[i], V[i] = _catmull_rom(s, knots, old_X[bl], old_V[bl], old_loop.perimeter, old_P[bl])
+            X[i], V[i] = _catmull_rom(s, knots, Xb, Vb, old_loop.perimeter, Pb)
             on_b.append(i)
     inner = np.setdiff1d(rest, np.array(on_b, np.int64))
     if len(inner):
@@ -230,7 +229,7 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
         out = inner[~inside_triangles(new_P[inner], old_P, old_F[tri], -1e-9)]
         for i in out:
             s, _ = old_loop.param(new_P[i])
-            X[i], V[i] = _catmull_rom(s, knots, old_X[bl], old_V[bl], old_loop.perimeter, old_P[bl])
+            X[i], V[i] = _catmull_rom(s, knots, Xb, Vb, old_loop.perimeter, Pb)
     return X, V
 
 

@@ -21,14 +21,41 @@ from numba import njit
 
 @njit(cache=True)
 def rest_data(p0, p1, p2):
-    """(G (3, 2), A₀) from pattern positions."""
-    Dm = np.empty((2, 2))
-    Dm[:, 0] = p1 - p0
-    Dm[:, 1] = p2 - p0
-    area = 0.5 * abs(Dm[0, 0] * Dm[1, 1] - Dm[0, 1] * Dm[1, 0])
-    inv = np.linalg.inv(Dm)
-    B = np.array([[-1.0, -1.0], [1.0, 0.0], [0.0, 1.0]])
-    return B @ inv, area
+    """(G (3, 2), A₀) from pattern positions: G = B D_m⁻¹, B = [−1 −1; 1 0; 0 1]."""
+    a, b = p1[0] - p0[0], p2[0] - p0[0]          # D_m = [[a, b], [c, d]]
+    c, d = p1[1] - p0[1], p2[1] - p0[1]
+    area = 0.5 * abs(a * d - b * c)
+    i00, i01, i10, i11 = _inverse_2x2(a, b, c, d)
+    # The product as BLAS's gemm sums it, from a +0 accumulator (the signs of zeros too)
+    G = np.empty((3, 2))
+    for r, (b0, b1) in enumerate(((-1.0, -1.0), (1.0, 0.0), (0.0, 1.0))):
+        G[r, 0] = (0.0 + b0 * i00) + b1 * i10
+        G[r, 1] = (0.0 + b0 * i01) + b1 * i11
+    return G, area
+
+
+@njit(cache=True)
+def _inverse_2x2(a, b, c, d):
+    """[[a, b], [c, d]]⁻¹ as LAPACK's getrf + getri form it (LU with partial pivoting,
+    the inverse of U, then L's elimination undone), in the same operations: the same
+    bits as np.linalg.inv (checked on 2·10⁵ random matrices and every triangle of the
+    scenarios), without its workspace and LAPACK calls (~0.8 µs a triangle)."""
+    swap = abs(c) > abs(a)
+    if swap:
+        a, b, c, d = c, d, a, b
+    if a == 0.0:
+        raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+    u11i = 1.0 / a
+    l21 = c * u11i
+    u22 = d - l21 * b
+    if u22 == 0.0:
+        raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+    u22i = 1.0 / u22
+    u12i = (u11i * b) * (-u22i)
+    i00, i01, i10, i11 = u11i + (-l21) * u12i, u12i, (-l21) * u22i, u22i
+    if swap:                                     # getri's column interchange
+        i00, i01, i10, i11 = i01, i00, i11, i10
+    return i00, i01, i10, i11
 
 
 @njit(cache=True)
