@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from paper_ros.sheet.sparse_ldl import elimination_tree, minimum_degree
+from paper_ros.sheet.sparse_ldl import elimination_tree, minimum_degree, tree_reach
 
 
 class GraphFactor:
@@ -129,16 +129,7 @@ def ldl_scalar(Ap, Ai, Ax, parent, Lp, Li, Lx, D):
         for p in range(Ap[k], Ap[k + 1]):
             i = Ai[p]
             Y[i] += Ax[p]
-            length = 0
-            while flag[i] != k:
-                pattern[length] = i
-                length += 1
-                flag[i] = k
-                i = parent[i]
-            while length > 0:
-                top -= 1
-                length -= 1
-                pattern[top] = pattern[length]
+            top = tree_reach(i, k, parent, flag, pattern, top)
         d = Y[k]
         Y[k] = 0.0
         for t in range(top, n):

@@ -188,6 +188,24 @@ def elimination_tree(Ap, Ai, n):
     return parent, Lp
 
 
+@njit(cache=True, inline="always")
+def tree_reach(i, k, parent, flag, pattern, top):
+    """Row k's nonzero pattern in L (Davis' LDL): the path from i up the elimination
+    tree to a node already flagged for k, pushed onto pattern[top:] in topological
+    order (pattern[:length] is the scratch stack). Returns the new top."""
+    length = 0
+    while flag[i] != k:
+        pattern[length] = i
+        length += 1
+        flag[i] = k
+        i = parent[i]
+    while length > 0:
+        top -= 1
+        length -= 1
+        pattern[top] = pattern[length]
+    return top
+
+
 @njit(cache=True, fastmath={"nnan", "ninf", "nsz", "contract"}, error_model="numpy")
 def _inverse_spd3(S, out):
     """out = S⁻¹ for a symmetric 3×3 S (its lower part read) by Cholesky; False when S
@@ -244,16 +262,7 @@ def ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
         for p in range(Bp[k], Bp[k + 1]):
             i = Bi[p]
             Y[i] += Ax[p]
-            length = 0
-            while flag[i] != k:            # up the tree to an already visited node
-                pattern[length] = i
-                length += 1
-                flag[i] = k
-                i = parent[i]
-            while length > 0:
-                top -= 1
-                length -= 1
-                pattern[top] = pattern[length]
+            top = tree_reach(i, k, parent, flag, pattern, top)
         Dk[:] = Y[k]
         Y[k] = 0.0
         for t in range(top, nv):
