@@ -14,7 +14,7 @@ once and reused across iterations and frames (the last few fixed sets' factors
 are kept: a frame whose contact keeps vertices back projects twice, with two
 fixed sets, and the next frame starts with the first). The products with D and
 Dᵀ run over the edges, not as matrices, and all the rounds of a projection run
-in one numba call (_rounds).
+in one numba call (_project).
 """
 from __future__ import annotations
 
