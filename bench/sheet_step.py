@@ -19,7 +19,11 @@ With --seeds, each scenario runs once per seed (one result each, with its
 figures are one trajectory's (free_play's remeshed frames range 45–143 over
 five seeds, NOTES "Session 8").
 
-The process pins itself to one core (the last one it may use).
+The process pins itself to one core (the last one it may use). The JSON's
+"phase_probe" is cylinder_bend's median step run before and after the
+others: this VM's speed swings up to 2× between stretches of minutes
+(NOTES, "Figures measured"), so compare two benchmarks only where their
+probes agree, and distrust one whose before and after differ.
 """
 from __future__ import annotations
 
@@ -45,6 +49,7 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
            "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal",
            "tear_junction", "crumple_tear"]
+PROBE = "cylinder_bend"    # phase_probe: its median step before and after the runs (module docstring)
 STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "tearing_ms": ("tearing_ms",),
           "remeshing_ms": ("junctions_ms", "remeshing_ms"), "cone_fitting_ms": ("cone_fitting_ms",),
           "isometry_ms": ("isometry_ms",)}
@@ -116,14 +121,17 @@ def main() -> None:
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
+    probe = {"scenario": PROBE, "before_ms": run(PROBE)["median_ms"]}
     results = [run(n, s, args.linear_solver) for n in args.scenarios for s in (args.seeds or [None])]
+    probe["after_ms"] = run(PROBE)["median_ms"]
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
               f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  |strain| {r['strain_mean_pct']} %  "
               f"remeshed {r['remeshed_frames']}/{r['frames']}"
               + (f"  FAILED {r['failed_frames']} frames" if r['failed_frames'] else ""))
-    print(json.dumps({"bench": "sheet_step", "machine": machine(core), "results": results}))
+    print(f"phase probe: {PROBE} median {probe['before_ms']:.3f} ms before the runs, {probe['after_ms']:.3f} after")
+    print(json.dumps({"bench": "sheet_step", "machine": machine(core), "phase_probe": probe, "results": results}))
 
 
 if __name__ == "__main__":
