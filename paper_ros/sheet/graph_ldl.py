@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from paper_ros.sheet.sparse_ldl import elimination_tree, minimum_degree, tree_reach
+from paper_ros.sheet.sparse_ldl import element_adjacency, elimination_tree, minimum_degree_dense, tree_reach
 
 
 class GraphFactor:
@@ -25,8 +25,10 @@ class GraphFactor:
         m = len(free)
         index = np.full(n, -1, np.int64)
         index[free] = np.arange(m)
-        indptr, indices = _free_graph(edges, index, m)
-        self.order = minimum_degree(indptr, indices, m)       # factor position → free index
+        ends = index[edges]
+        inner = ends[(ends >= 0).all(axis=1)]                 # the free–free edges, in free indices
+        adj = element_adjacency(inner, np.zeros((0, 4), np.int64), m)
+        self.order = minimum_degree_dense(adj)                # factor position → free index
         rank = np.empty(m, np.int64)
         rank[self.order] = np.arange(m)
         # where[v]: vertex v's row in the factor (−1: fixed)
@@ -48,28 +50,6 @@ class GraphFactor:
         out = np.empty_like(y)
         out[self.order] = y
         return out
-
-
-@njit(cache=True)
-def _free_graph(edges, index, m):
-    """CSR (indptr, indices) of the edge graph among the free vertices (index ≥ 0)."""
-    deg = np.zeros(m + 1, np.int64)
-    for e in range(edges.shape[0]):
-        a, b = index[edges[e, 0]], index[edges[e, 1]]
-        if a >= 0 and b >= 0:
-            deg[a + 1] += 1
-            deg[b + 1] += 1
-    indptr = np.cumsum(deg)
-    fill = indptr[:-1].copy()
-    indices = np.empty(indptr[-1], np.int64)
-    for e in range(edges.shape[0]):
-        a, b = index[edges[e, 0]], index[edges[e, 1]]
-        if a >= 0 and b >= 0:
-            indices[fill[a]] = b
-            fill[a] += 1
-            indices[fill[b]] = a
-            fill[b] += 1
-    return indptr, indices
 
 
 @njit(cache=True)

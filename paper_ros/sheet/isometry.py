@@ -54,7 +54,7 @@ def _scatter_targets(X, edges, rest, out):
 
 
 @numba.njit(cache=True)
-def _project(X0, fixed, edges, rest, mu, where, Lp, Li, Lx, D, iterations, tol):
+def _project(X0, edges, rest, mu, where, Lp, Li, Lx, D, iterations, tol):
     """IsometricProjection.project's arithmetic: a copy of X0 after the rounds. Phase 1
     is _scatter_targets, phase 2 a solve with the factor (Lp, Li, Lx, D) of the free rows
     (where[v]: vertex v's row, −1 when fixed); it stops after a round that leaves every
@@ -65,7 +65,7 @@ def _project(X0, fixed, edges, rest, mu, where, Lp, Li, Lx, D, iterations, tol):
     # The fixed vertices' part of DᵀD x, moved to the right-hand side (constant).
     Xf = np.zeros((n, 3))
     for v in range(n):
-        if fixed[v]:
+        if where[v] < 0:
             Xf[v] = X0[v]
     _scatter_targets(Xf, edges, np.zeros(0), acc)
     rhs0 = np.empty((m, 3))
@@ -116,8 +116,8 @@ class IsometricProjection:
         if self._worst(X) < tol:
             return X.copy()
         fac = self._factor(fixed)
-        return _project(X, np.ascontiguousarray(fixed, np.bool_), self.edges, self.rest, float(self.mu), fac.where,
-                        fac.Lp, fac.Li, fac.Lx, fac.D, int(iterations), float(tol))
+        return _project(X, self.edges, self.rest, float(self.mu), fac.where, fac.Lp, fac.Li, fac.Lx, fac.D,
+                        int(iterations), float(tol))
 
     def _worst(self, X: np.ndarray) -> float:
         return float(_worst_error(X, self.edges, self.rest)) if len(self.edges) else 0.0

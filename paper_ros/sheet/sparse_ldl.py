@@ -37,7 +37,7 @@ def minimum_degree(indptr, indices, n):
             u = indices[p]
             adj[v, u] = True
             adj[u, v] = True
-    return _minimum_degree_dense(adj)
+    return minimum_degree_dense(adj)
 
 
 @njit(cache=True)
@@ -58,7 +58,7 @@ def element_adjacency(F, hinges, n):
 
 
 @njit(cache=True)
-def _minimum_degree_dense(adj):
+def minimum_degree_dense(adj):
     """minimum_degree on a dense symmetric adjacency (self loops ignored; adj is used up)."""
     n = adj.shape[0]
     for v in range(n):
@@ -460,7 +460,7 @@ class SparseSystem:
         out = object.__new__(cls)
         adj = element_adjacency(np.ascontiguousarray(F, np.int64),
                                 np.ascontiguousarray(hinges, np.int64).reshape(-1, 4), n_vertices)
-        out._order(_minimum_degree_dense(adj.copy()))
+        out._order(minimum_degree_dense(adj.copy()))
         out.Bp, out.Bi, out.diag = block_pattern_dense(adj, out.rank)
         out.src = out.dst = None
         out._symbolic()
