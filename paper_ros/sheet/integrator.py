@@ -27,87 +27,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
 from paper_ros.sheet.config import SheetConfig
+from paper_ros.sheet.newton_loop import (LIN_NOT_FINITE, LIN_NOT_PD, LIN_RHS, LIN_SINGULAR,
+                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, _friction,
+                                          _inertia, _residual, _slope, newton_loop)
 from paper_ros.sheet.sparse_ldl import SparseSystem
 from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
 
 
-@njit(cache=True)
-def _inertia(X, Xt, mass, w):
-    """½ w Σ_i m_i ‖x_i − x̃_i‖², the inertial part of Φ."""
-    s = 0.0
-    for i in range(X.shape[0]):
-        d0, d1, d2 = X[i, 0] - Xt[i, 0], X[i, 1] - Xt[i, 1], X[i, 2] - Xt[i, 2]
-        s += mass[i] * (d0 * d0 + d1 * d1 + d2 * d2)
-    return 0.5 * w * s
-
-
-@njit(cache=True, error_model="numpy")
-def _residual(X, Xt, grad, w, mass, fixed):
-    """∇Φ per DOF, w m_i (x_i − x̃_i) + ∇E, zero on fixed vertices (3n,), and
-    max_i |g_i| / (w m_i), the bound on the Newton step's size (inf when any g_i is
-    not finite: the solve then refuses the system)."""
-    n = X.shape[0]
-    g = np.empty(3 * n)
-    bound = 0.0
-    finite = True
-    for i in range(n):
-        for c in range(3):
-            v = 0.0 if fixed[i] else w * mass[i] * (X[i, c] - Xt[i, c]) + grad[i, c]
-            g[3 * i + c] = v
-            finite &= np.isfinite(v)
-            bound = max(bound, abs(v) / (w * mass[i]))
-    return g, bound if finite else np.inf
-
-
-@njit(cache=True)
-def _slope(g, dx):
-    """(every dx finite, g·dx, max |dx|)."""
-    s, m = 0.0, 0.0
-    for k in range(dx.shape[0]):
-        if not np.isfinite(dx[k]):
-            return False, 0.0, np.inf
-        s += g[k] * dx[k]
-        m = max(m, abs(dx[k]))
-    return True, s, m
-
-
-@njit(cache=True)
-def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
-    """The lagged friction potential of ImplicitEuler._friction_terms: energy returned,
-    gradient added to grad, Hessian blocks to blocks (n, 3, 3) when asked. The exact
-    Hessian is PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε² below ε
-    and 0 above ((f₁/y)·I instead would over-stiffen the slip direction by 1/y)."""
-    e = 0.0
-    for k in range(idx.shape[0]):
-        i = idx[k]
-        u0, u1 = X[i, 0] - x0[k, 0], X[i, 1] - x0[k, 1]
-        y = np.sqrt(u0 * u0 + u1 * u1)
-        if y < eps:
-            f0 = -y ** 3 / (3 * eps * eps) + y * y / eps + eps / 3.0
-            f1y = 2.0 / eps - y / (eps * eps)
-            f1p = 2.0 / eps - 2.0 * y / (eps * eps)
-        else:
-            f0 = y
-            f1y = 1.0 / max(y, 1e-300)
-            f1p = 0.0
-        e += lam[k] * f0
-        a = lam[k] * f1y
-        grad[i, 0] += a * u0
-        grad[i, 1] += a * u1
-        if want_hessian:
-            r = max(y, 1e-300)
-            h0, h1 = u0 / r, u1 / r
-            b = lam[k] * f1p - a
-            blocks[i, 0, 0] += a + b * h0 * h0
-            blocks[i, 0, 1] += b * h0 * h1
-            blocks[i, 1, 0] += b * h1 * h0
-            blocks[i, 1, 1] += a + b * h1 * h1
-    return e
+# What newton_loop's codes mean, in the words of the Python loop's results and SparseSystem's errors.
+LOOP_FAILURES = {NONFINITE_STEP: "non-finite Newton step", NO_DECREASE: "line search found no decrease",
+                 NONFINITE_X: "non-finite positions"}
+LINEAR_REFUSALS = {LIN_NOT_FINITE: "the Newton system is not finite",
+                   LIN_NOT_PD: "the sparse matrix is not positive definite",
+                   LIN_RHS: "the Newton right-hand side is not finite",
+                   LIN_SINGULAR: "Matrix is singular to machine precision."}
 
 
 @dataclass
@@ -319,8 +256,6 @@ class ImplicitEuler:
         X = self._first_guess(X0, Xt, fixed, targets)
         fixed3 = np.repeat(fixed, 3)
         diag = w * self.mass3
-        it = 0
-        converged = True
         phi = self.potential(X, Xt, w)
         if not np.isfinite(phi) and len(self.contacts):
             # The inertial guess took a pair through each other: start the free vertices back
@@ -336,6 +271,44 @@ class ImplicitEuler:
                 c = self.contacts
                 self.contacts = c.subset(pair_distances(X, c.quads, c.kinds, c.sides) > 0.0)
                 phi = self.potential(X, Xt, w)
+        if self.COMPILED_LOOP and isinstance(self.system, SparseSystem):
+            return self._compiled_loop(X0, V0, X, Xt, w, diag, fixed, fixed3, phi, h)
+        return self._python_loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
+
+    # The Newton loop in one numba call (newton_loop.py) on the sparse solver's path; False: the
+    # Python loop below, its reference (the same bits: tests/test_newton_loop.py) and the banded path.
+    COMPILED_LOOP = True
+
+    def _compiled_loop(self, X0, V0, X, Xt, w, diag, fixed, fixed3, phi, h) -> StepResult:
+        """The loop of _python_loop in newton_loop.newton_loop: the same steps and bits."""
+        p, m, s, c = self.p, self.mesh, self.system, self.contacts
+        if len(c) > len(self._u_idx):
+            self._u_idx, self._u_val = np.zeros((len(c), 4), np.int64), np.zeros((len(c), 4, 3))
+        fr = ((self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps) if len(self.fr_idx)
+              else (self.fr_idx, np.zeros((0, 2)), np.zeros(0), 0.0))
+        status, lin, X, it, energy, converged, self._psd, self._u_count = newton_loop(
+            X, Xt, w, diag, fixed3, phi,
+            (m.F, m.G, m.area, m.hinges, m.kh, m.rest_angle, m.wing, m.mass),
+            (float(p["mu"]), float(p["lam"]), float(p["gravity"]), bool(p["table"]), float(p["ztable"]),
+             float(p["dhat"]), float(p["kc"])),
+            (int(p["iterations"]), float(p["tolerance"]), bool(p.get("exact_hessian", False)),
+             float(p.get("exact_tail", 0.0)), int(p.get("chord_every", 1)), float(p.get("chord_below", 0.0)),
+             bool(self.RANK_ONE_CONTACT), int(p.get("rank_one_max", self.RANK_ONE_MAX))),
+            (c.quads, c.kinds, c.sides), fr,
+            (self.vals, self.blk, fixed, self.blocks, self._u_idx, self._u_val),
+            (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s._fixed_q))
+        s._low_rank = None                        # the loop's Woodbury terms stayed in it
+        if status == SOLVE_FAILED:
+            return StepResult(False, X0, V0, it, energy, f"linear solve failed: {LINEAR_REFUSALS[lin]}")
+        if status != 0:
+            return StepResult(False, X0, V0, it, energy, LOOP_FAILURES[status])
+        return StepResult(True, X, (X - X0) / h, it, energy, "", converged)
+
+    def _python_loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
+        p = self.p
+        fixed = self.held
+        it = 0
+        converged = True
         exact = bool(p.get("exact_hessian", False))
         tail = float(p.get("exact_tail", 0.0))
         step_max = np.inf                        # the last Newton step's largest vertex move (m)
