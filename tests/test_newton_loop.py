@@ -21,7 +21,8 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
     """Per frame: the positions' digest and Newton iterations; and what the solver met."""
     monkeypatch.setattr(ImplicitEuler, "COMPILED_LOOP", compiled)
     digests, iterations = [], []
-    seen = {"contact pairs": 0, "Woodbury solves": 0, "friction vertices": 0}
+    seen = {"contact pairs": 0, "Woodbury solves": 0, "friction vertices": 0, "factorisations": 0}
+    last = {}                                               # the solver the next frame's physics runs on
     woodbury = SparseSystem.apply_low_rank
 
     def counted(self, *a, **kw):                            # the Python loop's solves with rank-one contact
@@ -32,7 +33,10 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
     def on_frame(k, sheet, report):
         digests.append(hashlib.sha1(sheet.X.tobytes() + sheet.V.tobytes()).hexdigest())
         iterations.append(report.newton_iterations)
+        if last:
+            seen["factorisations"] += last["solver"].factorizations - last["count"]
         sol = sheet._solver
+        last.update(solver=sol, count=sol.factorizations)
         seen["contact pairs"] += len(sol.contacts)
         seen["friction vertices"] += len(sol.fr_idx)
 
@@ -46,11 +50,12 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
 ])
 def test_the_compiled_loop_takes_the_python_loops_steps_bit_for_bit(monkeypatch, name, frames, overrides):
     ref, ref_it, seen = _session(monkeypatch, False, name, frames, **overrides)
-    out, out_it, _ = _session(monkeypatch, True, name, frames, **overrides)
+    out, out_it, out_seen = _session(monkeypatch, True, name, frames, **overrides)
     assert len(ref) == len(out) == frames
     first = next((k for k, (a, b) in enumerate(zip(ref, out)) if a != b), None)
     assert first is None, f"frame {first} differs"
     assert out_it == ref_it
+    assert out_seen["factorisations"] == seen["factorisations"] > 0
     assert sum(ref_it) > 3 * frames                         # Newton had work to do
     if not overrides:
         assert seen["contact pairs"] > 0 and seen["Woodbury solves"] > 0 and seen["friction vertices"] > 0, seen

@@ -314,33 +314,24 @@ def test_chord_iterations_reach_the_fresh_newtons_sheet_with_far_fewer_factorisa
     from paper_ros.io.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
-    count = [0]
-    factor = SparseSystem.factor
-
-    def counting(self, *a, **k):
-        count[0] += 1
-        return factor(self, *a, **k)
-
     sheet, _ = run_scenario(sc, frames=150, newton_chord_every=1)
     factors = {1: 0, 8: 0}
-    SparseSystem.factor = counting
-    try:
-        for k in range(150, 160):
-            ends = {}
-            for every in (1, 8):
-                s = copy.deepcopy(sheet)
-                s._solver.p["chord_every"] = every
-                count[0] = 0
-                _, (r,) = run_scenario(sc, sheet=s, start=k, frames=k + 1)
-                assert r.ok
-                factors[every] += count[0]
-                ends[every] = (s, r.newton_iterations)
-            (fresh, it_fresh), (chord, it_chord) = ends[1], ends[8]
-            assert it_fresh <= it_chord <= it_fresh + 1, (k, it_fresh, it_chord)
-            assert np.max(np.abs(chord.X - fresh.X)) < 2e-6, k
-            sheet = fresh
-    finally:
-        SparseSystem.factor = factor
+    for k in range(150, 160):
+        ends = {}
+        for every in (1, 8):
+            s = copy.deepcopy(sheet)
+            s._solver.p["chord_every"] = every
+            sol = s._solver                         # the frame's physics runs on it (a rebuild after
+            before = sol.factorizations             # it makes the next frame's solver)
+            _, (r,) = run_scenario(sc, sheet=s, start=k, frames=k + 1)
+            assert r.ok
+            factors[every] += sol.factorizations - before
+            ends[every] = (s, r.newton_iterations)
+        (fresh, it_fresh), (chord, it_chord) = ends[1], ends[8]
+        assert it_fresh <= it_chord <= it_fresh + 1, (k, it_fresh, it_chord)
+        assert np.max(np.abs(chord.X - fresh.X)) < 2e-6, k
+        sheet = fresh
+    assert factors[1] >= 10, factors                # refactoring every iteration: some each frame
     assert factors[8] < factors[1] / 2, factors
 
 
