@@ -81,6 +81,24 @@ def test_outline_parameter_is_the_numpy_formulation_bit_for_bit():
                                      float(d[i]))
 
 
+def test_outline_points_are_the_numpy_formulation_bit_for_bit():
+    """OutlineLoop.point on an array of parameters (numba since session 25): np.mod, the
+    segment by searchsorted, a + t (b − a), as numpy computed them, wrapped parameters,
+    knots and signed zeros included, in the input's shape."""
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        ang = np.sort(rng.random(rng.integers(3, 12))) * 2 * np.pi
+        loop = pattern2d.OutlineLoop(np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(0.02, 0.1))
+        s = np.r_[rng.uniform(-2, 3, 50) * loop.perimeter, loop.cum, -loop.cum, 0.0, -0.0]
+        m = np.mod(s, loop.perimeter)
+        i = np.clip(np.searchsorted(loop.cum, m, side="right") - 1, 0, len(loop.a) - 1)
+        t = (m - loop.cum[i]) / loop.seg_len[i]
+        expect = loop.a[i] + t[:, None] * (loop.b[i] - loop.a[i])
+        assert np.array_equal(loop.point(s).view(np.uint64), expect.view(np.uint64))
+        assert loop.point(s.reshape(-1, 1)).shape == (len(s), 1, 2)
+        assert np.array_equal(loop.point(np.float64(s[0])), expect[0])
+
+
 def test_batch_outline_distances_and_clearance_are_the_per_point_ones():
     """Tearing.candidates asks every boundary vertex at once: the same answers as one by one."""
     rng = np.random.default_rng(2)

@@ -31,10 +31,9 @@ class OutlineLoop:
         """(…, 2) pattern points at parameters s (wrapped)."""
         if isinstance(s, (float, int, np.floating)):        # one point: no numpy call per step
             return _point1(self.a, self.b, self.cum, self.seg_len, self.perimeter, float(s))
-        s = np.mod(np.asarray(s, float), self.perimeter)
-        i = np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.a) - 1)
-        t = (s - self.cum[i]) / self.seg_len[i]
-        return self.a[i] + t[..., None] * (self.b[i] - self.a[i])
+        s = np.asarray(s, float)
+        out = _points(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.ascontiguousarray(s.reshape(-1)))
+        return out.reshape(s.shape + (2,))
 
     def param(self, p: np.ndarray) -> tuple[float, float]:
         """(s, distance) of the closest point of the outline to p (2,)."""
@@ -63,6 +62,16 @@ class OutlineLoop:
         if not found:
             return None
         return c + t_neg * d, c + t_pos * d
+
+
+@numba.njit(cache=True)
+def _points(A, B, cum, seg_len, perimeter, s):
+    """OutlineLoop.point for parameters s (k,): _point1's arithmetic (np.mod, the
+    segment by searchsorted, a + t (b − a)) per point, (k, 2)."""
+    out = np.empty((s.shape[0], 2))
+    for k in range(s.shape[0]):
+        out[k] = _point1(A, B, cum, seg_len, perimeter, s[k])
+    return out
 
 
 @numba.njit(cache=True)
