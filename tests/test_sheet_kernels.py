@@ -594,3 +594,47 @@ def test_ruling_alignment_distances_and_orientation_are_numpys():
     got = N.copy()
     _orient_family(got)
     assert np.array_equal(got, want) and not np.array_equal(got, N)
+
+
+def test_curved_faces_are_the_python_formulation_of_the_boundary_chains():
+    """Structure._face_between in one numba call (session 25): the polygon between two
+    rulings as the Python formulation built it from boundary_chain (the arc holding neither
+    avoided vertex, else the shorter; consecutive repeats dropped; reversed when
+    clockwise), on every ruling pair of a bent, flattened and torn sheet and on random
+    quadruples of its boundary vertices."""
+    from pathlib import Path
+
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.pattern2d import polygon_area
+
+    def reference(sg, a0, b0, a1, b1):
+        side_a = [a0] if a0 == a1 else [a0] + sg.boundary_chain(a0, a1, (b0, b1)) + [a1]
+        side_b = [b1] if b0 == b1 else [b1] + sg.boundary_chain(b1, b0, (a0, a1)) + [b0]
+        poly = side_a + side_b
+        poly = [v for i, v in enumerate(poly) if v != poly[i - 1]] if len(poly) > 1 else poly
+        if len(poly) < 3:
+            return None
+        return poly[::-1] if polygon_area(sg.uv[poly]) < 0 else poly
+
+    rng = np.random.default_rng(4)
+    seen = {"rulings": 0, "random": 0, "degenerate": 0}
+
+    def on_frame(k, sheet, report):
+        for layer in [sheet.layer] if sheet.parts is None else [p.layer for p in sheet.parts]:
+            check(k, layer.sg)
+
+    def check(k, sg):
+        quads = [(a0, b0, a1, b1) for c in sg.curved for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:])]
+        seen["rulings"] += len(quads)
+        ids = sg.boundary_ids()
+        for _ in range(8):
+            quads.append(tuple(int(v) for v in rng.choice(ids, 4)))
+            seen["random"] += 1
+        for q in quads:
+            got = sg._face_between(*q)
+            assert got == reference(sg, *q), (k, q)
+            seen["degenerate"] += got is None
+
+    run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
+                 on_frame=on_frame)
+    assert seen["rulings"] > 200 and seen["degenerate"] > 0, seen

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 import triangle
 
-from paper_ros.sheet.pattern2d import OutlineLoop, np_mod, point_in_polygon, polygon_area
+from paper_ros.sheet.pattern2d import OutlineLoop, _shoelace, np_mod, point_in_polygon, polygon_area
 from paper_ros.sheet.topology import interior_edge_triangles, union_labels
 from paper_ros.sheet.vec3 import unit_normal
 
@@ -236,14 +236,16 @@ class Structure:
         return out
 
     def _face_between(self, a0: int, b0: int, a1: int, b1: int) -> list | None:
-        """The face between rulings (a0, b0) and (a1, b1), ccw; None when it is degenerate."""
-        side_a = [a0] if a0 == a1 else [a0] + self.boundary_chain(a0, a1, (b0, b1)) + [a1]
-        side_b = [b1] if b0 == b1 else [b1] + self.boundary_chain(b1, b0, (a0, a1)) + [b0]
-        poly = side_a + side_b
-        poly = [v for i, v in enumerate(poly) if v != poly[i - 1]] if len(poly) > 1 else poly
-        if len(poly) < 3:
+        """The face between rulings (a0, b0) and (a1, b1), ccw; None when it is degenerate
+        (one numba call, _face_poly: S_P's rebuilds recompute a few dozen a frame)."""
+        poly, turn = _face_poly(self.boundary_ids(), self.s, np.ascontiguousarray(self.uv, float),
+                                float(self.loop.perimeter), a0, b0, a1, b1)
+        if turn == 0:
             return None
-        return poly[::-1] if polygon_area(self.uv[poly]) < 0 else poly
+        poly = poly.tolist()
+        if turn == 2:                     # past _shoelace's 128 vertices: numpy's sum
+            turn = -1 if polygon_area(self.uv[poly]) < 0 else 1
+        return poly[::-1] if turn < 0 else poly
 
     def _face_memo(self) -> dict:
         """Faces by ruling pair. A face depends only on its two rulings, the boundary (its
@@ -504,6 +506,68 @@ def _arcs(ids, s, sp, sq, per):
     fwd = f_id[:nf][np.argsort(f_key[:nf])]
     bwd = b_id[:nb][np.argsort(b_key[:nb])]
     return fwd, bwd
+
+
+@numba.njit(cache=True)
+def _chain(ids, s_ids, per, sp, sq, p, q, av0, av1):
+    """Structure.boundary_chain(p, q, (av0, av1)) on the boundary ids (ordered) and their
+    parameters: the arc that holds neither avoided vertex, else the shorter one
+    (OutlineLoop.arc's float modulo, np_mod's bits)."""
+    fwd, bwd = _arcs(ids, s_ids, sp, sq, per)
+    f_bad = b_bad = False
+    for a in (av0, av1):
+        if a == p or a == q:
+            continue
+        for v in fwd:
+            f_bad |= v == a
+        for v in bwd:
+            b_bad |= v == a
+    if f_bad != b_bad:
+        return bwd if f_bad else fwd
+    return fwd if np_mod(sq - sp, per) <= np_mod(sp - sq, per) else bwd
+
+
+@numba.njit(cache=True)
+def _face_poly(ids, s, uv, per, a0, b0, a1, b1):
+    """Structure._face_between's polygon (side a from a0 to a1, side b from b1 to b0,
+    consecutive repeats dropped, the first against the last too) and its turn: 1 ccw
+    as it is, −1 to be reversed, 0 degenerate (under three vertices), 2 too long for
+    _shoelace (the caller sums it)."""
+    s_ids = np.empty(ids.shape[0])
+    for i in range(ids.shape[0]):
+        s_ids[i] = s[ids[i]]
+    parts = [np.array([a0], np.int64)]
+    if a0 != a1:
+        parts.append(_chain(ids, s_ids, per, s[a0], s[a1], a0, a1, b0, b1))
+        parts.append(np.array([a1], np.int64))
+    parts.append(np.array([b1], np.int64))
+    if b0 != b1:
+        parts.append(_chain(ids, s_ids, per, s[b1], s[b0], b1, b0, a0, a1))
+        parts.append(np.array([b0], np.int64))
+    n = 0
+    for part in parts:
+        n += part.shape[0]
+    raw = np.empty(n, np.int64)
+    k = 0
+    for part in parts:
+        for v in part:
+            raw[k] = v
+            k += 1
+    keep = np.empty(n, np.int64)
+    m = 0
+    for i in range(n):
+        if n == 1 or raw[i] != raw[i - 1]:
+            keep[m] = raw[i]
+            m += 1
+    poly = keep[:m].copy()
+    if m < 3:
+        return poly, 0
+    if m > 128:
+        return poly, 2
+    pts = np.empty((m, 2))
+    for i in range(m):
+        pts[i, 0], pts[i, 1] = uv[poly[i], 0], uv[poly[i], 1]
+    return poly, (-1 if 0.5 * _shoelace(pts) < 0 else 1)
 
 
 @numba.njit(cache=True)
