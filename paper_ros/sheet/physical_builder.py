@@ -218,7 +218,9 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
         if d < 1e-9:
             X[i], V[i] = _catmull_rom(s, knots, Xb, Vb, old_loop.perimeter, Pb)
             on_b.append(i)
-    inner = np.setdiff1d(rest, np.array(on_b, np.int64))
+    placed = np.zeros(len(new_P), np.bool_)      # rest minus on_b, in order (setdiff1d's answer:
+    placed[on_b] = True                           # rest is sorted and unique)
+    inner = rest[~placed[rest]]
     if len(inner):
         tri, w = locate(new_P[inner], old_P, old_F)
         idx = old_F[tri]
