@@ -190,6 +190,17 @@ def _apply_system(rhs, k, u_idx, u_val, lr, lr_valid, sysd):
 
 
 @njit(cache=True)
+def _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work, sysd):
+    """ImplicitEuler._solve for −g: the last assembled Hessian factored with the
+    diagonal and the contact blocks, then its solve (Woodbury with u_count rank-one
+    terms, whose (Uq, Z, C) are made afresh): (dx, LIN_OK or why refused, lr, lr_valid)."""
+    lin = _factor(work[0], diag, blocks, with_blocks, fixed3, sysd)
+    if lin != LIN_OK:
+        return g, lin, lr, False
+    return _apply_system(-g, u_count, work[4], work[5], lr, False, sysd)
+
+
+@njit(cache=True)
 def _chord_next(step, age, psd, opts):
     """ImplicitEuler._chord_next."""
     every = opts[4]
@@ -276,21 +287,16 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                     grad = grad + _unfloored_bending(X, mesh, phys, work)
                     g, bound = _residual(X, Xt, grad, w, mass, fixed)
                 # _newton_step: the Hessian last assembled, the projected one if that is refused
-                lin = _factor(work[0], diag, blocks, with_blocks, fixed3, sysd)
+                dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work, sysd)
                 factors += 1
-                lr_valid = False
-                if lin == LIN_OK:
-                    dx, lin, lr, lr_valid = _apply_system(-g, u_count, u_idx, u_val, lr, lr_valid, sysd)
                 if lin != LIN_OK:
                     if psd:
                         return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors
                     psd = True
                     e2, grad2, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
-                    lin = _factor(work[0], diag, blocks, with_blocks, fixed3, sysd)
+                    dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
+                                                          sysd)
                     factors += 1
-                    lr_valid = False
-                    if lin == LIN_OK:
-                        dx, lin, lr, lr_valid = _apply_system(-g, u_count, u_idx, u_val, lr, lr_valid, sysd)
                     if lin != LIN_OK:
                         return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors
                 finite, slope, dx_max = _slope(g, dx)
