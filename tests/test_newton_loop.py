@@ -21,7 +21,8 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
     """Per frame: the positions' digest and Newton iterations; and what the solver met."""
     monkeypatch.setattr(ImplicitEuler, "COMPILED_LOOP", compiled)
     digests, iterations = [], []
-    seen = {"contact pairs": 0, "Woodbury solves": 0, "friction vertices": 0, "factorisations": 0}
+    seen = {"contact pairs": 0, "Woodbury solves": 0, "friction vertices": 0, "factorisations": 0,
+            "refused": 0}
     last = {}                                               # the solver the next frame's physics runs on
     woodbury = SparseSystem.apply_low_rank
 
@@ -35,8 +36,9 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
         iterations.append(report.newton_iterations)
         if last:
             seen["factorisations"] += last["solver"].factorizations - last["count"]
+            seen["refused"] += last["solver"].refused_factorizations - last["refused"]
         sol = sheet._solver
-        last.update(solver=sol, count=sol.factorizations)
+        last.update(solver=sol, count=sol.factorizations, refused=sol.refused_factorizations)
         seen["contact pairs"] += len(sol.contacts)
         seen["friction vertices"] += len(sol.fr_idx)
 
@@ -56,6 +58,9 @@ def test_the_compiled_loop_takes_the_python_loops_steps_bit_for_bit(monkeypatch,
     assert first is None, f"frame {first} differs"
     assert out_it == ref_it
     assert out_seen["factorisations"] == seen["factorisations"] > 0
+    assert out_seen["refused"] == seen["refused"]
+    if overrides.get("exact_hessian"):
+        assert seen["refused"] > 0, seen                    # the projected fallback was taken
     assert sum(ref_it) > 3 * frames                         # Newton had work to do
     if not overrides:
         assert seen["contact pairs"] > 0 and seen["Woodbury solves"] > 0 and seen["friction vertices"] > 0, seen

@@ -229,36 +229,22 @@ def test_same_inputs_same_frames():
 def _squeeze(exact: bool, frames: int = 60, solver: str = "ldl"):
     """test_compressed_sheet_buckles…'s set-up with Newton's Hessian and linear solver
     chosen: the sheet, the iterations a frame, and how many times the exact Hessian was
-    refused (a factor that raised LinAlgError)."""
+    refused (factorisations the solver counts as refused: not positive definite)."""
     from paper_ros.sheet.banded import BandedSystem
     from paper_ros.sheet.sparse_ldl import SparseSystem
     cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
                       linear_solver=solver)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
-    refused = [0]
+    its = []
+    for k in range(frames):
+        s.set_handles(_edge_handles(s, 0.05 * W * min(k / 40, 1.0)))
+        r = s.step()
+        assert r.ok, r.reason
+        its.append(r.newton_iterations)
     kind = SparseSystem if solver == "ldl" else BandedSystem
-    factor = kind.factor
-
-    def counting(self, *a, **k):
-        try:
-            return factor(self, *a, **k)
-        except np.linalg.LinAlgError:
-            refused[0] += 1
-            raise
-
-    kind.factor = counting
-    try:
-        its = []
-        for k in range(frames):
-            s.set_handles(_edge_handles(s, 0.05 * W * min(k / 40, 1.0)))
-            r = s.step()
-            assert r.ok, r.reason
-            its.append(r.newton_iterations)
-    finally:
-        kind.factor = factor
     assert isinstance(s._solver.system, kind)
-    return s, float(np.mean(its)), refused[0]
+    return s, float(np.mean(its)), s._solver.refused_factorizations   # one solver: no S_P rebuild
 
 
 def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():

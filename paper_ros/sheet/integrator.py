@@ -87,6 +87,7 @@ class ImplicitEuler:
         self.fr_idx = np.zeros(0, np.int64)      # table-friction vertices of the current step
         self._psd = True                         # the stretching Hessian _energy assembles: projected or exact
         self.factorizations = 0                  # Newton systems factored so far (both loops count them)
+        self.refused_factorizations = 0          # ... of which refused (not finite, not positive definite)
         # Touching self-contact pairs' rank-one Hessians u uᵀ (self_contact.py), added to the
         # banded solve by Woodbury (_solve): vertices (k, 4) and values (k, 4, 3), the first _u_count.
         self._u_idx, self._u_val, self._u_count = np.zeros((0, 4), np.int64), np.zeros((0, 4, 3)), 0
@@ -193,7 +194,11 @@ class ImplicitEuler:
         back-substitutions and a k×k solve (system.apply_low_rank)."""
         system = self.system
         self.factorizations += 1
-        system.factor(self.vals, diag, fixed3, blocks)
+        try:
+            system.factor(self.vals, diag, fixed3, blocks)
+        except np.linalg.LinAlgError:
+            self.refused_factorizations += 1
+            raise
         k = self._u_count
         if k == 0:
             return system.apply(rhs)
@@ -288,7 +293,7 @@ class ImplicitEuler:
             self._u_idx, self._u_val = np.zeros((len(c), 4), np.int64), np.zeros((len(c), 4, 3))
         fr = ((self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps) if len(self.fr_idx)
               else (self.fr_idx, np.zeros((0, 2)), np.zeros(0), 0.0))
-        status, lin, X, it, energy, converged, self._psd, self._u_count, factors = newton_loop(
+        status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused = newton_loop(
             X, Xt, w, diag, fixed3, phi,
             (m.F, m.G, m.area, m.hinges, m.kh, m.rest_angle, m.wing, m.mass),
             (float(p["mu"]), float(p["lam"]), float(p["gravity"]), bool(p["table"]), float(p["ztable"]),
@@ -301,6 +306,7 @@ class ImplicitEuler:
             (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s._fixed_q))
         s._low_rank = None                        # the loop's Woodbury terms stayed in it
         self.factorizations += factors
+        self.refused_factorizations += refused
         if status == SOLVE_FAILED:
             return StepResult(False, X0, V0, it, energy, f"linear solve failed: {LINEAR_REFUSALS[lin]}")
         if status != 0:

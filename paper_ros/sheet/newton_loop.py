@@ -230,8 +230,8 @@ def _line_search(X, dx, dx_max, slope, phi, Xt, w, psd, u_count, chord_next, mes
 def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work, sysd):
     """The Newton iterations of ImplicitEuler.step from its first guess X (potential phi):
     (status, why a solve was refused, X, iterations, energy, converged, psd, u_count,
-    factorisations). energy: the elastic energy at X when status is DONE, else what the
-    Python loop reports."""
+    factorisations, factorisations refused). energy: the elastic energy at X when status
+    is DONE, else what the Python loop reports."""
     iterations, tol, exact, tail = opts[0], opts[1], opts[2], opts[3]
     mass, fixed = mesh[7], work[2]
     blocks = work[3]
@@ -252,7 +252,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     Xn, phin, en, gn, whole = X, phi, 0.0, X, False
     it = 0
     capped = True
-    factors = 0
+    factors = refused = 0
     for it in range(1, iterations + 1):
         psd = not (exact or step_max < tail)
         chord = chord and psd
@@ -289,19 +289,21 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                 # _newton_step: the Hessian last assembled, the projected one if that is refused
                 dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work, sysd)
                 factors += 1
+                refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                 if lin != LIN_OK:
                     if psd:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                     psd = True
                     e2, grad2, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
                     dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
                                                           sysd)
                     factors += 1
+                    refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                     if lin != LIN_OK:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                 finite, slope, dx_max = _slope(g, dx)
                 if not finite:
-                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors
+                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused
                 if slope >= 0.0:
                     break                   # no descent left: converged as far as the PSD model allows
                 nxt = _chord_next(dx_max, 1, psd, opts)
@@ -314,7 +316,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                 capped = False
                 break
             if not searched:
-                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors
+                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
         age = age + 1 if chord else 1
         X, phi = Xn, phin
         have_ahead, ahead_e, ahead_g, ahead_whole = True, en, gn, whole
@@ -326,5 +328,5 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     if capped:
         converged = False
     if not np.all(np.isfinite(X)):
-        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors
-    return DONE, LIN_OK, X, it, phi - _inertia(X, Xt, mass, w), converged, psd, u_count, factors
+        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
+    return DONE, LIN_OK, X, it, phi - _inertia(X, Xt, mass, w), converged, psd, u_count, factors, refused
