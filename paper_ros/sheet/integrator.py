@@ -28,14 +28,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern
+from paper_ros.sheet.assembly import NO_BLOCKS, coo_pattern
 from paper_ros.sheet.banded import BandedSystem
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.newton_loop import (LIN_NOT_FINITE, LIN_NOT_PD, LIN_RHS, LIN_SINGULAR,
-                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, _friction,
-                                          _inertia, _residual, _slope, newton_loop)
+                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, _inertia,
+                                          _residual, _slope, newton_loop)
+from paper_ros.sheet.newton_loop import _energy as _energy_kernel
+from paper_ros.sheet.newton_loop import _unfloored_bending as _unfloored_kernel
 from paper_ros.sheet.sparse_ldl import SparseSystem
-from paper_ros.sheet.self_contact import Contacts, contact_rank_one, contact_terms, pair_distances
+from paper_ros.sheet.self_contact import Contacts, pair_distances
 
 
 # What newton_loop's codes mean, in the words of the Python loop's results and SparseSystem's errors.
@@ -97,31 +99,27 @@ class ImplicitEuler:
                                                  # 64 with edge_contact: NOTES, session 13)
 
     def _energy(self, X, want_hessian):
-        m, p = self.mesh, self.p
-        e, grad = assemble(X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
-                           p["gravity"], p["table"], p["ztable"], p["dhat"], p["kc"], self._psd, want_hessian,
-                           self.vals, self.held, self.blk)
-        c = self.contacts
-        if len(c) or len(self.fr_idx):
-            self.blocks[:] = 0.0
-        if want_hessian:
-            self._u_count = 0                     # rank-one contact terms of this assembly (_solve)
-        if len(c):
-            if want_hessian and self.RANK_ONE_CONTACT:
-                k = len(c)
-                if len(self._u_idx) < k:
-                    self._u_idx, self._u_val = np.zeros((k, 4), np.int64), np.zeros((k, 4, 3))
-                self._u_count = contact_rank_one(X, c.quads, c.kinds, c.sides, p["dhat"], p["kc"], self.held,
-                                                 self._u_idx, self._u_val)
-                if self._u_count > p.get("rank_one_max", self.RANK_ONE_MAX):
-                    # Each pair costs a banded back-substitution per Newton step in _solve; a crumpled
-                    # sheet touching itself in many places keeps the per-vertex blocks instead.
-                    self._u_count = 0
-            e += contact_terms(X, c.quads, c.kinds, c.sides, p["dhat"], p["kc"], self.held, want_hessian,
-                               grad, self.blocks, self._u_count == 0)
-        if len(self.fr_idx):
-            e += self._friction_terms(X, grad, want_hessian)
+        """(energy, gradient) at X, the Hessian into self.vals (and the contact blocks and
+        rank-one terms) when asked: newton_loop._energy, the compiled loop's own."""
+        e, grad, self._u_count = _energy_kernel(X, want_hessian, self._psd, self._u_count, *self._kernel_args())
         return e, grad
+
+    def _kernel_args(self) -> tuple:
+        """The tuples newton_loop's kernels take (mesh, phys, opts, cont, fric, work: its
+        module docstring), the rank-one buffers grown to the tracked pairs."""
+        p, m, c = self.p, self.mesh, self.contacts
+        if len(c) > len(self._u_idx):
+            self._u_idx, self._u_val = np.zeros((len(c), 4), np.int64), np.zeros((len(c), 4, 3))
+        fr = ((self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps) if len(self.fr_idx)
+              else (self.fr_idx, np.zeros((0, 2)), np.zeros(0), 0.0))
+        return ((m.F, m.G, m.area, m.hinges, m.kh, m.rest_angle, m.wing, m.mass),
+                (float(p["mu"]), float(p["lam"]), float(p["gravity"]), bool(p["table"]), float(p["ztable"]),
+                 float(p["dhat"]), float(p["kc"])),
+                (int(p["iterations"]), float(p["tolerance"]), bool(p.get("exact_hessian", False)),
+                 float(p.get("exact_tail", 0.0)), int(p.get("chord_every", 1)), float(p.get("chord_below", 0.0)),
+                 bool(self.RANK_ONE_CONTACT), int(p.get("rank_one_max", self.RANK_ONE_MAX))),
+                (c.quads, c.kinds, c.sides), fr,
+                (self.vals, self.blk, self.held, self.blocks, self._u_idx, self._u_val))
 
     def _setup_friction(self, X0, fixed, h):
         """Lagged normal forces λ = −b′(d) of the vertices touching the table at the step's start."""
@@ -138,10 +136,6 @@ class ImplicitEuler:
         lam = k * (2.0 * r * np.log(dd / dh) + r * r / dd)
         self.fr_idx, self.fr_lam, self.fr_x0 = touch, p["friction"] * lam, X0[touch, :2].copy()
         self.fr_eps = p.get("friction_eps_v", 1e-3) * h
-
-    def _friction_terms(self, X, grad, want_hessian) -> float:
-        """D = Σ μλ f₀(‖u‖), f₀′ = f₁, f₁(y) = 2y/ε − y²/ε² below ε = ε_v h, 1 above (IPC)."""
-        return _friction(X, self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps, grad, want_hessian, self.blocks)
 
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
@@ -229,14 +223,9 @@ class ImplicitEuler:
 
     def _unfloored_bending(self, X) -> np.ndarray:
         """The true bending gradient minus the floored one assemble returns (zero
-        unless some hinge wing is squashed under bending.H_MIN)."""
-        m, p = self.mesh, self.p
-        args = (m.hinges, m.kh, m.rest_angle)
-
-        def bending(wing):
-            return assemble(X, m.F, m.G, m.area, 0.0, 0.0, *args, wing, m.mass, 0.0, False, p["ztable"],
-                            p["dhat"], p["kc"], True, False, self.vals, self.held, self.blk)[1]
-        return bending(np.zeros_like(m.wing)) - bending(m.wing)
+        unless some hinge wing is squashed under bending.H_MIN): newton_loop's."""
+        mesh, phys, _, _, _, work = self._kernel_args()
+        return _unfloored_kernel(X, mesh, phys, work)
 
     def _first_guess(self, X0, guess, fixed, targets) -> np.ndarray:
         """Newton's start: the handles' targets, the free vertices at ``guess`` kept
@@ -279,30 +268,18 @@ class ImplicitEuler:
                 self.contacts = c.subset(pair_distances(X, c.quads, c.kinds, c.sides) > 0.0)
                 phi = self.potential(X, Xt, w)
         if self.COMPILED_LOOP and isinstance(self.system, SparseSystem):
-            return self._compiled_loop(X0, V0, X, Xt, w, diag, fixed, fixed3, phi, h)
+            return self._compiled_loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
         return self._python_loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
 
     # The Newton loop in one numba call (newton_loop.py) on the sparse solver's path; False: the
     # Python loop below, its reference (the same bits: tests/test_newton_loop.py) and the banded path.
     COMPILED_LOOP = True
 
-    def _compiled_loop(self, X0, V0, X, Xt, w, diag, fixed, fixed3, phi, h) -> StepResult:
+    def _compiled_loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
         """The loop of _python_loop in newton_loop.newton_loop: the same steps and bits."""
-        p, m, s, c = self.p, self.mesh, self.system, self.contacts
-        if len(c) > len(self._u_idx):
-            self._u_idx, self._u_val = np.zeros((len(c), 4), np.int64), np.zeros((len(c), 4, 3))
-        fr = ((self.fr_idx, self.fr_x0, self.fr_lam, self.fr_eps) if len(self.fr_idx)
-              else (self.fr_idx, np.zeros((0, 2)), np.zeros(0), 0.0))
+        s = self.system
         status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused = newton_loop(
-            X, Xt, w, diag, fixed3, phi,
-            (m.F, m.G, m.area, m.hinges, m.kh, m.rest_angle, m.wing, m.mass),
-            (float(p["mu"]), float(p["lam"]), float(p["gravity"]), bool(p["table"]), float(p["ztable"]),
-             float(p["dhat"]), float(p["kc"])),
-            (int(p["iterations"]), float(p["tolerance"]), bool(p.get("exact_hessian", False)),
-             float(p.get("exact_tail", 0.0)), int(p.get("chord_every", 1)), float(p.get("chord_below", 0.0)),
-             bool(self.RANK_ONE_CONTACT), int(p.get("rank_one_max", self.RANK_ONE_MAX))),
-            (c.quads, c.kinds, c.sides), fr,
-            (self.vals, self.blk, fixed, self.blocks, self._u_idx, self._u_val),
+            X, Xt, w, diag, fixed3, phi, *self._kernel_args(),
             (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s._fixed_q))
         s._low_rank = None                        # the loop's Woodbury terms stayed in it
         self.factorizations += factors

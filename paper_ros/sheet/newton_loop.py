@@ -9,7 +9,7 @@ it saves is the interpreter between the kernels: a Newton iteration of a
 argument checks (3 µs for assemble's 21), and the loop's own bookkeeping,
 about a quarter of the physics stage (NOTES, session 25).
 
-The tuples the caller packs (ImplicitEuler._loop_args):
+The tuples the caller packs (ImplicitEuler._kernel_args):
   mesh  (F, G, area, hinges, kh, rest_angle, wing, mass)
   phys  (mu, lam, gravity, table, ztable, dhat, kc)
   opts  (iterations, tolerance, exact, tail, chord_every, chord_below, rank_one_on, rank_one_max)
@@ -77,7 +77,7 @@ def _slope(g, dx):
 
 @njit(cache=True)
 def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
-    """The lagged friction potential of ImplicitEuler._friction_terms: energy returned,
+    """The lagged friction potential (ImplicitEuler._setup_friction's pairs): energy returned,
     gradient added to grad, Hessian blocks to blocks (n, 3, 3) when asked. The exact
     Hessian is PSD as it is: μλ[(f₁/y)(I − ûûᵀ) + f₁′ ûûᵀ], f₁′ = 2/ε − 2y/ε² below ε
     and 0 above ((f₁/y)·I instead would over-stiffen the slip direction by 1/y)."""
@@ -294,7 +294,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                     if psd:
                         return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                     psd = True
-                    e2, grad2, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
+                    _, _, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
                     dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
                                                           sysd)
                     factors += 1
