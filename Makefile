@@ -11,8 +11,12 @@ export RMW_IMPLEMENTATION ?= rmw_fastrtps_cpp
 setup:
 	@bash scripts/setup.sh
 
+# TEST_JOBS pytest-xdist workers (one per core of the 2-core CI), whole files
+# per worker so module fixtures are built once; TEST_JOBS=0 runs in-process.
+TEST_JOBS ?= 2
+
 test: setup
-	$(PY) -m pytest tests $(PYTEST_ARGS)
+	$(PY) -m pytest tests -n $(TEST_JOBS) --dist loadfile $(PYTEST_ARGS)
 
 demo: setup
 	$(VENV)/bin/paper-ros demo --out out

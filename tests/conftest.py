@@ -1,11 +1,13 @@
 """Test set-up: real ROS 2 over real DDS, isolated per run.
 
 Discovery stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST)
-and each pytest run picks its own ROS_DOMAIN_ID, so parallel runs never
-cross-talk. Subprocesses started by the tests inherit both.
+and each pytest run, and each of its xdist workers, picks its own
+ROS_DOMAIN_ID, so parallel runs never cross-talk. Subprocesses started by
+the tests inherit both.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import random
 import sys
@@ -17,7 +19,21 @@ REPO = Path(__file__).resolve().parent.parent
 VENV_BIN = Path(sys.prefix) / "bin"
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 100)))
+
+
+def _domain_id() -> str:
+    """This process' ROS_DOMAIN_ID: the user's if set, else one drawn for the run. Under
+    pytest-xdist (`make test` runs two workers) each worker offsets it by its number,
+    so that the workers' nodes never see each other's topics."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")            # "gw0", "gw1", ...
+    if worker is None:
+        return os.environ.get("ROS_DOMAIN_ID") or str(random.SystemRandom().randint(1, 100))
+    base = int(os.environ.get("ROS_DOMAIN_ID") or
+               int(hashlib.sha1(os.environ["PYTEST_XDIST_TESTRUNUID"].encode()).hexdigest(), 16) % 100)
+    return str(1 + (base + int(worker[2:])) % 100)            # distinct for up to 100 workers
+
+
+os.environ["ROS_DOMAIN_ID"] = _domain_id()
 os.environ["RERUN_STRICT"] = "1"
 
 from paper_ros.ros_env import ensure_ros_environment  # noqa: E402

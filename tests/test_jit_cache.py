@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 from conftest import REPO
 from paper_ros import jit_cache
 
@@ -69,16 +70,6 @@ print(hashlib.sha1(np.concatenate(out).tobytes()).hexdigest())
 """
 
 
-def test_freshly_compiled_solvers_give_the_bits_of_the_cached_ones(tmp_path):
-    """A clean machine compiles every kernel on its first run and loads them after: both
-    must compute the same bits, or a session's first run differs from its replays. With
-    fastmath on the sparse LDLᵀ's triangular solves they did not (session 16)."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    runs = [subprocess.run([sys.executable, "-c", SOLVE], cwd=REPO, env=env, capture_output=True, text=True,
-                           check=True).stdout.strip() for _ in range(2)]
-    assert len(runs[0]) == 40 and runs[0] == runs[1]
-
-
 SESSION = r"""
 import hashlib, sys
 import paper_ros
@@ -93,11 +84,28 @@ print(h.hexdigest())
 """
 
 
-def test_a_first_run_on_a_clean_cache_is_the_session_its_replays_are(tmp_path):
+@pytest.fixture(scope="module")
+def clean_cache_runs(tmp_path_factory) -> list[list[str]]:
+    """SOLVE's and SESSION's hashes from two processes sharing a cache directory that
+    starts empty: the first compiles every kernel, the second loads them. (One compile
+    for both tests: it is the slowest thing in the suite.)"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path_factory.mktemp("jit") / "cache")}
+    script = SOLVE + "\n" + SESSION
+    return [subprocess.run([sys.executable, "-c", script], cwd=REPO, env=env, capture_output=True, text=True,
+                           check=True).stdout.split() for _ in range(2)]
+
+
+def test_freshly_compiled_solvers_give_the_bits_of_the_cached_ones(clean_cache_runs):
+    """A clean machine compiles every kernel on its first run and loads them after: both
+    must compute the same bits, or a session's first run differs from its replays. With
+    fastmath on the sparse LDLᵀ's triangular solves they did not (session 16)."""
+    first, second = (run[0] for run in clean_cache_runs)
+    assert len(first) == 40 and first == second
+
+
+def test_a_first_run_on_a_clean_cache_is_the_session_its_replays_are(clean_cache_runs):
     """The whole step (physics, geometric layer, tearing) compiled afresh and loaded from
     the cache: the same sheets, bit for bit, 40 frames into three sessions, with either
     linear solver."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    runs = [subprocess.run([sys.executable, "-c", SESSION], cwd=REPO, env=env, capture_output=True, text=True,
-                           check=True).stdout.strip() for _ in range(2)]
-    assert len(runs[0]) == 40 and runs[0] == runs[1]
+    first, second = (run[1] for run in clean_cache_runs)
+    assert len(first) == 40 and first == second
