@@ -52,3 +52,66 @@ def test_a_two_cone_strip_is_segmented_at_the_right_ruling():
     for i0, i1, fit in segs:
         if fit is not None:
             assert fit.error <= 5e-4
+
+
+def _reference_segments(normals, w, eps, points, extent):
+    """Algorithms 2–3 written as the recursion they are, on blaschke_apex."""
+    out = []
+
+    def fit(i0, i1):
+        return blaschke_apex(normals[i0:i1 + 1], w[i0:i1 + 1], extent, points[i0:i1 + 1].mean(axis=0))
+
+    def rec(i0, i1):
+        i_f, i_b = i0, i1
+        f = fit(i_f, i_b)
+        while f.error > eps and i_b - i_f >= 2:
+            if f.contributions[0] > f.contributions[-1]:
+                i_f += 1
+            else:
+                i_b -= 1
+            f = fit(i_f, i_b)
+        if i_f > i0:
+            rec(i0, i_f - 1) if i_f - 1 > i0 else out.append((i0, i0, None))
+        out.append((i_f, i_b, f))
+        if i_b < i1:
+            rec(i_b + 1, i1) if i1 > i_b + 1 else out.append((i1, i1, None))
+
+    rec(0, len(w) - 1)
+    return out
+
+
+def test_the_compiled_segmentation_is_the_recursion_bit_for_bit():
+    """segment's numba stack gives the recursion's segments, apices, axes, errors and
+    squared distances exactly, on strips of one to three cones or cylinders with
+    noise, up to 140 rulings (numpy's pairwise sum past 8 and 128 terms)."""
+    rng = np.random.default_rng(3)
+    seen = {"cone": 0, "cylinder": 0, "over_128": 0}
+    for trial in range(60):
+        parts = []
+        for _ in range(3 if trial % 10 == 0 else int(rng.integers(1, 4))):
+            n = 50 if trial % 10 == 0 else int(rng.integers(1, 48))
+            t0 = rng.uniform(0.0, 2.0)
+            t1 = t0 + rng.uniform(0.2, 1.5)
+            if rng.random() < 0.7:
+                parts.append(cone_planes(rng.normal(size=3) * 0.2, n=n, t0=t0, t1=t1, tilt=rng.uniform(0.1, 1.0)))
+            else:                      # a cylinder of radius 5 cm about the y axis
+                t = np.linspace(t0, t1, n)
+                normals = np.stack([np.sin(t), np.zeros(n), np.cos(t)], axis=1)
+                parts.append((normals, None, 0.05 * np.stack([np.sin(t), 0.01 * t, np.cos(t)], axis=1)))
+        normals = np.concatenate([p[0] for p in parts])
+        normals += rng.normal(size=normals.shape) * 10.0 ** rng.uniform(-6, -2)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        pts = np.concatenate([p[2] for p in parts])
+        w = planes_of(pts, normals)
+        eps = 10.0 ** rng.uniform(-5, -3)
+        got, want = segment(normals, w, eps, pts, 0.05), _reference_segments(normals, w, eps, pts, 0.05)
+        assert [(a, b) for a, b, _ in got] == [(a, b) for a, b, _ in want]
+        for (_, _, f), (_, _, g) in zip(got, want):
+            assert (f is None) == (g is None)
+            if f is None:
+                continue
+            seen["cylinder" if f.apex is None else "cone"] += 1
+            assert f.error == g.error and np.array_equal(f.contributions, g.contributions)
+            assert np.array_equal(f.apex if f.apex is not None else f.axis, g.apex if g.apex is not None else g.axis)
+        seen["over_128"] += len(w) > 128
+    assert min(seen.values()) > 0, seen      # cones, cylinders and strips past 128 rulings were all met

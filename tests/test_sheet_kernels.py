@@ -18,6 +18,7 @@ from paper_ros.sheet.isometry import IsometricProjection
 from paper_ros.sheet.outline import rectangle
 from paper_ros.sheet.physical_builder import _clear_of
 from paper_ros.sheet.structure import BOUNDARY, CurvedRegion, Structure
+from paper_ros.sheet.surface_map import SurfaceMap
 
 cross2 = pattern2d.cross2
 
@@ -638,3 +639,49 @@ def test_curved_faces_are_the_python_formulation_of_the_boundary_chains():
     run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
                  on_frame=on_frame)
     assert seen["rulings"] > 200 and seen["degenerate"] > 0, seen
+
+
+def test_densify_is_skipped_only_where_it_finds_no_gap():
+    """update_rulings asks _densify only when _gap_may_exceed says a border gap may be
+    over 1.6 spacings: whenever it says no, every gap (measured as _densify measures it)
+    is under the limit and _densify changes nothing; both answers occur. On crumpled and
+    torn S_G, with their own rulings and with inner rulings dropped (wider gaps)."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.ruling_update import _densify, _gap_may_exceed
+
+    rng = np.random.default_rng(5)
+    answers = []
+    for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        for piece in [sheet] if sheet.parts is None else sheet.parts:
+            layer = piece.layer
+            spacing = 1.0 / layer.cfg.rho_bound
+            surf = SurfaceMap.of(piece.mesh, piece.X, piece.V, layer.sg.loop)
+            for k in range(len(layer.sg.curved)):
+                for drop in (0, 1, 2):
+                    sg = copy.deepcopy(layer.sg)
+                    c = sg.curved[k]
+                    for _ in range(min(drop, len(c.rulings) - 2)):
+                        c.rulings.pop(int(rng.integers(1, len(c.rulings) - 1)))
+                    may = _gap_may_exceed(sg, c, 1.6 * spacing)
+                    answers.append(may)
+                    assert may or _max_gap_reference(sg, c) <= 1.6 * spacing
+                    if not may:
+                        before = (list(c.rulings), sg.n, sg.version)
+                        assert not _densify(sg, surf, c, spacing)
+                        assert (list(c.rulings), sg.n, sg.version) == before
+    assert any(answers) and not all(answers)
+
+
+def _max_gap_reference(sg, c) -> float:
+    """_densify's own measure of the border gaps, pair by pair."""
+    big = 0.0
+    for (a0, b0), (a1, b1) in zip(c.rulings, c.rulings[1:]):
+        gap_b = sg.loop.arc(*sorted((sg.s[b0], sg.s[b1]), key=float)) if b0 != b1 else 0.0
+        gap_b = min(gap_b, sg.loop.perimeter - gap_b)
+        gap_a = 0.0
+        if c.apex < 0 and a0 != a1:
+            gap_a = sg.loop.arc(sg.s[a0], sg.s[a1])
+            gap_a = min(gap_a, sg.loop.perimeter - gap_a)
+        big = max(big, gap_a, gap_b)
+    return big

@@ -82,34 +82,111 @@ def segment(normals: np.ndarray, w: np.ndarray, eps: float, points: np.ndarray |
             extent: float | None = None) -> list:
     """Algorithms 2–3: [(i_first, i_last, ConeFit), ...] covering 0 … N−1 in
     order (ConeFit None for a lone ruling). ``points`` (N, 3) on the rulings and
-    ``extent`` let far apices count as cylinders (blaschke_apex)."""
-    out: list = []
-    ctx = (points, extent)
-    _segment_rec(normals, w, 0, len(w) - 1, eps, out, ctx)
+    ``extent`` let far apices count as cylinders (blaschke_apex): each run is
+    fitted about the mean of its points. One numba call (_segments)."""
+    N = np.ascontiguousarray(normals, float).reshape(-1, 3)
+    w = np.ascontiguousarray(w, float).reshape(-1)
+    P = np.zeros((0, 3)) if points is None else np.ascontiguousarray(points, float).reshape(-1, 3)
+    L = 1.0 if extent is None else float(extent)
+    first, last, fitted, cyl, vec, err, res = _segments(N, w, P, L, float(eps))
+    out = []
+    for k in range(len(first)):
+        i0, i1 = int(first[k]), int(last[k])
+        if not fitted[k]:
+            out.append((i0, i1, None))
+            continue
+        v, r = vec[k].copy(), res[i0:i1 + 1].copy()
+        out.append((i0, i1, ConeFit(None, v, float(err[k]), r) if cyl[k] else ConeFit(v, None, float(err[k]), r)))
     return out
 
 
-def _fit(normals, w, i0, i1, ctx):
-    points, extent = ctx
-    centre = None if points is None else points[i0:i1 + 1].mean(axis=0)
-    return blaschke_apex(normals[i0:i1 + 1], w[i0:i1 + 1], extent, centre)
+@numba.njit(cache=True)
+def _pairwise_sum(a, lo, n):
+    """numpy's pairwise summation of a[lo:lo+n] (what ndarray.mean adds with: the
+    same bits as blaschke_apex's res.mean())."""
+    if n < 8:
+        s = 0.0
+        for i in range(lo, lo + n):
+            s += a[i]
+        return s
+    if n <= 128:
+        r = a[lo:lo + 8].copy()
+        i = 8
+        while i < n - n % 8:
+            for j in range(8):
+                r[j] += a[lo + i + j]
+            i += 8
+        s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        while i < n:
+            s += a[lo + i]
+            i += 1
+        return s
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
 
 
-def _segment_rec(normals, w, i0, i1, eps, out, ctx):
-    i_f, i_b = i0, i1
-    fit = _fit(normals, w, i_f, i_b, ctx)
-    while fit.error > eps and i_b - i_f >= 2:
-        c = fit.contributions
-        if c[0] > c[-1]:
-            i_f += 1
-        else:
-            i_b -= 1
-        fit = _fit(normals, w, i_f, i_b, ctx)
-    if i_f > i0:
-        _segment_rec(normals, w, i0, i_f - 1, eps, out, ctx) if i_f - 1 > i0 else out.append((i0, i0, None))
-    out.append((i_f, i_b, fit))
-    if i_b < i1:
-        _segment_rec(normals, w, i_b + 1, i1, eps, out, ctx) if i1 > i_b + 1 else out.append((i1, i1, None))
+@numba.njit(cache=True)
+def _fit_run(N, w, P, L, i0, i1, res):
+    """blaschke_apex of rulings i0 … i1 about the mean of their points (origin when P is
+    empty); writes the squared distances into res[i0:i1+1]. Returns (is a cylinder,
+    axis or apex, RMS error)."""
+    n = i1 - i0 + 1
+    c = np.zeros(3)
+    if P.shape[0] > 0:
+        for i in range(i0, i1 + 1):            # sequential, as ndarray.mean(axis=0) adds rows
+            for a in range(3):
+                c[a] += P[i, a]
+        c /= n
+    cyl, v, r = _blaschke(np.ascontiguousarray(N[i0:i1 + 1]), np.ascontiguousarray(w[i0:i1 + 1]), c, L)
+    res[i0:i1 + 1] = r
+    return cyl, v, np.sqrt(_pairwise_sum(res, i0, n) / n)
+
+
+@numba.njit(cache=True)
+def _segments(N, w, P, L, eps):
+    """Algorithms 2–3 over rulings 0 … M−1: fit a run; while its error exceeds eps drop
+    the end ruling whose plane lies farther from the apex; the dropped runs at either
+    end are segmented in turn (a stack, not recursion: each run's segmentation is its
+    own, so the order they are taken in does not matter). Returns the segments sorted
+    by first ruling: first, last, fitted (False: a lone ruling), is a cylinder, axis or
+    apex (S, 3), error (S,), and the squared distances of every ruling (M,)."""
+    M = w.shape[0]
+    res = np.zeros(M)
+    first = np.empty(M, np.int64)
+    last = np.empty(M, np.int64)
+    fitted = np.zeros(M, np.bool_)
+    cyl = np.zeros(M, np.bool_)
+    vec = np.zeros((M, 3))
+    err = np.zeros(M)
+    S = 0
+    stack = [(0, M - 1)]
+    while len(stack):
+        i0, i1 = stack.pop()
+        i_f, i_b = i0, i1
+        is_cyl, v, e = _fit_run(N, w, P, L, i_f, i_b, res)
+        while e > eps and i_b - i_f >= 2:
+            if res[i_f] > res[i_b]:
+                i_f += 1
+            else:
+                i_b -= 1
+            is_cyl, v, e = _fit_run(N, w, P, L, i_f, i_b, res)
+        first[S], last[S], fitted[S], cyl[S], vec[S], err[S] = i_f, i_b, True, is_cyl, v, e
+        S += 1
+        if i_f > i0:
+            if i_f - 1 > i0:
+                stack.append((i0, i_f - 1))
+            else:
+                first[S], last[S] = i0, i0
+                S += 1
+        if i_b < i1:
+            if i1 > i_b + 1:
+                stack.append((i_b + 1, i1))
+            else:
+                first[S], last[S] = i1, i1
+                S += 1
+    o = np.argsort(first[:S])
+    return first[o], last[o], fitted[o], cyl[o], vec[o], err[o], res
 
 
 def pattern_apex(fit: ConeFit, xa: np.ndarray, xb: np.ndarray, ua: np.ndarray, ub: np.ndarray):

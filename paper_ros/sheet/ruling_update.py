@@ -74,7 +74,7 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
         # again only once S_G or the region changed since it last found none.
         key = (sg.version, tuple(c.rulings), c.apex)
         if getattr(c, "_dense_at", None) != key:
-            if _densify(sg, surf, c, spacing):
+            if _gap_may_exceed(sg, c, 1.6 * spacing) and _densify(sg, surf, c, spacing):
                 out["densified"] += 1
             else:
                 c._dense_at = key
@@ -219,6 +219,31 @@ def _rulings_ok(A, B, ids, uv, seg, slit_a, slit_b, obs):
             if segment_distance(uv[o, 0], uv[o, 1], A[i, 0], A[i, 1], ab0, ab1) < 1e-4:
                 return False
     return True
+
+
+def _gap_may_exceed(sg: Structure, c, limit: float) -> bool:
+    """Whether _densify could find a border gap over ``limit``: False only when every
+    gap of C's rulings is clearly under it (then _densify would change nothing)."""
+    r = np.array(c.rulings, np.int64)
+    return bool(_max_gap(np.ascontiguousarray(sg.s, float), r, float(sg.loop.perimeter), c.apex >= 0)
+                >= limit * (1.0 - 1e-9))
+
+
+@numba.njit(cache=True)
+def _max_gap(s, r, perimeter, fan):
+    """Largest boundary gap between consecutive rulings r[k], r[k+1], measured along
+    the outline the short way (at the apex end too unless the region is a fan)."""
+    big = 0.0
+    for k in range(r.shape[0] - 1):
+        for end in range(2):
+            if end == 0 and fan:
+                continue
+            p, q = r[k, end], r[k + 1, end]
+            if p == q:
+                continue
+            g = (s[q] - s[p]) % perimeter
+            big = max(big, min(g, perimeter - g))
+    return big
 
 
 def _densify(sg: Structure, surf: SurfaceMap, c, spacing: float) -> bool:
