@@ -685,3 +685,81 @@ def _max_gap_reference(sg, c) -> float:
             gap_a = min(gap_a, sg.loop.perimeter - gap_a)
         big = max(big, gap_a, gap_b)
     return big
+
+
+def _flip_edges_reference(sg, labels, eps_c, max_flips=64) -> int:
+    """flip_edges as it was written in numpy and Python before _first_flip."""
+    import math
+
+    from paper_ros.sheet.compression import edge_compression
+    from paper_ros.sheet.structure import edge_key
+
+    def compression_of(a, b):
+        u0, u1 = sg.uv[b, 0] - sg.uv[a, 0], sg.uv[b, 1] - sg.uv[a, 1]
+        x0, x1, x2 = sg.x[b, 0] - sg.x[a, 0], sg.x[b, 1] - sg.x[a, 1], sg.x[b, 2] - sg.x[a, 2]
+        rest = math.sqrt(u0 * u0 + u1 * u1)
+        return (rest - math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)) / rest
+
+    def orient(a, b, c):
+        u, v = sg.uv[b] - sg.uv[a], sg.uv[c] - sg.uv[a]
+        return float(np.sign(u[0] * v[1] - u[1] * v[0]))
+
+    def ccw(tri):
+        a, b, c = (sg.uv[i] for i in tri)
+        d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        if abs(d) < 1e-12:
+            return None
+        return tri if d > 0 else (tri[0], tri[2], tri[1])
+
+    flips = 0
+    locked = sg.sharp | sg.creases
+    for _ in range(max_flips):
+        E, T = sg.flat_edges(), sg.flat_tris
+        done = False
+        hot = edge_compression(sg.uv, sg.x, E[:, 0], E[:, 1]) > eps_c if len(E) else np.zeros(0, bool)
+        for a, b, t0, t1 in E[hot].tolist():
+            if labels[t0] != labels[t1] or edge_key(a, b) in locked:
+                continue
+            c = next(v for v in T[t0].tolist() if v not in (a, b))
+            d = next(v for v in T[t1].tolist() if v not in (a, b))
+            if compression_of(c, d) > eps_c or orient(c, d, a) * orient(c, d, b) >= 0:
+                continue
+            n0, n1 = ccw((c, d, a)), ccw((d, c, b))
+            if n0 is None or n1 is None:
+                continue
+            T[t0], T[t1] = n0, n1
+            sg.touch_flat()
+            flips += 1
+            done = True
+            break
+        if not done:
+            break
+    return flips
+
+
+def test_edge_flips_in_numba_are_the_python_rule():
+    """flip_edges (_first_flip in numba) flips the same edges, into the same triangles, as
+    the Python rule it replaced, on crumpled and torn S_G with their 3D positions
+    squeezed and stretched in random directions (many edges compressed); flips occur."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.compression import flip_edges
+
+    rng = np.random.default_rng(11)
+    flipped = 0
+    for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200), ("free_play", 120)):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        for piece in [sheet] if sheet.parts is None else sheet.parts:
+            for trial in range(8):
+                a, b = copy.deepcopy(piece.layer.sg), copy.deepcopy(piece.layer.sg)
+                if trial:
+                    squeeze = np.diag(np.r_[rng.uniform(0.9, 1.02, 2), 1.0])
+                    rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+                    a.x = b.x = (a.x - a.x.mean(axis=0)) @ (rot @ squeeze @ rot.T).T
+                    b.x = a.x.copy()
+                labels = a.flat_regions()
+                eps = float(rng.choice([1e-3, 5e-3, 2e-2]))
+                n = flip_edges(a, labels, eps)
+                assert n == _flip_edges_reference(b, labels.copy(), eps)
+                assert np.array_equal(a.flat_tris, b.flat_tris) and a.version == b.version
+                flipped += n
+    assert flipped > 0

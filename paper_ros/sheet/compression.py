@@ -12,12 +12,10 @@
 """
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
-from paper_ros.sheet.structure import Structure, edge_key
+from paper_ros.sheet.structure import Structure
 
 
 def edge_compression(uv: np.ndarray, x: np.ndarray, a, b) -> np.ndarray:
@@ -97,52 +95,88 @@ def _stretch(uv, x, T):
 
 def flip_edges(sg: Structure, labels: np.ndarray, eps_c: float, max_flips: int = 64) -> int:
     """Flip compressed edges inside flat regions whose other diagonal is not
-    compressed (Fig. 2.5). Returns the number of flips; sg.flat_tris is edited."""
+    compressed (Fig. 2.5). Returns the number of flips; sg.flat_tris is edited.
+    Each round flips the first admissible edge in flat_edges' order (_first_flip)."""
     flips = 0
-    locked = sg.sharp | sg.creases
+    locked = np.array(sorted(sg.sharp | sg.creases), np.int64).reshape(-1, 2)
+    uv, x = np.ascontiguousarray(sg.uv, float), np.ascontiguousarray(sg.x, float)
+    lab = np.ascontiguousarray(labels, np.int64)
     for _ in range(max_flips):
         E = sg.flat_edges()
+        if not len(E):
+            break
         T = sg.flat_tris
-        done = False
-        hot = edge_compression(sg.uv, sg.x, E[:, 0], E[:, 1]) > eps_c if len(E) else np.zeros(0, bool)
-        for a, b, t0, t1 in E[hot].tolist():
-            if labels[t0] != labels[t1] or edge_key(a, b) in locked:
-                continue
-            c = next(v for v in T[t0].tolist() if v not in (a, b))
-            d = next(v for v in T[t1].tolist() if v not in (a, b))
-            if _compression_of(sg.uv, sg.x, c, d) > eps_c:
-                continue
-            if _orient(sg.uv, c, d, a) * _orient(sg.uv, c, d, b) >= 0:
-                continue  # not a convex quad in the pattern
-            n0, n1 = _tri_ccw(sg.uv, (c, d, a)), _tri_ccw(sg.uv, (d, c, b))
-            if n0 is None or n1 is None:
-                continue
-            T[t0], T[t1] = n0, n1
-            sg.touch_flat()
-            flips += 1
-            done = True
+        k, n0, n1 = _first_flip(np.ascontiguousarray(E, np.int64), np.ascontiguousarray(T, np.int64), uv, x, lab,
+                                locked, float(eps_c))
+        if k < 0:
             break
-        if not done:
-            break
+        t0, t1 = int(E[k, 2]), int(E[k, 3])
+        T[t0], T[t1] = n0, n1
+        sg.touch_flat()
+        flips += 1
     return flips
 
 
-def _compression_of(uv: np.ndarray, x: np.ndarray, a: int, b: int) -> float:
-    """edge_compression of one edge, in floats (the same sums: norm adds the squares in order)."""
+@numba.njit(cache=True)
+def _first_flip(E, T, uv, x, labels, locked, eps_c):
+    """The first row k of E = [a, b, t0, t1] whose edge is compressed (c_e > ε_c), lies
+    inside one flat region, is no sharp edge or crease (``locked``, sorted pairs), and
+    whose other diagonal c–d is not compressed and cuts a–b (a convex quad): (k, the
+    two new triangles ccw). k = −1: none. The arithmetic of edge_compression,
+    _compression_of, _orient and _tri_ccw."""
+    none = np.zeros(3, np.int64)
+    for k in range(E.shape[0]):
+        a, b, t0, t1 = E[k, 0], E[k, 1], E[k, 2], E[k, 3]
+        if not _compression_of_nb(uv, x, a, b) > eps_c:
+            continue
+        if labels[t0] != labels[t1]:
+            continue
+        lo, hi = min(a, b), max(a, b)
+        held = False
+        for i in range(locked.shape[0]):
+            if locked[i, 0] == lo and locked[i, 1] == hi:
+                held = True
+        if held:
+            continue
+        c = d = -1
+        for j in range(3):
+            if c < 0 and T[t0, j] != a and T[t0, j] != b:
+                c = T[t0, j]
+            if d < 0 and T[t1, j] != a and T[t1, j] != b:
+                d = T[t1, j]
+        if _compression_of_nb(uv, x, c, d) > eps_c:
+            continue
+        if _orient_nb(uv, c, d, a) * _orient_nb(uv, c, d, b) >= 0:
+            continue                              # not a convex quad in the pattern
+        ok0, n0 = _tri_ccw_nb(uv, c, d, a)
+        ok1, n1 = _tri_ccw_nb(uv, d, c, b)
+        if not ok0 or not ok1:
+            continue
+        return k, n0, n1
+    return -1, none, none
+
+
+@numba.njit(cache=True)
+def _compression_of_nb(uv, x, a, b):
     u0, u1 = uv[b, 0] - uv[a, 0], uv[b, 1] - uv[a, 1]
     x0, x1, x2 = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1], x[b, 2] - x[a, 2]
-    rest = math.sqrt(u0 * u0 + u1 * u1)
-    return (rest - math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)) / rest
+    rest = np.sqrt(u0 * u0 + u1 * u1)
+    return (rest - np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)) / rest
 
 
-def _orient(uv, a, b, c) -> float:
-    u, v = uv[b] - uv[a], uv[c] - uv[a]
-    return float(np.sign(u[0] * v[1] - u[1] * v[0]))
+@numba.njit(cache=True)
+def _orient_nb(uv, a, b, c):
+    return np.sign((uv[b, 0] - uv[a, 0]) * (uv[c, 1] - uv[a, 1]) - (uv[b, 1] - uv[a, 1]) * (uv[c, 0] - uv[a, 0]))
 
 
-def _tri_ccw(uv, tri, min_area=1e-12):
-    a, b, c = (uv[i] for i in tri)
-    d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    if abs(d) < min_area:
-        return None
-    return tri if d > 0 else (tri[0], tri[2], tri[1])
+@numba.njit(cache=True)
+def _tri_ccw_nb(uv, i, j, k):
+    d = (uv[j, 0] - uv[i, 0]) * (uv[k, 1] - uv[i, 1]) - (uv[j, 1] - uv[i, 1]) * (uv[k, 0] - uv[i, 0])
+    out = np.empty(3, np.int64)
+    out[0], out[1], out[2] = i, j, k
+    if abs(d) < 1e-12:
+        return False, out
+    if not d > 0:
+        out[1], out[2] = k, j
+    return True, out
+
