@@ -763,3 +763,33 @@ def test_edge_flips_in_numba_are_the_python_rule():
                 assert np.array_equal(a.flat_tris, b.flat_tris) and a.version == b.version
                 flipped += n
     assert flipped > 0
+
+
+def test_ruling_alignment_measures_in_numba_are_the_numpy_ones():
+    """_aligned_within and _extent give numpy's answers (the threshold test bit for bit
+    on both sides of tol, the extent exactly) on random rulings, apices and directions."""
+    from paper_ros.sheet.ruling_update import _aligned_within, _extent
+
+    rng = np.random.default_rng(8)
+    answers = []
+    for trial in range(300):
+        uv = rng.uniform(0.0, 0.2, (30, 2))
+        r = rng.integers(0, 30, (int(rng.integers(1, 12)), 2))
+        direction = trial % 2 == 0
+        val = rng.normal(size=2) if direction else rng.uniform(-0.5, 0.7, 2)
+        if direction:
+            val /= np.linalg.norm(val)
+        pa, pb = uv[r[:, 0]], uv[r[:, 1]]
+        d = pb - pa
+        L = np.linalg.norm(d, axis=1)
+        mid = 0.5 * (pa + pb)
+        target = np.broadcast_to(val, mid.shape) if direction else mid - val
+        target = target / np.maximum(np.linalg.norm(target, axis=1, keepdims=True), 1e-300)
+        shift = 0.5 * L * (np.abs(d[:, 0] * target[:, 1] - d[:, 1] * target[:, 0]) / np.maximum(L, 1e-300))
+        for tol in (float(np.max(shift)), float(np.nextafter(np.max(shift), np.inf)), float(np.median(shift))):
+            want = bool(np.all(shift < tol))
+            assert _aligned_within(uv, r, val, direction, tol) == want
+            answers.append(want)
+        mids = rng.normal(size=(int(rng.integers(1, 20)), 3)) * 0.05
+        assert _extent(mids) == float(np.max(np.linalg.norm(mids - mids.mean(axis=0), axis=1))) + 1e-9
+    assert any(answers) and not all(answers)

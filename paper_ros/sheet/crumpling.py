@@ -20,8 +20,8 @@ import numpy as np
 from paper_ros.sheet.compression import metric_tensors, min_compression_direction, stretch_analysis
 from paper_ros.sheet.pattern2d import locate
 from paper_ros.sheet.propagation import propagate
-from paper_ros.sheet.remesh import (RemeshFailed, RulingTest, boundary_vertex, conical_rulings, insert_in_curved,
-                                    insert_on_flat_edge, parallel_rulings)
+from paper_ros.sheet.remesh import (RemeshFailed, boundary_vertex, conical_rulings, insert_in_curved,
+                                    insert_on_flat_edge, parallel_rulings, ruling_test)
 from paper_ros.sheet.structure import Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import lips_crossed
@@ -84,8 +84,8 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         if not np.any(raw[0] > prm.eps_c):
             break
         ratio, vperp = bending_compression(sg, surf, raw)
-        keys = [tuple(t) for t in np.sort(sg.flat_tris, axis=1).tolist()]
-        room = _inradius(sg.uv, sg.flat_tris) >= 0.25 * spacing
+        keys = sg._cached("flat_keys", lambda: [tuple(t) for t in np.sort(sg.flat_tris, axis=1).tolist()])
+        room = sg._cached("flat_inradius", lambda: _inradius(sg.uv, sg.flat_tris)) >= 0.25 * spacing
         last = np.array([failed.get(k, 0.0) for k in keys]) if failed else np.zeros(len(keys))
         ok = (ratio > prm.eps_c) & (ratio > 1.5 * last) & room
         if not ok.any():
@@ -256,7 +256,7 @@ def remesh_from(sg: Structure, surf: SurfaceMap, rng, prm: CrumpleParams, t: int
     labels = sg.flat_regions()
     tri, _ = locate(centre[None], sg.uv, sg.flat_tris)
     region = int(labels[tri[0]])
-    test = RulingTest(sg, labels, region, spacing)
+    test = ruling_test(sg, region, spacing)
     snap = 0.25 * spacing
 
     def bent(p, q):

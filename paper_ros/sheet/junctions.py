@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from paper_ros.sheet.pattern2d import locate, point_in_polygon
-from paper_ros.sheet.remesh import RulingTest, boundary_vertex
+from paper_ros.sheet.remesh import boundary_vertex, ruling_test
 from paper_ros.sheet.structure import BOUNDARY, Structure, edge_key
 from paper_ros.sheet.surface_map import SurfaceMap
 from paper_ros.sheet.tear_remesh import crosses_slit
@@ -154,7 +154,7 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
     tri, w = locate(mid_out[None], sg.uv, sg.flat_tris)
     if w.min() <= 0.0:
         return False
-    test = RulingTest(sg, labels, int(labels[tri[0]]), spacing)
+    test = ruling_test(sg, int(labels[tri[0]]), spacing)
     allowed = (c.apex,) if c.apex >= 0 else ()
     if not test(pa, pb, allowed):
         return False

@@ -63,6 +63,17 @@ class RulingTest:
                                self.SAMPLES, self._T, self.tri_in_region))
 
 
+def ruling_test(sg: Structure, region: int, spacing: float) -> RulingTest:
+    """RulingTest for flat region ``region`` of S_G as it is (labels: sg.flat_regions()),
+    kept until S_G's flat triangles change (Structure.FLAT_CACHE): junction growth asks
+    for the same region's test many times a frame."""
+    tests = sg._cached("ruling_tests", dict)
+    key = (region, spacing)
+    if key not in tests:
+        tests[key] = RulingTest(sg, sg.flat_regions(), region, spacing)
+    return tests[key]
+
+
 @numba.njit(cache=True)
 def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, uv, seg, allowed, obstacles,
                samples, T, tri_in_region):

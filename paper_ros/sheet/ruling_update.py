@@ -57,7 +57,7 @@ def update_rulings(sg: Structure, surf: SurfaceMap, eps_blaschke: float, rho_bou
             frame = ruling_frame(sg, surf, c.rulings)
             if frame is not None:
                 normals, w, mids = frame
-                extent = float(np.max(np.linalg.norm(mids - mids.mean(axis=0), axis=1))) + 1e-9
+                extent = _extent(mids)
                 segs = segment(normals, w, eps_blaschke, mids, extent)
                 out["cones"] += sum(1 for s in segs if s[2] is not None)
                 new = _aligned(sg, c.rulings, segs, tol)
@@ -155,15 +155,44 @@ def _dist(p: np.ndarray, q: np.ndarray) -> float:
 def _already_aligned(sg, sub, kind, val, tol) -> bool:
     """Would re-aiming move no endpoint by more than tol? (Endpoint shift ≈ half
     the ruling's length × the sine of its angle to the target direction.)"""
-    r = np.array(sub)
-    pa, pb = sg.uv[r[:, 0]], sg.uv[r[:, 1]]
-    d = pb - pa
-    L = np.linalg.norm(d, axis=1)
-    mid = 0.5 * (pa + pb)
-    target = np.broadcast_to(val, mid.shape) if kind == "direction" else mid - val
-    target = target / np.maximum(np.linalg.norm(target, axis=1, keepdims=True), 1e-300)
-    sin = np.abs(d[:, 0] * target[:, 1] - d[:, 1] * target[:, 0]) / np.maximum(L, 1e-300)
-    return bool(np.all(0.5 * L * sin < tol))
+    return bool(_aligned_within(np.ascontiguousarray(sg.uv, float), np.array(sub, np.int64).reshape(-1, 2),
+                                np.asarray(val, float), kind == "direction", float(tol)))
+
+
+@numba.njit(cache=True)
+def _aligned_within(uv, r, val, direction, tol):
+    """_already_aligned per ruling r[k]: 0.5 L sin(angle to the target) < tol for all."""
+    for k in range(r.shape[0]):
+        a0, a1, b0, b1 = uv[r[k, 0], 0], uv[r[k, 0], 1], uv[r[k, 1], 0], uv[r[k, 1], 1]
+        d0, d1 = b0 - a0, b1 - a1
+        L = np.sqrt(d0 * d0 + d1 * d1)
+        if direction:
+            t0, t1 = val[0], val[1]
+        else:
+            t0, t1 = 0.5 * (a0 + b0) - val[0], 0.5 * (a1 + b1) - val[1]
+        nt = max(np.sqrt(t0 * t0 + t1 * t1), 1e-300)
+        t0, t1 = t0 / nt, t1 / nt
+        sin = abs(d0 * t1 - d1 * t0) / max(L, 1e-300)
+        if not 0.5 * L * sin < tol:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _extent(mids):
+    """Largest distance of the rulings' midpoints from their mean, + 1e-9 (the scale
+    at which a far apex counts as a cylinder); ndarray.mean(axis=0)'s sequential sums."""
+    n = mids.shape[0]
+    c = np.zeros(3)
+    for i in range(n):
+        for a in range(3):
+            c[a] += mids[i, a]
+    c /= n
+    big = 0.0
+    for i in range(n):
+        d0, d1, d2 = mids[i, 0] - c[0], mids[i, 1] - c[1], mids[i, 2] - c[2]
+        big = max(big, np.sqrt(d0 * d0 + d1 * d1 + d2 * d2))
+    return big + 1e-9
 
 
 def _admissible(sg: Structure, c, new: list) -> bool:

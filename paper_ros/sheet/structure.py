@@ -115,7 +115,8 @@ class Structure:
         self._cache.clear()
         self._tri_sig = None
 
-    FLAT_CACHE = ("flat_edges", "flat_regions")   # the cached queries that read flat_tris
+    # the cached queries that read flat_tris
+    FLAT_CACHE = ("flat_edges", "flat_regions", "ruling_tests", "flat_keys", "flat_inradius")
 
     def touch_flat(self) -> None:
         """Record a change of flat_tris alone (a retriangulation, an edge flip): S_P is
