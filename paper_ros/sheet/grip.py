@@ -28,7 +28,7 @@ class Grip:
 
     def vertices(self) -> np.ndarray:
         """The held vertices, the grip vertex first."""
-        return np.r_[self.vertex, self.controls].astype(np.int64)
+        return np.concatenate([[self.vertex], self.controls]).astype(np.int64)
 
     def pattern_offsets(self) -> np.ndarray:
         """(1 + k, 2) pattern offsets of vertices() from the gripped point."""

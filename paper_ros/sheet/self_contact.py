@@ -82,9 +82,10 @@ def contact_pairs(X0: np.ndarray, F: np.ndarray, edges: np.ndarray | None, radiu
         # not already (nearly) touching: the barrier is infinite at 0, as for the faces above
         apart = pair_distances(X0, ee, np.full(len(ee), EDGE_EDGE, np.int64), es) > 1e-3 * radius
         ee, es = ee[apart], es[apart]
-    quads = np.ascontiguousarray(np.r_[vf, ee])
-    kinds = np.r_[np.full(len(vf), VERTEX_FACE), np.full(len(ee), EDGE_EDGE)].astype(np.int64)
-    return Contacts(quads, np.ascontiguousarray(np.r_[side, es], float), kinds)
+    quads = np.concatenate([vf, ee]).astype(np.int64)      # (np.r_ costs ~10 µs a call: every frame)
+    kinds = np.full(len(quads), EDGE_EDGE, np.int64)
+    kinds[:len(vf)] = VERTEX_FACE
+    return Contacts(quads, np.concatenate([side, es]).astype(float), kinds)
 
 
 @njit(cache=True)

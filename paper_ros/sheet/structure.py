@@ -187,8 +187,8 @@ class Structure:
             s, _ = self.loop.param(uv)
         self.uv = np.vstack([self.uv, uv[None]])
         self.x = np.vstack([self.x, np.asarray(x, float)[None]])
-        self.flags = np.r_[self.flags, flags]
-        self.s = np.r_[self.s, s]
+        self.flags = np.append(self.flags, np.int64(flags))
+        self.s = np.append(self.s, float(s))
         self.touch()
         return self.n - 1
 
