@@ -148,12 +148,12 @@ def _grow(sg: Structure, surf: SurfaceMap, c, end: int, theta_cf: float, spacing
         pa, pb = sg.loop.point(sa), sg.loop.point(sb)
     # The flat region beyond the border: the one holding the point just outside it.
     mid_out = 0.5 * (pa + pb)
-    labels = sg.flat_regions()
     if not len(sg.flat_tris):
         return False
     tri, w = locate(mid_out[None], sg.uv, sg.flat_tris)
     if w.min() <= 0.0:
         return False
+    labels = sg.flat_regions()          # (after the cheaper test: half the calls end above)
     test = ruling_test(sg, int(labels[tri[0]]), spacing)
     allowed = (c.apex,) if c.apex >= 0 else ()
     if not test(pa, pb, allowed):
