@@ -139,6 +139,16 @@ def test_polygon_area_sums_like_np_sum():
     assert pattern2d.polygon_area(rectangle(0.2, 0.1)) > 0        # ccw outlines are positive
 
 
+def test_pairwise_sum_is_np_sum_bit_for_bit():
+    """pairwise_sum (numba, no recursion) adds in numpy's order: every length to 300, past
+    the 8- and 128-term blocks and the splits, and long runs, also from an offset."""
+    rng = np.random.default_rng(4)
+    for n in [*range(0, 301), 1000, 4099]:
+        a = rng.random(n + 5) ** 3 * 10.0 ** rng.uniform(-6, 2)
+        assert pattern2d.pairwise_sum(a, 0, n) == float(np.sum(a[:n]))
+        assert pattern2d.pairwise_sum(a, 5, n) == float(np.sum(a[5:n + 5]))
+
+
 def test_boundary_chain_is_the_numpy_formulation():
     sg = Structure.initial(rectangle(0.1, 0.07), 60.0, 0.0)
     loop, ids = sg.loop, sg.boundary_ids()

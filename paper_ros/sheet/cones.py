@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from paper_ros.sheet.pattern2d import pairwise_sum
+
 FAR = 10.0   # an apex farther than FAR × the rulings' extent is at infinity (a cylinder)
 
 
@@ -101,32 +103,6 @@ def segment(normals: np.ndarray, w: np.ndarray, eps: float, points: np.ndarray |
 
 
 @numba.njit(cache=True)
-def _pairwise_sum(a, lo, n):
-    """numpy's pairwise summation of a[lo:lo+n] (what ndarray.mean adds with: the
-    same bits as blaschke_apex's res.mean())."""
-    if n < 8:
-        s = 0.0
-        for i in range(lo, lo + n):
-            s += a[i]
-        return s
-    if n <= 128:
-        r = a[lo:lo + 8].copy()
-        i = 8
-        while i < n - n % 8:
-            for j in range(8):
-                r[j] += a[lo + i + j]
-            i += 8
-        s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-        while i < n:
-            s += a[lo + i]
-            i += 1
-        return s
-    n2 = n // 2
-    n2 -= n2 % 8
-    return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
-
-
-@numba.njit(cache=True)
 def _fit_run(N, w, P, L, i0, i1, res):
     """blaschke_apex of rulings i0 … i1 about the mean of their points (origin when P is
     empty); writes the squared distances into res[i0:i1+1]. Returns (is a cylinder,
@@ -140,7 +116,7 @@ def _fit_run(N, w, P, L, i0, i1, res):
         c /= n
     cyl, v, r = _blaschke(np.ascontiguousarray(N[i0:i1 + 1]), np.ascontiguousarray(w[i0:i1 + 1]), c, L)
     res[i0:i1 + 1] = r
-    return cyl, v, np.sqrt(_pairwise_sum(res, i0, n) / n)
+    return cyl, v, np.sqrt(pairwise_sum(res, i0, n) / n)
 
 
 @numba.njit(cache=True)

@@ -371,29 +371,62 @@ def polygon_area(poly: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
+def pairwise_sum(a, lo, n):
+    """a[lo:lo+n] summed in numpy's pairwise order (np.sum and ndarray.mean of a 1-D
+    array): blocks of up to 128 terms by _pairwise_block; a longer run is split in two
+    (the first part a multiple of 8 terms, about half) and the parts' sums added. The
+    same bits as numpy's. (An explicit stack: numba's cache breaks recursive functions,
+    whose callers segfaulted when loaded from it.)"""
+    if n <= 128:
+        return _pairwise_block(a, lo, n)
+    vals = [0.0]
+    vals.pop()
+    todo = [(lo, n, False)]          # (start, length, combine the last two sums)
+    while len(todo):
+        start, m, combine = todo.pop()
+        if combine:
+            right = vals.pop()
+            vals.append(vals.pop() + right)
+        elif m <= 128:
+            vals.append(_pairwise_block(a, start, m))
+        else:
+            m2 = m // 2
+            m2 -= m2 % 8
+            todo.append((start, m, True))
+            todo.append((start + m2, m - m2, False))
+            todo.append((start, m2, False))          # popped first: the left part's sum
+    return vals[0]
+
+
+@numba.njit(cache=True)
+def _pairwise_block(a, lo, n):
+    """numpy's pairwise sum of a[lo:lo+n] for n <= 128: below 8 terms one after the other;
+    else eight running sums combined as ((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7)), then the rest."""
+    if n < 8:
+        s = 0.0
+        for i in range(lo, lo + n):
+            s += a[i]
+        return s
+    r = a[lo:lo + 8].copy()
+    i = 8
+    while i < n - n % 8:
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        s += a[lo + i]
+        i += 1
+    return s
+
+
+@numba.njit(cache=True)
 def _shoelace(poly):
-    """Σ_i p_i × p_{i+1} for up to 128 vertices, summed in numpy's pairwise order
-    (below 8 terms one after the other; else eight running sums combined as
-    ((r0+r1)+(r2+r3))+((r4+r5)+(r6+r7)), then the rest), so the area is the
+    """Σ_i p_i × p_{i+1} in numpy's pairwise order (pairwise_sum), so the area is the
     same bits as np.sum over the same terms."""
     n = poly.shape[0]
     c = np.empty(n)
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
         c[i] = poly[i, 0] * poly[j, 1] - poly[i, 1] * poly[j, 0]
-    if n < 8:
-        s = 0.0
-        for i in range(n):
-            s += c[i]
-        return s
-    r = c[:8].copy()
-    i = 8
-    while i + 8 <= n:
-        for k in range(8):
-            r[k] += c[i + k]
-        i += 8
-    s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-    while i < n:
-        s += c[i]
-        i += 1
-    return s
+    return pairwise_sum(c, 0, n)
