@@ -59,3 +59,13 @@ def scenarios_dir() -> Path:
 
 def bin_path(name: str) -> str:
     return str(VENV_BIN / name)
+
+
+SLOW_FIRST = ("test_jit_cache.py", "test_cli.py", "test_colcon.py")   # minutes each: a clean compile, the demo, colcon
+
+
+def pytest_collection_modifyitems(items):
+    """The slowest files first: `make test`'s workers take whole files in collection
+    order (--dist loadfile), so a slow file taken last leaves the other worker idle."""
+    rank = {name: k for k, name in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FIRST)))
