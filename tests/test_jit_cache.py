@@ -109,3 +109,19 @@ def test_a_first_run_on_a_clean_cache_is_the_session_its_replays_are(clean_cache
     linear solver."""
     first, second = (run[1] for run in clean_cache_runs)
     assert len(first) == 40 and first == second
+
+
+def test_no_compiled_function_calls_itself():
+    """numba's cache breaks recursive functions: a process that loaded a caller of one
+    from the cache segfaulted (session 26, pattern2d.pairwise_sum). So no @njit function
+    in paper_ros may call itself; explicit stacks serve instead."""
+    import ast
+
+    recursive = []
+    for path in sorted((REPO / "paper_ros").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef) and any("jit" in ast.unparse(d) for d in node.decorator_list):
+                called = {c.func.id for c in ast.walk(node) if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)}
+                if node.name in called:
+                    recursive.append(f"{path.relative_to(REPO)}:{node.lineno} {node.name}")
+    assert not recursive, recursive
