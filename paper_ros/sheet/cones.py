@@ -103,17 +103,23 @@ def segment(normals: np.ndarray, w: np.ndarray, eps: float, points: np.ndarray |
 
 
 @numba.njit(cache=True)
+def row_mean(P, i0, i1):
+    """Mean of rows i0 … i1 of P (k, 3), added one after the other as ndarray.mean(axis=0)
+    adds them: the same bits."""
+    c = np.zeros(3)
+    for i in range(i0, i1 + 1):
+        for a in range(3):
+            c[a] += P[i, a]
+    return c / (i1 - i0 + 1)
+
+
+@numba.njit(cache=True)
 def _fit_run(N, w, P, L, i0, i1, res):
     """blaschke_apex of rulings i0 … i1 about the mean of their points (origin when P is
     empty); writes the squared distances into res[i0:i1+1]. Returns (is a cylinder,
     axis or apex, RMS error)."""
     n = i1 - i0 + 1
-    c = np.zeros(3)
-    if P.shape[0] > 0:
-        for i in range(i0, i1 + 1):            # sequential, as ndarray.mean(axis=0) adds rows
-            for a in range(3):
-                c[a] += P[i, a]
-        c /= n
+    c = row_mean(P, i0, i1) if P.shape[0] > 0 else np.zeros(3)
     cyl, v, r = _blaschke(np.ascontiguousarray(N[i0:i1 + 1]), np.ascontiguousarray(w[i0:i1 + 1]), c, L)
     res[i0:i1 + 1] = r
     return cyl, v, np.sqrt(pairwise_sum(res, i0, n) / n)

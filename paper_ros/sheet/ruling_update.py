@@ -19,7 +19,7 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.sheet.cones import pattern_apex, planes_of, segment
+from paper_ros.sheet.cones import pattern_apex, planes_of, row_mean, segment
 from paper_ros.sheet.outline import contains
 from paper_ros.sheet.pattern2d import crosses_one, segment_distance
 from paper_ros.sheet.remesh import boundary_vertex
@@ -181,15 +181,10 @@ def _aligned_within(uv, r, val, direction, tol):
 @numba.njit(cache=True)
 def _extent(mids):
     """Largest distance of the rulings' midpoints from their mean, + 1e-9 (the scale
-    at which a far apex counts as a cylinder); ndarray.mean(axis=0)'s sequential sums."""
-    n = mids.shape[0]
-    c = np.zeros(3)
-    for i in range(n):
-        for a in range(3):
-            c[a] += mids[i, a]
-    c /= n
+    at which a far apex counts as a cylinder)."""
+    c = row_mean(mids, 0, mids.shape[0] - 1)
     big = 0.0
-    for i in range(n):
+    for i in range(mids.shape[0]):
         d0, d1, d2 = mids[i, 0] - c[0], mids[i, 1] - c[1], mids[i, 2] - c[2]
         big = max(big, np.sqrt(d0 * d0 + d1 * d1 + d2 * d2))
     return big + 1e-9
