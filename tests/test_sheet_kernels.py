@@ -803,3 +803,157 @@ def test_ruling_alignment_measures_in_numba_are_the_numpy_ones():
         mids = rng.normal(size=(int(rng.integers(1, 20)), 3)) * 0.05
         assert _extent(mids) == float(np.max(np.linalg.norm(mids - mids.mean(axis=0), axis=1))) + 1e-9
     assert any(answers) and not all(answers)
+
+
+def _build_physical_reference(sg, rho_bound, rho_int):
+    """build_physical's Python formulation before session 27 (per edge and per face in
+    Python, the curved boundary edges from Structure's set): (P, F, face)."""
+    import math
+
+    from paper_ros.sheet.pattern2d import inside_triangles, locate
+    from paper_ros.sheet.physical_builder import _split_at_points_on, _unique_pairs, lattice_for
+    from paper_ros.sheet.structure import _ccw, edge_key, face_index, face_marks
+
+    pts, segs, nxt = [sg.uv], [], sg.n
+    faces = sg.curved_faces()
+    b = {edge_key(*e) for e in sg.boundary_edges()}
+    curved_b = {edge_key(f[i - 1], f[i]) for _, f in faces for i in range(len(f))} & b
+    for a, c in sg.boundary_edges():
+        length = float(np.mod(sg.s[c] - sg.s[a], sg.loop.perimeter))
+        k = 1 if edge_key(a, c) in curved_b else max(1, int(np.ceil(length * rho_bound - 1e-9)))
+        chain = [a]
+        if k > 1:
+            pts.append(sg.loop.point(sg.s[a] + length * np.arange(1, k) / k))
+            chain += list(range(nxt, nxt + k - 1))
+            nxt += k - 1
+        segs += list(zip(chain, chain[1:] + [c]))
+    seeds = np.zeros((0, 4))
+    if faces:
+        for _, f in faces:
+            segs += [(f[i - 1], f[i]) for i in range(len(f))]
+        seeds = face_marks(sg.uv, *face_index(faces))
+        seeds[:, 2] = np.arange(1, len(faces) + 1)
+        pts.append(seeds[np.array([len(f) > 3 for _, f in faces]), :2])
+    segs += list(sg.creases | sg.sharp)
+    lat = lattice_for(sg.loop, rho_int)
+    if len(lat) and len(sg.flat_tris):
+        tri, _ = locate(lat, sg.uv, sg.flat_tris)
+        inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
+        seg_arr = np.array(sorted(set(segs)), np.int64)
+        keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), np.vstack(pts), seg_arr,
+                         0.45 * math.sqrt(2.0 / (math.sqrt(3.0) * rho_int)))
+        pts.append(lat[keep])
+    P = np.vstack(pts)
+    seg = np.array(sorted({edge_key(a, c) for a, c in segs}), np.int64)
+    seg = _split_at_points_on(P, seg, 1e-9 * sg.loop.perimeter)
+    data = {"vertices": P, "segments": _unique_pairs(np.sort(seg, axis=1))}
+    if len(seeds):
+        data["regions"] = seeds
+    out = triangle.triangulate(data, "pYYQA" if len(seeds) else "pYYQ")
+    F = _ccw(P, np.asarray(out["triangles"], np.int64))
+    face = (np.rint(np.asarray(out["triangle_attributes"]).ravel()).astype(np.int64) - 1 if len(seeds)
+            else -np.ones(len(F), np.int64))
+    return P, F, face
+
+
+def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
+    """transfer's Python formulation before session 27: a dict of rounded positions,
+    then the Catmull–Rom per vertex in Python (numpy's norms and dot for the corner
+    test), barycentric inside."""
+    from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
+
+    def corner(a, b, c):
+        u, v = b - a, c - b
+        nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+        return bool(nu > 0 and nv > 0 and u @ v < 0.999 * nu * nv)
+
+    def cubic(s, knots, X, V, period, P):
+        n = len(knots)
+        k = int(np.searchsorted(knots, s, side="right") - 1) % n
+        i0, i1, i2, i3 = (k - 1) % n, k, (k + 1) % n, (k + 2) % n
+        s1, s2 = knots[i1], knots[i2]
+        h = np.mod(s2 - s1, period) or period
+        t = np.mod(s - s1, period) / h
+        h0 = np.mod(s1 - knots[i0], period) or period
+        h2 = np.mod(knots[i3] - s2, period) or period
+        c1, c2 = corner(P[i0], P[i1], P[i2]), corner(P[i1], P[i2], P[i3])
+
+        def interp(Y):
+            m1 = (Y[i2] - Y[i1]) if c1 else (Y[i2] - Y[i0]) / (h0 + h) * h
+            m2 = (Y[i2] - Y[i1]) if c2 else (Y[i3] - Y[i1]) / (h + h2) * h
+            t2, t3 = t * t, t * t * t
+            return ((2 * t3 - 3 * t2 + 1) * Y[i1] + (t3 - 2 * t2 + t) * m1
+                    + (-2 * t3 + 3 * t2) * Y[i2] + (t3 - t2) * m2)
+        return interp(X), interp(V)
+
+    X, V = np.zeros((len(new_P), 3)), np.zeros((len(new_P), 3))
+    key = {tuple(p): i for i, p in enumerate(np.round(old_P, 10).tolist())}
+    match = np.array([key.get(tuple(p), -1) for p in np.round(new_P, 10).tolist()], np.int64)
+    done = match >= 0
+    X[done], V[done] = old_X[match[done]], old_V[match[done]]
+    rest = np.nonzero(~done)[0]
+    if not len(rest):
+        return X, V
+    bl = np.asarray(boundary_loop, np.int64)
+    loop = OutlineLoop(old_P[bl])
+    knots, Xb, Vb, Pb = loop.cum[:-1], old_X[bl], old_V[bl], old_P[bl]
+    inner = []
+    for i in rest:
+        s, d = loop.param(new_P[i])
+        if d < 1e-9:
+            X[i], V[i] = cubic(s, knots, Xb, Vb, loop.perimeter, Pb)
+        else:
+            inner.append(i)
+    inner = np.array(inner, np.int64)
+    if len(inner):
+        tri, w = locate(new_P[inner], old_P, old_F)
+        X[inner] = np.einsum("kj,kjd->kd", w, old_X[old_F[tri]])
+        V[inner] = np.einsum("kj,kjd->kd", w, old_V[old_F[tri]])
+        for i in inner[~inside_triangles(new_P[inner], old_P, old_F[tri], -1e-9)]:
+            X[i], V[i] = cubic(loop.param(new_P[i])[0], knots, Xb, Vb, loop.perimeter, Pb)
+    return X, V
+
+
+def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
+    """build_physical (boundary samples, chains and face edges in one numba call) and
+    transfer (matching and Catmull–Rom in numba) give the Python formulation's S_P
+    and state bit for bit: every frame of a bent, flattened and torn sheet, the
+    state carried from each S_P to the next frame's, and to an S_P sampled twice as
+    densely (new vertices on the boundary, inside, and at old positions)."""
+    from pathlib import Path
+
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.physical_builder import build_physical, transfer
+
+    seen = {"frames": 0, "faces": 0, "carried": 0, "new": 0}
+    last = {}
+
+    def check(sheet):
+        sg, cfg = sheet.layer.sg, sheet.layer.cfg
+        for rho_bound in (cfg.rho_bound, 2 * cfg.rho_bound):
+            got = build_physical(sg, rho_bound, cfg.rho_int)
+            P, F, face = _build_physical_reference(sg, rho_bound, cfg.rho_int)
+            assert np.array_equal(got.P, P) and np.array_equal(got.F, F) and np.array_equal(got.face, face)
+            seen["faces"] += int(face.max()) + 1
+            mesh = sheet.mesh
+            args = (mesh.P, mesh.F, sheet.X, sheet.V, got.P, mesh.topo.boundary_loops[0])
+            for a, b in zip(transfer(*args), _transfer_reference(*args)):
+                assert np.array_equal(a, b)
+            seen["carried"] += 1
+            seen["new"] += len(got.P) - len(np.intersect1d(np.round(got.P, 10).view(complex),
+                                                                   np.round(mesh.P, 10).view(complex)))
+        if "mesh" in last:                        # last frame's S_P carried to this one's
+            old = last["mesh"]
+            args = (old.P, old.F, last["X"], last["V"], sheet.mesh.P, old.topo.boundary_loops[0])
+            for a, b in zip(transfer(*args), _transfer_reference(*args)):
+                assert np.array_equal(a, b)
+        last.update(mesh=sheet.mesh, X=sheet.X.copy(), V=sheet.V.copy())
+        seen["frames"] += 1
+
+    def on_frame(k, sheet, report):
+        if sheet.parts is None:
+            check(sheet)
+
+    run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
+                 on_frame=on_frame)
+    assert seen["frames"] > 100 and seen["faces"] > 100 and seen["new"] > 100, seen

@@ -22,7 +22,8 @@ import numpy as np
 import triangle
 
 from paper_ros.sheet.mesh import hex_lattice
-from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate, segment_distance
+from paper_ros.sheet.pattern2d import (OutlineLoop, _param, _point1, inside_triangles, locate, np_mod,
+                                      segment_distance)
 from paper_ros.sheet.structure import Structure, _ccw, edge_key, face_index, face_marks
 
 
@@ -117,46 +118,95 @@ def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
 
 
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
-    poly = np.ascontiguousarray(loop.poly)
-    return _lattice(poly.tobytes(), len(poly), rho_int)
+    """The fixed interior lattice of the outline (kept on the loop, which does not change)."""
+    memo = loop.__dict__.setdefault("_lattices", {})
+    if rho_int not in memo:
+        poly = np.ascontiguousarray(loop.poly)
+        memo[rho_int] = _lattice(poly.tobytes(), len(poly), rho_int)
+    return memo[rho_int]
+
+
+@numba.njit(cache=True)
+def _boundary_and_faces(ids, s, A, B, cum, seg_len, perimeter, rho_bound, fidx, fends, first):
+    """S_P's boundary samples and the segments of its boundary and curved faces.
+
+    Each boundary edge ids[j] → ids[j+1] (cyclic) not in a curved face gets
+    ceil(ρ_bound · length) − 1 samples along the outline, numbered from first
+    in order; its chain of segments runs through them. Each curved face
+    (fidx[fends[k−1]:fends[k]]) adds its edges, the closing one first.
+    Returns (samples (q, 2), segments (e, 2))."""
+    m = ids.shape[0]
+    pos = np.full(s.shape[0], -1, np.int64)
+    for j in range(m):
+        pos[ids[j]] = j
+    curved = np.zeros(m, np.bool_)          # boundary edge j lies on a curved face
+    start = 0
+    for k in range(fends.shape[0]):
+        for i in range(start, fends[k]):
+            p = fidx[i - 1] if i > start else fidx[fends[k] - 1]
+            q = fidx[i]
+            if pos[p] >= 0 and pos[q] >= 0:
+                if pos[q] == (pos[p] + 1) % m:
+                    curved[pos[p]] = True
+                if pos[p] == (pos[q] + 1) % m:
+                    curved[pos[q]] = True
+        start = fends[k]
+    counts = np.ones(m, np.int64)
+    for j in range(m):
+        if not curved[j]:
+            length = np_mod(s[ids[(j + 1) % m]] - s[ids[j]], perimeter)
+            counts[j] = max(1, int(np.ceil(length * rho_bound - 1e-9)))
+    q = 0
+    for j in range(m):
+        q += counts[j] - 1
+    samples = np.empty((q, 2))
+    segs = np.empty((m + q + fidx.shape[0], 2), np.int64)
+    e = 0
+    nxt = first
+    for j in range(m):
+        a, b = ids[j], ids[(j + 1) % m]
+        k = counts[j]
+        prev = a
+        if k > 1:
+            length = np_mod(s[b] - s[a], perimeter)
+            for i in range(1, k):
+                samples[nxt - first] = _point1(A, B, cum, seg_len, perimeter, s[a] + length * i / k)
+                segs[e, 0], segs[e, 1] = prev, nxt
+                e += 1
+                prev = nxt
+                nxt += 1
+        segs[e, 0], segs[e, 1] = prev, b
+        e += 1
+    start = 0
+    for k in range(fends.shape[0]):
+        for i in range(start, fends[k]):
+            segs[e, 0] = fidx[i - 1] if i > start else fidx[fends[k] - 1]
+            segs[e, 1] = fidx[i]
+            e += 1
+        start = fends[k]
+    return samples, segs
 
 
 def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalLayout:
     n = sg.n
-    pts = [sg.uv]
-    segs = []
-    nxt = n
-
-    # Boundary: flat edges sampled at ρ_bound, curved ones kept whole.
-    curved_b = sg.curved_boundary_edges()
-    bnd = sg.boundary_edges()
-    ab = np.array(bnd, np.int64).reshape(-1, 2)
-    lengths = np.mod(sg.s[ab[:, 1]] - sg.s[ab[:, 0]], sg.loop.perimeter)     # loop.arc of each edge
-    counts = np.maximum(1, np.ceil(lengths * rho_bound - 1e-9)).astype(np.int64).tolist()
-    for (a, b), length, k in zip(bnd, lengths.tolist(), counts):
-        if edge_key(a, b) in curved_b:
-            k = 1
-        chain = [a]
-        if k > 1:
-            ss = sg.s[a] + length * np.arange(1, k) / k
-            pts.append(sg.loop.point(ss))
-            chain += list(range(nxt, nxt + k - 1))
-            nxt += k - 1
-        chain.append(b)
-        segs += list(zip(chain[:-1], chain[1:]))
-
-    # Curved faces: barycentres and their edges.
     faces = sg.curved_faces()
+    fidx, fends = face_index(faces) if faces else (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    loop = sg.loop
+    # Boundary: flat edges sampled at ρ_bound, curved ones kept whole; the edges
+    # of the curved faces.
+    samples, segs = _boundary_and_faces(sg.boundary_ids(), sg.s, loop.a, loop.b, loop.cum, loop.seg_len,
+                                        loop.perimeter, float(rho_bound), fidx, fends, n)
+    pts = [sg.uv, samples]
+    # Curved faces: barycentres of those with more than three corners.
     seeds = np.zeros((0, 4))
     if faces:
-        for _, f in faces:
-            segs += [(f[i - 1], f[i]) for i in range(len(f))]
-        seeds = face_marks(sg.uv, *face_index(faces))          # [u, v, region id, 0] at the vertex means
+        seeds = face_marks(sg.uv, fidx, fends)          # [u, v, region id, 0] at the vertex means
         seeds[:, 2] = np.arange(1, len(faces) + 1)
-        big = np.array([len(f) > 3 for _, f in faces])
+        big = np.diff(fends, prepend=0) > 3
         pts.append(seeds[big, :2])
-    for a, b in sg.creases | sg.sharp:
-        segs.append((a, b))
+    cut = sg.creases | sg.sharp
+    if cut:
+        segs = np.concatenate([segs, np.array(list(cut), np.int64).reshape(-1, 2)])
 
     # Lattice points in the flat domain, away from every S_G edge and vertex.
     lat = lattice_for(sg.loop, rho_int)
@@ -165,11 +215,11 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         tri, w = locate(lat, sg.uv, sg.flat_tris)
         inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
         edge_pts = np.vstack(pts)
-        seg_arr = _unique_pairs(np.array(segs, np.int64).reshape(-1, 2))   # sorted(set(segs)), as an array
+        seg_arr = _unique_pairs(segs)                                       # sorted(set(segs)), as an array
         keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), edge_pts, seg_arr, 0.45 * spacing_)
         pts.append(lat[keep])
     P = np.vstack(pts)
-    seg = _unique_pairs(np.sort(np.array(segs, np.int64).reshape(-1, 2), axis=1))
+    seg = _unique_pairs(np.sort(segs, axis=1))
     seg = _split_at_points_on(np.ascontiguousarray(P, float), seg, SPLIT_TOL * sg.loop.perimeter)
     seg = _unique_pairs(np.sort(seg, axis=1))
     data = {"vertices": P, "segments": seg}
@@ -200,9 +250,8 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
     """
     X = np.zeros((len(new_P), 3))
     V = np.zeros((len(new_P), 3))
-    # Exact matches.
-    key = {tuple(p): i for i, p in enumerate(np.round(old_P, 10).tolist())}
-    match = np.array([key.get(tuple(p), -1) for p in np.round(new_P, 10).tolist()], np.int64)
+    # Exact matches (to 1e-10 m; of equal old positions, the last one's state).
+    match = _match_rows(np.round(old_P, 10), np.round(new_P, 10))
     done = match >= 0
     X[done], V[done] = old_X[match[done]], old_V[match[done]]
     rest = np.nonzero(~done)[0]
@@ -210,17 +259,11 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
         return X, V
     bl = np.asarray(boundary_loop, np.int64)
     old_loop = OutlineLoop(old_P[bl])
-    knots = old_loop.cum[:-1]
-    Xb, Vb, Pb = old_X[bl], old_V[bl], old_P[bl]
-    on_b = []
-    for i in rest:
-        s, d = old_loop.param(new_P[i])
-        if d < 1e-9:
-            X[i], V[i] = _catmull_rom(s, knots, Xb, Vb, old_loop.perimeter, Pb)
-            on_b.append(i)
-    placed = np.zeros(len(new_P), np.bool_)      # rest minus on_b, in order (setdiff1d's answer:
-    placed[on_b] = True                           # rest is sorted and unique)
-    inner = rest[~placed[rest]]
+    curve = (old_loop.a, old_loop.b, old_loop.cum, old_loop.seg_len, old_loop.perimeter,
+             np.ascontiguousarray(old_X[bl]), np.ascontiguousarray(old_V[bl]), np.ascontiguousarray(old_P[bl]))
+    NP = np.ascontiguousarray(new_P, float)
+    on_b = _along_boundary(rest, NP, *curve, X, V, True)
+    inner = rest[~on_b]
     if len(inner):
         tri, w = locate(new_P[inner], old_P, old_F)
         idx = old_F[tri]
@@ -229,45 +272,101 @@ def transfer(old_P: np.ndarray, old_F: np.ndarray, old_X: np.ndarray, old_V: np.
         # A point the old sheet did not cover (in a tear's gap, where a lip moved
         # in) belongs to the lip on its own side: the nearest old boundary point.
         out = inner[~inside_triangles(new_P[inner], old_P, old_F[tri], -1e-9)]
-        for i in out:
-            s, _ = old_loop.param(new_P[i])
-            X[i], V[i] = _catmull_rom(s, knots, Xb, Vb, old_loop.perimeter, Pb)
+        if len(out):
+            _along_boundary(out, NP, *curve, X, V, False)
     return X, V
 
 
+@numba.njit(cache=True)
+def _match_rows(old, new):
+    """(k,) index of the last row of old equal to each row of new, −1 for none
+    (what a dict from old rows to their indices answers)."""
+    out = np.full(new.shape[0], -1, np.int64)
+    for k in range(new.shape[0]):
+        for i in range(old.shape[0] - 1, -1, -1):
+            if old[i, 0] == new[k, 0] and old[i, 1] == new[k, 1]:
+                out[k] = i
+                break
+    return out
+
+
+@numba.njit(cache=True)
+def _along_boundary(rows, NP, A, B, cum, seg_len, perimeter, Xb, Vb, Pb, X, V, on_only):
+    """X[i], V[i] by Catmull–Rom along the old boundary at the outline parameter of
+    NP[i], for each i of rows; with on_only, only for points on the boundary
+    (within 1e-9 of it). Returns which rows were placed."""
+    placed = np.zeros(rows.shape[0], np.bool_)
+    knots = cum[:-1]
+    for r in range(rows.shape[0]):
+        i = rows[r]
+        s, d = _param(A, B, cum, seg_len, perimeter, NP[i])
+        if on_only and not d < 1e-9:
+            continue
+        _cubic_at(s, knots, Xb, Vb, perimeter, Pb, True, X[i], V[i])
+        placed[r] = True
+    return placed
+
+
 def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float,
-                 P: np.ndarray | None = None):
-    """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of knots.
+                 P: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of
+    knots (outline parameters): X and V at s.
 
     With the knots' pattern positions P, a knot at a corner of the outline
     takes its tangent from its own span only: a tangent averaged across the
     corner would swing the curve outside the sheet near it (a new vertex 3 mm
     from a corner landed 0.6 mm off, its edge 15 % strained)."""
-    n = len(knots)
-    k = int(np.searchsorted(knots, s, side="right") - 1) % n
+    x, v = np.empty(3), np.empty(3)
+    corners = P is not None
+    P = np.zeros((len(knots), 2)) if P is None else np.ascontiguousarray(P, float)
+    _cubic_at(float(s), np.ascontiguousarray(knots, float), np.ascontiguousarray(X, float),
+              np.ascontiguousarray(V, float), float(period), P, corners, x, v)
+    return x, v
+
+
+@numba.njit(cache=True)
+def _wrap(x, period):
+    """np.mod(x, period), or period where that is 0."""
+    m = np_mod(x, period)
+    return m if m != 0.0 else period
+
+
+@numba.njit(cache=True)
+def _cubic_at(s, knots, X, V, period, P, corners, x_out, v_out):
+    """_catmull_rom's curve at s, written to x_out and v_out (3,); corner knots
+    one-sided only when corners is set."""
+    n = knots.shape[0]
+    k = (np.searchsorted(knots, s, side="right") - 1) % n
     i0, i1, i2, i3 = (k - 1) % n, k, (k + 1) % n, (k + 2) % n
     s1, s2 = knots[i1], knots[i2]
-    h = np.mod(s2 - s1, period) or period
-    t = np.mod(s - s1, period) / h
+    h = _wrap(s2 - s1, period)
+    t = np_mod(s - s1, period) / h
     # Tangents by finite differences over the neighbouring knot spans.
-    h0 = np.mod(s1 - knots[i0], period) or period
-    h2 = np.mod(knots[i3] - s2, period) or period
-
-    corner1 = P is not None and _is_corner(P[i0], P[i1], P[i2])
-    corner2 = P is not None and _is_corner(P[i1], P[i2], P[i3])
-
-    def interp(Y):
-        m1 = (Y[i2] - Y[i1]) if corner1 else (Y[i2] - Y[i0]) / (h0 + h) * h
-        m2 = (Y[i2] - Y[i1]) if corner2 else (Y[i3] - Y[i1]) / (h + h2) * h
-        t2, t3 = t * t, t * t * t
-        return ((2 * t3 - 3 * t2 + 1) * Y[i1] + (t3 - 2 * t2 + t) * m1
-                + (-2 * t3 + 3 * t2) * Y[i2] + (t3 - t2) * m2)
-
-    return interp(X), interp(V)
+    h0 = _wrap(s1 - knots[i0], period)
+    h2 = _wrap(knots[i3] - s2, period)
+    corner1 = corners and _is_corner(P, i0, i1, i2)
+    corner2 = corners and _is_corner(P, i1, i2, i3)
+    t2 = t * t
+    t3 = t * t * t
+    c1, c2, c3, c4 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
+    for d in range(3):
+        x_out[d] = _hermite(X, d, i0, i1, i2, i3, h0, h, h2, corner1, corner2, c1, c2, c3, c4)
+        v_out[d] = _hermite(V, d, i0, i1, i2, i3, h0, h, h2, corner1, corner2, c1, c2, c3, c4)
 
 
-def _is_corner(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> bool:
-    """True when the outline turns at b (pattern directions a→b and b→c differ)."""
-    u, v = b - a, c - b
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-    return bool(nu > 0 and nv > 0 and u @ v < 0.999 * nu * nv)
+@numba.njit(cache=True)
+def _hermite(Y, d, i0, i1, i2, i3, h0, h, h2, corner1, corner2, c1, c2, c3, c4):
+    """Coordinate d of the cubic Hermite span Y[i1] → Y[i2] with finite-difference
+    tangents (one-sided at a corner knot), basis weights c1..c4."""
+    m1 = (Y[i2, d] - Y[i1, d]) if corner1 else (Y[i2, d] - Y[i0, d]) / (h0 + h) * h
+    m2 = (Y[i2, d] - Y[i1, d]) if corner2 else (Y[i3, d] - Y[i1, d]) / (h + h2) * h
+    return c1 * Y[i1, d] + c2 * m1 + c3 * Y[i2, d] + c4 * m2
+
+
+@numba.njit(cache=True)
+def _is_corner(P, a, b, c):
+    """True when the outline turns at P[b] (directions P[a]→P[b] and P[b]→P[c] differ)."""
+    u0, u1 = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1]
+    v0, v1 = P[c, 0] - P[b, 0], P[c, 1] - P[b, 1]
+    nu, nv = np.sqrt(u0 * u0 + u1 * u1), np.sqrt(v0 * v0 + v1 * v1)
+    return nu > 0 and nv > 0 and u0 * v0 + u1 * v1 < 0.999 * nu * nv
