@@ -811,8 +811,8 @@ def _build_physical_reference(sg, rho_bound, rho_int):
     import math
 
     from paper_ros.sheet.pattern2d import inside_triangles, locate
-    from paper_ros.sheet.physical_builder import _split_at_points_on, _unique_pairs, lattice_for
-    from paper_ros.sheet.structure import _ccw, edge_key, face_index, face_marks
+    from paper_ros.sheet.physical_builder import _split_at_points_on, lattice_for
+    from paper_ros.sheet.structure import edge_key, face_index, face_marks
 
     pts, segs, nxt = [sg.uv], [], sg.n
     faces = sg.curved_faces()
@@ -846,14 +846,40 @@ def _build_physical_reference(sg, rho_bound, rho_int):
     P = np.vstack(pts)
     seg = np.array(sorted({edge_key(a, c) for a, c in segs}), np.int64)
     seg = _split_at_points_on(P, seg, 1e-9 * sg.loop.perimeter)
-    data = {"vertices": P, "segments": _unique_pairs(np.sort(seg, axis=1))}
+    data = {"vertices": P, "segments": np.unique(np.sort(seg, axis=1), axis=0)}
     if len(seeds):
         data["regions"] = seeds
     out = triangle.triangulate(data, "pYYQA" if len(seeds) else "pYYQ")
-    F = _ccw(P, np.asarray(out["triangles"], np.int64))
+    F = _ccw_reference(P, np.asarray(out["triangles"], np.int64))
     face = (np.rint(np.asarray(out["triangle_attributes"]).ravel()).astype(np.int64) - 1 if len(seeds)
             else -np.ones(len(F), np.int64))
     return P, F, face
+
+
+def _ccw_reference(uv, T):
+    e1, e2 = uv[T[:, 1]] - uv[T[:, 0]], uv[T[:, 2]] - uv[T[:, 0]]
+    cw = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] < 0
+    T = T.copy()
+    T[cw] = T[cw][:, [0, 2, 1]]
+    return T
+
+
+def test_unique_pairs_and_ccw_in_numba_are_numpys():
+    """_unique_pairs is np.unique over rows (each row sorted first when asked) and
+    _ccw is the vectorised orientation swap, on random pairs and random triangles of
+    both orientations (and empty input)."""
+    from paper_ros.sheet.physical_builder import _unique_pairs
+    from paper_ros.sheet.structure import _ccw
+
+    rng = np.random.default_rng(12)
+    for k in (0, 1, 5, 60, 400):
+        pairs = rng.integers(0, 40, (k, 2))
+        assert np.array_equal(_unique_pairs(pairs), np.unique(pairs, axis=0).reshape(-1, 2))
+        assert np.array_equal(_unique_pairs(pairs, sort_rows=True),
+                              np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2))
+        uv, T = rng.random((30, 2)), rng.integers(0, 30, (k, 3))
+        assert np.array_equal(_ccw(uv, T), _ccw_reference(uv, T))
+    assert (_ccw_reference(uv, T) != T).any()
 
 
 def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):

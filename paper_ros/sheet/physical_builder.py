@@ -24,7 +24,7 @@ import triangle
 from paper_ros.sheet.mesh import hex_lattice
 from paper_ros.sheet.pattern2d import (OutlineLoop, _param, _point1, inside_triangles, locate, np_mod,
                                       segment_distance)
-from paper_ros.sheet.structure import Structure, _ccw, edge_key, face_index, face_marks
+from paper_ros.sheet.structure import Structure, _ccw, face_marks
 
 
 SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
@@ -107,14 +107,33 @@ def _split_at_points_on(P, seg, tol):
     return res
 
 
-def _unique_pairs(pairs: np.ndarray) -> np.ndarray:
-    """The distinct rows of an (k, 2) array of non-negative ints, sorted as tuples
-    (np.unique(pairs, axis=0) by one key per row: a tenth of its time)."""
-    if not len(pairs):
-        return pairs.reshape(0, 2)
-    n = int(pairs.max()) + 1
-    key = np.unique(pairs[:, 0] * n + pairs[:, 1])
-    return np.stack([key // n, key % n], axis=1)
+def _unique_pairs(pairs: np.ndarray, sort_rows: bool = False) -> np.ndarray:
+    """The distinct rows of an (k, 2) array of non-negative ints, sorted as tuples;
+    with sort_rows, of the rows each sorted first (as np.unique(np.sort(pairs, 1),
+    axis=0), by one int64 key per row)."""
+    return _unique_rows(np.ascontiguousarray(pairs, np.int64).reshape(-1, 2), sort_rows)
+
+
+@numba.njit(cache=True)
+def _unique_rows(pairs, sort_rows):
+    k = pairs.shape[0]
+    if k == 0:
+        return np.empty((0, 2), np.int64)
+    n = pairs.max() + 1
+    keys = np.empty(k, np.int64)
+    for i in range(k):
+        a, b = pairs[i, 0], pairs[i, 1]
+        if sort_rows and b < a:
+            a, b = b, a
+        keys[i] = a * n + b
+    keys = np.sort(keys)
+    out = np.empty((k, 2), np.int64)
+    m = 0
+    for i in range(k):
+        if i == 0 or keys[i] != keys[i - 1]:
+            out[m, 0], out[m, 1] = keys[i] // n, keys[i] % n
+            m += 1
+    return out[:m].copy()
 
 
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
@@ -190,7 +209,7 @@ def _boundary_and_faces(ids, s, A, B, cum, seg_len, perimeter, rho_bound, fidx, 
 def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalLayout:
     n = sg.n
     faces = sg.curved_faces()
-    fidx, fends = face_index(faces) if faces else (np.zeros(0, np.int64), np.zeros(0, np.int64))
+    fidx, fends = sg.curved_face_index()
     loop = sg.loop
     # Boundary: flat edges sampled at ρ_bound, curved ones kept whole; the edges
     # of the curved faces.
@@ -202,7 +221,7 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
     if faces:
         seeds = face_marks(sg.uv, fidx, fends)          # [u, v, region id, 0] at the vertex means
         seeds[:, 2] = np.arange(1, len(faces) + 1)
-        big = np.diff(fends, prepend=0) > 3
+        big = fends - np.concatenate(([0], fends[:-1])) > 3
         pts.append(seeds[big, :2])
     cut = sg.creases | sg.sharp
     if cut:
@@ -219,9 +238,9 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), edge_pts, seg_arr, 0.45 * spacing_)
         pts.append(lat[keep])
     P = np.vstack(pts)
-    seg = _unique_pairs(np.sort(segs, axis=1))
+    seg = _unique_pairs(segs, sort_rows=True)
     seg = _split_at_points_on(np.ascontiguousarray(P, float), seg, SPLIT_TOL * sg.loop.perimeter)
-    seg = _unique_pairs(np.sort(seg, axis=1))
+    seg = _unique_pairs(seg, sort_rows=True)
     data = {"vertices": P, "segments": seg}
     opts = "pYYQ"
     if len(seeds):

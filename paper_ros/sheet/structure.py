@@ -313,6 +313,10 @@ class Structure:
         return self._cached("faces", lambda: [(k, f) for k, c in enumerate(self.curved)
                                               for f in self.region_faces(c)])
 
+    def curved_face_index(self) -> tuple[np.ndarray, np.ndarray]:
+        """curved_faces() as face_index's arrays: (vertex ids back to back, end offsets)."""
+        return self._cached("face_index", lambda: face_index(self.curved_faces()))
+
     def rulings(self) -> list:
         return [r for c in self.curved for r in c.rulings]
 
@@ -371,7 +375,7 @@ class Structure:
         data = {"vertices": self.uv, "segments": seg}
         if faces:
             # One region mark per curved face, at the mean of its vertices.
-            data["regions"] = face_marks(self.uv, *face_index(faces))
+            data["regions"] = face_marks(self.uv, *self.curved_face_index())
         holes = bool(faces)
         out = triangle.triangulate(data, "pAQ" if holes else "pQ")
         if len(out["vertices"]) != self.n:
@@ -586,7 +590,9 @@ def _edge_dihedrals(X, T, E):
 
 def face_index(faces: list) -> tuple[np.ndarray, np.ndarray]:
     """[(region, polygon), ...] → (vertex ids back to back, end offsets) for face_marks."""
-    idx = np.fromiter((v for _, f in faces for v in f), np.int64)
+    if not faces:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    idx = np.array([v for _, f in faces for v in f], np.int64)
     return idx, np.cumsum([len(f) for _, f in faces]).astype(np.int64)
 
 
@@ -608,11 +614,20 @@ def face_marks(uv, idx, ends):
 
 
 def _ccw(uv: np.ndarray, T: np.ndarray) -> np.ndarray:
-    e1, e2 = uv[T[:, 1]] - uv[T[:, 0]], uv[T[:, 2]] - uv[T[:, 0]]
-    d = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    T = T.copy()
-    T[d < 0] = T[d < 0][:, [0, 2, 1]]
-    return T
+    """T (int64 copy) with each triangle's last two corners swapped where it is cw in uv."""
+    return _ccw_rows(np.ascontiguousarray(uv, float), np.ascontiguousarray(T, np.int64).reshape(-1, 3))
+
+
+@numba.njit(cache=True)
+def _ccw_rows(uv, T):
+    out = T.copy()
+    for t in range(T.shape[0]):
+        i, j, k = T[t, 0], T[t, 1], T[t, 2]
+        e1x, e1y = uv[j, 0] - uv[i, 0], uv[j, 1] - uv[i, 1]
+        e2x, e2y = uv[k, 0] - uv[i, 0], uv[k, 1] - uv[i, 1]
+        if e1x * e2y - e1y * e2x < 0:
+            out[t, 1], out[t, 2] = k, j
+    return out
 
 
 def n_rulings(length: float, rho_bound: float) -> int:
