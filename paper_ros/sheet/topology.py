@@ -47,7 +47,40 @@ def build_topology(F: np.ndarray, n_vertices: int) -> Topology:
         return _build_topology_dict(F, n_vertices)
     is_b = np.zeros(n_vertices, bool)
     is_b[bnd.ravel()] = True
-    return Topology(edges, hinges, bnd, _loops(bnd.tolist()), is_b, CSRRows(nb_ptr, nb_idx))
+    flat, ends = _loops_nb(bnd, n_vertices)
+    loops = [flat[a:b] for a, b in zip([0] + ends[:-1].tolist(), ends.tolist())]
+    return Topology(edges, hinges, bnd, loops, is_b, CSRRows(nb_ptr, nb_idx))
+
+
+@njit(cache=True)
+def _loops_nb(bnd, n):
+    """_loops on an (B, 2) array: the loops back to back, and their end offsets."""
+    m = bnd.shape[0]
+    nxt = np.full(n, -1, np.int64)
+    for q in range(m):                    # a vertex leaving twice: the last half-edge, as the dict
+        nxt[bnd[q, 0]] = bnd[q, 1]
+    key = np.empty(m, np.int64)
+    for q in range(m):
+        key[q] = bnd[q, 0] * n + bnd[q, 1]
+    order = np.argsort(key)               # sorted(bnd): by source, then target
+    seen = np.zeros(n, np.bool_)
+    flat = np.empty(m, np.int64)
+    ends = np.empty(m, np.int64)
+    k = nl = 0
+    for q in order:
+        v = bnd[q, 0]
+        if seen[v]:
+            continue
+        while not seen[v]:
+            seen[v] = True
+            flat[k] = v
+            k += 1
+            v = nxt[v]
+            if v < 0:
+                raise ValueError("a boundary chain that does not close")
+        ends[nl] = k
+        nl += 1
+    return flat[:k].copy(), ends[:nl].copy()
 
 
 def _loops(bnd: list) -> list:
