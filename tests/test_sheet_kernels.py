@@ -983,3 +983,44 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
     run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
                  on_frame=on_frame)
     assert seen["frames"] > 100 and seen["faces"] > 100 and seen["new"] > 100, seen
+
+
+def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():
+    """_drop_enclosed_sharp (one numba call, _enclosed) drops the same sharp edges as the
+    Python rule it replaced (an edge of a curved face, or its midpoint inside one), on
+    crumpled and torn S_G, with their sharp sets widened by random flat edges and face
+    edges so that both kinds of drop and keeps occur."""
+    from paper_ros.core_run import run_scenario
+    from paper_ros.sheet.crumpling import _drop_enclosed_sharp
+    from paper_ros.sheet.pattern2d import point_in_polygon
+    from paper_ros.sheet.structure import edge_key
+
+    def reference(sg):
+        faces = [f for _, f in sg.curved_faces()]
+        face_edges = {edge_key(f[i - 1], f[i]) for f in faces for i in range(len(f))}
+        for e in list(sg.sharp):
+            if e in face_edges or any(point_in_polygon(sg.uv[list(e)].mean(axis=0), sg.uv[f]) for f in faces):
+                sg.sharp.discard(e)
+
+    rng = np.random.default_rng(13)
+    seen = {"dropped": 0, "kept": 0}
+    for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
+        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        for piece in [sheet] if sheet.parts is None else sheet.parts:
+            sg = piece.layer.sg
+            faces = [f for _, f in sg.curved_faces()]
+            pool = [edge_key(int(a), int(b)) for a, b in sg.flat_edges()[:, :2]]
+            pool += [edge_key(f[i - 1], f[i]) for f in faces for i in range(len(f))]
+            pool += [edge_key(*map(int, rng.choice(sg.n, 2, replace=False))) for _ in range(20)]
+            for trial in range(6):
+                a, b = copy.deepcopy(sg), copy.deepcopy(sg)
+                extra = {pool[i] for i in rng.choice(len(pool), min(len(pool), 25), replace=False)}
+                a.sharp |= extra
+                b.sharp |= extra
+                before = set(a.sharp)
+                _drop_enclosed_sharp(a)
+                reference(b)
+                assert a.sharp == b.sharp and list(a.sharp) == list(b.sharp)
+                seen["dropped"] += len(before - a.sharp)
+                seen["kept"] += len(a.sharp)
+    assert seen["dropped"] > 20 and seen["kept"] > 20, seen

@@ -15,10 +15,11 @@ import copy
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from paper_ros.sheet.compression import metric_tensors, min_compression_direction, stretch_analysis
-from paper_ros.sheet.pattern2d import locate
+from paper_ros.sheet.pattern2d import _point_in_polygon, locate
 from paper_ros.sheet.propagation import propagate
 from paper_ros.sheet.remesh import (RemeshFailed, boundary_vertex, conical_rulings, insert_in_curved,
                                     insert_on_flat_edge, parallel_rulings, ruling_test)
@@ -328,13 +329,38 @@ def _direct_ok(sg: Structure, s1: int, s2: int) -> bool:
 
 def _drop_enclosed_sharp(sg: Structure) -> None:
     """Sharp flat–flat edges now inside a curved face are no longer edges of the flat domain."""
-    from paper_ros.sheet.pattern2d import point_in_polygon
-    faces = [f for _, f in sg.curved_faces()]
-    face_edges = {edge_key(f[i - 1], f[i]) for f in faces for i in range(len(f))}
-    for e in list(sg.sharp):
-        if e in face_edges:
+    if not sg.sharp or not sg.curved_faces():
+        return
+    edges = list(sg.sharp)
+    fidx, fends = sg.curved_face_index()
+    drop = _enclosed(np.array(edges, np.int64), np.ascontiguousarray(sg.uv, float), fidx, fends)
+    for e, d in zip(edges, drop.tolist()):
+        if d:
             sg.sharp.discard(e)
-            continue
-        mid = sg.uv[list(e)].mean(axis=0)
-        if any(point_in_polygon(mid, sg.uv[f]) for f in faces):
-            sg.sharp.discard(e)
+
+
+@numba.njit(cache=True)
+def _enclosed(E, uv, fidx, fends):
+    """(k,) bool: is edge E[i] (a < b) an edge of a curved face (fidx[fends[j−1]:fends[j]]),
+    or is its midpoint inside one (point_in_polygon's even-odd test)?"""
+    out = np.zeros(E.shape[0], np.bool_)
+    start = 0
+    for j in range(fends.shape[0]):
+        m = fends[j] - start
+        poly = np.empty((m, 2))
+        for i in range(m):
+            poly[i, 0], poly[i, 1] = uv[fidx[start + i], 0], uv[fidx[start + i], 1]
+        for k in range(E.shape[0]):
+            if out[k]:
+                continue
+            a, b = E[k, 0], E[k, 1]
+            for i in range(m):
+                p, q = fidx[start + (i - 1) % m], fidx[start + i]
+                if min(p, q) == a and max(p, q) == b:
+                    out[k] = True
+                    break
+            if not out[k]:
+                mx, my = (uv[a, 0] + uv[b, 0]) / 2.0, (uv[a, 1] + uv[b, 1]) / 2.0
+                out[k] = _point_in_polygon(mx, my, poly)
+        start = fends[j]
+    return out
