@@ -50,9 +50,8 @@ def _transversality(uv, a, b, d) -> float:
 def edge_maps(sg: Structure):
     """Half-edge → flat triangle, boundary edge set, ruling → (region, index)."""
     half = {}
-    for t, (i, j, k) in enumerate(sg.flat_tris):
-        for a, b in ((i, j), (j, k), (k, i)):
-            half[(int(a), int(b))] = t
+    for t, (i, j, k) in enumerate(np.asarray(sg.flat_tris).tolist()):     # Python ints: no numpy scalar per row
+        half[(i, j)] = half[(j, k)] = half[(k, i)] = t
     boundary = {edge_key(*e) for e in sg.boundary_edges()}
     rulings = {}
     for ci, c in enumerate(sg.curved):
