@@ -940,10 +940,22 @@ def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
     return X, V
 
 
+def _check_segment_arrays(sg):
+    """Structure.segment_array and inner_segment_array (numba) are the sorted sets."""
+    from paper_ros.sheet.structure import edge_key
+
+    segs = sg.segments()
+    bnd = {edge_key(*e) for e in sg.boundary_edges()}
+    assert np.array_equal(sg.segment_array(), np.array(sorted(segs), np.int64).reshape(-1, 2))
+    assert np.array_equal(sg.inner_segment_array(), np.array(sorted(segs - bnd), np.int64).reshape(-1, 2))
+    assert sg.segment_array().dtype == sg.inner_segment_array().dtype == np.int64
+
+
 def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
     """build_physical (boundary samples, chains and face edges in one numba call) and
     transfer (matching and Catmull–Rom in numba) give the Python formulation's S_P
-    and state bit for bit: every frame of a bent, flattened and torn sheet, the
+    and state bit for bit, and S_G's segment rows are its sorted segment sets:
+    every frame of a bent, flattened and torn sheet, the
     state carried from each S_P to the next frame's, and to an S_P sampled twice as
     densely (new vertices on the boundary, inside, and at old positions)."""
     from pathlib import Path
@@ -956,6 +968,7 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
 
     def check(sheet):
         sg, cfg = sheet.layer.sg, sheet.layer.cfg
+        _check_segment_arrays(sg)
         for rho_bound in (cfg.rho_bound, 2 * cfg.rho_bound):
             got = build_physical(sg, rho_bound, cfg.rho_int)
             P, F, face = _build_physical_reference(sg, rho_bound, cfg.rho_int)
@@ -1008,6 +1021,7 @@ def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():
         sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
         for piece in [sheet] if sheet.parts is None else sheet.parts:
             sg = piece.layer.sg
+            _check_segment_arrays(sg)
             faces = [f for _, f in sg.curved_faces()]
             pool = [edge_key(int(a), int(b)) for a, b in sg.flat_edges()[:, :2]]
             pool += [edge_key(f[i - 1], f[i]) for f in faces for i in range(len(f))]

@@ -24,7 +24,7 @@ import triangle
 from paper_ros.sheet.mesh import hex_lattice
 from paper_ros.sheet.pattern2d import (OutlineLoop, _param, _point1, inside_triangles, locate, np_mod,
                                       segment_distance)
-from paper_ros.sheet.structure import Structure, _ccw, face_marks
+from paper_ros.sheet.structure import Structure, _ccw, _unique_pairs, face_marks
 
 
 SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
@@ -105,35 +105,6 @@ def _split_at_points_on(P, seg, tol):
     for i in range(len(out)):
         res[i, 0], res[i, 1] = out[i]
     return res
-
-
-def _unique_pairs(pairs: np.ndarray, sort_rows: bool = False) -> np.ndarray:
-    """The distinct rows of an (k, 2) array of non-negative ints, sorted as tuples;
-    with sort_rows, of the rows each sorted first (as np.unique(np.sort(pairs, 1),
-    axis=0), by one int64 key per row)."""
-    return _unique_rows(np.ascontiguousarray(pairs, np.int64).reshape(-1, 2), sort_rows)
-
-
-@numba.njit(cache=True)
-def _unique_rows(pairs, sort_rows):
-    k = pairs.shape[0]
-    if k == 0:
-        return np.empty((0, 2), np.int64)
-    n = pairs.max() + 1
-    keys = np.empty(k, np.int64)
-    for i in range(k):
-        a, b = pairs[i, 0], pairs[i, 1]
-        if sort_rows and b < a:
-            a, b = b, a
-        keys[i] = a * n + b
-    keys = np.sort(keys)
-    out = np.empty((k, 2), np.int64)
-    m = 0
-    for i in range(k):
-        if i == 0 or keys[i] != keys[i - 1]:
-            out[m, 0], out[m, 1] = keys[i] // n, keys[i] % n
-            m += 1
-    return out[:m].copy()
 
 
 def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:

@@ -42,10 +42,7 @@ class RulingTest:
     def __init__(self, sg: Structure, labels: np.ndarray, region: int, spacing: float):
         self.sg, self.labels, self.region, self.spacing = sg, labels, region, spacing
 
-        def inner_segments():
-            bnd = {edge_key(*e) for e in sg.boundary_edges()}
-            return np.array(sorted(sg.segments() - bnd), np.int64).reshape(-1, 2)
-        self.seg = sg._cached("inner_segments", inner_segments)
+        self.seg = sg.inner_segment_array()
         self.obstacles = np.asarray(sg._cached("obstacles", sg.interior_obstacles), np.int64).reshape(-1)
         self._T = np.ascontiguousarray(sg.flat_tris, np.int64).reshape(-1, 3)
         self.tri_in_region = np.ascontiguousarray(labels == region)

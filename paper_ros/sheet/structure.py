@@ -345,6 +345,18 @@ class Structure:
             return out
         return self._cached("curved_boundary_edges", compute)
 
+    def segment_array(self) -> np.ndarray:
+        """np.array(sorted(self.segments())) as (k, 2) int64, in one numba call (cached)."""
+        def compute():
+            cut = np.array(list(self.creases | self.sharp), np.int64).reshape(-1, 2)
+            return _segment_rows(self.boundary_ids(), *self.curved_face_index(), cut)
+        return self._cached("segment_array", compute)
+
+    def inner_segment_array(self) -> np.ndarray:
+        """segment_array() without the boundary edges (cached)."""
+        return self._cached("inner_segments", lambda: _off_boundary(self.segment_array(), self.boundary_ids(),
+                                                                    max(self.n, 1)))
+
     def segments(self) -> set:
         """Every edge S_P must keep: the boundary, curved faces, creases, sharp edges."""
         def compute():
@@ -370,7 +382,7 @@ class Structure:
             self._tri_sig = kept
             return
         faces = self.curved_faces()
-        seg = np.array(sorted(self.segments()), np.int64).reshape(-1, 2)
+        seg = self.segment_array()
         # Edges of the current flat triangulation that are sharp stay (self.sharp) — the rest is free.
         data = {"vertices": self.uv, "segments": seg}
         if faces:
@@ -586,6 +598,72 @@ def _edge_dihedrals(X, T, E):
         p, q = E[k, 2], E[k, 3]
         out[k] = np.arccos(min(max(n[p, 0] * n[q, 0] + n[p, 1] * n[q, 1] + n[p, 2] * n[q, 2], -1.0), 1.0))
     return out
+
+
+def _unique_pairs(pairs: np.ndarray, sort_rows: bool = False) -> np.ndarray:
+    """The distinct rows of an (k, 2) array of non-negative ints, sorted as tuples;
+    with sort_rows, of the rows each sorted first (as np.unique(np.sort(pairs, 1),
+    axis=0), by one int64 key per row)."""
+    return _unique_rows(np.ascontiguousarray(pairs, np.int64).reshape(-1, 2), sort_rows)
+
+
+@numba.njit(cache=True)
+def _unique_rows(pairs, sort_rows):
+    k = pairs.shape[0]
+    if k == 0:
+        return np.empty((0, 2), np.int64)
+    n = pairs.max() + 1
+    keys = np.empty(k, np.int64)
+    for i in range(k):
+        a, b = pairs[i, 0], pairs[i, 1]
+        if sort_rows and b < a:
+            a, b = b, a
+        keys[i] = a * n + b
+    keys = np.sort(keys)
+    out = np.empty((k, 2), np.int64)
+    m = 0
+    for i in range(k):
+        if i == 0 or keys[i] != keys[i - 1]:
+            out[m, 0], out[m, 1] = keys[i] // n, keys[i] % n
+            m += 1
+    return out[:m].copy()
+
+
+@numba.njit(cache=True)
+def _segment_rows(ids, fidx, fends, cut):
+    """Structure.segments() as sorted unique rows (a < b): the boundary edges
+    ids[j]–ids[j+1] (cyclic), the curved faces' edges and the rows of cut."""
+    m, e = ids.shape[0], 0
+    rows = np.empty((m + fidx.shape[0] + cut.shape[0], 2), np.int64)
+    for j in range(m):
+        rows[e, 0], rows[e, 1] = ids[j], ids[(j + 1) % m]
+        e += 1
+    start = 0
+    for k in range(fends.shape[0]):
+        for i in range(start, fends[k]):
+            rows[e, 0] = fidx[i - 1] if i > start else fidx[fends[k] - 1]
+            rows[e, 1] = fidx[i]
+            e += 1
+        start = fends[k]
+    for i in range(cut.shape[0]):
+        rows[e, 0], rows[e, 1] = cut[i, 0], cut[i, 1]
+        e += 1
+    return _unique_rows(rows, True)
+
+
+@numba.njit(cache=True)
+def _off_boundary(rows, ids, n):
+    """The rows (a < b) that are no boundary edge ids[j]–ids[j+1] (cyclic)."""
+    m = ids.shape[0]
+    pos = np.full(n, -1, np.int64)
+    for j in range(m):
+        pos[ids[j]] = j
+    keep = np.ones(rows.shape[0], np.bool_)
+    for r in range(rows.shape[0]):
+        pa, pb = pos[rows[r, 0]], pos[rows[r, 1]]
+        if pa >= 0 and pb >= 0 and (pb == (pa + 1) % m or pa == (pb + 1) % m):
+            keep[r] = False
+    return rows[keep]
 
 
 def face_index(faces: list) -> tuple[np.ndarray, np.ndarray]:
