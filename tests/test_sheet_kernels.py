@@ -941,9 +941,13 @@ def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
 
 
 def _check_segment_arrays(sg):
-    """Structure.segment_array and inner_segment_array (numba) are the sorted sets."""
+    """Structure.segment_array and inner_segment_array (numba) are the sorted sets, and
+    curved_faces (the faces made in one batch) are _face_between's one by one."""
     from paper_ros.sheet.structure import edge_key
 
+    want = [(k, f) for k, c in enumerate(sg.curved) for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:])
+            for f in [sg._face_between(a0, b0, a1, b1)] if f is not None]
+    assert sg.curved_faces() == want
     segs = sg.segments()
     bnd = {edge_key(*e) for e in sg.boundary_edges()}
     assert np.array_equal(sg.segment_array(), np.array(sorted(segs), np.int64).reshape(-1, 2))

@@ -309,9 +309,33 @@ class Structure:
         return False
 
     def curved_faces(self) -> list:
-        """[(region index, polygon), ...] over all curved regions."""
-        return self._cached("faces", lambda: [(k, f) for k, c in enumerate(self.curved)
-                                              for f in self.region_faces(c)])
+        """[(region index, polygon), ...] over all curved regions (region_faces of each;
+        the faces not in the memo made in one numba call)."""
+        return self._cached("faces", self._all_faces)
+
+    def _all_faces(self) -> list:
+        memo = self._face_memo()
+        pairs = [[(a0, b0, a1, b1) for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:])]
+                 for c in self.curved]
+        missing = list(dict.fromkeys(key for keys in pairs for key in keys if key not in memo))
+        if missing:
+            memo.update(zip(missing, self._faces_between(missing)))
+        return [(k, memo[key]) for k, keys in enumerate(pairs) for key in keys if memo[key] is not None]
+
+    def _faces_between(self, quads: list) -> list:
+        """_face_between of each (a0, b0, a1, b1) of quads, in one numba call."""
+        flat, ends, turns = _face_polys(self.boundary_ids(), self.s, np.ascontiguousarray(self.uv, float),
+                                        float(self.loop.perimeter), np.array(quads, np.int64).reshape(-1, 4))
+        flat, out, start = flat.tolist(), [], 0
+        for end, turn in zip(ends.tolist(), turns.tolist()):
+            poly, start = flat[start:end], end
+            if turn == 0:
+                out.append(None)
+                continue
+            if turn == 2:                 # past _shoelace's 128 vertices: numpy's sum
+                turn = -1 if polygon_area(self.uv[poly]) < 0 else 1
+            out.append(poly[::-1] if turn < 0 else poly)
+        return out
 
     def curved_face_index(self) -> tuple[np.ndarray, np.ndarray]:
         """curved_faces() as face_index's arrays: (vertex ids back to back, end offsets)."""
@@ -585,6 +609,28 @@ def _face_poly(ids, s, uv, per, a0, b0, a1, b1):
     for i in range(m):
         pts[i, 0], pts[i, 1] = uv[poly[i], 0], uv[poly[i], 1]
     return poly, (-1 if 0.5 * _shoelace(pts) < 0 else 1)
+
+
+@numba.njit(cache=True)
+def _face_polys(ids, s, uv, per, Q):
+    """_face_poly of each row (a0, b0, a1, b1) of Q: the polygons back to back, their
+    end offsets and their turns."""
+    polys = []
+    turns = np.empty(Q.shape[0], np.int64)
+    ends = np.empty(Q.shape[0], np.int64)
+    n = 0
+    for k in range(Q.shape[0]):
+        poly, turn = _face_poly(ids, s, uv, per, Q[k, 0], Q[k, 1], Q[k, 2], Q[k, 3])
+        polys.append(poly)
+        turns[k] = turn
+        n += poly.shape[0]
+        ends[k] = n
+    flat = np.empty(n, np.int64)
+    start = 0
+    for k in range(Q.shape[0]):
+        flat[start:ends[k]] = polys[k]
+        start = ends[k]
+    return flat, ends, turns
 
 
 @numba.njit(cache=True)
