@@ -24,7 +24,8 @@ import triangle
 from paper_ros.sheet.mesh import hex_lattice
 from paper_ros.sheet.pattern2d import (OutlineLoop, _param, _point1, inside_triangles, locate, np_mod,
                                       segment_distance)
-from paper_ros.sheet.structure import Structure, _ccw, _unique_pairs, face_marks
+from paper_ros.sheet.structure import (Structure, _ccw, _unique_pairs, boundary_positions, boundary_step,
+                                      face_marks, put_face_edges)
 
 
 SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
@@ -126,21 +127,15 @@ def _boundary_and_faces(ids, s, A, B, cum, seg_len, perimeter, rho_bound, fidx, 
     (fidx[fends[k−1]:fends[k]]) adds its edges, the closing one first.
     Returns (samples (q, 2), segments (e, 2))."""
     m = ids.shape[0]
-    pos = np.full(s.shape[0], -1, np.int64)
-    for j in range(m):
-        pos[ids[j]] = j
+    pos = boundary_positions(ids, s.shape[0])
+    face_rows = np.empty((fidx.shape[0], 2), np.int64)
+    put_face_edges(face_rows, 0, fidx, fends)
     curved = np.zeros(m, np.bool_)          # boundary edge j lies on a curved face
-    start = 0
-    for k in range(fends.shape[0]):
-        for i in range(start, fends[k]):
-            p = fidx[i - 1] if i > start else fidx[fends[k] - 1]
-            q = fidx[i]
-            if pos[p] >= 0 and pos[q] >= 0:
-                if pos[q] == (pos[p] + 1) % m:
-                    curved[pos[p]] = True
-                if pos[p] == (pos[q] + 1) % m:
-                    curved[pos[q]] = True
-        start = fends[k]
+    for r in range(face_rows.shape[0]):
+        u, v = face_rows[r, 0], face_rows[r, 1]
+        for j in (boundary_step(pos, m, u, v), boundary_step(pos, m, v, u)):
+            if j >= 0:
+                curved[j] = True
     counts = np.ones(m, np.int64)
     for j in range(m):
         if not curved[j]:
@@ -167,13 +162,7 @@ def _boundary_and_faces(ids, s, A, B, cum, seg_len, perimeter, rho_bound, fidx, 
                 nxt += 1
         segs[e, 0], segs[e, 1] = prev, b
         e += 1
-    start = 0
-    for k in range(fends.shape[0]):
-        for i in range(start, fends[k]):
-            segs[e, 0] = fidx[i - 1] if i > start else fidx[fends[k] - 1]
-            segs[e, 1] = fidx[i]
-            e += 1
-        start = fends[k]
+    segs[e:] = face_rows
     return samples, segs
 
 

@@ -676,6 +676,20 @@ def _unique_rows(pairs, sort_rows):
 
 
 @numba.njit(cache=True)
+def put_face_edges(rows, e, fidx, fends):
+    """Write the edges of the faces fidx[fends[k−1]:fends[k]] (each face's closing
+    edge first, as (f[i−1], f[i]) for i from 0) into rows from row e; the next row."""
+    start = 0
+    for k in range(fends.shape[0]):
+        for i in range(start, fends[k]):
+            rows[e, 0] = fidx[i - 1] if i > start else fidx[fends[k] - 1]
+            rows[e, 1] = fidx[i]
+            e += 1
+        start = fends[k]
+    return e
+
+
+@numba.njit(cache=True)
 def _segment_rows(ids, fidx, fends, cut):
     """Structure.segments() as sorted unique rows (a < b): the boundary edges
     ids[j]–ids[j+1] (cyclic), the curved faces' edges and the rows of cut."""
@@ -684,13 +698,7 @@ def _segment_rows(ids, fidx, fends, cut):
     for j in range(m):
         rows[e, 0], rows[e, 1] = ids[j], ids[(j + 1) % m]
         e += 1
-    start = 0
-    for k in range(fends.shape[0]):
-        for i in range(start, fends[k]):
-            rows[e, 0] = fidx[i - 1] if i > start else fidx[fends[k] - 1]
-            rows[e, 1] = fidx[i]
-            e += 1
-        start = fends[k]
+    e = put_face_edges(rows, e, fidx, fends)
     for i in range(cut.shape[0]):
         rows[e, 0], rows[e, 1] = cut[i, 0], cut[i, 1]
         e += 1
@@ -698,17 +706,31 @@ def _segment_rows(ids, fidx, fends, cut):
 
 
 @numba.njit(cache=True)
-def _off_boundary(rows, ids, n):
-    """The rows (a < b) that are no boundary edge ids[j]–ids[j+1] (cyclic)."""
-    m = ids.shape[0]
+def boundary_positions(ids, n):
+    """(n,) position of each vertex in the ordered boundary ids, −1 off the boundary."""
     pos = np.full(n, -1, np.int64)
-    for j in range(m):
+    for j in range(ids.shape[0]):
         pos[ids[j]] = j
+    return pos
+
+
+@numba.njit(cache=True)
+def boundary_step(pos, m, p, q):
+    """j when p → q is boundary edge j (ids[j] → ids[j+1], cyclic, of m), else −1."""
+    if pos[p] >= 0 and pos[q] >= 0 and pos[q] == (pos[p] + 1) % m:
+        return pos[p]
+    return -1
+
+
+@numba.njit(cache=True)
+def _off_boundary(rows, ids, n):
+    """The rows that are no boundary edge ids[j]–ids[j+1] (cyclic), either way round."""
+    m = ids.shape[0]
+    pos = boundary_positions(ids, n)
     keep = np.ones(rows.shape[0], np.bool_)
     for r in range(rows.shape[0]):
-        pa, pb = pos[rows[r, 0]], pos[rows[r, 1]]
-        if pa >= 0 and pb >= 0 and (pb == (pa + 1) % m or pa == (pb + 1) % m):
-            keep[r] = False
+        a, b = rows[r, 0], rows[r, 1]
+        keep[r] = boundary_step(pos, m, a, b) < 0 and boundary_step(pos, m, b, a) < 0
     return rows[keep]
 
 
