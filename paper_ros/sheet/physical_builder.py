@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numba
 import numpy as np
@@ -37,12 +36,6 @@ class PhysicalLayout:
     F: np.ndarray           # (T, 3)
     face: np.ndarray        # (T,) curved face index into sg.curved_faces(), −1 in the flat domain
     face_region: np.ndarray  # (nfaces,) curved region index of each curved face
-
-
-@lru_cache(maxsize=8)
-def _lattice(outline_key: bytes, n: int, rho_int: float) -> np.ndarray:
-    outline = np.frombuffer(outline_key).reshape(n, 2)
-    return hex_lattice(outline, rho_int)
 
 
 @numba.njit(cache=True)
@@ -112,8 +105,7 @@ def lattice_for(loop: OutlineLoop, rho_int: float) -> np.ndarray:
     """The fixed interior lattice of the outline (kept on the loop, which does not change)."""
     memo = loop.__dict__.setdefault("_lattices", {})
     if rho_int not in memo:
-        poly = np.ascontiguousarray(loop.poly)
-        memo[rho_int] = _lattice(poly.tobytes(), len(poly), rho_int)
+        memo[rho_int] = hex_lattice(np.ascontiguousarray(loop.poly, float), rho_int)
     return memo[rho_int]
 
 

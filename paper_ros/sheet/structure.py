@@ -355,20 +355,6 @@ class Structure:
             return [(ids[i], ids[(i + 1) % len(ids)]) for i in range(len(ids))]
         return self._cached("boundary_edges", compute)
 
-    def curved_boundary_edges(self) -> set:
-        """Boundary edges (consecutive boundary vertices) that belong to a curved face
-        (the cache's own set: read it, do not edit it)."""
-        def compute():
-            out = set()
-            b = {edge_key(*e) for e in self.boundary_edges()}
-            for _, f in self.curved_faces():
-                for i in range(len(f)):
-                    k = edge_key(f[i - 1], f[i])
-                    if k in b:
-                        out.add(k)
-            return out
-        return self._cached("curved_boundary_edges", compute)
-
     def segment_array(self) -> np.ndarray:
         """np.array(sorted(self.segments())) as (k, 2) int64, in one numba call (cached)."""
         def compute():
