@@ -6,6 +6,7 @@ S_G snapshots that do not share what an edit changes."""
 from __future__ import annotations
 
 import copy
+import functools
 
 import numpy as np
 import scipy.sparse as sp
@@ -21,6 +22,15 @@ from paper_ros.sheet.structure import BOUNDARY, CurvedRegion, Structure
 from paper_ros.sheet.surface_map import SurfaceMap
 
 cross2 = pattern2d.cross2
+
+
+@functools.lru_cache(maxsize=None)
+def _session(name: str, frames: int):
+    """The sheet after ``frames`` frames of a scenario, simulated once per test process and
+    shared by the tests below: read it, deep-copy what you edit."""
+    from paper_ros.core_run import run_scenario
+
+    return run_scenario(f"config/scenarios/{name}.yaml", frames=frames)[0]
 
 
 def random_mesh(rng, n=15):
@@ -389,13 +399,12 @@ def test_ruling_admissibility_in_numba_is_the_numpy_test():
     """_admissible (one numba call) answers as the numpy version did, on a crumpled and a
     torn S_G, for its own rulings, rulings moved a little, and random chords mixing S_G
     vertices and new points; both answers occur."""
-    from paper_ros.core_run import run_scenario
     from paper_ros.sheet.ruling_update import _admissible
 
     rng = np.random.default_rng(3)
     answers = []
     for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        sheet = _session(name, frames)
         layers = [sheet.layer] if sheet.parts is None else [p.layer for p in sheet.parts]
         for layer in layers:
             sg = layer.sg
@@ -484,15 +493,14 @@ def test_flat_edges_and_regions_in_numba_are_the_dictionary_ones():
     """S_G's flat interior edges (half-edge order) and flat-region labels equal the
     dictionary/union-find versions on crumpled, creased and torn S_G, with and
     without sharp edges; some sheets have several flat regions."""
-    from paper_ros.core_run import run_scenario
 
     several = 0
     for name, frames in (("progressive_crumple", 250), ("newspaper", 60), ("crumple_tear", 200),
                          ("first_sharp_feature", 120)):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        sheet = _session(name, frames)
         layers = [sheet.layer] if sheet.parts is None else [p.layer for p in sheet.parts]
         for layer in layers:
-            sg = layer.sg
+            sg = copy.deepcopy(layer.sg)                # edited below: the shared session stays as it is
             for sharp in (set(sg.sharp), set()):
                 sg.sharp = sharp
                 sg.touch()
@@ -656,13 +664,12 @@ def test_densify_is_skipped_only_where_it_finds_no_gap():
     over 1.6 spacings: whenever it says no, every gap (measured as _densify measures it)
     is under the limit and _densify changes nothing; both answers occur. On crumpled and
     torn S_G, with their own rulings and with inner rulings dropped (wider gaps)."""
-    from paper_ros.core_run import run_scenario
     from paper_ros.sheet.ruling_update import _densify, _gap_may_exceed
 
     rng = np.random.default_rng(5)
     answers = []
     for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        sheet = _session(name, frames)
         for piece in [sheet] if sheet.parts is None else sheet.parts:
             layer = piece.layer
             spacing = 1.0 / layer.cfg.rho_bound
@@ -751,13 +758,12 @@ def test_edge_flips_in_numba_are_the_python_rule():
     """flip_edges (_first_flip in numba) flips the same edges, into the same triangles, as
     the Python rule it replaced, on crumpled and torn S_G with their 3D positions
     squeezed and stretched in random directions (many edges compressed); flips occur."""
-    from paper_ros.core_run import run_scenario
     from paper_ros.sheet.compression import flip_edges
 
     rng = np.random.default_rng(11)
     flipped = 0
     for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200), ("free_play", 120)):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        sheet = _session(name, frames)
         for piece in [sheet] if sheet.parts is None else sheet.parts:
             for trial in range(8):
                 a, b = copy.deepcopy(piece.layer.sg), copy.deepcopy(piece.layer.sg)
@@ -1007,7 +1013,6 @@ def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():
     Python rule it replaced (an edge of a curved face, or its midpoint inside one), on
     crumpled and torn S_G, with their sharp sets widened by random flat edges and face
     edges so that both kinds of drop and keeps occur."""
-    from paper_ros.core_run import run_scenario
     from paper_ros.sheet.crumpling import _drop_enclosed_sharp
     from paper_ros.sheet.pattern2d import point_in_polygon
     from paper_ros.sheet.structure import edge_key
@@ -1022,7 +1027,7 @@ def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():
     rng = np.random.default_rng(13)
     seen = {"dropped": 0, "kept": 0}
     for name, frames in (("progressive_crumple", 250), ("crumple_tear", 200)):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=frames)
+        sheet = _session(name, frames)
         for piece in [sheet] if sheet.parts is None else sheet.parts:
             sg = piece.layer.sg
             _check_segment_arrays(sg)
