@@ -6,13 +6,13 @@ from setuptools import find_packages, setup
 PACKAGE = "paper_ros"
 
 NODES = {
-    "script": "paper_ros.nodes.script_node:main",
-    "teleop": "paper_ros.nodes.teleop_node:main",
-    "recorder": "paper_ros.nodes.recorder_node:main",
-    "replay": "paper_ros.nodes.replay_node:main",
-    "simulation": "paper_ros.nodes.simulation_node:main",
-    "viewer": "paper_ros.nodes.viewer_node:main",
-    "audio": "paper_ros.nodes.audio_node:main",
+    "script": "paper_ros.ros.nodes.script_node:main",
+    "teleop": "paper_ros.ros.nodes.teleop_node:main",
+    "recorder": "paper_ros.ros.nodes.recorder_node:main",
+    "replay": "paper_ros.ros.nodes.replay_node:main",
+    "simulation": "paper_ros.ros.nodes.simulation_node:main",
+    "viewer": "paper_ros.ros.nodes.viewer_node:main",
+    "audio": "paper_ros.ros.nodes.audio_node:main",
 }
 
 setup(
@@ -37,7 +37,7 @@ setup(
     description="Virtual paper for ROS 2: crumpling, tearing and sound in real time.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": ["paper-ros = paper_ros.cli:main"]
+        "console_scripts": ["paper-ros = paper_ros.ros.cli:main"]
         + [f"paper-ros-{name} = {target}" for name, target in NODES.items()],
     },
 )

@@ -92,7 +92,7 @@ def repeated(n_live: int, channels: int, seconds: float, repeats: int) -> dict:
 
 
 def detection(name: str) -> dict:
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
     from paper_ros.sound.frame_events import SoundEventSource
     from paper_ros.sound.surface import from_sheet
 

@@ -19,17 +19,17 @@ from pathlib import Path
 import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
-from paper_ros.ros_env import ensure_ros_environment
+from paper_ros.ros.env import ensure_ros_environment
 
 ensure_ros_environment()
 
 from paper_msgs.msg import Handle, Handles, PaperMesh  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
-from paper_ros.harness import Harness  # noqa: E402
+from paper_ros.ros.harness import Harness  # noqa: E402
 from paper_ros.io.bag import BagReader  # noqa: E402
-from paper_ros.nodes.recorder_node import RecorderNode  # noqa: E402
-from paper_ros.nodes.topics import HANDLES, MESH, STATE_QOS  # noqa: E402
+from paper_ros.ros.nodes.recorder_node import RecorderNode  # noqa: E402
+from paper_ros.ros.topics import HANDLES, MESH, STATE_QOS  # noqa: E402
 
 
 def _mesh(n_vertices: int, n_triangles: int) -> PaperMesh:

@@ -1,7 +1,7 @@
 """A/B: the self-contact Hessian as per-vertex blocks vs whole (rank-one terms by Woodbury).
 
 For each scenario and seed, the whole session twice through the sheet core
-(paper_ros.core_run, no ROS), ``ImplicitEuler.RANK_ONE_CONTACT`` off then
+(paper_ros.run.core_run, no ROS), ``ImplicitEuler.RANK_ONE_CONTACT`` off then
 on: Newton iterations a frame (mean), median physics ms, c_mean and
 strain_mean (%, means over frames), singular points and tears at the end,
 rolled-back frames. One JSON object per run, then the per-scenario means
@@ -24,9 +24,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario  # noqa: E402
+from paper_ros.run.core_run import run_scenario  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
-from paper_ros.sheet.integrator import ImplicitEuler  # noqa: E402
+from paper_ros.sheet.physics.integrator import ImplicitEuler  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["tear_unequal", "free_play", "progressive_crumple", "crumple_tear", "cylinder_second_bend",

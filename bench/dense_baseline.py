@@ -28,9 +28,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario, sheet_for  # noqa: E402
+from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
-from paper_ros.sheet.bending import dihedrals  # noqa: E402
+from paper_ros.sheet.physics.bending import dihedrals  # noqa: E402
 from paper_ros.sheet.config import LINEAR_SOLVERS, SheetConfig  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402
 

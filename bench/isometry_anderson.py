@@ -26,8 +26,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario  # noqa: E402
-from paper_ros.sheet.isometry import IsometricProjection, _scatter_targets  # noqa: E402
+from paper_ros.run.core_run import run_scenario  # noqa: E402
+from paper_ros.sheet.geometric.isometry import IsometricProjection, _scatter_targets  # noqa: E402
 from paper_ros.sheet.sheet import length_measures  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"

@@ -23,9 +23,9 @@ import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads,
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario  # noqa: E402
+from paper_ros.run.core_run import run_scenario  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
-from paper_ros.timeline import Timeline  # noqa: E402
+from paper_ros.run.timeline import Timeline  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["twisted_strip:100", "cylinder_second_bend:120", "first_sharp_feature:100", "free_play:200"]

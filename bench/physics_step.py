@@ -90,7 +90,7 @@ def cpu_model() -> str:
 
 def machine(core: int) -> dict:
     """The "machine" record of the benchmark convention (design.md)."""
-    from paper_ros import numerics
+    from paper_ros.runtime import numerics
     return {"cpu": platform.processor() or platform.machine(), "cpu_model": cpu_model(), "cores": os.cpu_count(),
             "python": platform.python_version(), "threads": 1, "pinned_core": core,
             "numerics_pinned": numerics.status()["pinned"]}

@@ -33,10 +33,10 @@ import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads,
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario  # noqa: E402
-from paper_ros.sheet.integrator import ImplicitEuler  # noqa: E402
-from paper_ros.sheet.physical_builder import build_physical, transfer  # noqa: E402
-from paper_ros.sheet.physical_mesh import PhysicalMesh  # noqa: E402
+from paper_ros.run.core_run import run_scenario  # noqa: E402
+from paper_ros.sheet.physics.integrator import ImplicitEuler  # noqa: E402
+from paper_ros.sheet.geometric.physical_builder import build_physical, transfer  # noqa: E402
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["free_play", "tear_junction", "progressive_crumple", "crumple_tear"]

@@ -19,16 +19,16 @@ import time
 import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
-from paper_ros.ros_env import ensure_ros_environment
+from paper_ros.ros.env import ensure_ros_environment
 
 ensure_ros_environment()
 
 from paper_msgs.msg import Handle, Handles, PaperMesh  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
-from paper_ros.harness import Harness  # noqa: E402
-from paper_ros.nodes.simulation_node import SimulationNode  # noqa: E402
-from paper_ros.nodes.topics import HANDLES, MESH, STATE_QOS  # noqa: E402
+from paper_ros.ros.harness import Harness  # noqa: E402
+from paper_ros.ros.nodes.simulation_node import SimulationNode  # noqa: E402
+from paper_ros.ros.topics import HANDLES, MESH, STATE_QOS  # noqa: E402
 
 
 def handles(k: int, rate: float) -> Handles:

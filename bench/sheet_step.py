@@ -1,7 +1,7 @@
 """Benchmark: the whole sheet step (physics + S_G) per 1/60 s frame, JSON on the last line.
 
 For each thesis scenario in config/scenarios, run through the sheet core
-(paper_ros.core_run, no ROS): median and p95 of the whole step, the median
+(paper_ros.run.core_run, no ROS): median and p95 of the whole step, the median
 of each stage — physics integration, collisions, remeshing (junctions,
 edge flips, compression and singular points, S_P rebuild), cone fitting,
 isometry; Table 2.5's columns — plus triangles (mean over frames),
@@ -40,7 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
-from paper_ros.core_run import run_scenario, sheet_for  # noqa: E402
+from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
 from paper_ros.sheet.config import LINEAR_SOLVERS  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402

@@ -1,7 +1,7 @@
 """Stress: fuzzed inputs through real DDS (issue 7, first part); JSON on the last line.
 
 For each input type (Handles → simulation node, SoundEvents → audio node):
-``messages`` generated from paper_ros.fuzz's catalogue of malformed and
+``messages`` generated from paper_ros.ros.fuzz's catalogue of malformed and
 edge-case values, sent in lockstep; ``crashes`` (exceptions out of a node),
 ``rejections`` by cause, ``published`` (meshes / audio chunks that went out)
 and whether the node still publishes afterwards (``alive``).
@@ -40,18 +40,18 @@ import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads,
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine  # noqa: E402
 
-from paper_ros.ros_env import ensure_ros_environment  # noqa: E402
+from paper_ros.ros.env import ensure_ros_environment  # noqa: E402
 
 ensure_ros_environment()
 
 from paper_msgs.msg import Handles, SoundEvents  # noqa: E402
 
-from paper_ros.fuzz import Sender, handles_batch, sound_batch  # noqa: E402
-from paper_ros.harness import Harness  # noqa: E402
-from paper_ros.nodes.audio_node import AudioNode  # noqa: E402
-from paper_ros.nodes.simulation_node import SimulationNode  # noqa: E402
-from paper_ros.nodes.topics import HANDLES, SOUND_EVENTS  # noqa: E402
-from paper_ros.session import batch_domain  # noqa: E402
+from paper_ros.ros.fuzz import Sender, handles_batch, sound_batch  # noqa: E402
+from paper_ros.ros.harness import Harness  # noqa: E402
+from paper_ros.ros.nodes.audio_node import AudioNode  # noqa: E402
+from paper_ros.ros.nodes.simulation_node import SimulationNode  # noqa: E402
+from paper_ros.ros.topics import HANDLES, SOUND_EVENTS  # noqa: E402
+from paper_ros.ros.sessions import batch_domain  # noqa: E402
 
 BATCH = 500
 PROBE = 1_000_000      # sequence numbers of the kill test's "is it recording yet" probes
@@ -113,7 +113,7 @@ def kills(n: int, out_dir: Path, seed: int = 0) -> dict:
     from rclpy.serialization import deserialize_message
 
     from paper_ros.io.bag import BagReader
-    from paper_ros.nodes.topics import STATE_QOS
+    from paper_ros.ros.topics import STATE_QOS
 
     rnd = random.Random(seed)
     venv_bin = Path(sys.executable).parent
@@ -185,8 +185,8 @@ def publish_handles(hz: float, seconds: float) -> None:
     import numpy as np
     from builtin_interfaces.msg import Time
 
-    from paper_ros.nodes.conversions import handles_to_msg
-    from paper_ros.nodes.topics import STATE_QOS
+    from paper_ros.ros.conversions import handles_to_msg
+    from paper_ros.ros.topics import STATE_QOS
     from paper_ros.sheet.handles import HandleState
 
     rclpy.init()
@@ -248,8 +248,8 @@ SOAK = ["first_sharp_feature", "tear_equidistant", "regrip"]
 def soak(minutes: float, out_dir: Path) -> dict:
     import numpy as np
 
-    from paper_ros.session import simulate_scenario
-    from paper_ros.nodes.topics import AUDIO, MESH
+    from paper_ros.ros.sessions import simulate_scenario
+    from paper_ros.ros.topics import AUDIO, MESH
     scen = Path(__file__).resolve().parents[1] / "config" / "scenarios"
     t0, cycles, rss, steps = time.perf_counter(), 0, [], {n: [] for n in SOAK}
     while time.perf_counter() - t0 < minutes * 60 or cycles < 2:

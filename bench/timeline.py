@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.io.scenario import load_scenario  # noqa: E402
-from paper_ros.timeline import HandleTrack, Timeline  # noqa: E402
+from paper_ros.run.timeline import HandleTrack, Timeline  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 

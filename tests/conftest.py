@@ -36,14 +36,14 @@ def _domain_id() -> str:
 os.environ["ROS_DOMAIN_ID"] = _domain_id()
 os.environ["RERUN_STRICT"] = "1"
 
-from paper_ros.ros_env import ensure_ros_environment  # noqa: E402
+from paper_ros.ros.env import ensure_ros_environment  # noqa: E402
 
 ensure_ros_environment()
 
 
 @pytest.fixture
 def harness():
-    from paper_ros.harness import Harness
+    from paper_ros.ros.harness import Harness
 
     h = Harness()
     try:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import OutlineLoop, point_segment_distance
+from paper_ros.geometry.pattern2d import OutlineLoop, point_segment_distance
 
 
 def starts_off_the_candidates(sheet, gap: float) -> list:

@@ -11,11 +11,11 @@ from geometry_msgs.msg import Point, Vector3
 from paper_msgs.msg import AudioChunk, Resonator, SoundEvent, SoundEvents
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from paper_ros.harness import Harness
-from paper_ros.nodes.audio_node import AudioNode
-from paper_ros.nodes.base import PaperNode
-from paper_ros.nodes.topics import AUDIO, SOUND_EVENTS, STATE_QOS
-from paper_ros.session import batch_domain
+from paper_ros.ros.harness import Harness
+from paper_ros.ros.nodes.audio_node import AudioNode
+from paper_ros.ros.nodes.base import PaperNode
+from paper_ros.ros.topics import AUDIO, SOUND_EVENTS, STATE_QOS
+from paper_ros.ros.sessions import batch_domain
 
 DT = 1.0 / 60
 
@@ -121,7 +121,7 @@ def test_an_event_with_a_hundred_resonators_is_taken_and_an_absurd_one_refused()
     """A torn, crumpled sheet's events reach ~100 resonators (crumple_tear, seed 0: 97);
     the audio side used to refuse the whole frame past 64. The bound is for absurd
     messages only; the engine's voice limit decides what sounds."""
-    from paper_ros.nodes.conversions import MAX_RESONATORS, SoundMessageError, sound_events_from_msg
+    from paper_ros.ros.conversions import MAX_RESONATORS, SoundMessageError, sound_events_from_msg
 
     def event(n):
         e = crumple()
@@ -182,10 +182,10 @@ def test_simulation_to_bag_to_offline_synthesis_round_trip(tmp_path):
     from rclpy.serialization import deserialize_message
 
     from paper_ros.io.bag import BagReader
-    from paper_ros.nodes.conversions import sound_events_from_msg
-    from paper_ros.nodes.topics import HANDLES, MESH
-    from paper_ros.paths import scenario_path
-    from paper_ros.session import simulate_scenario
+    from paper_ros.ros.conversions import sound_events_from_msg
+    from paper_ros.ros.topics import HANDLES, MESH
+    from paper_ros.runtime.paths import scenario_path
+    from paper_ros.ros.sessions import simulate_scenario
     from paper_ros.sound.config import SoundConfig
     from paper_ros.sound.engine import render_frames
 

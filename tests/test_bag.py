@@ -12,10 +12,10 @@ from rclpy.serialization import deserialize_message
 
 from conftest import bin_path
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.recorder_node import RecorderNode
-from paper_ros.nodes.replay_node import ReplayNode
-from paper_ros.nodes.topics import HANDLES, MESH, STATE_QOS
-from paper_ros.session import record_scenario, replay_into, same_messages
+from paper_ros.ros.nodes.recorder_node import RecorderNode
+from paper_ros.ros.nodes.replay_node import ReplayNode
+from paper_ros.ros.topics import HANDLES, MESH, STATE_QOS
+from paper_ros.ros.sessions import record_scenario, replay_into, same_messages
 
 
 class TwoTopicProducer:

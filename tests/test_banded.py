@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from paper_ros.sheet.banded import NUMBA_BAND, band_cholesky_solve
+from paper_ros.linalg.banded import NUMBA_BAND, band_cholesky_solve
 
 
 def band_matrix(n: int, u: int, rng, shift: float) -> tuple[np.ndarray, np.ndarray]:
@@ -43,7 +43,7 @@ def test_band_solve_refuses_an_indefinite_matrix():
 
 def test_the_newton_system_refuses_what_it_cannot_factor():
     """BandedSystem.solve raises LinAlgError (the integrator's cue to retry smaller steps)."""
-    from paper_ros.sheet.banded import BandedSystem
+    from paper_ros.linalg.banded import BandedSystem
 
     rows, cols = np.meshgrid(np.arange(6), np.arange(6), indexing="ij")
     system = BandedSystem(rows.ravel(), cols.ravel(), 2)
@@ -59,8 +59,8 @@ def test_the_newton_system_refuses_what_it_cannot_factor():
 
 def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
     """BandedSystem.apply_low_rank, on both factor paths (ours and LAPACK's)."""
-    import paper_ros.sheet.banded as banded
-    from paper_ros.sheet.banded import BandedSystem
+    import paper_ros.linalg.banded as banded
+    from paper_ros.linalg.banded import BandedSystem
 
     rng = np.random.default_rng(3)
     n = 30                                         # vertices of a chain: DOF blocks coupled to the next

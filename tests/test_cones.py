@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.cones import blaschke_apex, planes_of, segment
+from paper_ros.sheet.geometric.cones import blaschke_apex, planes_of, segment
 
 
 def cone_planes(apex, n=12, t0=0.0, t1=1.2, tilt=0.6):

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 import yaml
 
-from paper_ros.core_run import run_scenario, sheet_for
+from paper_ros.run.core_run import run_scenario, sheet_for
 from paper_ros.io.scenario import load_scenario
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.crumpling import CrumpleParams, remesh_from
-from paper_ros.sheet.pattern2d import locate
-from paper_ros.sheet.propagation import propagate
+from paper_ros.sheet.geometric.crumpling import CrumpleParams, remesh_from
+from paper_ros.geometry.pattern2d import locate
+from paper_ros.sheet.geometric.strip_propagation import propagate
 from paper_ros.sheet.sheet import Sheet
-from paper_ros.sheet.structure import BOUNDARY, SINGULAR
-from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.sheet.geometric.structure import BOUNDARY, SINGULAR
+from paper_ros.sheet.geometric.surface_map import SurfaceMap
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 W = 0.10
@@ -294,7 +294,7 @@ def test_singular_points_persist_after_release_and_the_sheet_stays_marked():
 
 
 def around_singular(sheet) -> float:
-    from paper_ros.sheet.bending import dihedrals
+    from paper_ros.sheet.physics.bending import dihedrals
     m, sing = sheet.mesh, sheet.layer.sg.singular()
     near = np.isin(m.hinges[:, 0], sing) | np.isin(m.hinges[:, 1], sing)
     return float(np.abs(dihedrals(sheet.X, m.hinges))[near].max())
@@ -361,7 +361,7 @@ def test_the_progressive_crumple_gathers_singular_points_and_keeps_its_lengths()
 
 
 def test_a_failing_geometric_step_is_survived_and_the_structure_restored(monkeypatch):
-    import paper_ros.sheet.geometric_layer as gl
+    import paper_ros.sheet.geometric.geometric_layer as gl
 
     sc = load_scenario(SCENARIOS / "first_sharp_feature.yaml")
     sheet, _ = run_scenario(sc, frames=95, debug_invariants=True)
@@ -386,8 +386,8 @@ def test_an_end_that_keeps_giving_way_waits_twice_as_long_each_time(monkeypatch)
     """Junction hysteresis (Sec. 2.5.1) with the settle back-off: an end that grew
     is left settle_frames frames, and each time it shrank before, twice as long —
     so a border that cannot hold its bend no longer grows back every 11 frames."""
-    from paper_ros.sheet import junctions
-    from paper_ros.sheet.junctions import MAX_BACKOFF, SETTLE_FRAMES
+    from paper_ros.sheet.geometric import junctions
+    from paper_ros.sheet.geometric.junctions import MAX_BACKOFF, SETTLE_FRAMES
 
     s = bent_sheet()
     sg = s.layer.sg
@@ -436,8 +436,8 @@ def test_a_ruling_grown_during_the_settle_does_not_split_its_region(monkeypatch)
     where S_P was flat, under θ_low, like a grown border: the region is not split
     there until the end's settle has run out (singular_unload seed 1 grew, grew and
     split every three frames for 100 frames with 8 projection rounds)."""
-    from paper_ros.sheet import junctions
-    from paper_ros.sheet.junctions import SETTLE_FRAMES
+    from paper_ros.sheet.geometric import junctions
+    from paper_ros.sheet.geometric.junctions import SETTLE_FRAMES
 
     s = bent_sheet()
     sg = s.layer.sg

@@ -14,8 +14,8 @@ from rclpy.serialization import deserialize_message
 
 from conftest import REPO
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.topics import MESH
-from paper_ros.session import resimulate, same_messages
+from paper_ros.ros.topics import MESH
+from paper_ros.ros.sessions import resimulate, same_messages
 
 SCENARIOS = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
              "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal", "tear_junction",

@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.integrator import ImplicitEuler
+from paper_ros.sheet.physics.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
-from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_collision import find_crossings, find_edge_contacts
-from paper_ros.sheet.self_collision import _segment_parameters
-from paper_ros.sheet.self_contact import EDGE_EDGE, VERTEX_FACE, _edge_distance_gradient, contact_pairs
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.contact.proximity import find_crossings, find_edge_contacts
+from paper_ros.sheet.contact.proximity import _segment_parameters
+from paper_ros.sheet.contact.barrier import EDGE_EDGE, VERTEX_FACE, _edge_distance_gradient, contact_pairs
 
 
 def _edge_d(a, b, c, d, side, g):

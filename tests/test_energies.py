@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paper_ros.sheet.assembly import NO_BLOCKS, assemble, coo_pattern, exact_hinge_hessians, table_barrier
-from paper_ros.sheet.bending import dihedral, dihedral_gradient, hinge_energy, hinge_gradient, hinge_hessian
+from paper_ros.sheet.physics.assembly import NO_BLOCKS, assemble, coo_pattern, exact_hinge_hessians, table_barrier
+from paper_ros.sheet.physics.bending import dihedral, dihedral_gradient, hinge_energy, hinge_gradient, hinge_hessian
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import Sheet
-from paper_ros.sheet.stretching import rest_data, triangle_energy, triangle_gradient, triangle_hessian
+from paper_ros.sheet.physics.stretching import rest_data, triangle_energy, triangle_gradient, triangle_hessian
 
 RNG = np.random.default_rng(7)
 MU, LAM = 1.5e4, 0.6e4
@@ -112,7 +112,7 @@ def test_a_wing_squashed_flat_has_a_bounded_bending_gradient():
     """A 3D triangle collapsed onto its hinge edge (area strain −100 %) made ∇θ ~ 1/height
     and the Newton matrix unfactorisable; under H_MIN of its pattern area the wing's
     normal is floored. A sound wing gives the same gradient, floor or not."""
-    from paper_ros.sheet.bending import H_MIN, dihedral_gradient_into, wing_floors
+    from paper_ros.sheet.physics.bending import H_MIN, dihedral_gradient_into, wing_floors
     P = np.array([[0, 0], [0.01, 0], [0.004, 0.009], [0.006, -0.008]], float)
     floors = wing_floors(P, np.array([[0, 1, 2, 3]], np.int64))[0]
     assert np.allclose(floors, (H_MIN * np.array([0.01 * 0.009, 0.01 * 0.008])) ** 2)
@@ -135,7 +135,7 @@ def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
     along it twice (a wing at 2 % of the floor) and rolled the frames back. The solver's
     correction (ImplicitEuler._unfloored_bending) gives back the energy's own gradient;
     on sound wings it is zero."""
-    from paper_ros.sheet.bending import H_MIN
+    from paper_ros.sheet.physics.bending import H_MIN
     sheet = Sheet.rectangle(0.05, 0.04, SheetConfig(rho_int=8000.0))
     solver, m = sheet._solver, sheet.mesh
     solver.held = np.zeros(len(m.P), np.bool_)

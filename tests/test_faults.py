@@ -9,9 +9,9 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from paper_msgs.msg import Handles
 from rclpy.node import Node
 
-from paper_ros.nodes.recorder_node import RecorderNode
-from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import DIAGNOSTICS, HANDLES, MESH, STATE_QOS
+from paper_ros.ros.nodes.recorder_node import RecorderNode
+from paper_ros.ros.nodes.simulation_node import SimulationNode
+from paper_ros.ros.topics import DIAGNOSTICS, HANDLES, MESH, STATE_QOS
 from test_simulation_node import Collector, handles_msg
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from conftest import REPO
 from paper_ros.io.bag import BagReader
-from paper_ros.session import record_scenario, same_messages
+from paper_ros.ros.sessions import record_scenario, same_messages
 
 FIXTURES = {"two_corner_lift_handles.mcap": ("two_corner_lift", 181), "regrip_handles.mcap": ("regrip", 61)}
 

@@ -3,7 +3,7 @@ SoundEvents go to the simulation and audio nodes; neither dies, every message
 is taken (accepted or rejected), and both keep publishing.
 
 Hypothesis draws the seed of each batch (so a failure shrinks to a seed and
-replays exactly); the batch itself comes from paper_ros.fuzz's catalogue of
+replays exactly); the batch itself comes from paper_ros.ros.fuzz's catalogue of
 odd values, drawn by numpy, which keeps a few hundred messages per example fast. bench/stress.py
 is where the ≥ 10 000-message runs belong.
 """
@@ -14,12 +14,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from paper_msgs.msg import Handles, SoundEvents
 
-from paper_ros.fuzz import Sender, handles_batch, sound_batch
-from paper_ros.harness import Harness
-from paper_ros.nodes.audio_node import AudioNode
-from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import HANDLES, SOUND_EVENTS
-from paper_ros.session import batch_domain
+from paper_ros.ros.fuzz import Sender, handles_batch, sound_batch
+from paper_ros.ros.harness import Harness
+from paper_ros.ros.nodes.audio_node import AudioNode
+from paper_ros.ros.nodes.simulation_node import SimulationNode
+from paper_ros.ros.topics import HANDLES, SOUND_EVENTS
+from paper_ros.ros.sessions import batch_domain
 
 @settings(max_examples=3, deadline=None)
 @given(st.integers(0, 2 ** 32 - 1))

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import pytest
 
-from paper_ros.harness import Harness, HarnessTimeout
+from paper_ros.ros.harness import Harness, HarnessTimeout
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.recorder_node import RecorderNode
-from paper_ros.nodes.script_node import ScriptNode
-from paper_ros.nodes.topics import HANDLES
-from paper_ros.session import record_scenario, same_messages
+from paper_ros.ros.nodes.recorder_node import RecorderNode
+from paper_ros.ros.nodes.script_node import ScriptNode
+from paper_ros.ros.topics import HANDLES
+from paper_ros.ros.sessions import record_scenario, same_messages
 
 
 def test_lockstep_runs_are_identical(tmp_path, scenarios_dir):

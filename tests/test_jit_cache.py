@@ -1,4 +1,4 @@
-"""numba's cache directory follows the source version (paper_ros/jit_cache.py)."""
+"""numba's cache directory follows the source version (paper_ros/runtime/jit_cache.py)."""
 from __future__ import annotations
 
 import os
@@ -8,7 +8,7 @@ import time
 
 import pytest
 from conftest import REPO
-from paper_ros import jit_cache
+from paper_ros.runtime import jit_cache
 
 
 def test_the_digest_changes_with_any_source_file(tmp_path):
@@ -46,8 +46,8 @@ SOLVE = r"""
 import hashlib
 import paper_ros
 import numpy as np
-from paper_ros.sheet.banded import BandedSystem
-from paper_ros.sheet.sparse_ldl import SparseSystem
+from paper_ros.linalg.banded import BandedSystem
+from paper_ros.linalg.sparse_ldl import SparseSystem
 
 side = 9                                            # a grid of vertices, each coupled to its 8 neighbours
 nv = side * side
@@ -74,7 +74,7 @@ SESSION = r"""
 import hashlib, sys
 import paper_ros
 import numpy as np
-from paper_ros.core_run import run_scenario
+from paper_ros.run.core_run import run_scenario
 h = hashlib.sha1()
 for name in ("crumple_tear", "progressive_crumple", "tear_unequal"):
     for solver in ("banded", "ldl"):

@@ -11,9 +11,9 @@ import time
 
 from paper_msgs.msg import Handles, PaperMesh
 
-from paper_ros.nodes.base import PaperNode
-from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import HANDLES, MESH, STATE_QOS
+from paper_ros.ros.nodes.base import PaperNode
+from paper_ros.ros.nodes.simulation_node import SimulationNode
+from paper_ros.ros.topics import HANDLES, MESH, STATE_QOS
 from test_simulation_node import handles_msg
 
 

@@ -1,4 +1,4 @@
-"""Sheet state → PaperMesh and markers (nodes/mesh_msgs.py): the fast paths build the
+"""Sheet state → PaperMesh and markers (ros/mesh_msgs.py): the fast paths build the
 messages the plain constructors would."""
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 
 from conftest import REPO
-from paper_ros.core_run import run_scenario
-from paper_ros.nodes import mesh_msgs
-from paper_ros.sheet.pattern2d import locate
+from paper_ros.run.core_run import run_scenario
+from paper_ros.ros import mesh_msgs
+from paper_ros.geometry.pattern2d import locate
 
 
 def test_points_are_the_points_the_constructor_makes():

@@ -9,7 +9,7 @@ from paper_msgs.msg import (AudioChunk, Handle, Handles, PaperMesh, Resonator, S
                             TearPath)
 from rclpy.node import Node
 
-from paper_ros.nodes.topics import AUDIO_QOS, STATE_QOS
+from paper_ros.ros.topics import AUDIO_QOS, STATE_QOS
 
 
 def _handles():

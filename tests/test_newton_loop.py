@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_ros.core_run import run_scenario
+from paper_ros.run.core_run import run_scenario
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.integrator import ImplicitEuler
+from paper_ros.sheet.physics.integrator import ImplicitEuler
 from paper_ros.sheet.sheet import HandleState, Sheet
-from paper_ros.sheet.sparse_ldl import SparseSystem
+from paper_ros.linalg.sparse_ldl import SparseSystem
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 

@@ -1,4 +1,4 @@
-"""numerics.pin(): the same floating-point code paths on every x86-64 CPU (see paper_ros/numerics.py)."""
+"""numerics.pin(): the same floating-point code paths on every x86-64 CPU (see paper_ros/runtime/numerics.py)."""
 from __future__ import annotations
 
 import json
@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from paper_ros import numerics
+from paper_ros.runtime import numerics
 
 X86 = platform.machine().lower() in ("x86_64", "amd64")
 
@@ -27,7 +27,7 @@ def test_the_test_process_is_pinned():
 
 
 def _status_in_child(code: str, env: dict | None = None) -> dict:
-    out = subprocess.run([sys.executable, "-c", code + "\nimport json; from paper_ros import numerics; "
+    out = subprocess.run([sys.executable, "-c", code + "\nimport json; from paper_ros.runtime import numerics; "
                           "print(json.dumps(numerics.status()))"], capture_output=True, text=True, check=True,
                          env=env)
     return json.loads(out.stdout.strip().splitlines()[-1])

@@ -12,9 +12,9 @@ from scipy.optimize import brentq
 
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
-from paper_ros.sheet.self_collision import find_crossings
+from paper_ros.sheet.contact.proximity import find_crossings
 from paper_ros.sheet.sheet import HandleError, Sheet
-from paper_ros.sheet.sparse_ldl import SparseSystem
+from paper_ros.linalg.sparse_ldl import SparseSystem
 
 W = 0.10
 
@@ -230,8 +230,8 @@ def _squeeze(exact: bool, frames: int = 60, solver: str = "ldl"):
     """test_compressed_sheet_buckles…'s set-up with Newton's Hessian and linear solver
     chosen: the sheet, the iterations a frame, and how many times the exact Hessian was
     refused (factorisations the solver counts as refused: not positive definite)."""
-    from paper_ros.sheet.banded import BandedSystem
-    from paper_ros.sheet.sparse_ldl import SparseSystem
+    from paper_ros.linalg.banded import BandedSystem
+    from paper_ros.linalg.sparse_ldl import SparseSystem
     cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
                       linear_solver=solver)
     s = Sheet.rectangle(W, W, cfg)
@@ -258,7 +258,7 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     73 capped frames of 150-249 converge sooner with it, NOTES)."""
     import copy
 
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
     from paper_ros.io.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
@@ -296,7 +296,7 @@ def test_chord_iterations_reach_the_fresh_newtons_sheet_with_far_fewer_factorisa
     frames take under half its factorisations (0.5 µm and 108 of 271 when measured)."""
     import copy
 
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
     from paper_ros.io.scenario import load_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
@@ -340,7 +340,7 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
     solve by Woodbury: the result is the dense solve of A + Σ u uᵀ."""
     from scipy.sparse import coo_matrix
 
-    from paper_ros.sheet.assembly import coo_pattern
+    from paper_ros.sheet.physics.assembly import coo_pattern
 
     s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
     s.set_handles([H("a", [0.0, 0.0], [0.0, 0.0, 0.0005])])
@@ -383,8 +383,8 @@ def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
     """The per-vertex blocks alone stiffen a touching pair against moving together (a
     torn flap carrying its contact along converged linearly); with the rank-one terms
     the pulled, torn sheet of tear_unequal needs a fifth fewer iterations."""
-    from paper_ros.core_run import run_scenario
-    from paper_ros.sheet.integrator import ImplicitEuler
+    from paper_ros.run.core_run import run_scenario
+    from paper_ros.sheet.physics.integrator import ImplicitEuler
 
     scenario = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_unequal.yaml"
     its = {}
@@ -413,8 +413,8 @@ def test_a_pinching_finger_holds_its_point_only_and_a_pressing_one_its_plane():
 def test_a_geometric_move_through_another_layer_is_put_back_and_the_rest_kept():
     """revert_new_crossings (the isometric projection's contact guard): the vertices of
     a crossing the move made go back; a crossing already there and far moves stay."""
-    from paper_ros.sheet.self_collision import revert_new_crossings
-    from paper_ros.sheet.topology import build_topology
+    from paper_ros.sheet.contact.proximity import revert_new_crossings
+    from paper_ros.geometry.topology import build_topology
 
     X0 = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0],                  # A, flat
                    [0.2, 0.2, 0.1], [0.2, 0.2, 0.3], [0.5, 0.2, 0.3],  # B, above A
@@ -437,7 +437,7 @@ def test_the_pairwise_crossing_test_lists_what_find_crossings_lists():
     """crossing_pairs (revert_new_crossings asks it about X0 for the pairs the move has)
     answers for each (edge, triangle) exactly as find_crossings' broad and narrow phase
     do: on a sheet crumpled by noise of its mean edge length, every pair."""
-    from paper_ros.sheet.self_collision import crossing_pairs
+    from paper_ros.sheet.contact.proximity import crossing_pairs
 
     s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
     F, edges = s.mesh.F, s.mesh.edges

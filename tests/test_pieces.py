@@ -7,11 +7,11 @@ import pytest
 
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
-from paper_ros.sheet.outline import contains
-from paper_ros.sheet.pieces import piece_outline
+from paper_ros.geometry.outline import contains
+from paper_ros.sheet.tearing.pieces import piece_outline
 from paper_ros.sheet.sheet import Sheet
-from paper_ros.sheet.tearing import Tear
-from paper_ros.sheet.torn_outline import torn_outline
+from paper_ros.sheet.tearing.tearing import Tear
+from paper_ros.sheet.tearing.torn_outline import torn_outline
 
 GRIPS = {"L1": (0.01, 0.05), "L2": (0.04, 0.05), "R1": (0.06, 0.05), "R2": (0.09, 0.05)}
 
@@ -128,7 +128,7 @@ def test_one_solve_sees_both_pieces(monkeypatch):
     starts 10 frames into the push, while the right piece is still low. The pairs are
     read where the solve receives them: a frame that rebuilds S_P replaces the
     solver, so the one left after the step may not have solved anything yet."""
-    from paper_ros.sheet.integrator import ImplicitEuler
+    from paper_ros.sheet.physics.integrator import ImplicitEuler
 
     sheet, log = _session(40)
     assert sheet.parts is not None
@@ -167,7 +167,7 @@ def test_a_grip_left_in_the_tears_gap_goes_to_the_nearest_piece():
     """A tear that runs into the point a handle grips (a corner, crumple_tear seed 2)
     leaves that point in the gap, on neither piece: the handle takes the nearest piece,
     its point moved onto that piece's edge, instead of failing the split."""
-    from paper_ros.sheet.pieces import _hand_handles
+    from paper_ros.sheet.tearing.pieces import _hand_handles
 
     cfg = SheetConfig(tearing=True)
     gap = 2e-4

@@ -14,7 +14,7 @@ from rclpy.serialization import deserialize_message
 
 from conftest import bin_path
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.topics import HANDLES, STATE_QOS
+from paper_ros.ros.topics import HANDLES, STATE_QOS
 
 
 def _start_recorder(out, flush=0.2):

@@ -10,12 +10,12 @@ from paper_msgs.msg import PaperMesh
 from rclpy.serialization import deserialize_message
 
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.audio_node import AudioNode
-from paper_ros.nodes.recorder_node import RecorderNode
-from paper_ros.nodes.script_node import ScriptNode
-from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import HANDLES, MESH, SOUND_EVENTS
-from paper_ros.session import resimulate, same_messages
+from paper_ros.ros.nodes.audio_node import AudioNode
+from paper_ros.ros.nodes.recorder_node import RecorderNode
+from paper_ros.ros.nodes.script_node import ScriptNode
+from paper_ros.ros.nodes.simulation_node import SimulationNode
+from paper_ros.ros.topics import HANDLES, MESH, SOUND_EVENTS
+from paper_ros.ros.sessions import resimulate, same_messages
 
 
 def kill(harness, node) -> None:

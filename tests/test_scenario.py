@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from paper_ros.io.scenario import ScenarioError, load_scenario, parse_scenario
-from paper_ros.timeline import Timeline
+from paper_ros.run.timeline import Timeline
 
 BASE = {
     "sheet": {"size": [0.1, 0.08], "paper": "printer"},
@@ -158,6 +158,6 @@ def test_not_a_mapping_and_self_intersecting_outline(tmp_path):
 
 def test_clockwise_outline_is_reoriented():
     data = _with("sheet", {"outline": [[0, 0], [0, 0.1], [0.1, 0.1], [0.1, 0]]})
-    from paper_ros.sheet.outline import signed_area
+    from paper_ros.geometry.outline import signed_area
 
     assert signed_area(parse_scenario(data).sheet.outline) > 0

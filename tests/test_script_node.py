@@ -5,10 +5,10 @@ import numpy as np
 from paper_msgs.msg import Handles
 
 from paper_ros.io.scenario import load_scenario
-from paper_ros.nodes.conversions import handles_from_msg
-from paper_ros.nodes.script_node import ScriptNode
-from paper_ros.nodes.topics import HANDLES, STATE_QOS
-from paper_ros.timeline import Timeline
+from paper_ros.ros.conversions import handles_from_msg
+from paper_ros.ros.nodes.script_node import ScriptNode
+from paper_ros.ros.topics import HANDLES, STATE_QOS
+from paper_ros.run.timeline import Timeline
 
 
 class Sink:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.compression import edge_compression, flip_edges, stretch_analysis
-from paper_ros.sheet.isometry import IsometricProjection
-from paper_ros.sheet.mesh import build_mesh
-from paper_ros.sheet.outline import rectangle
-from paper_ros.sheet.physical_builder import build_physical
-from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.structure import BOUNDARY, Structure
-from paper_ros.sheet.topology import build_topology
+from paper_ros.sheet.geometric.compression import edge_compression, flip_edges, stretch_analysis
+from paper_ros.sheet.geometric.isometry import IsometricProjection
+from paper_ros.sheet.physics.mesh import build_mesh
+from paper_ros.geometry.outline import rectangle
+from paper_ros.sheet.geometric.physical_builder import build_physical
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.geometric.structure import BOUNDARY, Structure
+from paper_ros.geometry.topology import build_topology
 
 
 def test_stretch_tensor_gives_the_compression_ratio_and_the_direction_of_minimal_compression():
@@ -88,7 +88,7 @@ def test_boundary_interpolation_does_not_swing_round_a_corner():
     """A point 3.5 mm from a corner of a flat sheet, placed by the cubic along
     the S_P boundary, lies on the sheet: the corner knot's tangent is one-sided.
     (Averaged across the corner it lands ~0.6 mm off and strains its edges.)"""
-    from paper_ros.sheet.physical_builder import _catmull_rom
+    from paper_ros.sheet.geometric.physical_builder import _catmull_rom
     P = np.array([[0.0, 0.0], [0.05, 0.0], [0.1, 0.0], [0.1, 0.05], [0.1, 0.1], [0.05, 0.1], [0.0, 0.1],
                   [0.0, 0.05]])
     s = 0.05 * np.arange(len(P))          # arc length of each knot along the loop (perimeter 0.4)
@@ -104,7 +104,7 @@ def test_compaction_renumbers_the_failed_remeshes_and_the_grips():
     """The layer remembers failed remeshes by S_G vertex triple; Structure.compact
     renumbers S_G, so the memo must follow (it named other triangles before)."""
     from paper_ros.sheet.config import SheetConfig
-    from paper_ros.sheet.geometric_layer import GeometricLayer
+    from paper_ros.sheet.geometric.geometric_layer import GeometricLayer
 
     layer = GeometricLayer(rectangle(0.1, 0.1), SheetConfig(), 0.0)
     layer.failed = {(0, 3, 5): 0.02, (1, 2, 4): 0.03, (2, 5, 6): 0.04}
@@ -121,8 +121,8 @@ def test_a_refused_ruling_leaves_sg_as_it_was():
     rebuilt for it. (It used to keep the point until compaction and touch S_G:
     crumple_tear's torn piece rebuilt S_P on 62 frames for a point that the
     compaction dropped again each frame; NOTES, session 21.)"""
-    from paper_ros.sheet.ruling_update import _densify
-    from paper_ros.sheet.surface_map import SurfaceMap
+    from paper_ros.sheet.geometric.ruling_update import _densify
+    from paper_ros.sheet.geometric.surface_map import SurfaceMap
 
     sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
     ids = [(sg.add_vertex(np.array([x, 0.0]), np.zeros(3), BOUNDARY),

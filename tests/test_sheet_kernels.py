@@ -12,14 +12,14 @@ import numpy as np
 import scipy.sparse as sp
 import triangle
 
-from paper_ros.sheet import pattern2d
-from paper_ros.sheet.banded import _ours, envelope_share
-from paper_ros.sheet.compression import metric_tensors, stretch_analysis
-from paper_ros.sheet.isometry import IsometricProjection
-from paper_ros.sheet.outline import rectangle
-from paper_ros.sheet.physical_builder import _clear_of
-from paper_ros.sheet.structure import BOUNDARY, CurvedRegion, Structure
-from paper_ros.sheet.surface_map import SurfaceMap
+from paper_ros.geometry import pattern2d
+from paper_ros.linalg.banded import _ours, envelope_share
+from paper_ros.sheet.geometric.compression import metric_tensors, stretch_analysis
+from paper_ros.sheet.geometric.isometry import IsometricProjection
+from paper_ros.geometry.outline import rectangle
+from paper_ros.sheet.geometric.physical_builder import _clear_of
+from paper_ros.sheet.geometric.structure import BOUNDARY, CurvedRegion, Structure
+from paper_ros.sheet.geometric.surface_map import SurfaceMap
 
 cross2 = pattern2d.cross2
 
@@ -28,7 +28,7 @@ cross2 = pattern2d.cross2
 def _session(name: str, frames: int):
     """The sheet after ``frames`` frames of a scenario, simulated once per test process and
     shared by the tests below: read it, deep-copy what you edit."""
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
 
     return run_scenario(f"config/scenarios/{name}.yaml", frames=frames)[0]
 
@@ -337,10 +337,10 @@ def test_the_numba_topology_is_the_dictionary_one():
     """build_topology's numba tables (edges, hinges and boundary half-edges in half-edge
     order, loops, neighbours) equal the dictionary path's on a flat, a crumpled and a
     torn S_P; a mesh repeating a directed edge takes the dictionary path."""
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
     from paper_ros.sheet.config import SheetConfig
     from paper_ros.sheet.sheet import Sheet
-    from paper_ros.sheet.topology import _build_topology_dict, build_topology
+    from paper_ros.geometry.topology import _build_topology_dict, build_topology
 
     meshes = [Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False)).mesh,
               run_scenario("config/scenarios/first_sharp_feature.yaml", frames=60)[0].mesh]
@@ -363,10 +363,10 @@ def test_the_numba_topology_is_the_dictionary_one():
 
 def _admissible_reference(sg, c, new):
     """ruling_update._admissible as it was written with numpy (session 17)."""
-    from paper_ros.sheet.pattern2d import point_segment_distance, segments_cross
-    from paper_ros.sheet.ruling_update import _pt
-    from paper_ros.sheet.structure import edge_key
-    from paper_ros.sheet.tear_remesh import crosses_slit
+    from paper_ros.geometry.pattern2d import point_segment_distance, segments_cross
+    from paper_ros.sheet.geometric.ruling_update import _pt
+    from paper_ros.sheet.geometric.structure import edge_key
+    from paper_ros.sheet.geometric.tear_remesh import crosses_slit
 
     others = set()
     k_c = next(k for k, o in enumerate(sg.curved) if o is c)
@@ -399,7 +399,7 @@ def test_ruling_admissibility_in_numba_is_the_numpy_test():
     """_admissible (one numba call) answers as the numpy version did, on a crumpled and a
     torn S_G, for its own rulings, rulings moved a little, and random chords mixing S_G
     vertices and new points; both answers occur."""
-    from paper_ros.sheet.ruling_update import _admissible
+    from paper_ros.sheet.geometric.ruling_update import _admissible
 
     rng = np.random.default_rng(3)
     answers = []
@@ -444,7 +444,7 @@ def test_point_in_outline_in_numba_is_the_numpy_test():
     """outline.contains (numba) answers as the numpy version on a notched outline and a
     torn piece's, for points inside, outside, on the border and on its vertices, with
     negative, zero and positive tolerances."""
-    from paper_ros.sheet.outline import contains
+    from paper_ros.geometry.outline import contains
 
     rng = np.random.default_rng(5)
     notched = np.array([[0.0, 0.0], [0.14, 0.0], [0.14, 0.1], [0.052, 0.1], [0.05, 0.097], [0.048, 0.1],
@@ -465,7 +465,7 @@ def test_point_in_outline_in_numba_is_the_numpy_test():
 
 def _flat_edges_and_regions_reference(sg):
     """Structure.flat_edges and flat_regions as they were written with dictionaries."""
-    from paper_ros.sheet.structure import edge_key
+    from paper_ros.sheet.geometric.structure import edge_key
 
     half = {}
     for t, (i, j, k) in enumerate(sg.flat_tris.tolist()):
@@ -514,9 +514,9 @@ def test_flat_edges_and_regions_in_numba_are_the_dictionary_ones():
 def test_vertex_face_pairs_in_numba_are_the_numpy_ones():
     """contact_pairs' vertex–face filter (inside the face, not in its plane) gives the
     pairs the numpy version gave, on a crumpled sheet touching itself."""
-    from paper_ros.core_run import run_scenario
-    from paper_ros.sheet.self_collision import find_contacts
-    from paper_ros.sheet.self_contact import _face_pairs
+    from paper_ros.run.core_run import run_scenario
+    from paper_ros.sheet.contact.proximity import find_contacts
+    from paper_ros.sheet.contact.barrier import _face_pairs
 
     sheet, _ = run_scenario("config/scenarios/progressive_crumple.yaml", frames=300)
     X, F = sheet.X, sheet.mesh.F
@@ -539,7 +539,7 @@ def test_a_retriangulation_with_nothing_edited_keeps_the_triangles_and_counts_as
     """Structure.retriangulate asked again with the same input keeps the triangulation
     (the one a fresh triangulation gives) and bumps the version as a run does; a flip,
     a touch or a changed region makes it triangulate again."""
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
 
     sheet, _ = run_scenario("config/scenarios/progressive_crumple.yaml", frames=200)
     sg = sheet.layer.sg
@@ -574,7 +574,7 @@ def test_the_projection_factor_is_the_edge_operators_normal_matrix():
     import scipy.sparse as sp
 
     from paper_ros.sheet.config import SheetConfig
-    from paper_ros.sheet.graph_ldl import GraphFactor
+    from paper_ros.linalg.graph_ldl import GraphFactor
     from paper_ros.sheet.sheet import Sheet
 
     m = Sheet.rectangle(0.1, 0.07, SheetConfig(geometric=False)).mesh
@@ -600,7 +600,7 @@ def test_the_projection_factor_is_the_edge_operators_normal_matrix():
 def test_ruling_alignment_distances_and_orientation_are_numpys():
     """ruling_update._dist gives np.linalg.norm's bits on pattern points, and
     _orient_family flips the normals the Python loop flipped."""
-    from paper_ros.sheet.ruling_update import _dist, _orient_family
+    from paper_ros.sheet.geometric.ruling_update import _dist, _orient_family
 
     rng = np.random.default_rng(11)
     P, Q = rng.uniform(-0.2, 0.2, (20000, 2)), rng.uniform(-0.2, 0.2, (20000, 2))
@@ -623,8 +623,8 @@ def test_curved_faces_are_the_python_formulation_of_the_boundary_chains():
     quadruples of its boundary vertices."""
     from pathlib import Path
 
-    from paper_ros.core_run import run_scenario
-    from paper_ros.sheet.pattern2d import polygon_area
+    from paper_ros.run.core_run import run_scenario
+    from paper_ros.geometry.pattern2d import polygon_area
 
     def reference(sg, a0, b0, a1, b1):
         side_a = [a0] if a0 == a1 else [a0] + sg.boundary_chain(a0, a1, (b0, b1)) + [a1]
@@ -664,7 +664,7 @@ def test_densify_is_skipped_only_where_it_finds_no_gap():
     over 1.6 spacings: whenever it says no, every gap (measured as _densify measures it)
     is under the limit and _densify changes nothing; both answers occur. On crumpled and
     torn S_G, with their own rulings and with inner rulings dropped (wider gaps)."""
-    from paper_ros.sheet.ruling_update import _densify, _gap_may_exceed
+    from paper_ros.sheet.geometric.ruling_update import _densify, _gap_may_exceed
 
     rng = np.random.default_rng(5)
     answers = []
@@ -708,8 +708,8 @@ def _flip_edges_reference(sg, labels, eps_c, max_flips=64) -> int:
     """flip_edges as it was written in numpy and Python before _first_flip."""
     import math
 
-    from paper_ros.sheet.compression import edge_compression
-    from paper_ros.sheet.structure import edge_key
+    from paper_ros.sheet.geometric.compression import edge_compression
+    from paper_ros.sheet.geometric.structure import edge_key
 
     def compression_of(a, b):
         u0, u1 = sg.uv[b, 0] - sg.uv[a, 0], sg.uv[b, 1] - sg.uv[a, 1]
@@ -758,7 +758,7 @@ def test_edge_flips_in_numba_are_the_python_rule():
     """flip_edges (_first_flip in numba) flips the same edges, into the same triangles, as
     the Python rule it replaced, on crumpled and torn S_G with their 3D positions
     squeezed and stretched in random directions (many edges compressed); flips occur."""
-    from paper_ros.sheet.compression import flip_edges
+    from paper_ros.sheet.geometric.compression import flip_edges
 
     rng = np.random.default_rng(11)
     flipped = 0
@@ -784,7 +784,7 @@ def test_edge_flips_in_numba_are_the_python_rule():
 def test_ruling_alignment_measures_in_numba_are_the_numpy_ones():
     """_aligned_within and _extent give numpy's answers (the threshold test bit for bit
     on both sides of tol, the extent exactly) on random rulings, apices and directions."""
-    from paper_ros.sheet.ruling_update import _aligned_within, _extent
+    from paper_ros.sheet.geometric.ruling_update import _aligned_within, _extent
 
     rng = np.random.default_rng(8)
     answers = []
@@ -816,9 +816,9 @@ def _build_physical_reference(sg, rho_bound, rho_int):
     Python, the curved boundary edges from Structure's set): (P, F, face)."""
     import math
 
-    from paper_ros.sheet.pattern2d import inside_triangles, locate
-    from paper_ros.sheet.physical_builder import _split_at_points_on, lattice_for
-    from paper_ros.sheet.structure import edge_key, face_index, face_marks
+    from paper_ros.geometry.pattern2d import inside_triangles, locate
+    from paper_ros.sheet.geometric.physical_builder import _split_at_points_on, lattice_for
+    from paper_ros.sheet.geometric.structure import edge_key, face_index, face_marks
 
     pts, segs, nxt = [sg.uv], [], sg.n
     faces = sg.curved_faces()
@@ -874,8 +874,8 @@ def test_unique_pairs_and_ccw_in_numba_are_numpys():
     """_unique_pairs is np.unique over rows (each row sorted first when asked) and
     _ccw is the vectorised orientation swap, on random pairs and random triangles of
     both orientations (and empty input)."""
-    from paper_ros.sheet.physical_builder import _unique_pairs
-    from paper_ros.sheet.structure import _ccw
+    from paper_ros.sheet.geometric.physical_builder import _unique_pairs
+    from paper_ros.sheet.geometric.structure import _ccw
 
     rng = np.random.default_rng(12)
     for k in (0, 1, 5, 60, 400):
@@ -892,7 +892,7 @@ def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
     """transfer's Python formulation before session 27: a dict of rounded positions,
     then the Catmull–Rom per vertex in Python (numpy's norms and dot for the corner
     test), barycentric inside."""
-    from paper_ros.sheet.pattern2d import OutlineLoop, inside_triangles, locate
+    from paper_ros.geometry.pattern2d import OutlineLoop, inside_triangles, locate
 
     def corner(a, b, c):
         u, v = b - a, c - b
@@ -949,7 +949,7 @@ def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
 def _check_segment_arrays(sg):
     """Structure.segment_array and inner_segment_array (numba) are the sorted sets, and
     curved_faces (the faces made in one batch) are _face_between's one by one."""
-    from paper_ros.sheet.structure import edge_key
+    from paper_ros.sheet.geometric.structure import edge_key
 
     want = [(k, f) for k, c in enumerate(sg.curved) for (a0, b0), (a1, b1) in zip(c.rulings[:-1], c.rulings[1:])
             for f in [sg._face_between(a0, b0, a1, b1)] if f is not None]
@@ -970,8 +970,8 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
     densely (new vertices on the boundary, inside, and at old positions)."""
     from pathlib import Path
 
-    from paper_ros.core_run import run_scenario
-    from paper_ros.sheet.physical_builder import build_physical, transfer
+    from paper_ros.run.core_run import run_scenario
+    from paper_ros.sheet.geometric.physical_builder import build_physical, transfer
 
     seen = {"frames": 0, "faces": 0, "carried": 0, "new": 0}
     last = {}
@@ -1013,9 +1013,9 @@ def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():
     Python rule it replaced (an edge of a curved face, or its midpoint inside one), on
     crumpled and torn S_G, with their sharp sets widened by random flat edges and face
     edges so that both kinds of drop and keeps occur."""
-    from paper_ros.sheet.crumpling import _drop_enclosed_sharp
-    from paper_ros.sheet.pattern2d import point_in_polygon
-    from paper_ros.sheet.structure import edge_key
+    from paper_ros.sheet.geometric.crumpling import _drop_enclosed_sharp
+    from paper_ros.geometry.pattern2d import point_in_polygon
+    from paper_ros.sheet.geometric.structure import edge_key
 
     def reference(sg):
         faces = [f for _, f in sg.curved_faces()]

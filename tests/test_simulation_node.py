@@ -10,9 +10,9 @@ from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
 from paper_ros.io.bag import BagReader
-from paper_ros.nodes.simulation_node import SimulationNode
-from paper_ros.nodes.topics import HANDLES, MARKERS, MESH, STATE_QOS
-from paper_ros.session import resimulate, same_messages, simulate_scenario
+from paper_ros.ros.nodes.simulation_node import SimulationNode
+from paper_ros.ros.topics import HANDLES, MARKERS, MESH, STATE_QOS
+from paper_ros.ros.sessions import resimulate, same_messages, simulate_scenario
 
 
 class Collector:
@@ -103,8 +103,8 @@ def test_viewer_node_writes_a_live_recording(harness, tmp_path, scenarios_dir):
     import subprocess
 
     from conftest import bin_path
-    from paper_ros.nodes.script_node import ScriptNode
-    from paper_ros.nodes.viewer_node import ViewerNode
+    from paper_ros.ros.nodes.script_node import ScriptNode
+    from paper_ros.ros.nodes.viewer_node import ViewerNode
 
     rrd = tmp_path / "live.rrd"
     script = harness.add(ScriptNode, scenario=str(scenarios_dir / "regrip.yaml"), lockstep=True)

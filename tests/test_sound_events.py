@@ -124,7 +124,7 @@ def test_half_cylinder_resonator_parameters():
 def test_bent_sheet_has_one_unconstrained_resonator_spanning_it():
     """cylinder_bend through the real sheet core: the curved region's rulings
     cross the 10 cm sheet; its free border is the curved edges away from the fingers."""
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
 
     sheet, reports = run_scenario(SCENARIOS / "cylinder_bend.yaml")
     s = from_sheet(sheet, reports[-1])
@@ -138,7 +138,7 @@ def test_bent_sheet_has_one_unconstrained_resonator_spanning_it():
 
 
 def test_scenario_events_are_deterministic():
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
 
     def events():
         src, out = SoundEventSource(SoundConfig()), []

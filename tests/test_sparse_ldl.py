@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paper_ros.sheet.assembly import coo_pattern
-from paper_ros.sheet.banded import BandedSystem
+from paper_ros.sheet.physics.assembly import coo_pattern
+from paper_ros.linalg.banded import BandedSystem
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.sheet import Sheet
-from paper_ros.sheet.sparse_ldl import SparseSystem, minimum_degree
+from paper_ros.linalg.sparse_ldl import SparseSystem, minimum_degree
 
 
 def sheet_pattern(width: float = 0.2, height: float = 0.15):
@@ -188,7 +188,7 @@ def _lift_handles(lift):
 def test_the_hessian_assembled_into_the_blocks_is_the_coo_one_bit_for_bit():
     """assemble with element_blocks sums each entry in the COO list's order: the same bits
     as scattering the COO values, and the same dense matrix; a wrong layout is refused."""
-    from paper_ros.sheet.assembly import NO_BLOCKS, assemble
+    from paper_ros.sheet.physics.assembly import NO_BLOCKS, assemble
 
     s = Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False))
     m, p = s.mesh, s._solver.p
@@ -217,7 +217,7 @@ def test_the_system_made_from_the_elements_is_the_one_made_from_the_coo_list():
     """SparseSystem.of_elements (what the integrator builds on every new S_P) gives the
     COO constructor's ordering, pattern and elimination tree, so the same factors: on a
     flat sheet, a crumpled one (singular points, rulings) and a torn piece."""
-    from paper_ros.core_run import run_scenario
+    from paper_ros.run.core_run import run_scenario
 
     meshes = [Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False)).mesh]
     meshes.append(run_scenario("config/scenarios/first_sharp_feature.yaml", frames=60)[0].mesh)

@@ -6,12 +6,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from paper_ros.core_run import run_scenario
-from paper_ros.sheet.fibers import FibreTexture, detail_path
-from paper_ros.sheet.mesh_cut import MeshState, _boundary_edge, cut, insert_path, pieces, split_triangle
-from paper_ros.sheet.pattern2d import segments_cross
-from paper_ros.sheet.tear_forces import cluster
-from paper_ros.sheet.topology import build_topology
+from paper_ros.run.core_run import run_scenario
+from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
+from paper_ros.sheet.tearing.mesh_cut import MeshState, _boundary_edge, cut, insert_path, pieces, split_triangle
+from paper_ros.geometry.pattern2d import segments_cross
+from paper_ros.sheet.tearing.tear_forces import cluster
+from paper_ros.geometry.topology import build_topology
 from tests.sound_shapes import grid
 from tests.tear_paths import starts_off_the_candidates
 
@@ -111,8 +111,8 @@ def test_the_pulls_on_a_tip_come_from_its_own_piece_within_the_radius():
     A·S⁺·u / R, if its centroid lies within R and the sheet joins it to the tip
     inside the disc. Two pieces side by side (a cut along x = 0.05): the left one
     stretched along y, the right one along x; a tip on the left sees only y-pulls."""
-    from paper_ros.sheet.physical_mesh import PhysicalMesh
-    from paper_ros.sheet.tear_forces import pull_forces
+    from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+    from paper_ros.sheet.tearing.tear_forces import pull_forces
 
     Pl, Fl = grid(np.linspace(0, 0.05, 6), np.linspace(0, 0.1, 11))
     Pr, Fr = grid(np.linspace(0.05, 0.1, 6), np.linspace(0, 0.1, 11))
@@ -141,7 +141,7 @@ def test_the_pulls_tear_along_their_bisector_on_the_side_of_the_tear():
     cos(θ/2) (Eq. 3.4), and the tear goes away from both, along the bisector (Roman's
     hyperbola tangent), never back into its own slit; pulls that do not form two
     clusters, or pull straight across, open nothing."""
-    from paper_ros.sheet.tear_forces import pull_test
+    from paper_ros.sheet.tearing.tear_forces import pull_test
 
     a, b = np.radians(125.0), np.radians(40.0)
     ua, ub = np.array([np.cos(a), np.sin(a)]), np.array([np.cos(b), np.sin(b)])
@@ -242,7 +242,7 @@ def test_tears_start_only_at_candidate_points(equidistant, unequal):
     # (the check sees a tear that starts inside the sheet)
     from paper_ros.sheet.config import SheetConfig
     from paper_ros.sheet.sheet import Sheet
-    from paper_ros.sheet.tearing import Tear
+    from paper_ros.sheet.tearing.tearing import Tear
     sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, geometric=False))
     inside = [np.array([0.05, 0.05]), np.array([0.05, 0.04])]
     sheet.tearing.tears.append(Tear(0, [], inside))
@@ -322,7 +322,7 @@ def test_the_tear_gap_is_checked():
 def test_tension_of_a_triangle_stretched_along_one_axis_only():
     """s01 = 0 with s11 > s00: the first eigenvector formula vanishes (numba raised
     ZeroDivisionError there); the force on the far vertex is the pull along y."""
-    from paper_ros.sheet.tear_forces import tension_forces
+    from paper_ros.sheet.tearing.tear_forces import tension_forces
 
     P = np.array([[0.0, 0.0], [1e-2, 0.0], [0.0, 1e-2]])
     F = np.array([[0, 1, 2]], np.int32)
@@ -371,8 +371,8 @@ def test_a_tear_the_load_has_left_does_not_hold_a_new_one_back():
     from starting where the load now is — before, four stalled tears let crumple_tear
     overstretch on seeds 2 and 3 while inward corners passed the Griffith test 300-fold."""
     from paper_ros.sheet.config import SheetConfig
-    from paper_ros.sheet.tear_forces import TearTest
-    from paper_ros.sheet.tearing import IDLE_FRAMES, Tear, Tearing
+    from paper_ros.sheet.tearing.tear_forces import TearTest
+    from paper_ros.sheet.tearing.tearing import IDLE_FRAMES, Tear, Tearing
 
     cfg = SheetConfig(tearing=True, max_tears=1)
     t = Tearing(cfg, np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]), np.random.default_rng(0))

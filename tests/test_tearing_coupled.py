@@ -10,14 +10,14 @@ from scipy.sparse.csgraph import dijkstra
 
 from conftest import REPO
 from tests.tear_paths import starts_off_the_candidates
-from paper_ros.core_run import run_scenario
-from paper_ros.sheet.outline import contains, is_simple, rectangle, signed_area
+from paper_ros.run.core_run import run_scenario
+from paper_ros.geometry.outline import contains, is_simple, rectangle, signed_area
 from paper_ros.sheet.sheet import length_measures
-from paper_ros.sheet.pattern2d import OutlineLoop, segments_cross
-from paper_ros.sheet.structure import BOUNDARY, Structure
-from paper_ros.sheet.tear_remesh import lips_crossed, retear, vertex_at
-from paper_ros.sheet.tearing import JUNCTION
-from paper_ros.sheet.torn_outline import extend_path, torn_outline
+from paper_ros.geometry.pattern2d import OutlineLoop, segments_cross
+from paper_ros.sheet.geometric.structure import BOUNDARY, Structure
+from paper_ros.sheet.geometric.tear_remesh import lips_crossed, retear, vertex_at
+from paper_ros.sheet.tearing.tearing import JUNCTION
+from paper_ros.sheet.tearing.torn_outline import extend_path, torn_outline
 
 SCENARIOS = REPO / "config" / "scenarios"
 GAP = 1e-4
@@ -140,7 +140,7 @@ def test_of_two_regions_whose_rulings_cross_the_untouched_one_stays():
     """A ruling end snapped to a new corner can swing across a neighbour's ruling
     (crumple_tear, session 12: the triangulator then refused every later tear step).
     _untangle drops the region the tear touched; the one it left as it was stays."""
-    from paper_ros.sheet.tear_remesh import _untangle
+    from paper_ros.sheet.geometric.tear_remesh import _untangle
 
     sg = _parallel_region([0.03, 0.04])
     kept = sg.curved[0]
@@ -372,7 +372,7 @@ def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
     from it keeps the outline simple and S_G consistent."""
     from paper_ros.sheet.config import SheetConfig
     from paper_ros.sheet.sheet import Sheet
-    from paper_ros.sheet.tearing import CORNER, Tear
+    from paper_ros.sheet.tearing.tearing import CORNER, Tear
 
     sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, debug_invariants=True))
     path = [np.array([0.05, 0.1]), np.array([0.05, 0.07]), np.array([0.07, 0.055])]   # turns by 0.93 rad

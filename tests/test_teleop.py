@@ -13,9 +13,9 @@ from rclpy.node import Node
 from scipy.spatial.transform import Rotation
 
 from conftest import bin_path
-from paper_ros.nodes.topics import HANDLES, STATE_QOS
+from paper_ros.ros.topics import HANDLES, STATE_QOS
 from paper_ros.sheet.handles import HandleState
-from paper_ros.teleop_keys import KEYMAP, TeleopState
+from paper_ros.run.teleop_keys import KEYMAP, TeleopState
 
 
 def _state():

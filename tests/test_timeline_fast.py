@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from paper_ros.io.scenario import load_scenario, parse_scenario
-from paper_ros.timeline import HandleTrack, Timeline, _ppoly_at
+from paper_ros.run.timeline import HandleTrack, Timeline, _ppoly_at
 
 
 def _scipy_position(tr: HandleTrack, t: float) -> np.ndarray:
@@ -40,7 +40,7 @@ def _tracks(scenarios_dir):
 @pytest.mark.parametrize("kernels", [True, False])
 def test_positions_and_orientations_match_scipy_bit_for_bit(scenarios_dir, kernels, monkeypatch):
     if not kernels:                               # the fallback on a scipy without _rotation_cy
-        monkeypatch.setattr("paper_ros.timeline._quat_kernels", None)
+        monkeypatch.setattr("paper_ros.run.timeline._quat_kernels", None)
     rng = np.random.default_rng(0)
     checked = held = turning = 0
     for sc, tr in _tracks(scenarios_dir):

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paper_ros.sheet.mesh import build_mesh
-from paper_ros.sheet.outline import rectangle
-from paper_ros.sheet.two_hand import Hand, TwoHandTear, directrix
+from paper_ros.sheet.physics.mesh import build_mesh
+from paper_ros.geometry.outline import rectangle
+from paper_ros.sheet.tearing.two_hand import Hand, TwoHandTear, directrix
 
 HANDS = (Hand(np.array([0.07, 0.13]), np.array([0.09, 0.11])), Hand(np.array([0.13, 0.13]), np.array([0.11, 0.11])))
 
@@ -105,9 +105,9 @@ def test_two_hand_scenario_through_the_nodes(tmp_path):
     from paper_msgs.msg import PaperMesh, SoundEvent, SoundEvents
 
     from paper_ros.io.bag import BagReader
-    from paper_ros.nodes.topics import HANDLES, MESH, SOUND_EVENTS
-    from paper_ros.paths import scenario_path
-    from paper_ros.session import simulate_scenario
+    from paper_ros.ros.topics import HANDLES, MESH, SOUND_EVENTS
+    from paper_ros.runtime.paths import scenario_path
+    from paper_ros.ros.sessions import simulate_scenario
 
     bag = tmp_path / "th.mcap"
     run = simulate_scenario(scenario_path("two_hand_tear"), bag, topics=[HANDLES, MESH, SOUND_EVENTS])

@@ -10,12 +10,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_ros.io.scenario import Scenario
-from paper_ros.sheet.bending import dihedrals
+from paper_ros.sheet.physics.bending import dihedrals
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.grip import Grip, grip_at, grip_targets
 from paper_ros.sheet.material import material
-from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.timeline import Timeline
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.run.timeline import Timeline
 
 ZIGZAG_ANGLE = 0.05   # rad: both hinges of a pair must bend at least this much to count
 IMPERFECTION = 1e-4   # m, the dome the peers start with

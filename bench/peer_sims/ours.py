@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.core_run import sheet_for
+from paper_ros.run.core_run import sheet_for
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import Sheet
 

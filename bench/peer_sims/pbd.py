@@ -26,7 +26,7 @@ class PBD(Simulator):
 
     def __init__(self, scenario, stream, paper, P, F, fps, iterations: int = 5, substeps: int = 5):
         import pypbd as pbd
-        from paper_ros.sheet.physical_mesh import PhysicalMesh
+        from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
         self.pbd, self.stream, self.P, self.F = pbd, stream, P, F
         self.setting = f"XPBD distance + isometric bending, {substeps} substeps × {iterations} iterations"
         self.substeps = substeps

@@ -60,7 +60,7 @@ def run(spec: dict, frames: int | None = None) -> dict:
         fps = spec["fps"]
         rss0 = rss_mb()
         if spec["sim"] == "paper_ros" and spec["setting"].get("adaptive", True):
-            from paper_ros.sheet.mesh import build_mesh
+            from paper_ros.sheet.physics.mesh import build_mesh
             P, F = build_mesh(sc.sheet.outline, 40.0, 4000.0)  # only for the handle stream's timeline
         stream = HandleStream(sc, fps, P, F)
         sim = make(spec["sim"], sc, stream, paper, P, F, fps, spec["setting"])

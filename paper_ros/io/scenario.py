@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from paper_ros.sheet import outline as outline_mod
+from paper_ros.geometry import outline as outline_mod
 from paper_ros.sheet.material import PRESETS
 
 INTERPOLATIONS = ("step", "linear", "cubic")

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from paper_ros.params import typed_from_dict
+from paper_ros.runtime.params import typed_from_dict
 
 LINEAR_SOLVERS = ("banded", "ldl")   # ImplicitEuler's Newton solvers: banded.BandedSystem, sparse_ldl.SparseSystem
 

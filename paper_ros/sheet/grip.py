@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from paper_ros.sheet.topology import Topology
+from paper_ros.geometry.topology import Topology
 
 
 @dataclass

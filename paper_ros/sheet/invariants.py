@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.sheet.pattern2d import point_in_polygon
-from paper_ros.sheet.structure import BOUNDARY
+from paper_ros.geometry.pattern2d import point_in_polygon
+from paper_ros.sheet.geometric.structure import BOUNDARY
 
 
 class InvariantError(AssertionError):

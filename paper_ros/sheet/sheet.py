@@ -18,16 +18,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from paper_ros.sheet import outline as outline_mod
+from paper_ros.geometry import outline as outline_mod
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.geometric_layer import GeometricLayer
+from paper_ros.sheet.geometric.geometric_layer import GeometricLayer
 from paper_ros.sheet.grip import Grip, grip_at, grip_layout, held_offsets
 from paper_ros.sheet.handles import HandleState
-from paper_ros.sheet.integrator import ImplicitEuler
+from paper_ros.sheet.physics.integrator import ImplicitEuler
 from paper_ros.sheet.material import material
-from paper_ros.sheet.mesh import build_mesh
-from paper_ros.sheet.physical_mesh import PhysicalMesh
-from paper_ros.sheet.self_contact import EDGE_PATTERN_MIN, Contacts, contact_pairs, pair_distances
+from paper_ros.sheet.physics.mesh import build_mesh
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.contact.barrier import EDGE_PATTERN_MIN, Contacts, contact_pairs, pair_distances
 
 
 class HandleError(ValueError):
@@ -112,7 +112,7 @@ class Sheet:
         self.parts: list | None = None     # after a tear split the sheet: one Sheet per piece (pieces.py)
         self.tearing = None
         if self.cfg.tearing:
-            from paper_ros.sheet.tearing import Tearing
+            from paper_ros.sheet.tearing.tearing import Tearing
             self.tearing = Tearing(self.cfg, self.outline, self.rng)
 
     @property
@@ -202,14 +202,14 @@ class Sheet:
     def _holds(self, uv: np.ndarray) -> bool:
         """Is pattern point uv on the sheet (on one of its parts, once torn apart)?"""
         if self.parts is not None:
-            from paper_ros.sheet.pieces import owner_of
+            from paper_ros.sheet.tearing.pieces import owner_of
             return owner_of(self.parts, uv) is not None
         return outline_mod.contains(self.outline, uv, tol=1e-6)
 
     def _route_handles(self, handles: list[HandleState]) -> None:
         """A torn-apart sheet: each handle to the part that holds it; a handle that
         (re-)grips goes to the part under its pattern point (released from another)."""
-        from paper_ros.sheet.pieces import owner_of
+        from paper_ros.sheet.tearing.pieces import owner_of
         for h in handles:
             holder = next((p for p in self.parts if h.id in p.handles), None)
             regrip = h.grip and (holder is None or not holder.handles[h.id].grip)
@@ -232,7 +232,7 @@ class Sheet:
         self.apply_layout(self.layer.rebuild())
 
     def _x_at(self, uv: np.ndarray) -> np.ndarray:
-        from paper_ros.sheet.pattern2d import locate
+        from paper_ros.geometry.pattern2d import locate
         tri, w = locate(np.asarray(uv, float)[None], self.mesh.P, self.mesh.F)
         return w[0] @ self.X[self.mesh.F[tri[0]]]
 
@@ -240,8 +240,8 @@ class Sheet:
         """Replace S_P by the one rebuilt from S_G: state carried over
         (physical_builder.transfer), solver and grips rebuilt, plasticity
         around singular vertices (Eq. 2.1–2.2)."""
-        from paper_ros.sheet.physical_builder import transfer
-        from paper_ros.sheet.plasticity import plastic_hinges
+        from paper_ros.sheet.geometric.physical_builder import transfer
+        from paper_ros.sheet.physics.plasticity import plastic_hinges
         old = self.mesh
         sg = self.layer.sg
         X, V = transfer(old.P, old.F, self.X, self.V, layout.P, old.topo.boundary_loops[0])
@@ -392,8 +392,8 @@ class Sheet:
         """Coupled tearing: the outline with its notches changed by the tear
         ``steps`` [(s_t, s_{t+1}), …]; S_G is moved onto it (tear_remesh.retear)
         and S_P rebuilt from S_G. False (nothing changed) if S_G cannot take it."""
-        from paper_ros.sheet.surface_map import SurfaceMap
-        from paper_ros.sheet.tear_remesh import retear
+        from paper_ros.sheet.geometric.surface_map import SurfaceMap
+        from paper_ros.sheet.geometric.tear_remesh import retear
 
         layer = self.layer
         layer.sg.x = self.X[:layer.sg.n].copy()      # S_G on the surface as the physics left it
@@ -458,7 +458,7 @@ class Sheet:
 
     def piece_ids(self) -> np.ndarray:
         """Per triangle, the connected piece it belongs to (more than one after a tear crossed the sheet)."""
-        from paper_ros.sheet.mesh_cut import pieces
+        from paper_ros.sheet.tearing.mesh_cut import pieces
         if self.parts is not None:
             out, base = [], 0
             for p in self.parts:
@@ -476,7 +476,7 @@ class Sheet:
     def _split_into_parts(self) -> None:
         """The physical layer has just cut S_P into pieces: each becomes a part
         with its own S_G (pieces.py); this sheet shows their union."""
-        from paper_ros.sheet.pieces import MergedLayer, MergedTearing, split_into_parts
+        from paper_ros.sheet.tearing.pieces import MergedLayer, MergedTearing, split_into_parts
         record = self.tearing.tears
         parts = split_into_parts(self)
         for t in record:                   # an unfinished tear goes on from its part's inward corner there
@@ -491,7 +491,7 @@ class Sheet:
         """The composite's S_P, state and grips from its parts (a part that split
         in turn gives its own parts' place to them). True when S_P changed (and
         with it the solver)."""
-        from paper_ros.sheet.pieces import merged_grips, merged_mesh, merged_plasticity
+        from paper_ros.sheet.tearing.pieces import merged_grips, merged_mesh, merged_plasticity
         flat = []
         for p in self.parts:
             if p.parts is not None:
@@ -501,7 +501,7 @@ class Sheet:
                 flat.append(p)
         self.parts = flat
         if self.layer is None and any(p.layer is not None for p in flat):
-            from paper_ros.sheet.pieces import MergedLayer
+            from paper_ros.sheet.tearing.pieces import MergedLayer
             self.layer = MergedLayer(self)
         meshes = [p.mesh for p in flat]
         changed = self._merged_meshes is None or len(meshes) != len(self._merged_meshes) or \
@@ -520,7 +520,7 @@ class Sheet:
     def _step_parts(self, dt: float) -> StepReport:
         """The physics on the union of the parts (they collide), then each part's
         tearing and geometric stages; the report in the composite's indices."""
-        from paper_ros.sheet.geometric_layer import GeometryReport
+        from paper_ros.sheet.geometric.geometric_layer import GeometryReport
         off = self.part_offsets()
         helds = [p._held() for p in self.parts]
         held = (np.concatenate([h[0] + o for h, o in zip(helds, off)]).astype(np.int64),
@@ -613,7 +613,7 @@ class Sheet:
 
     def _recover_structure(self, exc: Exception):
         """Back to the last good S_G, placed on the current surface, and S_P rebuilt from it."""
-        from paper_ros.sheet.geometric_layer import GeometryReport
+        from paper_ros.sheet.geometric.geometric_layer import GeometryReport
 
         layer = self.layer
         snap = getattr(self, "_sg_snapshot", None)

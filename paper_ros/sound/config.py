@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
-from paper_ros.params import typed_from_dict
+from paper_ros.runtime.params import typed_from_dict
 
 #: Fields the simulation node uses (event detection, Sec. 4.3.2).
 DETECTION_FIELDS = ("sound", "grid_spacing", "crumple_threshold", "friction_min_speed", "a_max")

@@ -2,7 +2,7 @@
 what holds or touches it (Sec. 4.3.2 reuses the geometric structure).
 
 A SoundSurface is plain arrays, so it can be made from the live sheet
-(``from_sheet``) or from a recorded PaperMesh (paper_ros.nodes.conversions),
+(``from_sheet``) or from a recorded PaperMesh (paper_ros.ros.conversions),
 and built by hand in tests.
 """
 from __future__ import annotations

@@ -1,1 +1,0 @@
-"""Thin rclpy nodes: they translate messages, call the core and publish."""
