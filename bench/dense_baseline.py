@@ -8,9 +8,9 @@ scenario: median ms per frame of each, ``speed_ratio`` (dense ÷ ours; the
 thesis measured 147×) and the sharpness each reaches — the largest dihedral
 angle of any edge at the end (rad), and at the frame where it is largest.
 
-    .venv/bin/python bench/dense_baseline.py [--scenarios NAME ...] [--frames N] [--linear-solver ldl|banded]
+    .venv/bin/python bench/dense_baseline.py [--scenarios NAME ...] [--frames N]
 
-Both sides use the same Newton solver (the sheet default, or --linear-solver).
+Both sides use the same Newton solver.
 
 Pinned to one core. The dense runs take minutes.
 """
@@ -31,7 +31,6 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
 from paper_ros.sheet.physics.bending import dihedrals  # noqa: E402
-from paper_ros.sheet.config import LINEAR_SOLVERS, SheetConfig  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
@@ -65,18 +64,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenarios", nargs="*", default=["first_sharp_feature", "progressive_crumple"])
     ap.add_argument("--frames", type=int, default=None, help="limit the frames per scenario")
-    ap.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default=None,
-                    help="Newton's linear solver on both sides (default: the sheet default)")
     args = ap.parse_args()
-    solver = {"linear_solver": args.linear_solver} if args.linear_solver else {}
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=20)
     results = []
     for name in args.scenarios:
-        ours = timed(name, args.frames, **solver)
-        dense = timed(name, args.frames, **DENSE, **solver)
-        r = {"scenario": name, "linear_solver": args.linear_solver or SheetConfig().linear_solver, "triangles": ours["triangles"], "dense_triangles": dense["triangles"],
+        ours = timed(name, args.frames)
+        dense = timed(name, args.frames, **DENSE)
+        r = {"scenario": name, "triangles": ours["triangles"], "dense_triangles": dense["triangles"],
              "median_ms": round(ours["median_ms"], 3), "dense_median_ms": round(dense["median_ms"], 3),
              "speed_ratio": round(dense["median_ms"] / ours["median_ms"], 2),
              "sharpness_rad": round(ours["sharpness_end_rad"], 4),

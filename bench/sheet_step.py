@@ -12,7 +12,7 @@ edges compressed over 1 %, both averaged over the frames), strain_mean_pct
 stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
 median.
 
-    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...] [--linear-solver ldl|banded]
+    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...]
 
 With --seeds, each scenario runs once per seed (one result each, with its
 "seed"): where the sheet buckles the sessions are chaotic, and one seed's
@@ -42,7 +42,6 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
-from paper_ros.sheet.config import LINEAR_SOLVERS  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
@@ -55,11 +54,11 @@ STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "t
           "isometry_ms": ("isometry_ms",)}
 
 
-def run(name: str, seed: int | None = None, linear_solver: str | None = None) -> dict:
+def run(name: str, seed: int | None = None) -> dict:
     sc = load_scenario(SCENARIOS / f"{name}.yaml")
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
-    sheet = sheet_for(sc, **({"linear_solver": linear_solver} if linear_solver else {}))
+    sheet = sheet_for(sc)
     total, stages, tris, iters, failed = [], {k: [] for k in STAGES}, [], [], []
 
     def on_frame(k, s, r):
@@ -85,7 +84,7 @@ def run(name: str, seed: int | None = None, linear_solver: str | None = None) ->
     n = np.array([r.n_comp for r in reports])
     a = np.array([r.strain_mean for r in reports])
     return {
-        "scenario": name, "seed": sc.seed, "linear_solver": sheet.cfg.linear_solver, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
+        "scenario": name, "seed": sc.seed, "frames": len(reports), "triangles": round(float(np.mean(tris)), 1),
         "median_ms": round(float(np.median(total)), 3), "p95_ms": round(float(np.percentile(total, 95)), 3),
         "stages": {k: round(float(np.median(v)), 3) for k, v in stages.items()},
         "stages_mean": {k: round(float(np.mean(v)), 3) for k, v in stages.items()},
@@ -114,15 +113,12 @@ def main() -> None:
     ap.add_argument("--seeds", nargs="*", type=int, default=None,
                     help="run each scenario once per seed (default: the scenario's own seed); the "
                          "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
-    ap.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default=None,
-                    help="Newton's linear solver (default: the scenario's, i.e. the sheet default ldl); "
-                         "the other one's figures for an A/B in the same machine phase")
     args = ap.parse_args()
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
     probe = {"scenario": PROBE, "before_ms": run(PROBE)["median_ms"]}
-    results = [run(n, s, args.linear_solver) for n in args.scenarios for s in (args.seeds or [None])]
+    results = [run(n, s) for n in args.scenarios for s in (args.seeds or [None])]
     probe["after_ms"] = run(PROBE)["median_ms"]
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "

@@ -81,7 +81,6 @@ paper_simulation:
     exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail; NOTES)
     newton_chord_every: 8      # in the slow tail (full steps under newton_chord_below) a fresh factor every 8 iterations,
     newton_chord_below: 2.0e-05  # m  ... the iterations between reuse it (chord Newton; 1: every iteration; NOTES)
-    linear_solver: ldl         # Newton systems: ldl (sparse block LDLᵀ) or banded (banded Cholesky, ~2x slower physics)
     grip_radius: 0.015         # m: a finger presses its tangent plane through the vertices this near (0: it pinches)
     max_substep_halvings: 3
     energy_jump: 1000.0

@@ -130,10 +130,17 @@ def test_a_wing_squashed_flat_has_a_bounded_bending_gradient():
     assert np.all(np.isfinite(capped)) and np.abs(capped[6:9]).max() <= 1.0 / height_floor * (1 + 1e-9)
 
 
+def _unfloored(solver, X):
+    """The true bending gradient minus the floored one, with the solver's own arrays."""
+    from paper_ros.sheet.physics.newton_loop import unfloored_bending_gradient
+    mesh, phys, _, _, _, work = solver._kernel_args()
+    return unfloored_bending_gradient(X, mesh, phys, work)
+
+
 def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
     """The floored gradient is not the energy's: crumple_tear's Newton found no decrease
     along it twice (a wing at 2 % of the floor) and rolled the frames back. The solver's
-    correction (ImplicitEuler._unfloored_bending) gives back the energy's own gradient;
+    correction (newton_loop.unfloored_bending_gradient) gives back the energy's own gradient;
     on sound wings it is zero."""
     from paper_ros.sheet.physics.bending import H_MIN
     sheet = Sheet.rectangle(0.05, 0.04, SheetConfig(rho_int=8000.0))
@@ -143,13 +150,13 @@ def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
     m.rest_angle[:] = 0.1                                # bent at rest: the squashed wing's term pulls
     X = sheet.X + 1e-4 * RNG.standard_normal(sheet.X.shape)
     X[:, 2] += 0.01                                      # clear of the table
-    assert not np.any(solver._unfloored_bending(X))      # sound wings: the floor changes nothing
+    assert not np.any(_unfloored(solver, X))      # sound wings: the floor changes nothing
     a, b, c, _ = m.hinges[len(m.hinges) // 2]
     e = m.P[b] - m.P[a]
     height = abs(e[0] * (m.P[c] - m.P[a])[1] - e[1] * (m.P[c] - m.P[a])[0]) / np.linalg.norm(e)
     across = np.cross(X[b] - X[a], [0.0, 0.0, 1.0])
     X[c] = X[a] + 0.37 * (X[b] - X[a]) + 0.2 * H_MIN * height * across / np.linalg.norm(across)   # 1/5 of the floor
-    fix = solver._unfloored_bending(X)
+    fix = _unfloored(solver, X)
     assert np.abs(fix).max() > 0.0
 
     def bending(Y):

@@ -46,7 +46,6 @@ SOLVE = r"""
 import hashlib
 import paper_ros
 import numpy as np
-from paper_ros.linalg.banded import BandedSystem
 from paper_ros.linalg.sparse_ldl import SparseSystem
 
 side = 9                                            # a grid of vertices, each coupled to its 8 neighbours
@@ -62,10 +61,9 @@ diag, fixed, rhs = np.full(3 * nv, 60.0), np.zeros(3 * nv, bool), rng.normal(siz
 fixed[:3] = True
 idx, val = np.array([[4, 20, 21, 30]]), rng.normal(size=(1, 4, 3))
 out = []
-for system in (SparseSystem(rows, cols, nv), BandedSystem(rows, cols, nv, None)):
-    v = system.values_from_coo(vals) if isinstance(system, SparseSystem) else vals
-    out.append(system.solve(v, diag, fixed, rhs))
-    out.append(system.apply_low_rank(rhs, idx, val, 1))
+system = SparseSystem(rows, cols, nv)
+out.append(system.solve(system.values_from_coo(vals), diag, fixed, rhs))
+out.append(system.apply_low_rank(rhs, idx, val, 1))
 print(hashlib.sha1(np.concatenate(out).tobytes()).hexdigest())
 """
 
@@ -77,9 +75,8 @@ import numpy as np
 from paper_ros.run.core_run import run_scenario
 h = hashlib.sha1()
 for name in ("crumple_tear", "progressive_crumple", "tear_unequal"):
-    for solver in ("banded", "ldl"):
-        sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=40, linear_solver=solver)
-        h.update(np.ascontiguousarray(sheet.X).tobytes())
+    sheet, _ = run_scenario(f"config/scenarios/{name}.yaml", frames=40)
+    h.update(np.ascontiguousarray(sheet.X).tobytes())
 print(h.hexdigest())
 """
 

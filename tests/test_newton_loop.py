@@ -1,5 +1,5 @@
-"""The Newton loop compiled in one numba call (newton_loop.py) against the Python loop
-it replaces on the sparse solver's path (integrator.ImplicitEuler._python_loop)."""
+"""The Newton loop compiled in one numba call (physics/newton_loop.py) against its
+Python formulation (tests/reference/newton_python.py): the same steps, bit for bit."""
 from __future__ import annotations
 
 import hashlib
@@ -13,13 +13,16 @@ from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.physics.integrator import ImplicitEuler
 from paper_ros.sheet.sheet import HandleState, Sheet
 from paper_ros.linalg.sparse_ldl import SparseSystem
+from reference.newton_python import PythonNewtonEuler
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+SOLVER_SITE = "paper_ros.sheet.sheet.ImplicitEuler"          # where the sheet makes its solvers
 
 
 def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -> tuple[list, list, dict]:
     """Per frame: the positions' digest and Newton iterations; and what the solver met."""
-    monkeypatch.setattr(ImplicitEuler, "COMPILED_LOOP", compiled)
+    if not compiled:
+        monkeypatch.setattr(SOLVER_SITE, PythonNewtonEuler)
     digests, iterations = [], []
     seen = {"contact pairs": 0, "Woodbury solves": 0, "friction vertices": 0, "factorisations": 0,
             "refused": 0}
@@ -76,10 +79,8 @@ def test_the_compiled_loop_refuses_a_bad_step_as_the_python_loop_does(monkeypatc
     fixed = s.held_mask()
     V0 = s.V.copy()
     V0[3, 1] = np.nan
-    results = []
-    for compiled in (False, True):
-        monkeypatch.setattr(ImplicitEuler, "COMPILED_LOOP", compiled)
-        results.append(sol.step(s.X.copy(), V0, fixed, s.X.copy(), 1.0 / 60.0))
+    results = [cls(s.mesh, sol.p).step(s.X.copy(), V0, fixed, s.X.copy(), 1.0 / 60.0)
+               for cls in (PythonNewtonEuler, ImplicitEuler)]
     py, nb = results
     assert not py.ok and not nb.ok
     assert nb.reason == py.reason and nb.reason.startswith("linear solve failed")

@@ -14,7 +14,6 @@ from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.contact.proximity import find_crossings
 from paper_ros.sheet.sheet import HandleError, Sheet
-from paper_ros.linalg.sparse_ldl import SparseSystem
 
 W = 0.10
 
@@ -226,14 +225,11 @@ def test_same_inputs_same_frames():
     assert np.array_equal(run(), run())
 
 
-def _squeeze(exact: bool, frames: int = 60, solver: str = "ldl"):
-    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian and linear solver
-    chosen: the sheet, the iterations a frame, and how many times the exact Hessian was
-    refused (factorisations the solver counts as refused: not positive definite)."""
-    from paper_ros.linalg.banded import BandedSystem
-    from paper_ros.linalg.sparse_ldl import SparseSystem
-    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact,
-                      linear_solver=solver)
+def _squeeze(exact: bool, frames: int = 60):
+    """test_compressed_sheet_buckles…'s set-up with Newton's Hessian chosen: the sheet, the
+    iterations a frame, and how many times the exact Hessian was refused (factorisations
+    the solver counts as refused: not positive definite)."""
+    cfg = SheetConfig(geometric=False, table=False, self_collision=False, gravity=0.0, exact_hessian=exact)
     s = Sheet.rectangle(W, W, cfg)
     s.X[:, 2] = 0.05 + 1e-4 * np.sin(np.pi * s.mesh.P[:, 0] / W)
     its = []
@@ -242,8 +238,6 @@ def _squeeze(exact: bool, frames: int = 60, solver: str = "ldl"):
         r = s.step()
         assert r.ok, r.reason
         its.append(r.newton_iterations)
-    kind = SparseSystem if solver == "ldl" else BandedSystem
-    assert isinstance(s._solver.system, kind)
     return s, float(np.mean(its)), s._solver.refused_factorizations   # one solver: no S_P rebuild
 
 
@@ -321,14 +315,13 @@ def test_chord_iterations_reach_the_fresh_newtons_sheet_with_far_fewer_factorisa
     assert factors[8] < factors[1] / 2, factors
 
 
-@pytest.mark.parametrize("solver", ["ldl", "banded"])
-def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations(solver):
+def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations():
     """exact_hessian: the exact stretching Hessian where it is positive definite (refused
     and replaced by the projected one where compression makes it indefinite): the
-    same equilibria, fewer Newton iterations — with either linear solver, each of
-    which must tell an indefinite matrix from a positive definite one."""
-    s0, it0, refused0 = _squeeze(False, solver=solver)
-    s1, it1, refused1 = _squeeze(True, solver=solver)
+    same equilibria, fewer Newton iterations; the sparse LDLᵀ must tell an indefinite
+    matrix from a positive definite one."""
+    s0, it0, refused0 = _squeeze(False)
+    s1, it1, refused1 = _squeeze(True)
     assert refused0 == 0 and refused1 > 0          # the fallback was exercised
     assert it1 < it0
     assert np.max(np.abs(s1.X - s0.X)) < 1e-5      # m: both solve to 1 µm steps
@@ -336,16 +329,12 @@ def test_exact_hessian_newton_reaches_the_same_sheet_in_fewer_iterations(solver)
 
 def test_the_contact_hessian_enters_the_newton_solve_whole():
     """Touching self-contact pairs add their rank-one Gauss–Newton Hessians u uᵀ
-    (vertex and face corners coupled, anywhere in the band order) to the banded
+    (vertex and face corners coupled, anywhere in the factor's order) to the factored
     solve by Woodbury: the result is the dense solve of A + Σ u uᵀ."""
-    from scipy.sparse import coo_matrix
-
-    from paper_ros.sheet.physics.assembly import coo_pattern
-
     s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
     s.set_handles([H("a", [0.0, 0.0], [0.0, 0.0, 0.0005])])
     s.step()
-    sol, m = s._solver, s.mesh
+    sol = s._solver
     n = len(s.X)
     X = s.X + 1e-4 * np.random.default_rng(0).standard_normal(s.X.shape)
     sol.held = s.held_mask()
@@ -360,12 +349,9 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
     fixed3 = np.repeat(sol.held, 3)
     diag = 3600.0 * sol.mass3
     rhs = rng.standard_normal(3 * n)
-    x = sol._solve(diag, fixed3, rhs, None)
-    if isinstance(sol.system, SparseSystem):              # the Hessian assembled in the factor's blocks
-        A = sol.system.to_dense(sol.vals) + np.diag(diag)
-    else:
-        rows, cols = coo_pattern(m.F, m.hinges, n)
-        A = coo_matrix((sol.vals, (rows, cols)), shape=(3 * n, 3 * n)).toarray() + np.diag(diag)
+    sol.system.factor(sol.vals, diag, fixed3, None)
+    x = sol.system.apply_low_rank(rhs, sol._u_idx, sol._u_val, k)
+    A = sol.system.to_dense(sol.vals) + np.diag(diag)      # the Hessian assembled in the factor's blocks
     for j in range(k):
         u = np.zeros(3 * n)
         for a in range(4):

@@ -88,15 +88,15 @@ def test_boundary_interpolation_does_not_swing_round_a_corner():
     """A point 3.5 mm from a corner of a flat sheet, placed by the cubic along
     the S_P boundary, lies on the sheet: the corner knot's tangent is one-sided.
     (Averaged across the corner it lands ~0.6 mm off and strains its edges.)"""
-    from paper_ros.sheet.geometric.physical_builder import _catmull_rom
+    from paper_ros.sheet.geometric.physical_builder import catmull_rom
     P = np.array([[0.0, 0.0], [0.05, 0.0], [0.1, 0.0], [0.1, 0.05], [0.1, 0.1], [0.05, 0.1], [0.0, 0.1],
                   [0.0, 0.05]])
     s = 0.05 * np.arange(len(P))          # arc length of each knot along the loop (perimeter 0.4)
     X, V = np.c_[P, np.zeros(len(P))], np.zeros((len(P), 3))
     for arc, want in ((0.3 - 0.0035, [0.0035, 0.1, 0.0]), (0.3 + 0.0035, [0.0, 0.1 - 0.0035, 0.0])):
-        x, _ = _catmull_rom(arc, s, X, V, 0.4, P)
+        x, _ = catmull_rom(arc, s, X, V, 0.4, P)
         assert np.linalg.norm(x - want) < 1e-9
-        x_averaged, _ = _catmull_rom(arc, s, X, V, 0.4)
+        x_averaged, _ = catmull_rom(arc, s, X, V, 0.4)
         assert np.linalg.norm(x_averaged - want) > 1e-4   # what the corner rule prevents
 
 

@@ -13,7 +13,6 @@ import scipy.sparse as sp
 import triangle
 
 from paper_ros.geometry import pattern2d
-from paper_ros.linalg.banded import _ours, envelope_share
 from paper_ros.sheet.geometric.compression import metric_tensors, stretch_analysis
 from paper_ros.sheet.geometric.isometry import IsometricProjection
 from paper_ros.geometry.outline import rectangle
@@ -257,15 +256,6 @@ def test_isometric_projection_keeps_a_factor_per_fixed_set():
         X = X0 + rng.normal(size=X0.shape) * 1e-3
         assert np.array_equal(iso.project(X, m, tol=0.0), IsometricProjection(E, rest, len(V)).project(X, m, tol=0.0))
     assert len(iso._factors) == IsometricProjection.FACTORS_KEPT
-
-
-def test_envelope_share_and_the_solver_rule():
-    n = 10
-    # Column j's first nonzero row: j − 1 (a tridiagonal pattern): 2 of u + 1 = 4 band rows inside.
-    rows = np.r_[np.arange(n), np.arange(1, n)]
-    cols = np.r_[np.arange(n), np.arange(n - 1)]
-    assert abs(envelope_share(rows, cols, n, 3) - (2 * n - 1) / (4 * n)) < 1e-12
-    assert _ours(3000, 200, 0.8) and not _ours(3000, 200, 0.95) and _ours(300, 60)
 
 
 def test_a_structure_snapshot_shares_nothing_an_edit_changes():
@@ -818,7 +808,8 @@ def _build_physical_reference(sg, rho_bound, rho_int):
 
     from paper_ros.geometry.pattern2d import inside_triangles, locate
     from paper_ros.sheet.geometric.physical_builder import _split_at_points_on, lattice_for
-    from paper_ros.sheet.geometric.structure import edge_key, face_index, face_marks
+    from paper_ros.sheet.geometric.structure import edge_key
+    from paper_ros.sheet.geometric.structure_kernels import face_index, face_marks
 
     pts, segs, nxt = [sg.uv], [], sg.n
     faces = sg.curved_faces()
@@ -871,20 +862,19 @@ def _ccw_reference(uv, T):
 
 
 def test_unique_pairs_and_ccw_in_numba_are_numpys():
-    """_unique_pairs is np.unique over rows (each row sorted first when asked) and
-    _ccw is the vectorised orientation swap, on random pairs and random triangles of
+    """unique_pairs is np.unique over rows (each row sorted first when asked) and
+    ccw_triangles is the vectorised orientation swap, on random pairs and random triangles of
     both orientations (and empty input)."""
-    from paper_ros.sheet.geometric.physical_builder import _unique_pairs
-    from paper_ros.sheet.geometric.structure import _ccw
+    from paper_ros.sheet.geometric.structure_kernels import ccw_triangles, unique_pairs
 
     rng = np.random.default_rng(12)
     for k in (0, 1, 5, 60, 400):
         pairs = rng.integers(0, 40, (k, 2))
-        assert np.array_equal(_unique_pairs(pairs), np.unique(pairs, axis=0).reshape(-1, 2))
-        assert np.array_equal(_unique_pairs(pairs, sort_rows=True),
+        assert np.array_equal(unique_pairs(pairs), np.unique(pairs, axis=0).reshape(-1, 2))
+        assert np.array_equal(unique_pairs(pairs, sort_rows=True),
                               np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2))
         uv, T = rng.random((30, 2)), rng.integers(0, 30, (k, 3))
-        assert np.array_equal(_ccw(uv, T), _ccw_reference(uv, T))
+        assert np.array_equal(ccw_triangles(uv, T), _ccw_reference(uv, T))
     assert (_ccw_reference(uv, T) != T).any()
 
 

@@ -1,14 +1,13 @@
-"""The sparse block LDLᵀ of the Newton systems (sparse_ldl.py) against dense solves and the
-banded Cholesky: same solutions, same refusals, less fill."""
+"""The sparse block LDLᵀ of the Newton systems (linalg/sparse_ldl.py) against dense and
+scipy sparse solves: same solutions, same refusals, less fill than a reverse
+Cuthill–McKee band."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from paper_ros.sheet.physics.assembly import coo_pattern
-from paper_ros.linalg.banded import BandedSystem
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.sheet import Sheet
 from paper_ros.linalg.sparse_ldl import SparseSystem, minimum_degree
 
@@ -76,22 +75,37 @@ def test_the_solution_is_the_dense_one_with_fixed_dofs_diagonal_and_vertex_block
     assert np.allclose(s.apply(rhs2), dense_solution(M, rhs2, fixed), rtol=1e-10, atol=1e-13)
 
 
-def test_it_matches_the_banded_cholesky_on_a_sheet():
+def test_it_matches_scipys_sparse_solve_on_a_sheet():
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.linalg import spsolve
+
     rows, cols, nv, P, vals, _, diag, fixed, rng = sheet_system(1, 50.0)
     rhs = rng.normal(size=3 * nv)
     sp = SparseSystem(rows, cols, nv)
     a = sp.solve(sp.values_from_coo(vals), diag, fixed, rhs)
-    b = BandedSystem(rows, cols, nv, P).solve(vals, diag, fixed, rhs)
+    free = ~fixed
+    A = (coo_matrix((vals, (rows, cols)), shape=(3 * nv, 3 * nv)).tocsr() + np.diag(diag))[free][:, free]
+    b = np.zeros_like(rhs)
+    b[free] = spsolve(coo_matrix(A).tocsc(), rhs[free])
     assert np.allclose(a, b, rtol=1e-10, atol=1e-13)
 
 
-def test_minimum_degree_leaves_less_fill_than_the_band():
+def test_minimum_degree_leaves_less_fill_than_a_reverse_cuthill_mckee_band():
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
     rows, cols, nv, P = sheet_pattern()
     s = SparseSystem(rows, cols, nv)
-    band = BandedSystem(rows, cols, nv, P)
     assert sorted(s.rank) == list(range(nv))
-    # the band stores n (u + 1) entries; the LDLᵀ factor a fraction of them
-    assert s.factor_nonzeros + 9 * nv < 0.5 * band.n * (band.u + 1), (s.factor_nonzeros, band.n, band.u)
+    # the vertex graph's RCM band: a banded Cholesky stores n (u + 1) entries
+    vr, vc = rows // 3, cols // 3
+    g = coo_matrix((np.ones(len(vr)), (vr, vc)), shape=(nv, nv)).tocsr()
+    order = reverse_cuthill_mckee(g, symmetric_mode=True)
+    pos = np.empty(nv, np.int64)
+    pos[order] = np.arange(nv)
+    u = 3 * int(np.max(np.abs(pos[vr] - pos[vc]))) + 2
+    n = 3 * nv
+    assert s.factor_nonzeros + 9 * nv < 0.5 * n * (u + 1), (s.factor_nonzeros, n, u)
 
 
 def test_minimum_degree_eliminates_a_star_centre_last():
@@ -106,7 +120,7 @@ def test_minimum_degree_eliminates_a_star_centre_last():
 
 @pytest.mark.parametrize("bad", [-1.0e3, np.nan, np.inf])
 def test_it_refuses_what_it_cannot_factor(bad):
-    """LinAlgError, as BandedSystem: the integrator's cue to try the projected Hessian or
+    """LinAlgError: the integrator's cue to try the projected Hessian or
     smaller steps."""
     rows, cols, nv, _ = sheet_pattern()
     n = 3 * nv
@@ -157,79 +171,3 @@ def test_rank_one_terms_added_by_woodbury_match_the_dense_solve():
     x = s.apply_low_rank(rhs, idx, val, k)
     assert np.allclose(x, dense_solution(M, rhs, fixed), rtol=1e-9, atol=1e-12)
     assert np.all(x[fixed] == 0.0)
-
-
-def test_the_linear_solver_is_a_checked_parameter():
-    with pytest.raises(ValueError, match="linear_solver"):
-        SheetConfig.from_dict({"linear_solver": "lu"})
-    assert SheetConfig().linear_solver == "ldl"        # the default since session 17 (NOTES)
-    assert SheetConfig.from_dict({"linear_solver": "banded"}).linear_solver == "banded"
-
-
-def test_both_solvers_step_a_sheet_to_the_same_state():
-    """The two solvers differ in rounding only: a short smooth bend ends within a micrometre."""
-    out = []
-    for solver in ("ldl", "banded"):
-        s = Sheet.rectangle(0.2, 0.15, SheetConfig(linear_solver=solver))
-        for k in range(20):
-            lift = 0.02 * k / 20
-            s.set_handles(_lift_handles(lift))
-            assert s.step().ok
-        out.append(s.X.copy())
-    assert np.max(np.abs(out[0] - out[1])) < 1e-6
-
-
-def _lift_handles(lift):
-    q = np.array([0.0, 0.0, 0.0, 1.0])
-    return [HandleState("a", np.array([0.0, 0.0]), np.array([0.0, 0.0, lift]), q, True),
-            HandleState("b", np.array([0.2, 0.0]), np.array([0.2, 0.0, lift]), q, True)]
-
-
-def test_the_hessian_assembled_into_the_blocks_is_the_coo_one_bit_for_bit():
-    """assemble with element_blocks sums each entry in the COO list's order: the same bits
-    as scattering the COO values, and the same dense matrix; a wrong layout is refused."""
-    from paper_ros.sheet.physics.assembly import NO_BLOCKS, assemble
-
-    s = Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False))
-    m, p = s.mesh, s._solver.p
-    rng = np.random.default_rng(4)
-    X = s.X + 1e-3 * rng.standard_normal(s.X.shape)
-    X[:, 2] = np.abs(X[:, 2]) + 1e-4              # some vertices within the table barrier's reach
-    rows, cols = coo_pattern(m.F, m.hinges, len(m.P))
-    sp = SparseSystem(rows, cols, len(m.P))
-    coo, blocks = np.zeros(len(rows)), np.zeros(sp.values_size)
-    held = np.zeros(len(m.P), np.bool_)
-    for psd in (True, False):
-        args = (X, m.F, m.G, m.area, p["mu"], p["lam"], m.hinges, m.kh, m.rest_angle, m.wing, m.mass,
-                p["gravity"], True, p["ztable"], p["dhat"], p["kc"], psd, True)
-        e0, g0 = assemble(*args, coo, held, NO_BLOCKS)
-        e1, g1 = assemble(*args, blocks, held, sp.element_blocks(m.F, m.hinges))
-        assert e0 == e1 and np.array_equal(g0, g1)
-        assert np.array_equal(blocks, sp.values_from_coo(coo))
-        dense = np.zeros((sp.n, sp.n))
-        np.add.at(dense, (rows, cols), coo)
-        assert np.allclose(sp.to_dense(blocks), dense, rtol=0, atol=1e-12 * np.abs(dense).max())
-    with pytest.raises(ValueError, match="block layout"):
-        sp.factor(coo, np.ones(sp.n), held.repeat(3))
-
-
-def test_the_system_made_from_the_elements_is_the_one_made_from_the_coo_list():
-    """SparseSystem.of_elements (what the integrator builds on every new S_P) gives the
-    COO constructor's ordering, pattern and elimination tree, so the same factors: on a
-    flat sheet, a crumpled one (singular points, rulings) and a torn piece."""
-    from paper_ros.run.core_run import run_scenario
-
-    meshes = [Sheet.rectangle(0.2, 0.15, SheetConfig(geometric=False)).mesh]
-    meshes.append(run_scenario("config/scenarios/first_sharp_feature.yaml", frames=60)[0].mesh)
-    torn, _ = run_scenario("config/scenarios/tear_equidistant.yaml")
-    assert len(set(torn.piece_ids().tolist())) == 2
-    meshes.append(torn.mesh)
-    for m in meshes:
-        rows, cols = coo_pattern(m.F, m.hinges, len(m.P))
-        a, b = SparseSystem(rows, cols, len(m.P)), SparseSystem.of_elements(m.F, m.hinges, len(m.P))
-        for name in ("rank", "dof_perm", "Bp", "Bi", "diag", "parent", "Lp"):
-            assert np.array_equal(getattr(a, name), getattr(b, name)), name
-        assert a.values_size == b.values_size
-        assert np.array_equal(a.element_blocks(m.F, m.hinges), b.element_blocks(m.F, m.hinges))
-    with pytest.raises(ValueError, match="COO pattern"):
-        b.values_from_coo(np.zeros(len(rows)))

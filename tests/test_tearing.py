@@ -8,7 +8,7 @@ import pytest
 
 from paper_ros.run.core_run import run_scenario
 from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
-from paper_ros.sheet.tearing.mesh_cut import MeshState, _boundary_edge, cut, insert_path, pieces, split_triangle
+from paper_ros.sheet.tearing.mesh_cut import MeshState, is_boundary_edge, cut, insert_path, pieces, split_triangle
 from paper_ros.geometry.pattern2d import segments_cross
 from paper_ros.sheet.tearing.tear_forces import cluster
 from paper_ros.geometry.topology import build_topology
@@ -85,7 +85,7 @@ def test_a_tip_just_past_a_vertex_tears_on_in_every_forward_direction():
         d = np.array([c * ahead[0] - s * ahead[1], s * ahead[0] + c * ahead[1]])
         chain, reached = insert_path(m, tip, m.P[tip] + 0.004 * d, snap=0.1)
         assert len(chain) >= 2 and not reached, deg
-        assert not any(_boundary_edge(m.F, a, b) for a, b in zip(chain[:-1], chain[1:])), deg
+        assert not any(is_boundary_edge(m.F, a, b) for a, b in zip(chain[:-1], chain[1:])), deg
         end = m.P[chain[-1]]                          # it got where it was sent (within the snap)
         assert np.linalg.norm(end - (m.P[tip] + 0.004 * d)) < 0.1 * 0.02, deg
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from paper_ros.geometry.pattern2d import _point_in_polygon, outline_distance
+from paper_ros.geometry.pattern2d import inside_polygon, outline_distance
 
 
 def rectangle(width: float, height: float) -> np.ndarray:
@@ -57,4 +57,4 @@ def contains(poly: np.ndarray, point: np.ndarray, tol: float = 1e-9) -> bool:
 @numba.njit(cache=True)
 def _contains(poly, px, py, tol):
     """contains' arithmetic: within tol of a side, else the even-odd ray crossings."""
-    return outline_distance(px, py, poly) <= tol or _point_in_polygon(px, py, poly)
+    return outline_distance(px, py, poly) <= tol or inside_polygon(px, py, poly)

@@ -30,14 +30,14 @@ class OutlineLoop:
     def point(self, s) -> np.ndarray:
         """(…, 2) pattern points at parameters s (wrapped)."""
         if isinstance(s, (float, int, np.floating)):        # one point: no numpy call per step
-            return _point1(self.a, self.b, self.cum, self.seg_len, self.perimeter, float(s))
+            return outline_point_at(self.a, self.b, self.cum, self.seg_len, self.perimeter, float(s))
         s = np.asarray(s, float)
         out = _points(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.ascontiguousarray(s.reshape(-1)))
         return out.reshape(s.shape + (2,))
 
     def param(self, p: np.ndarray) -> tuple[float, float]:
         """(s, distance) of the closest point of the outline to p (2,)."""
-        s, d = _param(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.asarray(p, float))
+        s, d = outline_param(self.a, self.b, self.cum, self.seg_len, self.perimeter, np.asarray(p, float))
         return float(s), float(d)
 
     def distances(self, pts: np.ndarray) -> np.ndarray:
@@ -66,16 +66,16 @@ class OutlineLoop:
 
 @numba.njit(cache=True)
 def _points(A, B, cum, seg_len, perimeter, s):
-    """OutlineLoop.point for parameters s (k,): _point1's arithmetic (np.mod, the
+    """OutlineLoop.point for parameters s (k,): outline_point_at's arithmetic (np.mod, the
     segment by searchsorted, a + t (b − a)) per point, (k, 2)."""
     out = np.empty((s.shape[0], 2))
     for k in range(s.shape[0]):
-        out[k] = _point1(A, B, cum, seg_len, perimeter, s[k])
+        out[k] = outline_point_at(A, B, cum, seg_len, perimeter, s[k])
     return out
 
 
 @numba.njit(cache=True)
-def _point1(A, B, cum, seg_len, perimeter, s):
+def outline_point_at(A, B, cum, seg_len, perimeter, s):
     """OutlineLoop.point for one parameter, the same arithmetic as the array path."""
     s = np_mod(s, perimeter)
     i = min(max(np.searchsorted(cum, s, side="right") - 1, 0), A.shape[0] - 1)
@@ -112,7 +112,7 @@ def _chord(A, B, c0, c1, d0, d1):
 
 
 @numba.njit(cache=True)
-def _param(A, B, cum, seg_len, perimeter, p):
+def outline_param(A, B, cum, seg_len, perimeter, p):
     """OutlineLoop.param: the nearest point of each side (parameter clipped to the
     side), the first nearest side, its outline parameter wrapped (np.mod's rule)."""
     best, i_best, t_best = np.inf, 0, 0.0
@@ -133,7 +133,7 @@ def _param(A, B, cum, seg_len, perimeter, p):
 def _distances(A, B, cum, seg_len, perimeter, pts):
     out = np.empty(pts.shape[0])
     for k in range(pts.shape[0]):
-        out[k] = _param(A, B, cum, seg_len, perimeter, pts[k])[1]
+        out[k] = outline_param(A, B, cum, seg_len, perimeter, pts[k])[1]
     return out
 
 
@@ -244,12 +244,12 @@ def locate(points: np.ndarray, V: np.ndarray, F: np.ndarray, tol: float = 1e-9) 
     (the closest in barycentric terms), weights clipped and renormalised.
     Returns (tri (k,), w (k, 3)).
     """
-    return _locate(np.ascontiguousarray(points, float).reshape(-1, 2), np.ascontiguousarray(V, float),
+    return locate_each(np.ascontiguousarray(points, float).reshape(-1, 2), np.ascontiguousarray(V, float),
                    np.ascontiguousarray(F, np.int64).reshape(-1, 3))
 
 
 @numba.njit(cache=True)
-def _locate(points, V, F):
+def locate_each(points, V, F):
     """locate, point by point: the barycentric weights in every triangle, the first
     triangle with the largest smallest weight (a NaN counts as largest, as np.argmax
     takes it; triangles of zero area are passed over), weights clipped at 0 and
@@ -300,7 +300,7 @@ def inside_triangles(p: np.ndarray, uv: np.ndarray, T: np.ndarray, eps: float) -
 
 def point_in_polygon(p: np.ndarray, poly: np.ndarray) -> bool:
     """Even-odd test, strict interior (points on the border may go either way)."""
-    return _point_in_polygon(float(p[0]), float(p[1]), np.ascontiguousarray(poly, np.float64))
+    return inside_polygon(float(p[0]), float(p[1]), np.ascontiguousarray(poly, np.float64))
 
 
 SEGMENT_SAMPLES = np.linspace(0.05, 1.0, 9)     # where segment_reaches_into samples p → q
@@ -319,7 +319,7 @@ def segment_reaches_into(p: np.ndarray, q: np.ndarray, poly: np.ndarray) -> bool
 def _reaches_into(p, q, poly, f):
     d0, d1 = q[0] - p[0], q[1] - p[1]
     for k in range(f.shape[0]):
-        if _point_in_polygon(p[0] + f[k] * d0, p[1] + f[k] * d1, poly):
+        if inside_polygon(p[0] + f[k] * d0, p[1] + f[k] * d1, poly):
             return True
     m = poly.shape[0]
     for i in range(m):
@@ -351,7 +351,7 @@ def outline_distance(px, py, poly):
 
 
 @numba.njit(cache=True)
-def _point_in_polygon(px, py, poly):
+def inside_polygon(px, py, poly):
     inside = False
     n = poly.shape[0]
     for i in range(n):
@@ -367,7 +367,7 @@ def polygon_area(poly: np.ndarray) -> float:
     poly = np.ascontiguousarray(poly, float)
     if len(poly) > 128:
         return 0.5 * float(np.sum(cross2(poly, np.roll(poly, -1, axis=0))))
-    return 0.5 * _shoelace(poly)
+    return 0.5 * pairwise_shoelace(poly)
 
 
 @numba.njit(cache=True)
@@ -421,7 +421,7 @@ def _pairwise_block(a, lo, n):
 
 
 @numba.njit(cache=True)
-def _shoelace(poly):
+def pairwise_shoelace(poly):
     """Σ_i p_i × p_{i+1} in numpy's pairwise order (pairwise_sum), so the area is the
     same bits as np.sum over the same terms."""
     n = poly.shape[0]

@@ -367,7 +367,7 @@ def _offset(i, j, Bp, Bi):
 
 
 @njit(cache=True)
-def _load(vals, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fixed_q):
+def load_factor_values(vals, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fixed_q):
     """SparseSystem.factor's matrix into Ax (upper block CSC in factor order, (m, 3, 3)) in
     one call: the assembled values (vals, flat, in Ax's layout), the diagonal, the vertex
     blocks, the fixed DOFs as the identity's rows and columns (fixed_q: them in factor
@@ -402,7 +402,7 @@ def _load(vals, diag_add, diag, blocks, with_blocks, fixed, rank, Bp, Bi, Ax, fi
 
 
 @njit(cache=True)
-def _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
+def factor_apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
     """SparseSystem.apply: rhs into factor order (0 on the fixed DOFs), the solves, back.
     (x, True), or (rhs, False) when rhs is not finite."""
     b, finite = gather(rhs, perm, fixed_q)
@@ -412,7 +412,7 @@ def _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q):
 
 
 @njit(cache=True)
-def _woodbury_terms(Lp, Li, Lx, Dinv, Uq):
+def woodbury_terms(Lp, Li, Lx, Dinv, Uq):
     """Z = A⁻¹Uqᵀ (as rows) and C = I + Uq Z for Woodbury, A = L D Lᵀ (k = rows of Uq)."""
     k = Uq.shape[0]
     Z = np.empty_like(Uq)
@@ -422,8 +422,8 @@ def _woodbury_terms(Lp, Li, Lx, Dinv, Uq):
 
 
 @njit(cache=True)
-def _woodbury_apply(Lp, Li, Lx, Dinv, b, Uq, Z, C):
-    """(A + Uqᵀ Uq)⁻¹ b = y − Zᵀ C⁻¹ Uq y with y = A⁻¹b (_woodbury_terms' Z and C)."""
+def woodbury_apply(Lp, Li, Lx, Dinv, b, Uq, Z, C):
+    """(A + Uqᵀ Uq)⁻¹ b = y − Zᵀ C⁻¹ Uq y with y = A⁻¹b (woodbury_terms' Z and C)."""
     y = ldl_apply(Lp, Li, Lx, Dinv, b)
     s = np.linalg.solve(C, Uq @ y)
     return y - Z.T @ s
@@ -535,7 +535,7 @@ class SparseSystem:
         if len(vals) != self.values_size:
             raise ValueError(f"SparseSystem.factor takes {self.values_size} values in its block layout, "
                              f"got {len(vals)} (COO values: values_from_coo)")
-        finite = _load(vals, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
+        finite = load_factor_values(vals, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
                        fixed, self.rank, self.Bp, self.Bi, self.Ax, fixed_q)
         self._fixed_q = fixed_q
         self._low_rank = None                 # apply_low_rank's terms belong to one factor
@@ -546,7 +546,7 @@ class SparseSystem:
 
     def apply(self, rhs: np.ndarray) -> np.ndarray:
         """The solution for ``rhs`` (original order) with the last factor."""
-        x, finite = _apply(self.Lp, self.Li, self.Lx, self.Dinv, np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        x, finite = factor_apply(self.Lp, self.Li, self.Lx, self.Dinv, np.asarray(rhs, float), self.dof_perm, self._fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
         return x
@@ -562,9 +562,9 @@ class SparseSystem:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
         if not reuse or self._low_rank is None:
             Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
-            self._low_rank = (Uq, *_woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
+            self._low_rank = (Uq, *woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
         Uq, Z, C = self._low_rank
-        x = _woodbury_apply(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq, Z, C)
+        x = woodbury_apply(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq, Z, C)
         return x[self.dof_perm]
 
 

@@ -18,8 +18,6 @@ from typing import Any
 
 from paper_ros.runtime.params import typed_from_dict
 
-LINEAR_SOLVERS = ("banded", "ldl")   # ImplicitEuler's Newton solvers: banded.BandedSystem, sparse_ldl.SparseSystem
-
 
 @dataclass
 class SheetConfig:
@@ -61,8 +59,6 @@ class SheetConfig:
                                       # vertex this far, ending the projected one's slow tail (0: never; NOTES)
     newton_chord_every: int = 8       # a fresh Hessian factor every this many iterations once the steps are
     newton_chord_below: float = 2e-5  # m, full and under this; the chord ones between reuse it (1: off; NOTES)
-    linear_solver: str = "ldl"        # Newton systems: "ldl" (sparse block LDLᵀ, minimum degree) or "banded"
-                                      # (banded Cholesky; ~2x slower physics, other last bits: NOTES, sessions 16-17)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
@@ -126,9 +122,6 @@ class SheetConfig:
                 or self.max_substep_halvings < 0):
             raise ValueError("sheet parameters substeps, newton_iterations and newton_chord_every must be >= 1, "
                              "max_substep_halvings >= 0")
-        if self.linear_solver not in LINEAR_SOLVERS:
-            raise ValueError(f"sheet parameter 'linear_solver': unknown {self.linear_solver!r}; "
-                             f"known: {', '.join(LINEAR_SOLVERS)}")
         if self.paper not in PRESETS:
             raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
         for k in ("tear_c", "tear_speed", "tear_max_step", "fiber_pixel", "fiber_scale", "fiber_band"):

@@ -154,7 +154,7 @@ class Sheet:
                 "ztable": c.table_height, "dhat": c.contact_thickness, "kc": c.contact_stiffness,
                 "friction": c.friction,
                 "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
-                "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail, "linear_solver": c.linear_solver,
+                "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail,
                 "chord_every": c.newton_chord_every, "chord_below": c.newton_chord_below,
                 # stacked layers touch through many edge pairs: the whole contact Hessian keeps
                 # their Newton quiet (a fold at rest took 10–12 iterations with the blocks, 0–1)

@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from paper_ros.sheet.geometric.compression import metric_tensors, min_compression_direction, stretch_analysis
-from paper_ros.geometry.pattern2d import _point_in_polygon, locate
+from paper_ros.geometry.pattern2d import inside_polygon, locate
 from paper_ros.sheet.geometric.strip_propagation import propagate
 from paper_ros.sheet.geometric.remesh import (RemeshFailed, boundary_vertex, conical_rulings, insert_in_curved,
                                     insert_on_flat_edge, parallel_rulings, ruling_test)
@@ -361,6 +361,6 @@ def _enclosed(E, uv, fidx, fends):
                     break
             if not out[k]:
                 mx, my = (uv[a, 0] + uv[b, 0]) / 2.0, (uv[a, 1] + uv[b, 1]) / 2.0
-                out[k] = _point_in_polygon(mx, my, poly)
+                out[k] = inside_polygon(mx, my, poly)
         start = fends[j]
     return out

@@ -21,10 +21,10 @@ import numpy as np
 import triangle
 
 from paper_ros.sheet.physics.mesh import hex_lattice
-from paper_ros.geometry.pattern2d import (OutlineLoop, _param, _point1, inside_triangles, locate, np_mod,
+from paper_ros.geometry.pattern2d import (OutlineLoop, outline_param, outline_point_at, inside_triangles, locate, np_mod,
                                       segment_distance)
-from paper_ros.sheet.geometric.structure import (Structure, _ccw, _unique_pairs, boundary_positions, boundary_step,
-                                      face_marks, put_face_edges)
+from paper_ros.sheet.geometric.structure import Structure
+from paper_ros.sheet.geometric.structure_kernels import ccw_triangles, unique_pairs, boundary_positions, boundary_step, face_marks, put_face_edges
 
 
 SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
@@ -147,7 +147,7 @@ def _boundary_and_faces(ids, s, A, B, cum, seg_len, perimeter, rho_bound, fidx, 
         if k > 1:
             length = np_mod(s[b] - s[a], perimeter)
             for i in range(1, k):
-                samples[nxt - first] = _point1(A, B, cum, seg_len, perimeter, s[a] + length * i / k)
+                samples[nxt - first] = outline_point_at(A, B, cum, seg_len, perimeter, s[a] + length * i / k)
                 segs[e, 0], segs[e, 1] = prev, nxt
                 e += 1
                 prev = nxt
@@ -186,13 +186,13 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
         tri, w = locate(lat, sg.uv, sg.flat_tris)
         inside = inside_triangles(lat, sg.uv, sg.flat_tris[tri], 1e-9)
         edge_pts = np.vstack(pts)
-        seg_arr = _unique_pairs(segs)                                       # sorted(set(segs)), as an array
+        seg_arr = unique_pairs(segs)                                       # sorted(set(segs)), as an array
         keep = _clear_of(np.ascontiguousarray(lat, float), inside.copy(), edge_pts, seg_arr, 0.45 * spacing_)
         pts.append(lat[keep])
     P = np.vstack(pts)
-    seg = _unique_pairs(segs, sort_rows=True)
+    seg = unique_pairs(segs, sort_rows=True)
     seg = _split_at_points_on(np.ascontiguousarray(P, float), seg, SPLIT_TOL * sg.loop.perimeter)
-    seg = _unique_pairs(seg, sort_rows=True)
+    seg = unique_pairs(seg, sort_rows=True)
     data = {"vertices": P, "segments": seg}
     opts = "pYYQ"
     if len(seeds):
@@ -201,7 +201,7 @@ def build_physical(sg: Structure, rho_bound: float, rho_int: float) -> PhysicalL
     out = triangle.triangulate(data, opts)
     if len(out["vertices"]) != len(P):
         raise ValueError("S_P triangulation needed extra vertices: S_G edges cross")
-    F = _ccw(P, np.asarray(out["triangles"], np.int64))
+    F = ccw_triangles(P, np.asarray(out["triangles"], np.int64))
     if len(seeds):
         face = np.rint(np.asarray(out["triangle_attributes"]).ravel()).astype(np.int64) - 1
     else:
@@ -270,7 +270,7 @@ def _along_boundary(rows, NP, A, B, cum, seg_len, perimeter, Xb, Vb, Pb, X, V, o
     knots = cum[:-1]
     for r in range(rows.shape[0]):
         i = rows[r]
-        s, d = _param(A, B, cum, seg_len, perimeter, NP[i])
+        s, d = outline_param(A, B, cum, seg_len, perimeter, NP[i])
         if on_only and not d < 1e-9:
             continue
         _cubic_at(s, knots, Xb, Vb, perimeter, Pb, True, X[i], V[i])
@@ -278,7 +278,7 @@ def _along_boundary(rows, NP, A, B, cum, seg_len, perimeter, Xb, Vb, Pb, X, V, o
     return placed
 
 
-def _catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float,
+def catmull_rom(s: float, knots: np.ndarray, X: np.ndarray, V: np.ndarray, period: float,
                  P: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Centripetal-free (uniform-in-arc) Catmull–Rom through the closed curve of
     knots (outline parameters): X and V at s.
@@ -304,7 +304,7 @@ def _wrap(x, period):
 
 @numba.njit(cache=True)
 def _cubic_at(s, knots, X, V, period, P, corners, x_out, v_out):
-    """_catmull_rom's curve at s, written to x_out and v_out (3,); corner knots
+    """catmull_rom's curve at s, written to x_out and v_out (3,); corner knots
     one-sided only when corners is set."""
     n = knots.shape[0]
     k = (np.searchsorted(knots, s, side="right") - 1) % n

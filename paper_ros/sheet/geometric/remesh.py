@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.geometry.pattern2d import _locate, _param, crosses_one, point_in_polygon, segment_distance
+from paper_ros.geometry.pattern2d import locate_each, outline_param, crosses_one, point_in_polygon, segment_distance
 from paper_ros.sheet.geometric.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.geometric.surface_map import SurfaceMap
 
@@ -83,7 +83,7 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
         return False
     mid = np.empty(2)
     mid[0], mid[1] = 0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])
-    if _param(LA, LB, cum, seg_len, perimeter, mid)[1] < 0.25 * spacing:
+    if outline_param(LA, LB, cum, seg_len, perimeter, mid)[1] < 0.25 * spacing:
         return False                                     # runs along the boundary: not a ruling
     for i in range(slit_a.shape[0]):
         if crosses_one(p[0], p[1], q[0], q[1], slit_a[i, 0], slit_a[i, 1], slit_b[i, 0], slit_b[i, 1], 1e-10):
@@ -110,7 +110,7 @@ def _ruling_ok(p, q, spacing, LA, LB, cum, seg_len, perimeter, slit_a, slit_b, u
     for i in range(k):
         pts[i, 0] = p[0] + samples[i] * d0
         pts[i, 1] = p[1] + samples[i] * d1
-    tri, _ = _locate(pts, uv, T)
+    tri, _ = locate_each(pts, uv, T)
     for i in range(k):
         if not tri_in_region[tri[i]]:
             return False

@@ -13,7 +13,7 @@ import numpy as np
 
 from paper_ros.sheet.physics.bending import dihedrals
 from paper_ros.geometry.pattern2d import OutlineLoop, locate
-from paper_ros.sheet.geometric.physical_builder import _catmull_rom
+from paper_ros.sheet.geometric.physical_builder import catmull_rom
 from paper_ros.geometry.vec3 import cross3
 
 
@@ -105,7 +105,7 @@ class SurfaceMap:
         return w[0] @ self.X[self.F[tri[0]]]
 
     def x_on_boundary(self, s: float) -> np.ndarray:
-        return _catmull_rom(s, self._bs, self.X[self._bl], self.V[self._bl], self.loop.perimeter,
+        return catmull_rom(s, self._bs, self.X[self._bl], self.V[self._bl], self.loop.perimeter,
                             self.P[self._bl])[0]
 
     def edge_angle(self, a: int, b: int) -> float:

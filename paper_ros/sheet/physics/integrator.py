@@ -8,13 +8,13 @@ One step of length h minimises the incremental potential
 constraints: their DOFs are set to the targets and removed from the Newton
 system (identity rows). Each Newton system H Δ = −∇Φ uses the PSD Hessian
 (assembly.py) — or, with ``exact_hessian``, the exact stretching Hessian
-wherever it is positive definite (_newton_step) — and the sparse block LDLᵀ of
-sparse_ldl.py (``linear_solver: banded``: the banded Cholesky of banded.py),
-either of which refuses a matrix that is not positive definite; a
-backtracking line search on Φ
-keeps every iteration a descent step. Self-contact pairs tracked for the
-step (self_contact.py) add their barrier to Φ, so no iterate takes a vertex
-through a face. At most ``iterations`` Newton steps
+wherever it is positive definite, the projected one where it is not — and the
+sparse block LDLᵀ of linalg/sparse_ldl.py, which refuses a matrix that is not
+positive definite; a backtracking line search on Φ keeps every iteration a
+descent step. The whole loop is one numba call (newton_loop.py).
+Self-contact pairs tracked for the step (contact/barrier.py) add their
+barrier to Φ, so no iterate takes a vertex through a face. At most
+``iterations`` Newton steps
 are taken (an inexact implicit Euler: a step that has not met ``tolerance``
 by then is kept, as it still lowered Φ, and reported unconverged). Coulomb friction against the table is
 a lagged friction potential inside the same minimisation (IPC, Li et al. 2020): for each vertex touching
@@ -28,14 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_ros.sheet.physics.assembly import NO_BLOCKS, coo_pattern
-from paper_ros.linalg.banded import BandedSystem
-from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.physics.newton_loop import (LIN_NOT_FINITE, LIN_NOT_PD, LIN_RHS, LIN_SINGULAR,
-                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, _inertia,
-                                          _residual, _slope, newton_loop)
-from paper_ros.sheet.physics.newton_loop import _energy as _energy_kernel
-from paper_ros.sheet.physics.newton_loop import _unfloored_bending as _unfloored_kernel
+                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, inertia_energy,
+                                          newton_loop)
+from paper_ros.sheet.physics.newton_loop import energy_and_gradient as _energy_kernel
 from paper_ros.linalg.sparse_ldl import SparseSystem
 from paper_ros.sheet.contact.barrier import Contacts, pair_distances
 
@@ -72,16 +68,10 @@ class ImplicitEuler:
         self.mesh = mesh
         self.p = params
         n = len(mesh.mass)
-        if params.get("linear_solver", SheetConfig.linear_solver) == "ldl":
-            # assemble sums the Hessian straight into the sparse factor's blocks
-            self.system = SparseSystem.of_elements(mesh.F, mesh.hinges, n)
-            self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
-            self.vals = np.zeros(self.system.values_size)
-        else:
-            rows, cols = coo_pattern(mesh.F, mesh.hinges, n)
-            self.system = BandedSystem(rows, cols, n, mesh.P)
-            self.blk = NO_BLOCKS                  # the COO values, which the band maps
-            self.vals = np.zeros(len(rows))
+        # assemble sums the Hessian straight into the sparse factor's blocks
+        self.system = SparseSystem.of_elements(mesh.F, mesh.hinges, n)
+        self.blk = self.system.element_blocks(mesh.F, mesh.hinges)
+        self.vals = np.zeros(self.system.values_size)
         self.mass3 = np.repeat(mesh.mass, 3)
         self.held = np.zeros(n, np.bool_)
         self.contacts = Contacts.none()           # self-contact pairs tracked this step (self_contact.py)
@@ -91,7 +81,7 @@ class ImplicitEuler:
         self.factorizations = 0                  # Newton systems factored so far (both loops count them)
         self.refused_factorizations = 0          # ... of which refused (not finite, not positive definite)
         # Touching self-contact pairs' rank-one Hessians u uᵀ (self_contact.py), added to the
-        # banded solve by Woodbury (_solve): vertices (k, 4) and values (k, 4, 3), the first _u_count.
+        # factored solve by Woodbury: vertices (k, 4) and values (k, 4, 3), the first _u_count.
         self._u_idx, self._u_val, self._u_count = np.zeros((0, 4), np.int64), np.zeros((0, 4, 3)), 0
 
     RANK_ONE_CONTACT = True                      # False: contact Hessian as per-vertex blocks only (A/B, NOTES)
@@ -100,7 +90,7 @@ class ImplicitEuler:
 
     def _energy(self, X, want_hessian):
         """(energy, gradient) at X, the Hessian into self.vals (and the contact blocks and
-        rank-one terms) when asked: newton_loop._energy, the compiled loop's own."""
+        rank-one terms) when asked: newton_loop.energy_and_gradient, the compiled loop's own."""
         e, grad, self._u_count = _energy_kernel(X, want_hessian, self._psd, self._u_count, *self._kernel_args())
         return e, grad
 
@@ -139,93 +129,7 @@ class ImplicitEuler:
 
     def potential(self, X, Xt, w):
         e, _ = self._energy(X, False)
-        return _inertia(X, Xt, self.mesh.mass, w) + e
-
-    def _newton_step(self, X, diag, fixed3, g) -> np.ndarray:
-        """Solve H Δ = −g with the Hessian _energy last assembled. When that was the exact
-        one and it is not positive definite (compressed elements near buckling), the
-        projected one is assembled and used instead. Near a stable equilibrium the exact
-        Hessian is positive definite and Newton converges quadratically; the projected
-        one alone converges linearly there (its geometric stiffness drops the
-        compressive stresses)."""
-        blocks = self.blocks if len(self.contacts) or len(self.fr_idx) else None
-        try:
-            return self._solve(diag, fixed3, -g, blocks)
-        except np.linalg.LinAlgError:
-            if self._psd:
-                raise
-        self._psd = True
-        self._energy(X, True)                     # the same gradient; the projected Hessian's values
-        blocks = self.blocks if len(self.contacts) or len(self.fr_idx) else None
-        return self._solve(diag, fixed3, -g, blocks)
-
-    def _chord_step(self, g) -> np.ndarray | None:
-        """−(A + U Uᵀ)⁻¹ g with the factor and contact terms of the last assembled Hessian
-        (no assembly, no factorisation), or None if the solve refuses g."""
-        try:
-            k = self._u_count
-            if k == 0:
-                return self.system.apply(-g)
-            return self.system.apply_low_rank(-g, self._u_idx, self._u_val, k, reuse=True)
-        except np.linalg.LinAlgError:
-            return None
-
-    def _chord_next(self, step: float, age: int) -> bool:
-        """Whether the iteration after a full step of ``step`` (m) reuses the factor that
-        is ``age`` iterations old by then: in the projected Newton's slow tail (full steps
-        under chord_below, shrinking a few % an iteration, NOTES) the Hessian hardly
-        changes, and a chord iteration costs an energy-and-gradient assembly and a back
-        substitution instead of the Hessian's assembly and factor (Shamanskii's method:
-        a fresh factor every chord_every iterations)."""
-        p = self.p
-        every = int(p.get("chord_every", 1))
-        return every > 1 and self._psd and age < every and step < float(p.get("chord_below", 0.0))
-
-    def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
-        """(A + U Uᵀ) x = rhs: A the sparse or banded system (system.factor), U the touching
-        contact pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks).
-        Woodbury: x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more
-        back-substitutions and a k×k solve (system.apply_low_rank)."""
-        system = self.system
-        self.factorizations += 1
-        try:
-            system.factor(self.vals, diag, fixed3, blocks)
-        except np.linalg.LinAlgError:
-            self.refused_factorizations += 1
-            raise
-        k = self._u_count
-        if k == 0:
-            return system.apply(rhs)
-        return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
-
-    def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail, chord_next=False):
-        """Backtracking from the full step to the first Armijo decrease: (alpha, X, phi,
-        elastic energy, its gradient, whether the Hessian was assembled there), or None
-        when none is found down to alpha 1e-8. chord_next: a full step will be followed
-        by a chord iteration (_chord_next), which needs no Hessian there."""
-        p = self.p
-        alpha = 1.0
-        while alpha >= 1e-8:
-            Xn = X + alpha * dx
-            # The full step is assembled whole (Hessian too) unless it ends the solve: it is
-            # accepted at once nearly always, and the next iteration starts from this assembly.
-            # A step cut back is a sign of more cuts to come (a barrier crossed, a buckle):
-            # its trials are energy-only, and the next iteration assembles where it lands.
-            last = alpha * dx_max < p["tolerance"]
-            whole = not last and alpha == 1.0 and not chord_next
-            self._psd = not (exact or alpha * dx_max < tail)
-            en, gn = self._energy(Xn, whole)
-            phin = _inertia(Xn, Xt, self.mesh.mass, w) + en
-            if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
-                return alpha, Xn, phin, en, gn, whole
-            alpha *= 0.5
-        return None
-
-    def _unfloored_bending(self, X) -> np.ndarray:
-        """The true bending gradient minus the floored one assemble returns (zero
-        unless some hinge wing is squashed under bending.H_MIN): newton_loop's."""
-        mesh, phys, _, _, _, work = self._kernel_args()
-        return _unfloored_kernel(X, mesh, phys, work)
+        return inertia_energy(X, Xt, self.mesh.mass, w) + e
 
     def _first_guess(self, X0, guess, fixed, targets) -> np.ndarray:
         """Newton's start: the handles' targets, the free vertices at ``guess`` kept
@@ -267,16 +171,11 @@ class ImplicitEuler:
                 c = self.contacts
                 self.contacts = c.subset(pair_distances(X, c.quads, c.kinds, c.sides) > 0.0)
                 phi = self.potential(X, Xt, w)
-        if self.COMPILED_LOOP and isinstance(self.system, SparseSystem):
-            return self._compiled_loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
-        return self._python_loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
+        return self._loop(X0, V0, X, Xt, w, diag, fixed3, phi, h)
 
-    # The Newton loop in one numba call (newton_loop.py) on the sparse solver's path; False: the
-    # Python loop below, its reference (the same bits: tests/test_newton_loop.py) and the banded path.
-    COMPILED_LOOP = True
 
-    def _compiled_loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
-        """The loop of _python_loop in newton_loop.newton_loop: the same steps and bits."""
+    def _loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
+        """Newton iterations from X to the step's end, in one numba call (newton_loop.newton_loop)."""
         s = self.system
         status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused = newton_loop(
             X, Xt, w, diag, fixed3, phi, *self._kernel_args(),
@@ -289,86 +188,3 @@ class ImplicitEuler:
         if status != 0:
             return StepResult(False, X0, V0, it, energy, LOOP_FAILURES[status])
         return StepResult(True, X, (X - X0) / h, it, energy, "", converged)
-
-    def _python_loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
-        p = self.p
-        fixed = self.held
-        it = 0
-        converged = True
-        exact = bool(p.get("exact_hessian", False))
-        tail = float(p.get("exact_tail", 0.0))
-        step_max = np.inf                        # the last Newton step's largest vertex move (m)
-        ahead = None                             # (X, e, grad, Hessian too) the line search assembled
-        chord, age = False, 0                    # this iteration reuses the factor; iterations since it
-        for it in range(1, p["iterations"] + 1):
-            # The projected Hessian far from the solution (it picks the buckling branch), the exact
-            # one where it is positive definite once the steps are under exact_tail (_newton_step).
-            self._psd = not (exact or step_max < tail)
-            chord = chord and self._psd
-            if ahead is not None and ahead[0] is X and (ahead[3] or chord):
-                e, grad = ahead[1], ahead[2]          # the accepted trial point (its Hessian in self.vals)
-            else:
-                e, grad = self._energy(X, not chord)
-            g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
-            # H ⪰ diag(w m) (the rest is PSD), so ‖Δ‖∞ ≤ max |g_i| / (w m_i): stop without a solve.
-            if bound < p["tolerance"]:
-                it -= 1
-                break
-            searched = None
-            if chord:
-                dx = self._chord_step(g)
-                if dx is not None:
-                    finite, slope, dx_max = _slope(g, dx)
-                    if finite and slope < 0.0:
-                        dx = dx.reshape(-1, 3)
-                        searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail,
-                                                     self._chord_next(dx_max, age + 1))
-                if searched is None:              # the stale factor gave no decrease: a fresh step
-                    chord = False
-                    e, grad = self._energy(X, True)
-                    g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
-            if searched is None:
-                for true_gradient in (False, True):
-                    if true_gradient:
-                        # No decrease along a descent direction: the gradient is not the energy's. A
-                        # wing squashed under H_MIN gets a floored bending gradient (bending.py); the
-                        # energy keeps the true one (crumple_tear, 2 frames rolled back). Once more
-                        # with the true gradient: the floored Hessian stays (its conditioning is what
-                        # the floor is for), and a PSD matrix makes that a descent direction too.
-                        self._psd = not (exact or step_max < tail)
-                        e, grad = self._energy(X, True)
-                        grad = grad + self._unfloored_bending(X)
-                        g, bound = _residual(X, Xt, grad, w, self.mesh.mass, fixed)
-                    try:
-                        dx = self._newton_step(X, diag, fixed3, g)
-                    except np.linalg.LinAlgError as exc:  # not positive definite
-                        return StepResult(False, X0, V0, it, e, f"linear solve failed: {exc}")
-                    finite, slope, dx_max = _slope(g, dx)
-                    if not finite:
-                        return StepResult(False, X0, V0, it, e, "non-finite Newton step")
-                    dx = dx.reshape(-1, 3)
-                    if slope >= 0.0:
-                        break  # no descent left: converged as far as the PSD model allows
-                    searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail,
-                                                 self._chord_next(dx_max, 1))
-                    if searched is not None:
-                        break
-                if slope >= 0.0:
-                    break
-                if searched is None:
-                    return StepResult(False, X0, V0, it, phi, "line search found no decrease")
-            age = age + 1 if chord else 1
-            alpha, Xn, phin, en, gn, whole = searched
-            X, phi = Xn, phin
-            ahead = (Xn, en, gn, whole)
-            step_max = alpha * dx_max
-            chord = alpha == 1.0 and self._chord_next(step_max, age)
-            if step_max < p["tolerance"]:
-                break
-        else:
-            converged = False
-        if not np.all(np.isfinite(X)):
-            return StepResult(False, X0, V0, it, phi, "non-finite positions")
-        V = (X - X0) / h
-        # phi is the potential at X throughout: its elastic part without another assembly
-        return StepResult(True, X, V, it, phi - _inertia(X, Xt, self.mesh.mass, w), "", converged)

@@ -16,7 +16,7 @@ import numba
 import numpy as np
 import triangle
 
-from paper_ros.geometry.pattern2d import _point_in_polygon, outline_distance
+from paper_ros.geometry.pattern2d import inside_polygon, outline_distance
 
 
 def sample_boundary(outline: np.ndarray, rho_bound: float) -> np.ndarray:
@@ -64,7 +64,7 @@ def _inside_by(pts, poly, r):
     for i in range(n):
         px, py = pts[i, 0], pts[i, 1]
         near = outline_distance(px, py, poly)
-        keep[i] = near > 0.0 and near >= r and _point_in_polygon(px, py, poly)
+        keep[i] = near > 0.0 and near >= r and inside_polygon(px, py, poly)
     return keep
 
 

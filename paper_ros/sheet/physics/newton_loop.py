@@ -28,7 +28,7 @@ from numba import njit
 from paper_ros.sheet.physics.assembly import assemble
 from paper_ros.linalg.factor_order import gather, rank_one_rows
 from paper_ros.sheet.contact.barrier import contact_rank_one, contact_terms
-from paper_ros.linalg.sparse_ldl import _apply, _load, _woodbury_apply, _woodbury_terms, ldl_numeric
+from paper_ros.linalg.sparse_ldl import factor_apply, load_factor_values, woodbury_apply, woodbury_terms, ldl_numeric
 
 # newton_loop's status, and why a linear solve was refused (integrator.LOOP_FAILURES)
 DONE, SOLVE_FAILED, NONFINITE_STEP, NO_DECREASE, NONFINITE_X = 0, 1, 2, 3, 4
@@ -36,7 +36,7 @@ LIN_OK, LIN_NOT_FINITE, LIN_NOT_PD, LIN_RHS, LIN_SINGULAR = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
-def _inertia(X, Xt, mass, w):
+def inertia_energy(X, Xt, mass, w):
     """½ w Σ_i m_i ‖x_i − x̃_i‖², the inertial part of Φ."""
     s = 0.0
     for i in range(X.shape[0]):
@@ -46,7 +46,7 @@ def _inertia(X, Xt, mass, w):
 
 
 @njit(cache=True, error_model="numpy")
-def _residual(X, Xt, grad, w, mass, fixed):
+def newton_residual(X, Xt, grad, w, mass, fixed):
     """∇Φ per DOF, w m_i (x_i − x̃_i) + ∇E, zero on fixed vertices (3n,), and
     max_i |g_i| / (w m_i), the bound on the Newton step's size (inf when any g_i is
     not finite: the solve then refuses the system)."""
@@ -64,7 +64,7 @@ def _residual(X, Xt, grad, w, mass, fixed):
 
 
 @njit(cache=True)
-def _slope(g, dx):
+def descent_slope(g, dx):
     """(every dx finite, g·dx, max |dx|)."""
     s, m = 0.0, 0.0
     for k in range(dx.shape[0]):
@@ -110,7 +110,7 @@ def _friction(X, idx, x0, lam, eps, grad, want_hessian, blocks):
 
 
 @njit(cache=True)
-def _energy(X, want_hessian, psd, u_count, mesh, phys, opts, cont, fric, work):
+def energy_and_gradient(X, want_hessian, psd, u_count, mesh, phys, opts, cont, fric, work):
     """ImplicitEuler._energy: (energy, gradient, rank-one contact count)."""
     F, G, area, hinges, kh, rest, wing, mass = mesh
     mu, lam, gravity, table, ztable, dhat, kc = phys
@@ -135,7 +135,7 @@ def _energy(X, want_hessian, psd, u_count, mesh, phys, opts, cont, fric, work):
 
 
 @njit(cache=True)
-def _unfloored_bending(X, mesh, phys, work):
+def unfloored_bending_gradient(X, mesh, phys, work):
     """ImplicitEuler._unfloored_bending."""
     F, G, area, hinges, kh, rest, wing, mass = mesh
     ztable, dhat, kc = phys[4], phys[5], phys[6]
@@ -152,7 +152,7 @@ def _factor(vals, diag_add, blocks, with_blocks, fixed3, sysd):
     """SparseSystem.factor in place: LIN_OK or why it was refused."""
     diag, rank, Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv, perm, fixed_q = sysd
     fixed_q[:] = False
-    if not _load(vals, diag_add, diag, blocks, with_blocks, fixed3, rank, Bp, Bi, Ax, fixed_q):
+    if not load_factor_values(vals, diag_add, diag, blocks, with_blocks, fixed3, rank, Bp, Bi, Ax, fixed_q):
         return LIN_NOT_FINITE
     if not ldl_numeric(Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv):
         return LIN_NOT_PD
@@ -164,7 +164,7 @@ def _low_rank_terms(u_idx, u_val, k, sysd):
     """SparseSystem.apply_low_rank's (Uq, Z, C) for the current factor."""
     Lp, Li, Lx, Dinv, perm, fixed_q = sysd[6], sysd[7], sysd[8], sysd[9], sysd[10], sysd[11]
     Uq = rank_one_rows(perm, fixed_q, u_idx, u_val, k)
-    Z, C = _woodbury_terms(Lp, Li, Lx, Dinv, Uq)
+    Z, C = woodbury_terms(Lp, Li, Lx, Dinv, Uq)
     return Uq, Z, C
 
 
@@ -174,7 +174,7 @@ def _apply_system(rhs, k, u_idx, u_val, lr, lr_valid, sysd):
     computed here unless lr_valid): (x, LIN_OK or why refused, lr, lr_valid)."""
     Lp, Li, Lx, Dinv, perm, fixed_q = sysd[6], sysd[7], sysd[8], sysd[9], sysd[10], sysd[11]
     if k == 0:
-        x, finite = _apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q)
+        x, finite = factor_apply(Lp, Li, Lx, Dinv, rhs, perm, fixed_q)
         return x, (LIN_OK if finite else LIN_RHS), lr, lr_valid
     b, finite = gather(rhs, perm, fixed_q)
     if not finite:
@@ -183,7 +183,7 @@ def _apply_system(rhs, k, u_idx, u_val, lr, lr_valid, sysd):
         lr = _low_rank_terms(u_idx, u_val, k, sysd)
         lr_valid = True
     try:
-        x = _woodbury_apply(Lp, Li, Lx, Dinv, b, lr[0], lr[1], lr[2])
+        x = woodbury_apply(Lp, Li, Lx, Dinv, b, lr[0], lr[1], lr[2])
     except Exception:                       # np.linalg.solve's singular C
         return rhs, LIN_SINGULAR, lr, lr_valid
     return x[perm], LIN_OK, lr, lr_valid
@@ -218,8 +218,8 @@ def _line_search(X, dx, dx_max, slope, phi, Xt, w, psd, u_count, chord_next, mes
         last = alpha * dx_max < tol
         whole = not last and alpha == 1.0 and not chord_next
         psd = not (exact or alpha * dx_max < tail)
-        en, gn, u_count = _energy(Xn, whole, psd, u_count, mesh, phys, opts, cont, fric, work)
-        phin = _inertia(Xn, Xt, mesh[7], w) + en
+        en, gn, u_count = energy_and_gradient(Xn, whole, psd, u_count, mesh, phys, opts, cont, fric, work)
+        phin = inertia_energy(Xn, Xt, mesh[7], w) + en
         if np.isfinite(phin) and phin <= phi + 1e-4 * alpha * slope:
             return True, alpha, Xn, phin, en, gn, whole, psd, u_count
         alpha *= 0.5
@@ -259,8 +259,8 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
         if have_ahead and (ahead_whole or chord):
             e, grad = ahead_e, ahead_g
         else:
-            e, grad, u_count = _energy(X, not chord, psd, u_count, mesh, phys, opts, cont, fric, work)
-        g, bound = _residual(X, Xt, grad, w, mass, fixed)
+            e, grad, u_count = energy_and_gradient(X, not chord, psd, u_count, mesh, phys, opts, cont, fric, work)
+        g, bound = newton_residual(X, Xt, grad, w, mass, fixed)
         if bound < tol:
             it -= 1
             capped = False
@@ -269,7 +269,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
         if chord:
             dx, lin, lr, lr_valid = _apply_system(-g, u_count, u_idx, u_val, lr, lr_valid, sysd)
             if lin == LIN_OK:
-                finite, slope, dx_max = _slope(g, dx)
+                finite, slope, dx_max = descent_slope(g, dx)
                 if finite and slope < 0.0:
                     nxt = _chord_next(dx_max, age + 1, psd, opts)
                     searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
@@ -277,15 +277,15 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                         cont, fric, work)
             if not searched:                # the stale factor gave no decrease: a fresh step
                 chord = False
-                e, grad, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
-                g, bound = _residual(X, Xt, grad, w, mass, fixed)
+                e, grad, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
+                g, bound = newton_residual(X, Xt, grad, w, mass, fixed)
         if not searched:
             for true_gradient in (False, True):
                 if true_gradient:
                     psd = not (exact or step_max < tail)
-                    e, grad, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
-                    grad = grad + _unfloored_bending(X, mesh, phys, work)
-                    g, bound = _residual(X, Xt, grad, w, mass, fixed)
+                    e, grad, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
+                    grad = grad + unfloored_bending_gradient(X, mesh, phys, work)
+                    g, bound = newton_residual(X, Xt, grad, w, mass, fixed)
                 # _newton_step: the Hessian last assembled, the projected one if that is refused
                 dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work, sysd)
                 factors += 1
@@ -294,14 +294,14 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                     if psd:
                         return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                     psd = True
-                    _, _, u_count = _energy(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
+                    _, _, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
                     dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
                                                           sysd)
                     factors += 1
                     refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                     if lin != LIN_OK:
                         return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
-                finite, slope, dx_max = _slope(g, dx)
+                finite, slope, dx_max = descent_slope(g, dx)
                 if not finite:
                     return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused
                 if slope >= 0.0:
@@ -329,4 +329,4 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
         converged = False
     if not np.all(np.isfinite(X)):
         return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
-    return DONE, LIN_OK, X, it, phi - _inertia(X, Xt, mass, w), converged, psd, u_count, factors, refused
+    return DONE, LIN_OK, X, it, phi - inertia_energy(X, Xt, mass, w), converged, psd, u_count, factors, refused

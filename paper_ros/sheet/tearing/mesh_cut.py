@@ -70,7 +70,7 @@ def split_triangle(m: MeshState, t: int, w: np.ndarray) -> int:
     return i
 
 
-def _boundary_edge(F, a, b) -> bool:
+def is_boundary_edge(F, a, b) -> bool:
     return len(_edge_triangles(F, a, b)) == 1
 
 
@@ -111,7 +111,7 @@ def insert_path(m: MeshState, v0: int, target: np.ndarray, snap: float = 0.2) ->
             L = min(np.linalg.norm(ab), np.linalg.norm(ea), np.linalg.norm(eb))
             # (not through a vertex the outline joins to c: that step would run along a lip)
             near = [v for v, wt in ((a, wa), (b, wb))
-                    if np.linalg.norm(target - m.P[v]) < snap * L and not _boundary_edge(m.F, c, v)]
+                    if np.linalg.norm(target - m.P[v]) < snap * L and not is_boundary_edge(m.F, c, v)]
             if near:
                 chain.append(near[0])
             elif 1 - wa - wb < snap * 0.5:    # on (or by) the far edge
@@ -129,7 +129,7 @@ def insert_path(m: MeshState, v0: int, target: np.ndarray, snap: float = 0.2) ->
             nxt = b
         else:
             nxt = None
-        if nxt is not None and _boundary_edge(m.F, c, nxt):
+        if nxt is not None and is_boundary_edge(m.F, c, nxt):
             # Passing through nxt would run along the outline (c is a tip with its lip's
             # vertex close behind): cross ab just off that vertex instead.
             nxt, w = None, min(max(w, snap), 1.0 - snap)
@@ -138,7 +138,7 @@ def insert_path(m: MeshState, v0: int, target: np.ndarray, snap: float = 0.2) ->
             if _is_boundary(m.F, nxt):
                 return chain, True
             continue
-        on_boundary = _boundary_edge(m.F, a, b)
+        on_boundary = is_boundary_edge(m.F, a, b)
         chain.append(split_edge(m, a, b, float(w)))
         if on_boundary:
             return chain, True

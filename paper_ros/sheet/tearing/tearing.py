@@ -400,8 +400,8 @@ class Tearing:
 
 def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
     """True when a step of the chain is already an edge of the boundary (cutting it changes nothing)."""
-    from paper_ros.sheet.tearing.mesh_cut import _boundary_edge
-    return any(_boundary_edge(F, a, b) for a, b in zip(chain[:-1], chain[1:]))
+    from paper_ros.sheet.tearing.mesh_cut import is_boundary_edge
+    return any(is_boundary_edge(F, a, b) for a, b in zip(chain[:-1], chain[1:]))
 
 
 def _interior_angle(p_prev, p, p_next) -> tuple[float, np.ndarray]:
