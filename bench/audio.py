@@ -94,14 +94,15 @@ def repeated(n_live: int, channels: int, seconds: float, repeats: int) -> dict:
 def detection(name: str) -> dict:
     from paper_ros.run.core_run import run_scenario
     from paper_ros.sound.frame_events import SoundEventSource
-    from paper_ros.sound.surface import from_sheet
+    from paper_ros.run.frame import sound_surface
+    from paper_ros.sheet.frame import snapshot
 
     src = SoundEventSource(SoundConfig())
     ms, counts = [], [0, 0]
 
     def on_frame(k, sheet, report):
         t = time.perf_counter()
-        ev = src.frame(from_sheet(sheet, report))
+        ev = src.frame(sound_surface(snapshot(sheet, report)))
         ms.append((time.perf_counter() - t) * 1e3)
         counts[0] += len(ev)
         counts[1] += sum(len(e.resonators) for e in ev)

@@ -5,7 +5,7 @@ For each scenario and seed, the whole session twice through the sheet core
 on: Newton iterations a frame (mean), median physics ms, c_mean and
 strain_mean (%, means over frames), singular points and tears at the end,
 rolled-back frames. One JSON object per run, then the per-scenario means
-on the last line (NOTES, session 9). Iterations and c_mean do not depend on
+on the last line. Iterations and c_mean do not depend on
 the machine's speed; the ms do.
 
     .venv/bin/python bench/contact_hessian.py [--scenarios NAME ...] [--seeds S ...]

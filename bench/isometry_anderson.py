@@ -9,7 +9,7 @@ ones mix the last ``--window`` rounds' outputs by the least-squares
 combination of their residuals and keep the mix only where it lowers the
 projection's objective Σ_e (|x_b − x_a| − l̄_e)² + μ|x − x⁰|² below the plain
 round's (else the plain round, history reset). Nothing of this is used by
-the simulation; it measures a lead (NOTES, session 11). JSON on the last line.
+the simulation; it measures a lead. JSON on the last line.
 
     .venv/bin/python bench/isometry_anderson.py [--scenario progressive_crumple] [--rounds 4 8 20]
 """

@@ -5,8 +5,8 @@ physics (``Sheet._integrate``: every substep's Newton solve from the same
 state and handle targets) is timed ``--repeat`` times in ``--rounds``
 rounds; the best round's mean is printed with the Newton iterations (which
 do not depend on the machine). The whole-session medians of
-bench/sheet_step.py move by ±10 % between runs on this VM; this does not
-(NOTES, session 10). Check out the other version and run it again to compare.
+bench/sheet_step.py move by ±10 % between runs on this VM; this does not.
+Check out the other version and run it again to compare.
 
     .venv/bin/python bench/physics_frame.py [--frames NAME:FRAME ...] [--repeat 40] [--rounds 5]
 """
@@ -36,7 +36,7 @@ def frame_ms(name: str, frame: int, repeat: int, rounds: int) -> dict:
     sheet, _ = run_scenario(path, frames=frame)
     sc = load_scenario(path)
     sheet.set_handles(Timeline(sc).at(frame / sc.rate))
-    held = sheet._held()
+    held = sheet.held()
     X0, V0 = sheet.X.copy(), sheet.V.copy()
     best, out = float("inf"), None
     for _ in range(rounds):

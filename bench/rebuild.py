@@ -14,7 +14,7 @@ makes (Sheet.apply_layout's parts) is timed on each kept frame, in
 * ``solver_ms``: the implicit solver for it (the sparse system's pattern).
 
 The whole-session medians of bench/sheet_step.py move by ±10 % or more between
-runs on this VM; these move much less (NOTES, session 27). Check out the other
+runs on this VM; these move much less. Check out the other
 version and run it again to compare.
 
     .venv/bin/python bench/rebuild.py [--scenarios NAME ...] [--rounds 5]

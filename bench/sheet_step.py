@@ -8,7 +8,7 @@ isometry; Table 2.5's columns — plus triangles (mean over frames),
 singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
 (Table 2.4: mean compression max(0, (l̄ − l)/l̄) over the edges, share of
 edges compressed over 1 %, both averaged over the frames), strain_mean_pct
-(mean |l − l̄|/l̄: stretch counted too; what c_mean_pct was up to session 8); for the tearing scenarios the tearing
+(mean |l − l̄|/l̄: stretch counted too); for the tearing scenarios the tearing
 stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
 median.
 
@@ -17,12 +17,12 @@ median.
 With --seeds, each scenario runs once per seed (one result each, with its
 "seed"): where the sheet buckles the sessions are chaotic, and one seed's
 figures are one trajectory's (free_play's remeshed frames range 45–143 over
-five seeds, NOTES "Session 8").
+five seeds).
 
 The process pins itself to one core (the last one it may use). The JSON's
 "phase_probe" is cylinder_bend's median step run before and after the
 others: this VM's speed swings up to 2× between stretches of minutes
-(NOTES, "Figures measured"), so compare two benchmarks only where their
+, so compare two benchmarks only where their
 probes agree, and distrust one whose before and after differ.
 """
 from __future__ import annotations
@@ -62,7 +62,7 @@ def run(name: str, seed: int | None = None) -> dict:
     total, stages, tris, iters, failed = [], {k: [] for k in STAGES}, [], [], []
 
     def on_frame(k, s, r):
-        if not r.ok:            # a rolled-back frame is counted and reported, not fatal (NOTES)
+        if not r.ok:            # a rolled-back frame is counted and reported, not fatal
             failed.append((k, r.reason))
         tris.append(len(s.mesh.F))
         iters.append(r.newton_iterations)

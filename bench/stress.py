@@ -24,7 +24,7 @@ recorder: RSS at the end of each cycle (growth from the first), and the
 median step time of each scenario in the first and the last cycle.
 
 Restart (the simulation node killed and resumed from its checkpoint) is
-tested in tests/test_restart.py.
+tested in tests/ros/test_restart.py.
 
     .venv/bin/python bench/stress.py [--messages N] [--kills N] [--soak-minutes M] [--only fuzz kills load soak]
 """

@@ -5,8 +5,8 @@ each shipped scenario, the median and p95 µs of one frame's ``Timeline.at``
 over all its frames (repeated ``--repeat`` times), the handles, and how many
 of them turn (a segment with a rotation: the slerp path). With
 ``--scipy`` the same frames through scipy's PchipInterpolator and Slerp
-objects called as before session 22, for the A/B (same poses, bit for bit:
-tests/test_timeline_fast.py).
+objects, for the A/B (same poses, bit for bit:
+tests/unit/run/test_timeline_fast.py).
 
     .venv/bin/python bench/timeline.py [--repeat N] [--scipy]
 """
@@ -31,7 +31,7 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 
 
 def _scipy_sampling(track: HandleTrack) -> None:
-    """Route the track through scipy's interpolator objects (the code before session 22)."""
+    """Route the track through scipy's interpolator objects (the A/B's other side)."""
     if track._pchip is not None:
         pchip = track._pchip
         track._position = lambda t, _p=pchip, _tr=track: (

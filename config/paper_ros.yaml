@@ -78,9 +78,9 @@ paper_simulation:
     newton_iterations: 40
     newton_tolerance: 1.0e-06
     exact_hessian: false       # Newton: exact stretching Hessian where positive definite, else projected
-    exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail; NOTES)
+    exact_tail: 0.0            # m: ... and also once its steps are under this (1e-5 ends the slow tail)
     newton_chord_every: 8      # in the slow tail (full steps under newton_chord_below) a fresh factor every 8 iterations,
-    newton_chord_below: 2.0e-05  # m  ... the iterations between reuse it (chord Newton; 1: every iteration; NOTES)
+    newton_chord_below: 2.0e-05  # m  ... the iterations between reuse it (chord Newton; 1: every iteration)
     grip_radius: 0.015         # m: a finger presses its tangent plane through the vertices this near (0: it pinches)
     max_substep_halvings: 3
     energy_jump: 1000.0
@@ -91,7 +91,7 @@ paper_simulation:
     contact_thickness: 0.0005
     contact_stiffness: 2000.0
     self_collision: true
-    edge_contact: false        # edge–edge pairs in the self-contact barrier too (NOTES, session 13)
+    edge_contact: false        # edge–edge pairs in the self-contact barrier too
     # Tearing (Ch. 3); with geometric: true it is coupled with the crumpling layer (Sec. 3.3.3)
     mode: sheet                # sheet, or two_hand: the procedural two-hand tear of Sec. 3.2
     two_hand_c: 0.02           # m/rad, C of Eq. 3.1 in the two-hand mode

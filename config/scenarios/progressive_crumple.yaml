@@ -5,7 +5,7 @@
 # The fingers pinch (grip_radius 0: each holds its point only). Pressing
 # fingers hold a flat tangent-plane patch each (Sec. 2.3.1); these stay level
 # while they lift and close in, which no isometric sheet can follow: with them
-# a quarter of S_P's vertices are held and c_mean is 1.7–2.5 % (NOTES, session 12).
+# a quarter of S_P's vertices are held and c_mean is 1.7–2.5 %.
 name: progressive_crumple
 description: eight fingers crumple the sheet progressively
 seed: 0

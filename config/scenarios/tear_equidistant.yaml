@@ -3,8 +3,8 @@
 # tear runs down the perpendicular bisector of the two points (x = 5 cm) and
 # splits the sheet in two. Tearing on the physical layer (geometric off).
 # exact_hessian: the pulled sheet is in tension, where the exact stretching
-# Hessian is positive definite and Newton needs a third fewer iterations
-# (NOTES, session 9); with the geometric layer on it stays off (NOTES).
+# Hessian is positive definite and Newton needs a third fewer iterations;
+# with the geometric layer on it stays off.
 name: tear_equidistant
 description: two pulling points equidistant from a notch tear the sheet along their bisector
 seed: 0

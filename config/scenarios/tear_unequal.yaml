@@ -3,8 +3,8 @@
 # the tear curves, its tangent at each point along the bisector of the
 # directions to the two points (Roman's hyperbolae). Physical layer only.
 # exact_hessian: the pulled sheet is in tension, where the exact stretching
-# Hessian is positive definite and Newton needs a third fewer iterations
-# (NOTES, session 9); with the geometric layer on it stays off (NOTES).
+# Hessian is positive definite and Newton needs a third fewer iterations;
+# with the geometric layer on it stays off.
 name: tear_unequal
 description: "two pulling points at different distances from a notch - the tear curves, its tangent on the bisector of the directions to them (Fig. 3.29)"
 seed: 0

@@ -42,6 +42,7 @@ import numpy as np
 import yaml
 
 from paper_ros.geometry import outline as outline_mod
+from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.material import PRESETS
 
 INTERPOLATIONS = ("step", "linear", "cubic")
@@ -232,7 +233,6 @@ def _parse_sheet(c: _Checker, raw: Any) -> SheetSpec:
     params = sheet.get("params", {})
     if not isinstance(params, dict):
         c.fail("sheet.params", "a mapping of sheet core parameters", params)
-    from paper_ros.sheet.config import SheetConfig
     try:
         SheetConfig.from_dict(dict(params))
     except ValueError as exc:

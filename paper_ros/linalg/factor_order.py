@@ -1,4 +1,4 @@
-"""Vectors into and out of a Newton factor's DOF order (banded.py, sparse_ldl.py).
+"""Vectors into and out of a Newton factor's DOF order (sparse_ldl.py).
 
 Both factors number the DOFs by their own vertex ordering (``perm``: original
 DOF → factor DOF) and hold the fixed DOFs as identity rows, whose right-hand

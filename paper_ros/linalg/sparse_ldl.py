@@ -1,21 +1,21 @@
 """Sparse LDLᵀ for the Newton systems of S_P, with a minimum-degree ordering.
 
-The banded Cholesky (banded.py) pays for every entry inside its band; on a
-cut or crumpled S_P the band is wide (116–128 on the torn sheets) while each
-vertex couples to ~10 others. Here the vertices are ordered by minimum degree
+A banded Cholesky pays for every entry inside its band; on a cut or
+crumpled S_P the band is wide (116–128 on the torn sheets) while each vertex
+couples to ~10 others. Here the vertices are ordered by minimum degree
 (on the vertex graph, each vertex one 3×3 block), the factor's pattern and
 elimination tree are computed once per topology, and every Newton iteration
 runs the numeric up-looking LDLᵀ of T. A. Davis' LDL (ACM TOMS 31, 2005) over
 the nonzeros only: row k of L from a sparse triangular solve along the
 elimination tree, d_k from what is left of the diagonal.
 
-The matrix is BandedSystem's (the Hessian on assembly.coo_pattern's pattern, a
-diagonal, per-vertex 3×3 blocks, fixed DOFs as identity rows), and so are the
-methods: factor, apply, apply_low_rank, solve; but the Hessian's values come
-in the factor's own block layout (assemble writes them there through
+The matrix is the Hessian on assembly.coo_pattern's pattern, a diagonal,
+per-vertex 3×3 blocks, and fixed DOFs as identity rows; the methods are
+factor, apply, apply_low_rank, solve. The Hessian's values come in the
+factor's own block layout (assemble writes them there through
 ``element_blocks``; ``values_from_coo`` converts COO values). A block pivot
 D_k that is not positive definite means the matrix is not, which is what the
-exact-Hessian fallback needs to know (integrator._newton_step).
+exact-Hessian fallback needs to know (newton_loop.py).
 """
 from __future__ import annotations
 

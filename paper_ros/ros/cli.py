@@ -250,8 +250,8 @@ def cmd_node(args) -> int:
 def cmd_simulate(args) -> int:
     import numpy as np
 
-    from paper_ros.runtime.paths import scenario_path
     from paper_ros.ros.sessions import simulate_scenario
+    from paper_ros.runtime.paths import scenario_path
 
     audio = {"wav_path": args.wav} if args.wav else None
     run = simulate_scenario(scenario_path(args.scenario), args.output, topics=args.topics, audio=audio)

@@ -6,6 +6,8 @@ from geometry_msgs.msg import Pose
 from paper_msgs.msg import Handle, Handles
 
 from paper_ros.sheet.handles import HandleState
+from paper_ros.sound.events import CONTACT_SELF, TEAR, Event
+from paper_ros.sound.resonators import Resonator
 
 
 def handle_to_msg(h: HandleState) -> Handle:
@@ -82,8 +84,6 @@ class SoundMessageError(ValueError):
 def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> list:
     """SoundEvents → core events, checked: kinds known, amplitudes, sizes and
     speeds finite and >= 0, normals non-zero, counts bounded. Raises SoundMessageError."""
-    from paper_ros.sound.events import CONTACT_SELF, TEAR, Event
-    from paper_ros.sound.resonators import Resonator
 
     if not (np.isfinite(msg.frame_dt) and 0 < msg.frame_dt <= 1.0):
         raise SoundMessageError(f"frame_dt {msg.frame_dt!r} s is not in (0, 1]", "frame_dt")

@@ -1,4 +1,4 @@
-"""Malformed and edge-case messages for fuzzing the nodes (tests/test_fuzz.py,
+"""Malformed and edge-case messages for fuzzing the nodes (tests/ros/test_fuzz.py,
 bench/stress.py): a catalogue of odd values — non-finite, huge, negative,
 zero, empty and duplicate ids, unknown kinds, frame counts that jump or go
 back — drawn by a seeded numpy generator, and a node that publishes a list

@@ -25,7 +25,12 @@ from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
 
 from paper_ros.io.bag import BagReader
+from paper_ros.ros.conversions import SoundMessageError, sound_events_from_msg
 from paper_ros.ros.topics import AUDIO, HANDLES, MESH, SOUND_EVENTS
+from paper_ros.sheet.tearing.fibers import tear_masks
+from paper_ros.sound.analysis import spectrogram_image
+from paper_ros.sound.config import SoundConfig
+from paper_ros.sound.engine import render_frames
 
 FLAT = np.array([140, 204, 115], np.uint8)     # thesis figures: flat regions green
 CURVED = np.array([178, 115, 204], np.uint8)   # curved regions purple
@@ -115,7 +120,6 @@ def log_tears(msg: PaperMesh, rec: rr.RecordingStream) -> None:
 
 def log_tear_masks(msg: PaperMesh, rec: rr.RecordingStream, pixel: float = 2.5e-4, band: float = 0.001) -> None:
     """T_left / T_right of each tear of the last frame (Fig. 3.24), as images for renderers."""
-    from paper_ros.sheet.tearing.fibers import tear_masks
 
     P = np.asarray(msg.pattern_vertices, float).reshape(-1, 2)
     for t in msg.tears:
@@ -153,7 +157,6 @@ def log_audio(samples: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream, 
 
     from scipy.io import wavfile
 
-    from paper_ros.sound.analysis import spectrogram_image
 
     mono = samples.mean(axis=1) if samples.ndim == 2 else samples
     step = max(1, int(fs * envelope_ms / 1000))
@@ -174,7 +177,6 @@ def log_spectrogram_timeline(mono: np.ndarray, fs: int, t0: float, rec: rr.Recor
                              window: float = 1.0, step: float = 0.1, max_images: int = 600) -> None:
     """On the sim_time timeline, the spectrogram of the last ``window`` seconds
     every ``step`` seconds (Fig. 4.4 as the session plays)."""
-    from paper_ros.sound.analysis import spectrogram_image
 
     n_win = int(window * fs)
     hop = max(int(step * fs), int(len(mono) / max_images) + 1)
@@ -246,9 +248,6 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
 
 def _synthesize(frames: list) -> tuple[np.ndarray, int]:
     """Audio of recorded SoundEvents (default sound settings); bad frames are skipped."""
-    from paper_ros.ros.conversions import SoundMessageError, sound_events_from_msg
-    from paper_ros.sound.config import SoundConfig
-    from paper_ros.sound.engine import render_frames
 
     def good():
         for f in frames:

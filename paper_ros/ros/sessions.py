@@ -11,15 +11,16 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from paper_ros.ros.harness import Harness
 from paper_ros.io.bag import BagReader
+from paper_ros.ros.harness import Harness
+from paper_ros.ros.nodes.audio_node import AudioNode
 from paper_ros.ros.nodes.recorder_node import RecorderNode
 from paper_ros.ros.nodes.replay_node import ReplayNode
 from paper_ros.ros.nodes.script_node import ScriptNode
 from paper_ros.ros.nodes.simulation_node import SimulationNode
-from paper_ros.ros.nodes.audio_node import AudioNode
+from paper_ros.ros.rerun_render import render_bag
 from paper_ros.ros.topics import AUDIO, HANDLES, MARKERS, MESH, SOUND_EVENTS
-
+from paper_ros.runtime.paths import scenario_path
 
 
 def batch_domain() -> int:
@@ -132,8 +133,6 @@ def demo(out: Path, scenario: str = "crumple_tear", tear_scenario: str | None = 
     ``tear_scenario``, a second session to out/demo_tear.{mcap,wav,rrd}."""
     import numpy as np
 
-    from paper_ros.ros.rerun_render import render_bag
-    from paper_ros.runtime.paths import scenario_path
 
     out.mkdir(parents=True, exist_ok=True)
     path = scenario_path(scenario)
@@ -186,8 +185,6 @@ def _demo_tear(out: Path, scenario: str) -> dict:
     """The demo's tearing part: script → simulation → audio → recorder, then rendered."""
     import numpy as np
 
-    from paper_ros.ros.rerun_render import render_bag
-    from paper_ros.runtime.paths import scenario_path
 
     bag, wav, rrd = out / "demo_tear.mcap", out / "demo_tear.wav", out / "demo_tear.rrd"
     t0 = time.perf_counter()

@@ -1,8 +1,7 @@
 """Topic names and QoS of the paper_ros graph."""
 from __future__ import annotations
 
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 HANDLES = "/paper/handles"
 MESH = "/paper/mesh"

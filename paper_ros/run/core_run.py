@@ -10,15 +10,15 @@ from pathlib import Path
 from typing import Callable
 
 from paper_ros.io.scenario import Scenario, load_scenario
+from paper_ros.run.timeline import Timeline
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import Sheet, StepReport
-from paper_ros.run.timeline import Timeline
+from paper_ros.sheet.tearing.two_hand_sheet import TwoHandSheet
 
 
 def make_sheet(outline, cfg: SheetConfig):
     """The sheet of ``cfg.mode``: the simulated Sheet, or the two-hand procedural tear (Sec. 3.2)."""
     if cfg.mode == "two_hand":
-        from paper_ros.sheet.tearing.two_hand_sheet import TwoHandSheet
         return TwoHandSheet(outline, cfg)
     return Sheet(outline, cfg)
 

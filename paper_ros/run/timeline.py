@@ -10,7 +10,7 @@ last grip event at or before t (true before any event).
 
 Both curves are sampled here without scipy's per-call overhead (up to 1.6 ms a
 frame on ten handles: more than a sheet step), with the same arithmetic, so the
-same bits (tests/test_timeline_fast.py): the PCHIP polynomial by the power sum
+same bits (tests/unit/run/test_timeline_fast.py): the PCHIP polynomial by the power sum
 in the order scipy's PPoly adds it (not Horner's), and an orientation held over a
 segment (its relative rotation exactly zero) as the quaternion scipy's slerp
 returns anywhere on it; a turning one by the kernels scipy's Slerp calls

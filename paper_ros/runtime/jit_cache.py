@@ -5,7 +5,7 @@ function it compiled. A kernel that calls a kernel of another module (the
 assembly calls bending's dihedral gradient, the solver the stretching
 Hessian, ...) has that callee compiled into it, and an edit of the callee's
 file does not invalidate it: the old code keeps running until the caller's
-file changes too. Session 9 met it (a bending fix that did not take effect).
+file changes too (a bending fix then does not take effect).
 
 ``use()`` points ``NUMBA_CACHE_DIR`` at ``<cache>/paper_ros/numba/<digest>``,
 the digest a hash of every ``.py`` file of the package, so any edit starts a

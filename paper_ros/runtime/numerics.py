@@ -18,17 +18,16 @@ Haswell kernels, numba's haswell target. It only sets variables the user has
 not set (``os.environ.setdefault``), and it must run before numpy, scipy or
 numba are imported: ``paper_ros/__init__.py`` calls it first thing, so any
 ``import paper_ros…`` does, and ``status()`` tells whether it came in time.
-Measured in session 8: without it, the bags recorded on an Intel Xeon
-diverged on an AMD EPYC (AVX2 only) in 7 of the 12 fixture sessions, and
+Without it, bags recorded on an Intel Xeon diverge on an AMD EPYC (AVX2
+only) in 7 of the 12 fixture sessions, and
 OpenBLAS's kernel choice alone is enough to move one of them.
 Other architectures are left alone.
 
 On every machine OpenBLAS runs one thread (``EVERYWHERE``): with more, it
 splits a large enough product or factorisation (the isometric projection's
 dense Cholesky of a 139-vertex S_P already) over the cores it may use and
-sums in another order. Found in session 11: crumple_tear pinned to one core
-and on two cores agreed bit for bit up to frame 165, then took other
-branches (a test run and a bench run saw different sessions). One thread is
+sums in another order: crumple_tear pinned to one core and on two cores
+agree bit for bit up to frame 165, then take other branches. One thread is
 also the faster choice at S_P's sizes, where a thread hand-off costs more
 than the work it shares.
 """

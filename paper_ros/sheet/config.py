@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from paper_ros.runtime.params import typed_from_dict
+from paper_ros.sheet.material import PRESETS
 
 
 @dataclass
@@ -40,7 +41,7 @@ class SheetConfig:
     max_remesh: int = 4               # new regions per frame at most (treat_compression loop)
     ruling_compression: float = 0.005  # a ruling S_P shortens by more gives way (released or a singular point)
     align_tolerance: float = 0.2      # ruling endpoints move when off by more than this × 1/rho_bound
-    isometry_iterations: int = 8      # two-phase projection rounds per frame (0: off; 4 until session 19, NOTES)
+    isometry_iterations: int = 8      # two-phase projection rounds per frame (0: off)
     isometry_weight: float = 1e-2     # μ, pull towards the input positions (minimal displacement)
     debug_invariants: bool = False    # check every S_G invariant each frame (raises on violation)
     # Physics (Sec. 2.3.1)
@@ -56,15 +57,15 @@ class SheetConfig:
     exact_hessian: bool = False       # Newton tries the exact stretching Hessian first, the projected one if
                                       # it is not positive definite (false: always the projected one)
     exact_tail: float = 0.0           # m: ... and so it does (exact_hessian off) once a Newton step moved no
-                                      # vertex this far, ending the projected one's slow tail (0: never; NOTES)
+                                      # vertex this far, ending the projected one's slow tail (0: never)
     newton_chord_every: int = 8       # a fresh Hessian factor every this many iterations once the steps are
-    newton_chord_below: float = 2e-5  # m, full and under this; the chord ones between reuse it (1: off; NOTES)
+    newton_chord_below: float = 2e-5  # m, full and under this; the chord ones between reuse it (1: off)
     max_substep_halvings: int = 3     # guard: retries with 2x, 4x, ... substeps
     energy_jump: float = 1e3          # guard: reject a step whose energy grows by this factor (+1 µJ)
     max_mean_strain: float = 0.25     # guard: reject a step whose mean |edge strain| exceeds this (handles
                                       # pulled further apart than the sheet reaches; paper tears near 0.02)
     grip_radius: float = 0.015        # m, tangent-plane control vertices lie within this of the handle
-                                      # (0: a pinch, the finger holds its point only; NOTES, session 12)
+                                      # (0: a pinch, the finger holds its point only)
     # Contact
     table: bool = True
     table_height: float = 0.0         # m
@@ -72,18 +73,17 @@ class SheetConfig:
     contact_thickness: float = 5e-4   # m, d̂ of the barriers: gap kept from the table and between layers
     contact_stiffness: float = 2e3    # N/m, κ of the table and self-contact barriers
     self_collision: bool = True
-    edge_contact: bool = False        # edge–edge pairs in the self-contact barrier too (NOTES, session 13:
-                                      # far fewer crossings; off while five tests' behaviour changes with it)
+    edge_contact: bool = False        # edge–edge pairs in the self-contact barrier too
     # Tearing (Ch. 3, Sec. 3.3); with the geometric layer on it is coupled with crumpling
     mode: str = "sheet"               # "sheet": the simulated sheet; "two_hand": the procedural tear of Sec. 3.2
     two_hand_c: float = 0.02          # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: bool = False
-    tear_c: float = 4.0               # N, C: the paper's general resistance, E_f = C·T_fibers·d_p (see NOTES)
+    tear_c: float = 4.0               # N, C: the paper's general resistance, E_f = C·T_fibers·d_p
     tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
     tear_speed: float = 0.004         # m/N, V: the tip advances V·E_r per frame ...
     tear_max_step: float = 0.004      # m ... at most this much
     tear_force_radius: float = 0.04   # m, a running tear's θ and direction: the pulls of the sheet within this
-                                      # of its tip (tear_forces.pull_forces; 0: its own triangles'; NOTES)
+                                      # of its tip (tear_forces.pull_forces; 0: its own triangles')
     tear_snap: float = 0.1            # a tear step passes through a vertex closer than this × the edge length
     eps_a: float = 0.1                # rad, an outline corner sharper than π + ε_a inward is a candidate
     tear_gap: float = 1e-4            # m, width of a tear's notch in the pattern (geometric layer on)
@@ -104,7 +104,6 @@ class SheetConfig:
         return cfg
 
     def validate(self) -> None:
-        from paper_ros.sheet.material import PRESETS
 
         positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
                     "bend_scale", "contact_thickness", "contact_stiffness", "theta0", "max_mean_strain")

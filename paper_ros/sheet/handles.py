@@ -33,3 +33,21 @@ class HandleState:
             np.array(self.orientation, dtype=float),
             bool(self.grip),
         )
+
+
+class HandleError(ValueError):
+    """A handle that cannot be applied (non-finite pose, grip outside the sheet, duplicate id)."""
+
+
+def check_handles(handles: list[HandleState]) -> None:
+    """Raise HandleError for duplicate ids, a non-finite pose or pattern point, or a
+    zero quaternion (where on the sheet a grip lands is the sheet's to check)."""
+    ids = [h.id for h in handles]
+    if len(set(ids)) != len(ids):
+        raise HandleError(f"duplicate handle ids in {ids}")
+    for h in handles:
+        if not (np.all(np.isfinite(h.position)) and np.all(np.isfinite(h.orientation))
+                and np.all(np.isfinite(h.pattern_point))):
+            raise HandleError(f"handle {h.id!r}: non-finite pose or pattern point")
+        if float(h.orientation @ h.orientation) < 1e-18:
+            raise HandleError(f"handle {h.id!r}: zero quaternion")

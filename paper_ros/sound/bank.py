@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from paper_ros.sound.kernels import cell_index, nearest_cells
+
 GRID_CM = (2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 20.0, 25.0, 30.0)
 CONSTRAINED = (0.0, 0.0)
 
@@ -53,14 +55,12 @@ class SoundBank:
     def cell_rows(self, table: str, l_r: np.ndarray, l_c: np.ndarray) -> np.ndarray:
         """Vectorised ``cell`` (metres in; l_c = 0 is constrained):
         each resonator's row in ``cell_list(table)``."""
-        from paper_ros.sound.kernels import nearest_cells
 
         return nearest_cells(self.cell_index(table), np.atleast_1d(np.asarray(l_r, float)),
                              np.atleast_1d(np.asarray(l_c, float)))
 
     def cell_index(self, table: str) -> tuple:
         """kernels.cell_index of a table's keys (made once)."""
-        from paper_ros.sound.kernels import cell_index
 
         if table not in self._index:
             self._index[table] = cell_index(self._keys_c if table == "crumple" else self._keys_f)

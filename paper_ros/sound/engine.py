@@ -45,6 +45,7 @@ import numpy as np
 from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import PHASORS, ColoredNoise
 from paper_ros.sound.config import SoundConfig
+from paper_ros.sound.default_bank import default_bank
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
 from paper_ros.sound.frame_kernels import add_grain, count_after, crumple_frame, friction_grain, take_block
 from paper_ros.sound.spatial import ears, planes_of
@@ -80,7 +81,6 @@ class _Friction:
 
 class AudioEngine:
     def __init__(self, cfg: SoundConfig, bank: SoundBank | None = None):
-        from paper_ros.sound.default_bank import default_bank
 
         self.cfg = cfg
         self.fs, self.M = cfg.sample_rate, cfg.spectrum_size

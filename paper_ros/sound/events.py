@@ -20,6 +20,7 @@ from numba import njit
 from scipy import ndimage
 
 from paper_ros.geometry.components import components
+from paper_ros.geometry.pattern2d import inside_triangles, locate
 from paper_ros.sound.surface import SoundSurface
 
 CRUMPLE, FRICTION, TEAR = 0, 1, 2
@@ -127,7 +128,6 @@ class CurvatureGrid:
 
     def _place(self, s: SoundSurface) -> None:
         """Grid nodes inside the pattern, their triangles and weights (redone when S_P changes)."""
-        from paper_ros.geometry.pattern2d import inside_triangles, locate
 
         lo, hi = s.P.min(axis=0), s.P.max(axis=0)
         if self.H_prev is None:  # the grid is fixed in the pattern for the whole session

@@ -1,7 +1,8 @@
 """One frame of Algorithm 4's analysis: the events and each event's resonators.
 
     source = SoundEventSource(SoundConfig())
-    events = source.frame(from_sheet(sheet, report))   # after each sheet step
+    events = source.frame(surface, tears)   # a frame's SoundSurface and tear advances
+                                            # (paper_ros.run.frame makes both from the sheet)
 """
 from __future__ import annotations
 

@@ -17,8 +17,15 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from paper_ros.sound.kernels import (dipole_paths, friction_magnitude, limit, mix_units, nearest_cells,
-                                     noise_spectrum, unit_extents)
+from paper_ros.sound.kernels import (
+    dipole_paths,
+    friction_magnitude,
+    limit,
+    mix_units,
+    nearest_cells,
+    noise_spectrum,
+    unit_extents,
+)
 
 
 @numba.njit(cache=True)

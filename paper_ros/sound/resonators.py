@@ -19,6 +19,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+
 from paper_ros.geometry.components import components
 from paper_ros.sound.events import triangle_normals
 from paper_ros.sound.surface import CURVED, SoundSurface

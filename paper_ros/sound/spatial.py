@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from paper_ros.sound.kernels import dipole_paths
+
 
 def planes_of(table_reflection: bool, table_height: float, walls: list) -> list[tuple[np.ndarray, np.ndarray]]:
     """Mirror planes (point, unit normal): the table, then each wall."""
@@ -45,7 +47,6 @@ def paths(center: np.ndarray, normal: np.ndarray, size: float, listeners: np.nda
     """Gains (channels, 1 + planes) and delays in seconds (same shape) of the
     direct dipole and its images at each listener position (one resonator;
     the engine calls kernels.dipole_paths on all of a frame's at once)."""
-    from paper_ros.sound.kernels import dipole_paths
 
     pts = np.array([p for p, _ in planes], float).reshape(-1, 3)
     nrm = np.array([n for _, n in planes], float).reshape(-1, 3)

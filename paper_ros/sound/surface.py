@@ -1,9 +1,9 @@
 """What the sound side reads of the sheet each frame: S_P, its regions, and
 what holds or touches it (Sec. 4.3.2 reuses the geometric structure).
 
-A SoundSurface is plain arrays, so it can be made from the live sheet
-(``from_sheet``) or from a recorded PaperMesh (paper_ros.ros.conversions),
-and built by hand in tests.
+A SoundSurface is plain arrays, so it can be made from a frame of the live
+sheet (paper_ros.run.frame.sound_surface) or from a recorded PaperMesh
+(paper_ros.ros.conversions), and built by hand in tests.
 """
 from __future__ import annotations
 
@@ -55,24 +55,3 @@ class SoundSurface:
         """Changes when the mesh (pattern and triangles) changes: S_P was rebuilt."""
         return hash((self.P.tobytes(), self.F.tobytes()))
 
-
-def tear_advances(report) -> list:
-    """The tearing core's advances of this frame as the sound side's TearAdvance (Sec. 4.4)."""
-    from paper_ros.sound.events import TearAdvance
-    return [TearAdvance(a.tip, a.speed, a.length, a.triangle) for a in getattr(report, "tear_advances", [])]
-
-
-def from_sheet(sheet, report) -> SoundSurface:
-    """The live sheet (paper_ros.sheet.Sheet) after ``report = sheet.step()``."""
-    mesh = sheet.mesh
-    T = len(mesh.F)
-    if sheet.layer is not None:
-        rid, kind = sheet.layer.triangle_regions()
-        sg = sheet.layer.sg
-        rulings = np.array(sg.rulings() + sorted(sg.creases), np.int64).reshape(-1, 2)
-    else:
-        rid, kind, rulings = np.zeros(T, np.int64), np.zeros(T, np.int64), np.zeros((0, 2), np.int64)
-    held = [np.r_[g.vertex, g.controls] for g in sheet.grips.values()]
-    anchored = np.unique(np.concatenate(held)).astype(np.int64) if held else np.zeros(0, np.int64)
-    return SoundSurface(sheet.X, mesh.P, mesh.F, rid, kind, rulings, sheet.V, anchored,
-                        report.table_contacts, report.self_contacts, sheet.cfg.table_height)

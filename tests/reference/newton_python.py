@@ -54,7 +54,7 @@ class PythonNewtonEuler(ImplicitEuler):
     def _chord_next(self, step: float, age: int) -> bool:
         """Whether the iteration after a full step of ``step`` (m) reuses the factor that
         is ``age`` iterations old by then: in the projected Newton's slow tail (full steps
-        under chord_below, shrinking a few % an iteration, NOTES) the Hessian hardly
+        under chord_below, shrinking a few % an iteration) the Hessian hardly
         changes, and a chord iteration costs an energy-and-gradient assembly and a back
         substitution instead of the Hessian's assembly and factor (Shamanskii's method:
         a fresh factor every chord_every iterations)."""
@@ -63,7 +63,7 @@ class PythonNewtonEuler(ImplicitEuler):
         return every > 1 and self._psd and age < every and step < float(p.get("chord_below", 0.0))
 
     def _solve(self, diag, fixed3, rhs, blocks) -> np.ndarray:
-        """(A + U Uᵀ) x = rhs: A the sparse or banded system (system.factor), U the touching
+        """(A + U Uᵀ) x = rhs: A the sparse system (system.factor), U the touching
         contact pairs' factors (k ≤ RANK_ONE_MAX columns; more went into A as blocks).
         Woodbury: x = y − Z (I + UᵀZ)⁻¹ Uᵀy with y = A⁻¹rhs, Z = A⁻¹U — k more
         back-substitutions and a k×k solve (system.apply_low_rank)."""

@@ -27,8 +27,12 @@ from builtin_interfaces.msg import Time
 from paper_msgs.msg import AudioChunk, SoundEvents
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from paper_ros.ros.nodes.base import PaperNode, run_node
+from paper_ros.io.playback import open_playback
+from paper_ros.io.sound_bank import load_bank
+from paper_ros.io.wav import WavSink, to_int16
 from paper_ros.ros.conversions import SoundMessageError, sound_events_from_msg
+from paper_ros.ros.diagnostics import OK, WARN, StatusPublisher, counters
+from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import AUDIO, AUDIO_QOS, SOUND_EVENTS, STATE_QOS
 from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
 from paper_ros.sound.engine import AudioEngine
@@ -67,7 +71,6 @@ class AudioNode(PaperNode):
         self.frame_id = self.param("frame_id", "world", "frame of the chunk headers")
         bank = None
         if self.cfg.bank:
-            from paper_ros.io.sound_bank import load_bank
             bank = load_bank(self.cfg.bank, self.cfg.sample_rate)
         self.engine = AudioEngine(self.cfg, bank)
         b = self.engine.bank
@@ -78,11 +81,9 @@ class AudioNode(PaperNode):
             f"chunks of {self.cfg.chunk_size}")
         self.wav = None
         if wav:
-            from paper_ros.io.wav import WavSink
             self.wav = WavSink(wav, self.cfg.sample_rate, self.cfg.channels)
         self.player = None
         if playback:
-            from paper_ros.io.playback import open_playback
             self.player, note = open_playback(self.cfg.sample_rate, self.cfg.channels)
             self.get_logger().info(note)
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE) if reliable else AUDIO_QOS
@@ -97,12 +98,10 @@ class AudioNode(PaperNode):
         self._pending: list[tuple[int, int]] = []   # (first sample, stream known-until when the frame came)
         self._marks = (0, 0)   # (rejections, dropped units) at the last diagnostics report
         self.done = False
-        from paper_ros.ros.diagnostics import StatusPublisher
         self.status = StatusPublisher(self, "paper_ros: audio", self._status,
                                       float(self.param("diagnostics_period", 1.0, "seconds between reports")))
 
     def _status(self):
-        from paper_ros.ros.diagnostics import OK, WARN, counters
         rejected, dropped = sum(self.rejected.values()), self.engine.stats["dropped_units"]
         new_rej, new_drop = rejected - self._marks[0], dropped - self._marks[1]
         self._marks = (rejected, dropped)
@@ -156,7 +155,6 @@ class AudioNode(PaperNode):
         if c.sample_format == "F32LE":
             m.float32_data = samples.ravel()
         else:
-            from paper_ros.io.wav import to_int16
             m.int16_data = to_int16(samples)[0].ravel()
         self.pub.publish(m)
         self.chunks += 1

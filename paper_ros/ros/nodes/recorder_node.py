@@ -28,6 +28,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from paper_ros.io.bag import BagWriter
 from paper_ros.io.msgdef import MessageDefinitionError, header_stamp_ns, starts_with_header
+from paper_ros.ros.diagnostics import ERROR, OK, StatusPublisher, counters
 from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.qos import profiles_to_yaml
 from paper_ros.ros.topics import DEFAULT_RECORD_PREFIX, STATE_QOS
@@ -70,7 +71,6 @@ class RecorderNode(PaperNode):
         self.done = False
         self.create_timer(discovery, self._discover)
         self.create_timer(flush, self._flush)
-        from paper_ros.ros.diagnostics import StatusPublisher
         self.status = StatusPublisher(self, "paper_ros: recorder", self._status,
                                       float(self.param("diagnostics_period", 1.0, "seconds between reports")))
         self._discover()
@@ -80,7 +80,6 @@ class RecorderNode(PaperNode):
         return self.counts.get(topic, 0)
 
     def _status(self):
-        from paper_ros.ros.diagnostics import ERROR, OK, counters
         values = {"path": str(self.bag.path), "not_recorded": self.not_recorded, **counters("messages", self.counts)}
         if self.write_error:
             return ERROR, f"recording stopped: {self.write_error}", values

@@ -17,8 +17,8 @@ from typing import Iterator
 
 from paper_ros.io.bag import BagMessage, BagReader
 from paper_ros.ros.nodes.base import PaperNode, run_node
-from paper_ros.ros.qos import profile_from_yaml
 from paper_ros.ros.nodes.recorder_node import message_class
+from paper_ros.ros.qos import profile_from_yaml
 
 
 class ReplayNode(PaperNode):

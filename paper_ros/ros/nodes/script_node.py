@@ -13,8 +13,8 @@ from builtin_interfaces.msg import Time
 from paper_msgs.msg import Handles
 
 from paper_ros.io.scenario import load_scenario
-from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.conversions import handles_to_msg
+from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import HANDLES, STATE_QOS
 from paper_ros.run.timeline import Timeline
 

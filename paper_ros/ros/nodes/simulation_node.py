@@ -48,21 +48,23 @@ from dataclasses import fields
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from paper_msgs.msg import Handles, PaperMesh, SoundEvents
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from paper_ros.ros.nodes.base import PaperNode, run_node
+from paper_ros.geometry import outline as outline_mod
+from paper_ros.io.checkpoint import CheckpointError, load, save
+from paper_ros.io.scenario import load_scenario
 from paper_ros.ros.conversions import handles_from_msg, sound_events_to_msg
 from paper_ros.ros.diagnostics import ERROR, OK, WARN, StatusPublisher, counters
-from paper_ros.ros.mesh_msgs import markers_message, mesh_message, tear_messages
+from paper_ros.ros.mesh_msgs import markers_message, mesh_message
+from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
-from paper_ros.geometry import outline as outline_mod
+from paper_ros.run.core_run import make_sheet
+from paper_ros.run.frame import FrameBuilder
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import HandleError, Sheet
 from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
-from paper_ros.sound.frame_events import SoundEventSource
-from paper_ros.sound.surface import from_sheet, tear_advances
 
 
 class SimulationNode(PaperNode):
@@ -71,7 +73,6 @@ class SimulationNode(PaperNode):
         scenario = self.param("scenario", "", "take the sheet (outline, paper, parameters, creases) from this scenario")
         sc = None
         if scenario:
-            from paper_ros.io.scenario import load_scenario
 
             sc = load_scenario(scenario)
         # The scenario's sheet settings are the defaults; ROS parameters set explicitly win.
@@ -94,9 +95,8 @@ class SimulationNode(PaperNode):
         sound = {k: self.param(k, getattr(SoundConfig, k), "sound event detection (Sec. 4.3.2)")
                  for k in DETECTION_FIELDS}
         self.sound_cfg = SoundConfig.from_dict(sound)
-        self.sound = SoundEventSource(self.sound_cfg) if self.sound_cfg.sound else None
+        self.sound = self.sound_cfg.sound
         Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
-        from paper_ros.run.core_run import make_sheet
         self.checkpoint = self.param("checkpoint", "", "save the sheet here (empty: never)")
         self.checkpoint_interval = float(self.param("checkpoint_interval", 1.0, "s between checkpoints (0: every frame)"))
         resume = self.param("resume", "clean", "'clean' (a new sheet) or 'checkpoint' (the saved one)")
@@ -108,7 +108,6 @@ class SimulationNode(PaperNode):
             raise ValueError("simulation node: resume: checkpoint needs the 'checkpoint' path")
         self.sheet, self.resume_error = None, ""
         if resume == "checkpoint":
-            from paper_ros.io.checkpoint import CheckpointError, load
             try:
                 self.sheet = load(self.checkpoint, outline)
                 self.get_logger().info(f"resumed from {self.checkpoint} at frame {self.sheet.frame}")
@@ -119,6 +118,7 @@ class SimulationNode(PaperNode):
             self.sheet = make_sheet(outline, self.cfg)
             for a, b, angle in (sc.sheet.creases if sc else []):
                 self.sheet.add_crease(a, b, angle)
+        self.frames = FrameBuilder(self.sheet, self.sound_cfg)
         self._saved_at = -1.0
         self.mesh_pub = self.create_publisher(PaperMesh, MESH, STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, MARKERS, STATE_QOS)
@@ -156,7 +156,7 @@ class SimulationNode(PaperNode):
 
     def published_count(self, topic: str) -> int:
         if topic == SOUND_EVENTS:
-            return self.published if self.sound is not None else 0
+            return self.published if self.sound else 0
         return self.published if topic in (MESH, MARKERS) else 0
 
     def _reject(self, reason: str, detail: str) -> None:
@@ -246,14 +246,17 @@ class SimulationNode(PaperNode):
             self.status.now()
         ns = round(report.frame * self.cfg.frame_dt * 1e9)
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-        tears = tear_messages(self.sheet)          # once: the mesh and the markers both show them
-        self.mesh_pub.publish(mesh_message(self.sheet, report, stamp, self.frame_id, tears))
-        self.marker_pub.publish(markers_message(self.sheet, stamp, self.frame_id, tears))
+        frame = self.frames.frame(report)
+        self.mesh_pub.publish(mesh_message(frame.sheet, stamp, self.frame_id))
+        self.marker_pub.publish(markers_message(frame.sheet, stamp, self.frame_id))
         self._maybe_checkpoint()
-        if self.sound is not None:
-            events = self._sound_events(report)
-            self.sound_pub.publish(sound_events_to_msg(events, report.frame, self.cfg.frame_dt, stamp, self.frame_id))
-            self.sound_events += len(events)
+        if frame.sound_error:
+            self.get_logger().error(f"frame {report.frame}: sound events skipped: {frame.sound_error}",
+                                    throttle_duration_sec=1.0)
+        if self.sound:
+            self.sound_pub.publish(sound_events_to_msg(frame.events, report.frame, self.cfg.frame_dt, stamp,
+                                                       self.frame_id))
+            self.sound_events += len(frame.events)
         self.published += 1
 
     def _maybe_checkpoint(self, force: bool = False) -> None:
@@ -262,7 +265,6 @@ class SimulationNode(PaperNode):
         now = self.get_clock().now().nanoseconds * 1e-9
         if not force and self._saved_at >= 0 and now - self._saved_at < self.checkpoint_interval:
             return
-        from paper_ros.io.checkpoint import save
         try:
             save(self.checkpoint, self.sheet)
             self._saved_at = now
@@ -296,14 +298,6 @@ class SimulationNode(PaperNode):
                            "handle_age_ms/p99": round(float(np.percentile(age, 99)), 2)})
         return level, text, values
 
-    def _sound_events(self, report) -> list:
-        """This frame's sound events; a failure here is logged and the frame stays silent."""
-        try:
-            return self.sound.frame(from_sheet(self.sheet, report), tear_advances(report))
-        except Exception as exc:  # noqa: BLE001 — sound analysis must never stop the simulation
-            self.get_logger().error(f"frame {report.frame}: sound events skipped: {type(exc).__name__}: {exc}",
-                                    throttle_duration_sec=1.0)
-            return []
 
 
 def main(args=None) -> int:

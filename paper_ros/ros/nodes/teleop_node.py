@@ -20,12 +20,12 @@ import tty
 from paper_msgs.msg import Handles
 
 from paper_ros.io.scenario import load_scenario
-from paper_ros.ros.nodes.base import PaperNode
 from paper_ros.ros.conversions import handles_to_msg
+from paper_ros.ros.nodes.base import PaperNode
 from paper_ros.ros.topics import HANDLES, STATE_QOS
-from paper_ros.runtime.paths import scenario_path
 from paper_ros.run.teleop_keys import KEYMAP, TeleopState
 from paper_ros.run.timeline import Timeline
+from paper_ros.runtime.paths import scenario_path
 
 
 class TeleopNode(PaperNode):

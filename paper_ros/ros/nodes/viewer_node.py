@@ -14,8 +14,8 @@ from pathlib import Path
 import rerun as rr
 from paper_msgs.msg import Handles, PaperMesh
 
-from paper_ros.ros.rerun_render import log_handles, log_mesh
 from paper_ros.ros.nodes.base import PaperNode, run_node
+from paper_ros.ros.rerun_render import log_handles, log_mesh
 from paper_ros.ros.topics import HANDLES, MESH, STATE_QOS
 
 

@@ -10,17 +10,17 @@ d = s · N·(p − a)/|N|, N = (b−a)×(c−a); an edge–edge pair (a, b, c, d
 the segments' distance, signed s · N·(c − a)/|N|, N = (b−a)×(d−c), where
 both closest points are inside (``_edge_distance_gradient``); s the side at
 the step start. d enters the incremental potential through the same log
-barrier as the table (assembly.table_barrier), so the line search can never
+barrier as the table (log_barrier), so the line search can never
 take the pair through each other. Gradient exact; Hessian
 Gauss–Newton b''(d) ∇d ∇dᵀ: rank one per pair, coupling the vertex with
-the face's corners, which may lie anywhere in S_P's banded order. So the
+the face's corners, which may lie anywhere in the factor's order. So the
 solver keeps it as its factors u = √b''·∇d (``contact_rank_one``) and
-adds them to the banded factorisation by the Woodbury identity
+adds them to the sparse factorisation by the Woodbury identity
 (integrator.py), one back-substitution per pair. ``contact_terms`` with
 ``blocks_on`` instead adds only each vertex's 3×3 diagonal block (PSD too,
-and banded): cheaper, but it stiffens the pair against moving together, and
-a torn flap that carries its contact along converged linearly (NOTES,
-session 9). The solver keeps the blocks where more pairs touch than
+and within the factor's pattern): cheaper, but it stiffens the pair against
+moving together, and a torn flap that carries its contact along converges
+linearly. The solver keeps the blocks where more pairs touch than
 ``ImplicitEuler.RANK_ONE_MAX`` (a crumpled ball), where the back-substitutions
 would cost more than the iterations they save.
 """
@@ -31,7 +31,6 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from paper_ros.sheet.physics.assembly import table_barrier
 from paper_ros.sheet.contact.proximity import closest_gap, find_contacts, find_edge_contacts
 
 VERTEX_FACE, EDGE_EDGE = 0, 1
@@ -39,6 +38,20 @@ EDGE_SIN_MIN = 0.1       # edges closer to parallel than ~6° are left to the ve
 EDGE_PATTERN_MIN = 4.0   # edges closer in the pattern than this many contact thicknesses are not paired
                          # (a hinge's sliver sides, a tear's lips; Sheet passes it)
 EDGE_SIN_OFF = 1e-6      # a pair turned parallel has no crossing side: its distance is unsigned
+
+
+@njit(cache=True)
+def log_barrier(d, dhat, kappa):
+    """(b, b', b'') of the IPC log barrier at distance d > 0 (inf at or below 0, 0 from
+    dhat on): b = −κ (d − d̂)² ln(d/d̂). The table's and every self-contact pair's."""
+    if d >= dhat:
+        return 0.0, 0.0, 0.0
+    if d <= 0.0:
+        return np.inf, 0.0, 0.0
+    r = d - dhat
+    lg = np.log(d / dhat)
+    return (-kappa * r * r * lg, -kappa * (2.0 * r * lg + r * r / d),
+            -kappa * (2.0 * lg + 4.0 * r / d - r * r / (d * d)))
 
 
 class Contacts(NamedTuple):
@@ -193,7 +206,7 @@ def contact_rank_one(X, quads, kinds, side, dhat, kappa, held, idx, val):
     m = 0
     for k in range(quads.shape[0]):
         d = _distance_gradient(X, quads, k, kinds[k], side[k], g)
-        b, db, ddb = table_barrier(d, dhat, kappa)
+        b, db, ddb = log_barrier(d, dhat, kappa)
         if b == 0.0 or not np.isfinite(b) or ddb <= 0.0:
             continue
         r = np.sqrt(ddb)
@@ -214,7 +227,7 @@ def contact_terms(X, quads, kinds, side, dhat, kappa, held, want_hessian, grad, 
     g = np.empty((4, 3))
     for k in range(quads.shape[0]):
         d = _distance_gradient(X, quads, k, kinds[k], side[k], g)
-        b, db, ddb = table_barrier(d, dhat, kappa)
+        b, db, ddb = log_barrier(d, dhat, kappa)
         if b == 0.0:
             continue
         if not np.isfinite(b):

@@ -123,7 +123,7 @@ def _first_flip(E, T, uv, x, labels, locked, eps_c):
     inside one flat region, is no sharp edge or crease (``locked``, sorted pairs), and
     whose other diagonal c–d is not compressed and cuts a–b (a convex quad): (k, the
     two new triangles ccw). k = −1: none. The Python rule's arithmetic, bit for bit
-    (its reference: tests/test_sheet_kernels.py, _flip_edges_reference)."""
+    (its reference: tests/reference/test_sheet_kernels.py, _flip_edges_reference)."""
     none = np.zeros(3, np.int64)
     for k in range(E.shape[0]):
         a, b, t0, t1 = E[k, 0], E[k, 1], E[k, 2], E[k, 3]

@@ -18,11 +18,18 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from paper_ros.geometry.pattern2d import inside_polygon, locate, point_segment_distance, segments_cross
 from paper_ros.sheet.geometric.compression import metric_tensors, min_compression_direction, stretch_analysis
-from paper_ros.geometry.pattern2d import inside_polygon, locate
+from paper_ros.sheet.geometric.remesh import (
+    RemeshFailed,
+    boundary_vertex,
+    conical_rulings,
+    insert_in_curved,
+    insert_on_flat_edge,
+    parallel_rulings,
+    ruling_test,
+)
 from paper_ros.sheet.geometric.strip_propagation import propagate
-from paper_ros.sheet.geometric.remesh import (RemeshFailed, boundary_vertex, conical_rulings, insert_in_curved,
-                                    insert_on_flat_edge, parallel_rulings, ruling_test)
 from paper_ros.sheet.geometric.structure import Structure, edge_key
 from paper_ros.sheet.geometric.surface_map import SurfaceMap
 from paper_ros.sheet.geometric.tear_remesh import lips_crossed
@@ -316,7 +323,6 @@ def _conflicts(sg: Structure, edge: tuple, vperp: np.ndarray, min_angle: float) 
 
 def _direct_ok(sg: Structure, s1: int, s2: int) -> bool:
     """A crease between two singular points crosses no S_G edge and passes by no other vertex."""
-    from paper_ros.geometry.pattern2d import point_segment_distance, segments_cross
     if edge_key(s1, s2) in sg.segments():
         return False
     seg = np.array(sorted(sg.segments()), np.int64).reshape(-1, 2)

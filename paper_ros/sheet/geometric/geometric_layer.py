@@ -29,18 +29,18 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from paper_ros.sheet.geometric.compression import flip_edges, stretch_analysis
-from paper_ros.sheet.geometric.crumpling import CrumpleParams, treat_compression
-from paper_ros.sheet.geometric.isometry import IsometricProjection
-from paper_ros.sheet.contact.proximity import revert_new_crossings
-from paper_ros.sheet.geometric.junctions import update_junctions
 from paper_ros.geometry.pattern2d import locate, point_in_polygon
+from paper_ros.geometry.vec3 import unit_normal
+from paper_ros.sheet.contact.proximity import revert_new_crossings
+from paper_ros.sheet.geometric.compression import flip_edges, stretch_analysis
+from paper_ros.sheet.geometric.crumpling import CrumpleLog, CrumpleParams, treat_compression
+from paper_ros.sheet.geometric.isometry import IsometricProjection
+from paper_ros.sheet.geometric.junctions import update_junctions
 from paper_ros.sheet.geometric.physical_builder import PhysicalLayout, build_physical
 from paper_ros.sheet.geometric.ruling_update import update_rulings
 from paper_ros.sheet.geometric.structure import BOUNDARY, COARSE, HANDLE, SINGULAR, Structure, edge_key
 from paper_ros.sheet.geometric.surface_map import SurfaceMap
 from paper_ros.sheet.geometric.tear_remesh import clear_lips, lips_crossed
-from paper_ros.geometry.vec3 import unit_normal
 
 
 @numba.njit(cache=True)
@@ -80,6 +80,8 @@ class GeometricLayer:
         self.iso: IsometricProjection | None = None
         self.prm = CrumpleParams(cfg.eps_c, cfg.theta0, cfg.sigma, cfg.rho_bound, cfg.l_paper, cfg.max_remesh,
                                   theta_low=cfg.theta_low, ruling_compression=cfg.ruling_compression)
+        self._kept: tuple | None = None           # the last good S_G (keep), and its version
+        self._kept_version: int | None = None
 
     # ---------------------------------------------------------------- grips
     def add_grip(self, hid: str, uv: np.ndarray, x: np.ndarray) -> bool:
@@ -139,7 +141,6 @@ class GeometricLayer:
         rep.events["flips"] = flip_edges(sg, labels, cfg.eps_c)
         log = self._guarded(rep, "crumple", lambda: treat_compression(sg, surf, rng, self.prm, self.failed))
         if log is None:
-            from paper_ros.sheet.geometric.crumpling import CrumpleLog
             log = CrumpleLog()
         rep.new_singular = list(log.singular)
         rep.e_sing = list(log.e_sing)
@@ -156,7 +157,7 @@ class GeometricLayer:
         if cfg.isometry_iterations > 0:
             # A rebuilt S_P carries interpolation error: relax it longer.
             # (and how many vertices it left where the physics put them: contact)
-            rep.events["kept_back"] = self._project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
+            rep.events["kept_back"] = self.project(sheet, cfg.isometry_iterations * (5 if rep.remeshed else 1))
         t5 = time.perf_counter()
         rep.stages_ms = {"junctions_ms": (t1 - t0) * 1e3, "cone_fitting_ms": (t2 - t1) * 1e3,
                          "remeshing_ms": (t3 - t2 + t4 - t3) * 1e3, "isometry_ms": (t5 - t4) * 1e3}
@@ -170,6 +171,23 @@ class GeometricLayer:
         """Back to a snapshot() (it stays usable for another restore). The caller places
         S_G on the surface if it must, then touches it: S_P is rebuilt from it."""
         self.sg, self.grip_vertex, self.failed = copy.deepcopy(snap[0]), dict(snap[1]), dict(snap[2])
+
+    def keep(self) -> None:
+        """Snapshot S_G when it changed: what ``recover`` falls back on if a later step fails."""
+        if self._kept_version != self.sg.version:
+            self._kept = self.snapshot()
+            self._kept_version = self.sg.version
+
+    def recover(self, sheet, exc: Exception) -> GeometryReport:
+        """Back to the last kept S_G, placed on the sheet's current surface, and the
+        sheet's S_P rebuilt from it; the report names the error."""
+        snap = self._kept
+        if snap is not None:
+            self.restore(snap)
+            self.sg.x = np.array([sheet.x_at(uv) for uv in self.sg.uv])
+            self.sg.touch()
+            sheet.apply_layout(self.rebuild())
+        return GeometryReport(events={"error": f"{type(exc).__name__}: {exc}"}, remeshed=snap is not None)
 
     def renumber(self, remap: np.ndarray) -> None:
         """Follow Structure.compact's old→new vertex map (−1: removed) in what the
@@ -217,7 +235,7 @@ class GeometricLayer:
         self.iso = None
         return self.layout
 
-    def _project(self, sheet, iterations: int) -> int:
+    def project(self, sheet, iterations: int) -> int:
         """S_P towards isometry with its pattern (Sec. 2.5.3), the held vertices fixed,
         adding no crossing of its own. Returns how many vertices contact kept back."""
         m = sheet.mesh

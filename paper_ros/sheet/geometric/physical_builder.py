@@ -20,12 +20,25 @@ import numba
 import numpy as np
 import triangle
 
-from paper_ros.sheet.physics.mesh import hex_lattice
-from paper_ros.geometry.pattern2d import (OutlineLoop, outline_param, outline_point_at, inside_triangles, locate, np_mod,
-                                      segment_distance)
+from paper_ros.geometry.pattern2d import (
+    OutlineLoop,
+    inside_triangles,
+    locate,
+    np_mod,
+    outline_param,
+    outline_point_at,
+    segment_distance,
+)
 from paper_ros.sheet.geometric.structure import Structure
-from paper_ros.sheet.geometric.structure_kernels import ccw_triangles, unique_pairs, boundary_positions, boundary_step, face_marks, put_face_edges
-
+from paper_ros.sheet.geometric.structure_kernels import (
+    boundary_positions,
+    boundary_step,
+    ccw_triangles,
+    face_marks,
+    put_face_edges,
+    unique_pairs,
+)
+from paper_ros.sheet.physics.mesh import hex_lattice
 
 SPLIT_TOL = 1e-9   # a point this near a segment (share of the outline's perimeter) lies on it
 

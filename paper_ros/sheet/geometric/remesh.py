@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.geometry.pattern2d import locate_each, outline_param, crosses_one, point_in_polygon, segment_distance
+from paper_ros.geometry.pattern2d import crosses_one, locate_each, outline_param, point_in_polygon, segment_distance
 from paper_ros.sheet.geometric.structure import BOUNDARY, SINGULAR, Structure, edge_key, n_rulings
 from paper_ros.sheet.geometric.surface_map import SurfaceMap
 

@@ -19,9 +19,9 @@ import math
 import numba
 import numpy as np
 
-from paper_ros.sheet.geometric.cones import pattern_apex, planes_of, row_mean, segment
 from paper_ros.geometry.outline import contains
 from paper_ros.geometry.pattern2d import crosses_one, segment_distance
+from paper_ros.sheet.geometric.cones import pattern_apex, planes_of, row_mean, segment
 from paper_ros.sheet.geometric.remesh import boundary_vertex
 from paper_ros.sheet.geometric.structure import Structure
 from paper_ros.sheet.geometric.surface_map import SurfaceMap

@@ -31,7 +31,17 @@ import triangle
 
 from paper_ros.geometry.pattern2d import OutlineLoop, point_in_polygon, polygon_area
 from paper_ros.geometry.topology import interior_edge_triangles, union_labels
-from paper_ros.sheet.geometric.structure_kernels import (boundary_arcs, ccw_triangles, edge_dihedrals, face_index, face_marks, face_polygon, face_polygons, off_boundary_rows, segment_rows)
+from paper_ros.sheet.geometric.structure_kernels import (
+    boundary_arcs,
+    ccw_triangles,
+    edge_dihedrals,
+    face_index,
+    face_marks,
+    face_polygon,
+    face_polygons,
+    off_boundary_rows,
+    segment_rows,
+)
 
 BOUNDARY, SINGULAR, HANDLE, CORNER, COARSE = 1, 2, 4, 8, 16
 
@@ -48,7 +58,7 @@ class CurvedRegion:
 
     def copy(self) -> "CurvedRegion":
         """Every field, its lists copied (a snapshot's region: junctions.py's counters
-        included, which a restore must not reset; NOTES, session 22). The field names
+        included, which a restore must not reset). The field names
         are read once (dataclasses.fields per copy was half a snapshot's time)."""
         d = self.__dict__
         new = object.__new__(CurvedRegion)
@@ -161,7 +171,7 @@ class Structure:
     def undo_vertices(self, mark: tuple) -> None:
         """Back to mark(): the vertices added since are dropped (nothing may use them)
         and the version is the old one, so a trial that was refused leaves S_G as it
-        was and S_P is not rebuilt for it (NOTES, session 21)."""
+        was and S_P is not rebuilt for it."""
         n, version, tri_sig, flags, faces = mark
         self.uv, self.x, self.flags, self.s = self.uv[:n], self.x[:n], flags, self.s[:n]
         self._cache.clear()

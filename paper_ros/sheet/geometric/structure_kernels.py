@@ -6,7 +6,6 @@ positions, so Structure calls it without Python loops over its elements.
 """
 from __future__ import annotations
 
-
 import numba
 import numpy as np
 

@@ -11,10 +11,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from paper_ros.sheet.physics.bending import dihedrals
-from paper_ros.geometry.pattern2d import OutlineLoop, locate
-from paper_ros.sheet.geometric.physical_builder import catmull_rom
+from paper_ros.geometry.pattern2d import OutlineLoop, locate, point_segment_distance
 from paper_ros.geometry.vec3 import cross3
+from paper_ros.sheet.geometric.compression import stretch_analysis
+from paper_ros.sheet.geometric.physical_builder import catmull_rom
+from paper_ros.sheet.physics.bending import dihedrals
 
 
 class SurfaceMap:
@@ -70,7 +71,6 @@ class SurfaceMap:
         """Largest |dihedral| of the S_P hinges whose pattern midpoint lies
         within ``radius`` of the segment p–q (0 if none): is the sheet bent
         along this line?"""
-        from paper_ros.geometry.pattern2d import point_segment_distance
         if getattr(self, "_hmid", None) is None:
             h = self.hinges
             self._hmid = 0.5 * (self.P[h[:, 0]] + self.P[h[:, 1]])
@@ -80,7 +80,6 @@ class SurfaceMap:
     def membrane_compression(self) -> np.ndarray:
         """1 − λ_min of the stretch tensor of every S_P triangle (cached)."""
         if getattr(self, "_membrane", None) is None:
-            from paper_ros.sheet.geometric.compression import stretch_analysis
             self._membrane = stretch_analysis(self.P, self.X, self.F)[0]
         return self._membrane
 

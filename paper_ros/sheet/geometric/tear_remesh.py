@@ -31,8 +31,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from paper_ros.geometry.pattern2d import (OutlineLoop, edges_crossing, point_in_polygon, segment_reaches_into,
-                                       segments_cross)
+from paper_ros.geometry.pattern2d import (
+    OutlineLoop,
+    edges_crossing,
+    point_in_polygon,
+    segment_reaches_into,
+    segments_cross,
+)
 from paper_ros.sheet.geometric.structure import BOUNDARY, CORNER, Structure, edge_key
 
 ON_LOOP = 1e-9       # m: a vertex this close to the outline lies on it

@@ -11,17 +11,17 @@ C² and infinite at contact, so Newton never chatters between touching and
 not touching, and the line search keeps every vertex above the table
 (d̂ = contact thickness, κ = contact stiffness). The Hessian is produced either as
 the values of a fixed COO list (9×9 per triangle, 12×12 per hinge, 1 per vertex
-diagonal entry), summed into the band of banded.py through a precomputed map,
-or summed straight into the 3×3 blocks of sparse_ldl.py's upper block matrix
-(``blk``: each element block's offset there, −1 for the lower copies), which
-skips writing and re-reading the COO list. Either way a Newton iteration costs
-no sparse-structure work.
+diagonal entry; the tests' reference layout), or summed straight into the 3×3
+blocks of sparse_ldl.py's upper block matrix (``blk``: each element block's
+offset there, −1 for the lower copies), which the solver uses: a Newton
+iteration costs no sparse-structure work.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
+from paper_ros.sheet.contact.barrier import log_barrier
 from paper_ros.sheet.physics.bending import dihedral_gradient_into, hinge_hessian
 from paper_ros.sheet.physics.stretching import triangle_energy_gradient_at, triangle_hessian_at
 
@@ -40,18 +40,6 @@ def coo_pattern(F: np.ndarray, hinges: np.ndarray, n: int) -> tuple[np.ndarray, 
     cols.append(d)
     return np.concatenate(rows), np.concatenate(cols)
 
-
-@njit(cache=True)
-def table_barrier(d, dhat, kappa):
-    """(b, b', b'') of the IPC barrier at distance d (inf inside the table)."""
-    if d >= dhat:
-        return 0.0, 0.0, 0.0
-    if d <= 0.0:
-        return np.inf, 0.0, 0.0
-    r = d - dhat
-    lg = np.log(d / dhat)
-    return (-kappa * r * r * lg, -kappa * (2.0 * r * lg + r * r / d),
-            -kappa * (2.0 * lg + 4.0 * r / d - r * r / (d * d)))
 
 
 @njit(cache=True)
@@ -144,7 +132,7 @@ def assemble(X, F, G, area, mu, lam, hinges, kh, rest, wing, mass, gravity, tabl
         grad[i, 2] -= mass[i] * gravity
         hess = 0.0
         if table_on and not held[i]:
-            b, db, ddb = table_barrier(X[i, 2] - ztable, dhat, kc)
+            b, db, ddb = log_barrier(X[i, 2] - ztable, dhat, kc)
             energy += b
             grad[i, 2] += db
             hess = ddb

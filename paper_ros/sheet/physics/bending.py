@@ -27,8 +27,8 @@ from paper_ros.geometry.vec3 import cross3
 
 # A wing whose area is under H_MIN of its pattern area is a triangle squashed flat in 3D
 # (area strain below −99.9 %): its normal, so θ, is undefined and ∇θ ~ 1/height blew the
-# Newton matrix up past what a Cholesky survives (entries of 1e22, crumple_tear seed 3,
-# session 9). The gradient takes that area as its floor (``wing_floors``); every sound
+# Newton matrix up past what a Cholesky survives (entries of 1e22, crumple_tear seed 3).
+# The gradient takes that area as its floor (``wing_floors``); every sound
 # triangle is above it, and there nothing changes. The floor is relative to the wing's own
 # pattern area: S_P's curved regions hold long slivers (height 0.2 % of a 12 cm ruling).
 H_MIN = 1e-3

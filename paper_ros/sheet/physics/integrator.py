@@ -28,15 +28,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paper_ros.sheet.physics.newton_loop import (LIN_NOT_FINITE, LIN_NOT_PD, LIN_RHS, LIN_SINGULAR,
-                                          NONFINITE_STEP, NONFINITE_X, NO_DECREASE, SOLVE_FAILED, inertia_energy,
-                                          newton_loop)
-from paper_ros.sheet.physics.newton_loop import energy_and_gradient as _energy_kernel
 from paper_ros.linalg.sparse_ldl import SparseSystem
 from paper_ros.sheet.contact.barrier import Contacts, pair_distances
+from paper_ros.sheet.physics.newton_loop import (
+    LIN_NOT_FINITE,
+    LIN_NOT_PD,
+    LIN_RHS,
+    LIN_SINGULAR,
+    NO_DECREASE,
+    NONFINITE_STEP,
+    NONFINITE_X,
+    SOLVE_FAILED,
+    inertia_energy,
+    newton_loop,
+)
+from paper_ros.sheet.physics.newton_loop import energy_and_gradient as _energy_kernel
 
-
-# What newton_loop's codes mean, in the words of the Python loop's results and SparseSystem's errors.
+# What newton_loop's status and refusal codes mean, as a step result's reason.
 LOOP_FAILURES = {NONFINITE_STEP: "non-finite Newton step", NO_DECREASE: "line search found no decrease",
                  NONFINITE_X: "non-finite positions"}
 LINEAR_REFUSALS = {LIN_NOT_FINITE: "the Newton system is not finite",
@@ -84,9 +92,9 @@ class ImplicitEuler:
         # factored solve by Woodbury: vertices (k, 4) and values (k, 4, 3), the first _u_count.
         self._u_idx, self._u_val, self._u_count = np.zeros((0, 4), np.int64), np.zeros((0, 4, 3)), 0
 
-    RANK_ONE_CONTACT = True                      # False: contact Hessian as per-vertex blocks only (A/B, NOTES)
+    RANK_ONE_CONTACT = True                      # False: contact Hessian as per-vertex blocks only (A/B)
     RANK_ONE_MAX = 4                             # more touching pairs than this: their blocks instead (cost;
-                                                 # 64 with edge_contact: NOTES, session 13)
+                                                 # 64 with edge_contact: stacked layers)
 
     def _energy(self, X, want_hessian):
         """(energy, gradient) at X, the Hessian into self.vals (and the contact blocks and

@@ -59,7 +59,7 @@ def _inside_by(pts, poly, r):
     """Mask of the points inside the polygon (even–odd rule) and at least r from
     its border (the distance to every side), in scalars (per point in numpy, a
     torn sheet's lattice took 13 ms)."""
-    n, m = pts.shape[0], poly.shape[0]
+    n = pts.shape[0]
     keep = np.zeros(n, np.bool_)
     for i in range(n):
         px, py = pts[i, 0], pts[i, 1]

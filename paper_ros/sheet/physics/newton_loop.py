@@ -2,12 +2,13 @@
 
 The loop of integrator.ImplicitEuler.step, statement for statement: the same
 kernels (assemble, the contact and friction terms, the sparse factor and its
-Woodbury solve) in the same order, so the same bits (tested against the
-Python loop, which stays the reference and the banded solver's path). What
+Woodbury solve) in the same order, so the same bits as its Python
+formulation (tests/reference/newton_python.py, the oracle it is tested
+against). What
 it saves is the interpreter between the kernels: a Newton iteration of a
 79-vertex S_P makes some twenty numba calls from Python, each paying its
 argument checks (3 µs for assemble's 21), and the loop's own bookkeeping,
-about a quarter of the physics stage (NOTES, session 25).
+about a quarter of the physics stage.
 
 The tuples the caller packs (ImplicitEuler._kernel_args):
   mesh  (F, G, area, hinges, kh, rest_angle, wing, mass)
@@ -25,10 +26,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from paper_ros.sheet.physics.assembly import assemble
 from paper_ros.linalg.factor_order import gather, rank_one_rows
+from paper_ros.linalg.sparse_ldl import factor_apply, ldl_numeric, load_factor_values, woodbury_apply, woodbury_terms
 from paper_ros.sheet.contact.barrier import contact_rank_one, contact_terms
-from paper_ros.linalg.sparse_ldl import factor_apply, load_factor_values, woodbury_apply, woodbury_terms, ldl_numeric
+from paper_ros.sheet.physics.assembly import assemble
 
 # newton_loop's status, and why a linear solve was refused (integrator.LOOP_FAILURES)
 DONE, SOLVE_FAILED, NONFINITE_STEP, NO_DECREASE, NONFINITE_X = 0, 1, 2, 3, 4
@@ -231,7 +232,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     """The Newton iterations of ImplicitEuler.step from its first guess X (potential phi):
     (status, why a solve was refused, X, iterations, energy, converged, psd, u_count,
     factorisations, factorisations refused). energy: the elastic energy at X when status
-    is DONE, else what the Python loop reports."""
+    is DONE, else the energy where it failed (integrator.LOOP_FAILURES says why)."""
     iterations, tol, exact, tail = opts[0], opts[1], opts[2], opts[3]
     mass, fixed = mesh[7], work[2]
     blocks = work[3]

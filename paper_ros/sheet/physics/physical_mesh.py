@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from paper_ros.geometry.topology import Topology, build_topology
 from paper_ros.sheet.physics.bending import hinge_stiffnesses, wing_floors
 from paper_ros.sheet.physics.stretching import rest_data_all
-from paper_ros.geometry.topology import Topology, build_topology
 
 DEGENERATE_AREA = 1e-9   # a triangle under this share of the largest one's area is refused
 

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from paper_ros.geometry.components import components
+
 
 @dataclass
 class MeshState:
@@ -191,7 +193,6 @@ def cut(m: MeshState, chain: list[int]) -> list[int]:
 
 def pieces(F: np.ndarray, n: int) -> np.ndarray:
     """Piece id of each triangle: connected components across shared edges."""
-    from paper_ros.geometry.components import components
 
     T = len(F)
     e = np.sort(np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1)

@@ -12,7 +12,8 @@ and the handles that gripped the component grip the part. The parts share the
 sheet's generator and fibre texture (one seeded stream), and draw tear ids from
 one counter.
 
-The composite sheet (Sheet with ``parts``) steps each part and shows the
+The composite sheet (Sheet with ``parts``: ``split`` makes it, ``step_parts``
+steps it, ``route_handles`` hands each handle to its part) shows the
 union to the rest of the system — S_P, state, grips, regions, rulings,
 singular and junction points, tears — through the facades below, with each
 part's vertex indices offset by the vertices of the parts before it.
@@ -24,15 +25,21 @@ piece, and the union is rebuilt when one of them changed its S_P.
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 
-from paper_ros.sheet.grip import Grip
-from paper_ros.sheet.tearing.mesh_cut import pieces
 from paper_ros.geometry.outline import contains, signed_area
 from paper_ros.geometry.pattern2d import OutlineLoop
-from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.contact.pairs import touching_now
+from paper_ros.sheet.geometric.geometric_layer import GeometryReport
 from paper_ros.sheet.geometric.structure import SINGULAR
+from paper_ros.sheet.geometric.tear_remesh import lip_edges
+from paper_ros.sheet.grip import Grip
+from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.report import PhysicsResult, StepReport, length_measures
+from paper_ros.sheet.tearing.mesh_cut import pieces
 
 RELAX = 10            # isometric projection rounds (× isometry_iterations) on a part's first S_P
 COLLINEAR = 1e-5      # m: a boundary point this close to the line through its neighbours is not a corner
@@ -72,12 +79,10 @@ def _component(mesh: PhysicalMesh, X, V, tri: np.ndarray):
 
 
 def split_into_parts(sheet) -> list:
-    """The sheet's S_P components as Sheets with their own S_G (module docstring).
-    ``sheet`` has just been cut by the physical layer (its layer dropped)."""
-    from dataclasses import replace
-
-    from paper_ros.sheet.sheet import Sheet
-
+    """The sheet's S_P components as sheets of its own class, with their own S_G
+    (module docstring). ``sheet`` has just been cut by the physical layer (its
+    layer dropped)."""
+    Sheet = type(sheet)
     mesh, cfg = sheet.mesh, sheet.cfg
     pid = pieces(mesh.F, len(mesh.P))
     singular = sheet.singular_vertices()
@@ -102,13 +107,14 @@ def split_into_parts(sheet) -> list:
             # S_G cannot take this outline (a sliver): the piece goes on with S_P alone.
             part = Sheet(outline, replace(cfg, geometric=False), X=X.copy(), pattern_mesh=(P, F))
             part.V = V.copy()
-            part._frozen_singular = np.array(inside, np.int64)
+            part.frozen_singular = np.array(inside, np.int64)
         part.rng = sheet.rng
         part.frame = sheet.frame
-        part.is_part, part._solver = True, None
+        part.is_part = True
+        part.reset_solver()
         if part.tearing is not None:
             part.tearing.rng = sheet.rng
-            part.tearing._texture = sheet.tearing.texture
+            part.tearing.texture = sheet.tearing.texture
             part.tearing.id_source = counter
             part.tearing.frame = sheet.tearing.frame
             part.tearing.mouths = [np.asarray(t.pattern[0]) for t in sheet.tearing.tears]
@@ -117,15 +123,13 @@ def split_into_parts(sheet) -> list:
     _hand_handles(sheet, parts)
     for part in parts:          # a resampled S_P carries interpolation error (creases cut across): relax it
         if part.layer is not None and part.cfg.isometry_iterations > 0:
-            part.layer._project(part, RELAX * part.cfg.isometry_iterations)
+            part.layer.project(part, RELAX * part.cfg.isometry_iterations)
     return parts
 
 
 def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list) -> None:
     """Part's S_G over its outline (flat, with the component's singular points),
     placed on the component's surface; S_P rebuilt from it with the state carried."""
-    from paper_ros.sheet.geometric.tear_remesh import lip_edges
-
     part.mesh, part.X, part.V = sub, X, V          # the component stands as the part's previous S_P
     sg = part.layer.sg
     sg.first_loop = OutlineLoop(sheet.first_outline)   # lips (not on the sheet's first outline) stay slits
@@ -133,7 +137,7 @@ def _carry_geometry(part, sheet, sub: PhysicalMesh, X, V, singular_local: list) 
         uv = sub.P[v]
         if sg.loop.param(uv)[1] > 0.25 / part.cfg.rho_bound:      # not on the piece's edge
             sg.add_vertex(uv, X[v], SINGULAR)
-    sg.x = np.array([part._x_at(uv) for uv in sg.uv])
+    sg.x = np.array([part.x_at(uv) for uv in sg.uv])
     sg.slits = lip_edges(sg)
     sg.retriangulate()
     part.apply_layout(part.layer.rebuild())
@@ -152,8 +156,8 @@ def _hand_handles(sheet, parts: list) -> None:
         part = part if part is not None else parts[0]
         if h.grip and hid in sheet.grips:
             part.set_handles([h])
-            if hid in sheet._prev_targets:
-                part._prev_targets[hid] = sheet._prev_targets[hid].copy()
+            if hid in sheet.prev_targets:
+                part.prev_targets[hid] = sheet.prev_targets[hid].copy()
         else:
             part.handles[hid] = h.copy()
 
@@ -177,6 +181,120 @@ def owner_of(parts: list, uv: np.ndarray):
     return None
 
 
+# ------------------------------------------------------------ the composite
+def part_offsets(parts: list) -> np.ndarray:
+    """First S_P index of each part in the composite S_P."""
+    return np.cumsum([0] + [len(p.X) for p in parts])[:-1]
+
+
+def split(sheet) -> None:
+    """The physical layer has just cut S_P into pieces: each becomes a part
+    with its own S_G (split_into_parts); ``sheet`` shows their union."""
+    record = sheet.tearing.tears
+    parts = split_into_parts(sheet)
+    for t in record:                   # an unfinished tear goes on from its part's inward corner there
+        t.active, t.tip = False, -1
+    sheet.parts = parts
+    sheet.layer = MergedLayer(sheet) if any(p.layer is not None for p in parts) else None
+    sheet.tearing = MergedTearing(sheet, record)
+    sheet.parts_meshes = None
+    merge(sheet)
+
+
+def merge(sheet) -> bool:
+    """The composite's S_P, state and grips from its parts (a part that split
+    in turn gives its own parts' place to them). True when S_P changed (and
+    with it the solver)."""
+    flat = []
+    for p in sheet.parts:
+        if p.parts is not None:
+            sheet.tearing.record += p.tearing.record
+            flat += p.parts
+        else:
+            flat.append(p)
+    sheet.parts = flat
+    if sheet.layer is None and any(p.layer is not None for p in flat):
+        sheet.layer = MergedLayer(sheet)
+    meshes = [p.mesh for p in flat]
+    changed = sheet.parts_meshes is None or len(meshes) != len(sheet.parts_meshes) or \
+        any(a is not b for a, b in zip(meshes, sheet.parts_meshes))
+    if changed:          # one S_P for the physics: the parts' meshes side by side, their plasticity
+        m = sheet.material
+        sheet.mesh = merged_mesh(flat, m.grammage, m.bending_stiffness * sheet.cfg.bend_scale)
+        sheet.mesh.set_plasticity(*merged_plasticity(flat, sheet.mesh))
+        sheet.reset_solver()
+        sheet.parts_meshes = meshes
+    sheet.X = np.concatenate([p.X for p in flat])
+    sheet.V = np.concatenate([p.V for p in flat])
+    sheet.grips = merged_grips(flat, part_offsets(flat))
+    sheet.grips_changed()
+    return changed
+
+
+def route_handles(sheet, handles: list) -> None:
+    """A torn-apart sheet: each handle to the part that holds it; a handle that
+    (re-)grips goes to the part under its pattern point (released from another)."""
+    for h in handles:
+        holder = next((p for p in sheet.parts if h.id in p.handles), None)
+        regrip = h.grip and (holder is None or not holder.handles[h.id].grip)
+        if regrip:
+            target = owner_of(sheet.parts, h.pattern_point)
+            if holder is not None and holder is not target:
+                holder.set_handles([HandleState(h.id, h.pattern_point, h.position, h.orientation, grip=False)])
+                holder.handles.pop(h.id, None)
+            holder = target
+        (holder or sheet.parts[0]).set_handles([h])
+        sheet.handles[h.id] = h.copy()
+    merge(sheet)
+
+
+def step_parts(sheet, dt: float) -> StepReport:
+    """The physics on the union of the parts (they collide), then each part's
+    tearing and geometric stages; the report in the composite's indices."""
+    off = part_offsets(sheet.parts)
+    helds = [p.held() for p in sheet.parts]
+    held = (np.concatenate([h[0] + o for h, o in zip(helds, off)]).astype(np.int64),
+            np.concatenate([h[1] for h in helds]).reshape(-1, 3),
+            np.concatenate([h[2] for h in helds]).reshape(-1, 3))
+    ph = sheet.physics(dt, held)
+    reps = []
+    for p, o in zip(sheet.parts, off):
+        n = len(p.X)
+        if ph.ok:
+            p.X, p.V = sheet.X[o:o + n].copy(), sheet.V[o:o + n].copy()
+        sc = ph.self_contacts
+        mine = PhysicsResult(ph.ok, ph.substeps, ph.iterations, ph.energy, "", ph.converged,
+                             sc[(sc >= o) & (sc < o + n)] - o, {})
+        reps.append(p.after_physics(dt, mine))
+    off = part_offsets(sheet.parts)     # the parts' reports index their S_P as their stages left it
+    changed = merge(sheet)
+    cat = (lambda arrs: np.concatenate(arrs).astype(np.int64) if arrs else np.zeros(0, np.int64))
+    c_mean, n_comp, strain_mean = length_measures(sheet.mesh.edge_strain(sheet.X))
+    stages = dict(ph.stages_ms)
+    for r in reps:
+        for k, v in r.stages_ms.items():
+            stages[k] = stages.get(k, 0.0) + v
+    self_contacts = ph.self_contacts
+    if changed and sheet.cfg.self_collision:
+        self_contacts = touching_now(sheet.mesh, sheet.cfg, sheet.X)
+    geos = [(r.geometry, o) for r, o in zip(reps, off) if r.geometry is not None]
+    geo = None
+    if geos:
+        geo = GeometryReport(stages_ms={}, remeshed=any(g.remeshed for g, _ in geos),
+                             new_singular=[int(v) + int(o) for g, o in geos for v in g.new_singular],
+                             e_sing=[e for g, _ in geos for e in g.e_sing],
+                             events={"parts": [g.events for g, _ in geos]})
+    reason = "; ".join([ph.reason] * bool(ph.reason) +
+                       [f"part {k}: {r.reason}" for k, r in enumerate(reps) if r.reason])
+    report = StepReport(sheet.frame, ph.ok, ph.substeps, ph.iterations, ph.energy, c_mean, n_comp,
+                        cat([r.table_contacts + o for r, o in zip(reps, off)]), self_contacts, stages,
+                        reason, ph.ok and ph.converged, strain_mean=strain_mean)
+    report.geometry = geo
+    report.tear_advances = [a for r in reps for a in r.tear_advances]
+    sheet.frame += 1
+    return report
+
+
 # --------------------------------------------------------------- facades
 class MergedStructure:
     """The parts' S_G queries in the composite S_P's indices (read only).
@@ -194,7 +312,7 @@ class MergedStructure:
         return self._sheet.X
 
     def _each(self):
-        for part, off in zip(self._sheet.parts, self._sheet.part_offsets()):
+        for part, off in zip(self._sheet.parts, part_offsets(self._sheet.parts)):
             yield part, part.layer.sg if part.layer is not None else None, off
 
     def singular(self) -> np.ndarray:

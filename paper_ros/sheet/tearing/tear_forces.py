@@ -21,7 +21,7 @@ pulling points, and the bisector of those two pulls is Roman's hyperbola
 tangent (Fig. 3.13). Our S_P is refined at a tip (its triangles reach ~4 mm);
 there they see the crack's own opening field: two nearly opposite pulls
 across the slit, whose bisector is set by how far they miss being opposite,
-and swings by ±10–20° (NOTES, session 21). So a tip's direction is taken from
+and swings by ±10–20°. So a tip's direction is taken from
 the pulls of the sheet within ``tear_force_radius`` of it (pull_forces): each
 triangle of that disc pulls the tip with its tensile traction towards it,
 and the same bisector split, in the pattern, gives the two pulls: their
@@ -38,7 +38,6 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-
 
 
 @dataclass

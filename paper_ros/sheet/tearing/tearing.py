@@ -33,11 +33,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
-from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path
 from paper_ros.geometry.pattern2d import far_from, point_segment_distance
-from paper_ros.sheet.tearing.tear_forces import TearTest, tear_tests
 from paper_ros.sheet.geometric.tear_remesh import ON_LOOP, vertex_at
+from paper_ros.sheet.physics.frame_step import solver_params
+from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
+from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path, is_boundary_edge
+from paper_ros.sheet.tearing.retear import retear_sheet
+from paper_ros.sheet.tearing.tear_forces import TearTest, tear_tests
+from paper_ros.sheet.tearing.torn_outline import cut_notch, extend_path, torn_outline
 
 TIP, CORNER, FINGER, JUNCTION = "tip", "corner", "finger", "junction"
 MIN_STEP = 2.5e-4     # m: shorter tear steps are not cut (they would leave sliver triangles)
@@ -99,6 +102,11 @@ class Tearing:
             c = self.cfg
             self._texture = FibreTexture(self._tex_box[0], self._tex_box[1], c.fiber_pixel, c.fiber_scale, self.rng)
         return self._texture
+
+    @texture.setter
+    def texture(self, texture: FibreTexture) -> None:
+        """A piece of a torn sheet shares the whole sheet's texture (pieces.py)."""
+        self._texture = texture
 
     def resistances(self, uv: np.ndarray) -> np.ndarray:
         """T_fibers at each of the points uv (k, 2), in [1 − fiber_contrast, 1]
@@ -207,7 +215,7 @@ class Tearing:
         """The tear test at every candidate; those that tear into the sheet, most
         loaded (E_r / E_f) first."""
         c = self.cfg
-        params = sheet._solver_params()
+        params = solver_params(sheet.cfg, sheet.material)
         mu, lam = params["mu"], params["lam"]
         cands = self.candidates(sheet)
         self.tested = []
@@ -331,8 +339,8 @@ class Tearing:
             if not moves:
                 return []
             paths, slot, outline = self._notched(sheet, moves)
-        ends3 = [sheet._x_at(end) for _, _, _, end, _ in moves]
-        if not sheet.retear(outline, [(s0, s1) for _, _, s0, s1, _ in moves]):
+        ends3 = [sheet.x_at(end) for _, _, _, end, _ in moves]
+        if not retear_sheet(sheet, outline, [(s0, s1) for _, _, s0, s1, _ in moves]):
             return []                                 # S_G refused the new outline: no tear this frame
         advances = []
         for (tear, v, start, end, test), x3 in zip(moves, ends3):
@@ -351,7 +359,6 @@ class Tearing:
     def _notched(self, sheet, moves: list):
         """The tears' paths with this frame's moves, each move's path index, and the
         outline they notch (torn_outline; ValueError where a notch cannot be cut)."""
-        from paper_ros.sheet.tearing.torn_outline import extend_path, torn_outline
         live = [t for t in self.tears if t.active and t.outline_path]
         paths = [list(t.outline_path) for t in live]
         slot = {}
@@ -366,7 +373,6 @@ class Tearing:
 
     def _cuts(self, sheet, move) -> bool:
         """Can the outline take this new tear's notch alone?"""
-        from paper_ros.sheet.tearing.torn_outline import cut_notch
         try:
             cut_notch(np.asarray(sheet.outline, float), np.array([move[2], move[3]]), self.cfg.tear_gap)
             return True
@@ -400,7 +406,6 @@ class Tearing:
 
 def _runs_along_boundary(F: np.ndarray, chain: list) -> bool:
     """True when a step of the chain is already an edge of the boundary (cutting it changes nothing)."""
-    from paper_ros.sheet.tearing.mesh_cut import is_boundary_edge
     return any(is_boundary_edge(F, a, b) for a, b in zip(chain[:-1], chain[1:]))
 
 

@@ -25,8 +25,9 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from paper_ros.geometry.topology import build_topology
 from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
-from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path
+from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path, split_edge
 
 
 def rigid(p_from: np.ndarray, q_from: np.ndarray, p_to: np.ndarray, q_to: np.ndarray):
@@ -137,7 +138,6 @@ class TwoHandTear:
         self.X = np.c_[self.P, np.zeros(len(self.P))]
         self.V = np.zeros_like(self.X)
         m = MeshState.of(self.P, self.F, self.X, self.V)
-        from paper_ros.sheet.tearing.mesh_cut import split_edge
         # the start point becomes a boundary vertex of the mesh
         v = self._boundary_vertex_at(m, self.tip, split_edge)
         self.P, self.F, self._tip_vertex = m.P, m.F, v
@@ -157,7 +157,6 @@ class TwoHandTear:
 
     @staticmethod
     def _boundary_vertex_at(m: MeshState, p: np.ndarray, split_edge) -> int:
-        from paper_ros.geometry.topology import build_topology
         topo = build_topology(m.F, len(m.P))
         best = None
         for a, b in topo.boundary_edges:

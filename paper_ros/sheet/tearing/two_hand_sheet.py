@@ -13,9 +13,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.handles import HandleError, HandleState
+from paper_ros.sheet.material import material
 from paper_ros.sheet.physics.mesh import build_mesh
 from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+from paper_ros.sheet.report import StepReport, length_measures
+from paper_ros.sheet.tearing.mesh_cut import pieces
+from paper_ros.sheet.tearing.tearing import Advance
 from paper_ros.sheet.tearing.two_hand import Hand, TwoHandTear
 
 FINGERS = ("left_index", "left_thumb", "right_index", "right_thumb")
@@ -23,7 +27,6 @@ FINGERS = ("left_index", "left_thumb", "right_index", "right_thumb")
 
 class TwoHandSheet:
     def __init__(self, outline: np.ndarray, cfg):
-        from paper_ros.sheet.material import material
 
         self.cfg = cfg
         self.outline = np.asarray(outline, float)
@@ -41,8 +44,6 @@ class TwoHandSheet:
         self.tearing = SimpleNamespace(tears=[])
 
     def set_handles(self, handles: list[HandleState]) -> None:
-        from paper_ros.sheet.sheet import HandleError
-
         for h in handles:
             if h.id not in FINGERS:
                 raise HandleError(f"two-hand mode: unknown handle {h.id!r}; expected {', '.join(FINGERS)}")
@@ -58,9 +59,6 @@ class TwoHandSheet:
                      for s in ("left", "right"))
 
     def step(self, dt: float | None = None):
-        from paper_ros.sheet.sheet import StepReport, length_measures
-        from paper_ros.sheet.tearing.tearing import Advance
-
         dt = self.cfg.frame_dt if dt is None else dt
         t0 = time.perf_counter()
         poses = self._poses()
@@ -97,7 +95,6 @@ class TwoHandSheet:
         return report
 
     def piece_ids(self) -> np.ndarray:
-        from paper_ros.sheet.tearing.mesh_cut import pieces
         return pieces(self.mesh.F, len(self.X))
 
     def add_crease(self, *a) -> None:

@@ -109,8 +109,9 @@ def test_a_strip_falling_across_a_held_sheet_edge_on_rests_on_it():
     none of the strip's faces: only edges pair. Without them it falls through."""
     mesh = _two_layers()
     cfg = SheetConfig(table=False, self_collision=True)
-    from paper_ros.sheet.sheet import Sheet
-    prm = Sheet.rectangle(0.05, 0.05, cfg)._solver_params()
+    from paper_ros.sheet.material import material
+    from paper_ros.sheet.physics.frame_step import solver_params
+    prm = solver_params(cfg, material(cfg.paper))
     X = np.zeros((9, 3))
     X[:5, :2] = mesh.P[:5]
     # the strip across the square at x = 11–15 mm, 2 mm above it, its ends 3 cm beyond

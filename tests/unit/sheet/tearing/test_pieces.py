@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from paper_ros.sheet.tearing.retear import retear_sheet
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
 from paper_ros.geometry.outline import contains
@@ -30,13 +31,13 @@ def _session(frames: int, seed: int = 0):
     """A 10 cm sheet cut from the top down to 1.5 cm above the bottom, held at four
     points. The two halves are pulled 1 cm apart each, rigidly, over 0.5 s: the
     ligament tears through; from 0.5 s each inner hand pushes its piece 2 cm
-    toward the outer one, so the pieces crumple. (Until session 16 the inner hands
-    pushed from the first frame: each strip then buckled at frame 1 with Newton at
-    its iteration cap, and where and when the ligament tore was set by rounding.)"""
+    toward the outer one, so the pieces crumple. (Inner hands that push from the first
+    frame buckle each strip at frame 1 with Newton at its iteration cap, and where and
+    when the ligament tears is then set by rounding.)"""
     sheet = Sheet.rectangle(0.1, 0.1, SheetConfig(tearing=True, debug_invariants=True, seed=seed))
     path = [np.array([0.05, 0.1]), np.array([0.05, 0.015])]
     sheet.tearing.tears.append(Tear(0, [], list(path), list(path), outline_path=list(path)))
-    assert sheet.retear(torn_outline(sheet.first_outline, [path], 1e-4), [(path[0], path[1])])
+    assert retear_sheet(sheet, torn_outline(sheet.first_outline, [path], 1e-4), [(path[0], path[1])])
     z = float(sheet.X[0, 2])
     log = []
     for k in range(frames):

@@ -62,7 +62,7 @@ print(hashlib.sha256(np.ascontiguousarray(c).tobytes() + (A @ A).tobytes()).hexd
 def test_blas_sums_the_same_on_one_core_and_on_all():
     """OpenBLAS threads a 400×400 Cholesky and product over the cores it may use, in another
     summation order; the pin keeps it to one thread, so a bench pinned to a core and a test
-    run on all of them compute the same bits (NOTES, session 11)."""
+    run on all of them compute the same bits."""
     env = {k: v for k, v in os.environ.items() if k not in numerics.EVERYWHERE}
 
     def bits(cores: str) -> str:

@@ -12,6 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 import triangle
 
+from conftest import REPO
 from paper_ros.geometry import pattern2d
 from paper_ros.sheet.geometric.compression import metric_tensors, stretch_analysis
 from paper_ros.sheet.geometric.isometry import IsometricProjection
@@ -92,7 +93,7 @@ def test_outline_parameter_is_the_numpy_formulation_bit_for_bit():
 
 
 def test_outline_points_are_the_numpy_formulation_bit_for_bit():
-    """OutlineLoop.point on an array of parameters (numba since session 25): np.mod, the
+    """OutlineLoop.point on an array of parameters (in numba): np.mod, the
     segment by searchsorted, a + t (b − a), as numpy computed them, wrapped parameters,
     knots and signed zeros included, in the input's shape."""
     rng = np.random.default_rng(3)
@@ -279,9 +280,9 @@ def test_a_structure_snapshot_shares_nothing_an_edit_changes():
 
 
 def test_a_snapshot_keeps_every_field_of_a_curved_region():
-    """A restore puts back the junction counters too: young (session 19) was left out
-    of the snapshot copy until session 22, so every failed remesh attempt's restore
-    reset it and the young-ruling rule of junctions.py lapsed (NOTES, session 22)."""
+    """A restore puts back the junction counters too: were ``young`` left out of the
+    snapshot copy, every failed remesh attempt's restore would reset it and the
+    young-ruling rule of junctions.py would lapse."""
     import dataclasses
     sg = Structure.initial(rectangle(0.1, 0.1), 30.0, 0.0)
     b = [int(v) for v in np.nonzero(sg.flags & BOUNDARY)[0][:4]]
@@ -352,7 +353,7 @@ def test_the_numba_topology_is_the_dictionary_one():
 
 
 def _admissible_reference(sg, c, new):
-    """ruling_update._admissible as it was written with numpy (session 17)."""
+    """ruling_update._admissible in numpy, the oracle of its numba kernel."""
     from paper_ros.geometry.pattern2d import point_segment_distance, segments_cross
     from paper_ros.sheet.geometric.ruling_update import _pt
     from paper_ros.sheet.geometric.structure import edge_key
@@ -417,7 +418,7 @@ def test_ruling_admissibility_in_numba_is_the_numpy_test():
 
 
 def _contains_reference(poly, point, tol):
-    """outline.contains as it was written with numpy (session 17)."""
+    """outline.contains in numpy, the oracle of its numba kernel."""
     p = np.asarray(point, dtype=float)
     a, b = poly, np.roll(poly, -1, axis=0)
     ab = b - a
@@ -606,12 +607,11 @@ def test_ruling_alignment_distances_and_orientation_are_numpys():
 
 
 def test_curved_faces_are_the_python_formulation_of_the_boundary_chains():
-    """Structure._face_between in one numba call (session 25): the polygon between two
+    """Structure._face_between in one numba call: the polygon between two
     rulings as the Python formulation built it from boundary_chain (the arc holding neither
     avoided vertex, else the shorter; consecutive repeats dropped; reversed when
     clockwise), on every ruling pair of a bent, flattened and torn sheet and on random
     quadruples of its boundary vertices."""
-    from pathlib import Path
 
     from paper_ros.run.core_run import run_scenario
     from paper_ros.geometry.pattern2d import polygon_area
@@ -644,7 +644,7 @@ def test_curved_faces_are_the_python_formulation_of_the_boundary_chains():
             assert got == reference(sg, *q), (k, q)
             seen["degenerate"] += got is None
 
-    run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
+    run_scenario(REPO / "config" / "scenarios" / "tear_junction.yaml", frames=139,
                  on_frame=on_frame)
     assert seen["rulings"] > 200 and seen["degenerate"] > 0, seen
 
@@ -802,7 +802,7 @@ def test_ruling_alignment_measures_in_numba_are_the_numpy_ones():
 
 
 def _build_physical_reference(sg, rho_bound, rho_int):
-    """build_physical's Python formulation before session 27 (per edge and per face in
+    """build_physical's Python formulation, its oracle (per edge and per face in
     Python, the curved boundary edges from Structure's set): (P, F, face)."""
     import math
 
@@ -879,7 +879,7 @@ def test_unique_pairs_and_ccw_in_numba_are_numpys():
 
 
 def _transfer_reference(old_P, old_F, old_X, old_V, new_P, boundary_loop):
-    """transfer's Python formulation before session 27: a dict of rounded positions,
+    """transfer's Python formulation, its oracle: a dict of rounded positions,
     then the Catmull–Rom per vertex in Python (numpy's norms and dot for the corner
     test), barycentric inside."""
     from paper_ros.geometry.pattern2d import OutlineLoop, inside_triangles, locate
@@ -958,7 +958,6 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
     every frame of a bent, flattened and torn sheet, the
     state carried from each S_P to the next frame's, and to an S_P sampled twice as
     densely (new vertices on the boundary, inside, and at old positions)."""
-    from pathlib import Path
 
     from paper_ros.run.core_run import run_scenario
     from paper_ros.sheet.geometric.physical_builder import build_physical, transfer
@@ -993,7 +992,7 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
         if sheet.parts is None:
             check(sheet)
 
-    run_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_junction.yaml", frames=139,
+    run_scenario(REPO / "config" / "scenarios" / "tear_junction.yaml", frames=139,
                  on_frame=on_frame)
     assert seen["frames"] > 100 and seen["faces"] > 100 and seen["new"] > 100, seen
 

@@ -2,7 +2,7 @@
 manifests and bags, mutated by hypothesis. Each one either loads or is
 refused with the error of its kind (ScenarioError, ValueError naming the
 parameter, BankError, BagError) — never another exception, never a hang.
-(Messages through DDS: tests/test_fuzz.py.)"""
+(Messages through DDS: tests/ros/test_fuzz.py.)"""
 from __future__ import annotations
 
 import shutil

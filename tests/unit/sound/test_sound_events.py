@@ -1,19 +1,21 @@
 """Sound events and resonators (Sec. 4.3.2) on hand-built surfaces and a real sheet."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import REPO
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.events import CONTACT_TABLE, CRUMPLE, FRICTION, EventDetector
 from paper_ros.sound.frame_events import SoundEventSource
 from paper_ros.sound.resonators import RegionGraph
-from paper_ros.sound.surface import SoundSurface, from_sheet
+from paper_ros.sound.surface import SoundSurface
+from paper_ros.run.frame import sound_surface
+from paper_ros.sheet.frame import snapshot
 from tests.sound_shapes import STRIP_W, bump_surface, flat_square, folded_strip, half_cylinder, strip_vertex
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+SCENARIOS = REPO / "config" / "scenarios"
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +129,7 @@ def test_bent_sheet_has_one_unconstrained_resonator_spanning_it():
     from paper_ros.run.core_run import run_scenario
 
     sheet, reports = run_scenario(SCENARIOS / "cylinder_bend.yaml")
-    s = from_sheet(sheet, reports[-1])
+    s = sound_surface(snapshot(sheet, reports[-1]))
     g = RegionGraph(s, 0.5)
     curved = [g.resonator(p) for p in range(len(g.region_of_part))
               if s.region_kinds[np.nonzero(g.part == p)[0][0]] == 1]
@@ -144,7 +146,7 @@ def test_scenario_events_are_deterministic():
         src, out = SoundEventSource(SoundConfig()), []
         run_scenario(SCENARIOS / "first_sharp_feature.yaml", frames=130,
                      on_frame=lambda k, sh, r: out.extend((k, e.kind, round(e.amplitude, 12), len(e.resonators))
-                                                          for e in src.frame(from_sheet(sh, r))))
+                                                          for e in src.frame(sound_surface(snapshot(sh, r)))))
         return out
     a = events()
     assert any(k == CRUMPLE for _, k, _, _ in a) and a == events()

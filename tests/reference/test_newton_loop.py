@@ -3,11 +3,11 @@ Python formulation (tests/reference/newton_python.py): the same steps, bit for b
 from __future__ import annotations
 
 import hashlib
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import REPO
 from paper_ros.run.core_run import run_scenario
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.physics.integrator import ImplicitEuler
@@ -15,7 +15,7 @@ from paper_ros.sheet.sheet import HandleState, Sheet
 from paper_ros.linalg.sparse_ldl import SparseSystem
 from reference.newton_python import PythonNewtonEuler
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+SCENARIOS = REPO / "config" / "scenarios"
 SOLVER_SITE = "paper_ros.sheet.sheet.ImplicitEuler"          # where the sheet makes its solvers
 
 
@@ -40,7 +40,7 @@ def _session(monkeypatch, compiled: bool, name: str, frames: int, **overrides) -
         if last:
             seen["factorisations"] += last["solver"].factorizations - last["count"]
             seen["refused"] += last["solver"].refused_factorizations - last["refused"]
-        sol = sheet._solver
+        sol = sheet.solver
         last.update(solver=sol, count=sol.factorizations, refused=sol.refused_factorizations)
         seen["contact pairs"] += len(sol.contacts)
         seen["friction vertices"] += len(sol.fr_idx)
@@ -75,7 +75,7 @@ def test_the_compiled_loop_refuses_a_bad_step_as_the_python_loop_does(monkeypatc
     s = Sheet.rectangle(0.05, 0.05, SheetConfig(geometric=False))
     s.set_handles([HandleState("a", np.zeros(2), np.array([0.0, 0.0, 0.002]))])
     s.step()
-    sol = s._solver
+    sol = s.solver
     fixed = s.held_mask()
     V0 = s.V.copy()
     V0[3, 1] = np.nan

@@ -10,6 +10,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from conftest import REPO
 from tests.tear_paths import starts_off_the_candidates
+from paper_ros.sheet.tearing.retear import retear_sheet
 from paper_ros.run.core_run import run_scenario
 from paper_ros.geometry.outline import contains, is_simple, rectangle, signed_area
 from paper_ros.sheet.sheet import length_measures
@@ -138,7 +139,7 @@ def test_a_tips_hole_reaches_e_sup_the_next_ruling_bent_past_theta0():
 
 def test_of_two_regions_whose_rulings_cross_the_untouched_one_stays():
     """A ruling end snapped to a new corner can swing across a neighbour's ruling
-    (crumple_tear, session 12: the triangulator then refused every later tear step).
+    (on crumple_tear; the triangulator then refuses every later tear step).
     _untangle drops the region the tear touched; the one it left as it was stays."""
     from paper_ros.sheet.geometric.tear_remesh import _untangle
 
@@ -265,7 +266,7 @@ def _beyond_reach(piece) -> bool:
     """Do two handles of the piece hold points farther apart in 3D than the piece's
     pattern lets them be? (Path lengths over S_P's edges bound the geodesic in the
     pattern from above, so True is certain.) Such a piece is being stretched, not
-    crumpled: its compression is the load's (NOTES, session 17)."""
+    crumpled: its compression is the load's."""
     verts = [g.vertex for g in piece.grips.values()]
     if len(verts) < 2:
         return False
@@ -333,12 +334,12 @@ def test_the_crumple_and_tear_session_crumples_then_tears_through_its_regions(cr
 def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     """Edge lengths still match the pattern on the pieces from the split on, while a, b and
     near_left crumple them: the crumple's target (c_mean ≤ 1.5 %), worst piece, median
-    over the frames (single frames whose S_P was rebuilt carry more: NOTES), and the
+    over the frames (single frames whose S_P was rebuilt carry more), and the
     median of that over seeds 0–3: the pieces a session tears into, and so this figure,
     differ from seed to seed. A piece whose handles are farther apart than its pattern
     reaches is stretched by the script, not crumpled, and is left out: on seeds 0 and 3
     a and b end on one piece and pull it ~8 cm past its reach for every frame after the
-    split, with either solver (NOTES, session 17)."""
+    split."""
     first = crumple_tear[2]
     measured = [_worst_piece_c_mean(first)]
     pieces = [len(first["frames"][-1]["parts"] or [])]
@@ -352,9 +353,8 @@ def test_the_torn_pieces_keep_their_lengths_while_they_crumple(crumple_tear):
     assert sum(crumpled > 0 for _, crumpled in measured) >= 2, measured   # crumpled pieces were measured
     assert max(worst) <= 0.02, worst
     assert float(np.median(worst)) <= 0.015, worst
-    # A piece tears in two again: a and b, on one piece, pull it apart (session 14: seeds 2
-    # and 3 end in 5 and 4 pieces, 0 and 1 in 2; seed 0's third piece until then came after
-    # two frames rolled back, whose handle jump tore it: NOTES)
+    # A piece tears in two again: a and b, on one piece, pull it apart (seeds 2 and 3 end
+    # in several pieces)
     assert max(pieces) >= 3, pieces
 
 
@@ -378,7 +378,7 @@ def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
     path = [np.array([0.05, 0.1]), np.array([0.05, 0.07]), np.array([0.07, 0.055])]   # turns by 0.93 rad
     tear = Tear(0, [], list(path), list(path), outline_path=list(path))
     sheet.tearing.tears.append(tear)
-    assert sheet.retear(torn_outline(sheet.first_outline, [path], GAP), [(path[0], path[1]), (path[1], path[2])])
+    assert retear_sheet(sheet, torn_outline(sheet.first_outline, [path], GAP), [(path[0], path[1]), (path[1], path[2])])
     P = sheet.mesh.P
     corners = [v for v, kind, _ in sheet.tearing.candidates(sheet) if kind == CORNER]
     assert len(corners) == 1
@@ -387,7 +387,7 @@ def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
     branch = [c.copy(), c + np.array([-0.01, -0.012])]
     outline = torn_outline(sheet.first_outline, [path, branch], GAP)
     assert is_simple(outline)
-    assert sheet.retear(outline, [(branch[0], branch[1])])
+    assert retear_sheet(sheet, outline, [(branch[0], branch[1])])
     sg = sheet.layer.sg
     assert sg.tiles() and not lips_crossed(sg)
     from paper_ros.sheet.invariants import check_invariants

@@ -4,12 +4,12 @@ sheet core with every S_G invariant checked each frame."""
 from __future__ import annotations
 
 import copy
-from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from conftest import REPO
 from paper_ros.run.core_run import run_scenario, sheet_for
 from paper_ros.io.scenario import load_scenario
 from paper_ros.sheet.config import SheetConfig
@@ -20,7 +20,7 @@ from paper_ros.sheet.sheet import Sheet
 from paper_ros.sheet.geometric.structure import BOUNDARY, SINGULAR
 from paper_ros.sheet.geometric.surface_map import SurfaceMap
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+SCENARIOS = REPO / "config" / "scenarios"
 W = 0.10
 
 
@@ -347,7 +347,7 @@ def test_the_other_thesis_scenarios_run_with_every_invariant_holding(name):
 def test_the_progressive_crumple_gathers_singular_points_and_keeps_its_lengths():
     """Fig. 2.26 row 3: eight pinching fingers crumple the sheet. Singular points
     accumulate as the fingers close in, and the lengths stay within the crumple's
-    target (Table 2.4: c_mean ≤ 1.5 % over the run; 0.84 % here, seeds 0–7 give 0.67–2.07 %, NOTES)."""
+    target (Table 2.4: c_mean ≤ 1.5 % over the run; 0.84 % here, seeds 0–7 give 0.67–2.07 %)."""
     sheet, reports = run("progressive_crumple")
     assert all(r.ok for r in reports)
     counts = [len(r.geometry.new_singular) for r in reports]

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import REPO
 from paper_ros.run.core_run import run_scenario
 from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
 from paper_ros.sheet.tearing.mesh_cut import MeshState, is_boundary_edge, cut, insert_path, pieces, split_triangle
@@ -15,7 +16,7 @@ from paper_ros.geometry.topology import build_topology
 from tests.sound_shapes import grid
 from tests.tear_paths import starts_off_the_candidates
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+SCENARIOS = REPO / "config" / "scenarios"
 NOTCH = np.array([0.05, 0.097])
 
 

@@ -4,12 +4,12 @@ and is deterministic — physics alone (geometric=False): the geometric layer
 is tested in test_crumpling.py."""
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from conftest import REPO
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sheet.contact.proximity import find_crossings
@@ -238,7 +238,7 @@ def _squeeze(exact: bool, frames: int = 60):
         r = s.step()
         assert r.ok, r.reason
         its.append(r.newton_iterations)
-    return s, float(np.mean(its)), s._solver.refused_factorizations   # one solver: no S_P rebuild
+    return s, float(np.mean(its)), s.solver.refused_factorizations   # one solver: no S_P rebuild
 
 
 def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
@@ -248,14 +248,14 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     frame from 150 on that the projected Newton ends at its 40-iteration cap creeping
     under 10 µm steps (at ~0.98 per iteration) converges with the exact tail. Capped
     frames whose steps stay above 10 µm are not that tail: there exact_tail never takes
-    over and the frame is the same bit for bit (frame 155 since session 19; 27 of the
-    73 capped frames of 150-249 converge sooner with it, NOTES)."""
+    over and the frame is the same bit for bit (frame 155; 27 of the 73 capped frames
+    of 150-249 converge sooner with it)."""
     import copy
 
     from paper_ros.run.core_run import run_scenario
     from paper_ros.io.scenario import load_scenario
 
-    sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
+    sc = load_scenario(REPO / "config" / "scenarios" / "progressive_crumple.yaml")
     # (edge contact off: the frame of this creep was found without it; with it the capped
     # frames' tails are the contact pairs' as well, which the exact stretching Hessian
     # does not change)
@@ -267,7 +267,7 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
         _, (r0,) = run_scenario(sc, sheet=s0, start=k, frames=k + 1)
         if r0.newton_iterations == sheet.cfg.newton_iterations and not r0.converged:
             s1 = copy.deepcopy(sheet)
-            s1._solver.p["exact_tail"] = 1e-5
+            s1.solver.p["exact_tail"] = 1e-5
             _, (r1,) = run_scenario(sc, sheet=s1, start=k, frames=k + 1)
             if not np.array_equal(s1.X, s0.X):       # the exact tail took over
                 break
@@ -277,7 +277,7 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     assert r1.converged and r1.newton_iterations < r0.newton_iterations, (k, r0.newton_iterations,
                                                                          r1.newton_iterations)
     # the same sheet, but for what the creep had left (µm steps shrinking by 0.98 go ~50 steps
-    # further: 0.2 mm on the frame of session 9, 0.58 mm on the one since the edge–edge pairs)
+    # further: 0.58 mm on this frame)
     assert np.max(np.abs(s1.X - s0.X)) < 1e-3
 
 
@@ -293,15 +293,15 @@ def test_chord_iterations_reach_the_fresh_newtons_sheet_with_far_fewer_factorisa
     from paper_ros.run.core_run import run_scenario
     from paper_ros.io.scenario import load_scenario
 
-    sc = load_scenario(Path(__file__).resolve().parents[1] / "config" / "scenarios" / "progressive_crumple.yaml")
+    sc = load_scenario(REPO / "config" / "scenarios" / "progressive_crumple.yaml")
     sheet, _ = run_scenario(sc, frames=150, newton_chord_every=1)
     factors = {1: 0, 8: 0}
     for k in range(150, 160):
         ends = {}
         for every in (1, 8):
             s = copy.deepcopy(sheet)
-            s._solver.p["chord_every"] = every
-            sol = s._solver                         # the frame's physics runs on it (a rebuild after
+            s.solver.p["chord_every"] = every
+            sol = s.solver                         # the frame's physics runs on it (a rebuild after
             before = sol.factorizations             # it makes the next frame's solver)
             _, (r,) = run_scenario(sc, sheet=s, start=k, frames=k + 1)
             assert r.ok
@@ -334,7 +334,7 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
     s = Sheet.rectangle(W, W, SheetConfig(geometric=False))
     s.set_handles([H("a", [0.0, 0.0], [0.0, 0.0, 0.0005])])
     s.step()
-    sol = s._solver
+    sol = s.solver
     n = len(s.X)
     X = s.X + 1e-4 * np.random.default_rng(0).standard_normal(s.X.shape)
     sol.held = s.held_mask()
@@ -372,7 +372,7 @@ def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
     from paper_ros.run.core_run import run_scenario
     from paper_ros.sheet.physics.integrator import ImplicitEuler
 
-    scenario = Path(__file__).resolve().parents[1] / "config" / "scenarios" / "tear_unequal.yaml"
+    scenario = REPO / "config" / "scenarios" / "tear_unequal.yaml"
     its = {}
     for whole in (False, True):
         monkeypatch.setattr(ImplicitEuler, "RANK_ONE_CONTACT", whole)

@@ -120,7 +120,7 @@ def test_a_refused_ruling_leaves_sg_as_it_was():
     leaves S_G as it was: no new boundary point, the same version, so S_P is not
     rebuilt for it. (It used to keep the point until compaction and touch S_G:
     crumple_tear's torn piece rebuilt S_P on 62 frames for a point that the
-    compaction dropped again each frame; NOTES, session 21.)"""
+    compaction dropped again each frame.)"""
     from paper_ros.sheet.geometric.ruling_update import _densify
     from paper_ros.sheet.geometric.surface_map import SurfaceMap
 

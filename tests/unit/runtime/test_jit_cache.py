@@ -94,23 +94,22 @@ def clean_cache_runs(tmp_path_factory) -> list[list[str]]:
 
 def test_freshly_compiled_solvers_give_the_bits_of_the_cached_ones(clean_cache_runs):
     """A clean machine compiles every kernel on its first run and loads them after: both
-    must compute the same bits, or a session's first run differs from its replays. With
-    fastmath on the sparse LDLᵀ's triangular solves they did not (session 16)."""
+    must compute the same bits, or a session's first run differs from its replays (with
+    fastmath on the sparse LDLᵀ's triangular solves they do not)."""
     first, second = (run[0] for run in clean_cache_runs)
     assert len(first) == 40 and first == second
 
 
 def test_a_first_run_on_a_clean_cache_is_the_session_its_replays_are(clean_cache_runs):
     """The whole step (physics, geometric layer, tearing) compiled afresh and loaded from
-    the cache: the same sheets, bit for bit, 40 frames into three sessions, with either
-    linear solver."""
+    the cache: the same sheets, bit for bit, 40 frames into three sessions."""
     first, second = (run[1] for run in clean_cache_runs)
     assert len(first) == 40 and first == second
 
 
 def test_no_compiled_function_calls_itself():
     """numba's cache breaks recursive functions: a process that loaded a caller of one
-    from the cache segfaulted (session 26, pattern2d.pairwise_sum). So no @njit function
+    from the cache segfaults (pattern2d.pairwise_sum was one). So no @njit function
     in paper_ros may call itself; explicit stacks serve instead."""
     import ast
 

@@ -1,7 +1,7 @@
 """Load over real DDS: a handle flood (as fast as a thread sends) into a 60 Hz
 simulation builds no backlog — the newest pose wins, one per frame — and the
 superseded count adds up. (A burst of 1000 sound events in one frame:
-tests/test_audio_node.py.) The age of the applied pose under a real 1 kHz
+tests/ros/test_audio_node.py.) The age of the applied pose under a real 1 kHz
 publisher, and whether it grows, is measured by bench/stress.py (timing is
 no test's business)."""
 from __future__ import annotations

@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from paper_ros.sheet.physics.assembly import NO_BLOCKS, assemble, coo_pattern, exact_hinge_hessians, table_barrier
+from paper_ros.sheet.contact.barrier import log_barrier
+from paper_ros.sheet.physics.assembly import NO_BLOCKS, assemble, coo_pattern, exact_hinge_hessians
 from paper_ros.sheet.physics.bending import dihedral, dihedral_gradient, hinge_energy, hinge_gradient, hinge_hessian
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import Sheet
@@ -144,7 +145,7 @@ def test_the_solver_can_take_the_true_gradient_of_a_squashed_wing():
     on sound wings it is zero."""
     from paper_ros.sheet.physics.bending import H_MIN
     sheet = Sheet.rectangle(0.05, 0.04, SheetConfig(rho_int=8000.0))
-    solver, m = sheet._solver, sheet.mesh
+    solver, m = sheet.solver, sheet.mesh
     solver.held = np.zeros(len(m.P), np.bool_)
     rest = m.rest_angle.copy()
     m.rest_angle[:] = 0.1                                # bent at rest: the squashed wing's term pulls
@@ -180,16 +181,16 @@ def test_dihedral_sign_and_flat():
 
 
 @pytest.mark.parametrize("d", [1e-5, 1e-4, 3e-4, 4.9e-4])
-def test_table_barrier_derivatives(d):
+def test_log_barrier_derivatives(d):
     dhat, k = 5e-4, 2e3
-    b, db, ddb = table_barrier(d, dhat, k)
+    b, db, ddb = log_barrier(d, dhat, k)
     h = 1e-9
-    assert db == pytest.approx((table_barrier(d + h, dhat, k)[0] - table_barrier(d - h, dhat, k)[0]) / (2 * h),
+    assert db == pytest.approx((log_barrier(d + h, dhat, k)[0] - log_barrier(d - h, dhat, k)[0]) / (2 * h),
                                rel=1e-5)
-    assert ddb == pytest.approx((table_barrier(d + h, dhat, k)[1] - table_barrier(d - h, dhat, k)[1]) / (2 * h),
+    assert ddb == pytest.approx((log_barrier(d + h, dhat, k)[1] - log_barrier(d - h, dhat, k)[1]) / (2 * h),
                                 rel=1e-5)
     assert db < 0 and b > 0  # pushes up
-    assert table_barrier(dhat * 1.01, dhat, k) == (0.0, 0.0, 0.0) and table_barrier(0.0, dhat, k)[0] == np.inf
+    assert log_barrier(dhat * 1.01, dhat, k) == (0.0, 0.0, 0.0) and log_barrier(0.0, dhat, k)[0] == np.inf
 
 
 def test_assembled_sheet_gradient_and_hessian():
@@ -197,7 +198,7 @@ def test_assembled_sheet_gradient_and_hessian():
     m = sheet.mesh
     X = sheet.X + 1e-3 * RNG.standard_normal(sheet.X.shape)
     X[:, 2] = np.abs(X[:, 2]) + 1e-4  # above the table, some inside the barrier band
-    p = sheet._solver.p
+    p = sheet.solver.p
     rows, cols = coo_pattern(m.F, m.hinges, len(X))
     vals = np.zeros(len(rows))
 

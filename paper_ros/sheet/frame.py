@@ -1,0 +1,117 @@
+"""One frame of the sheet as a value of arrays: what the ROS layer, the sound
+side, a viewer or a test reads, without reaching into the sheet.
+
+    snap = snapshot(sheet, sheet.step())
+
+Shapes: n vertices, T triangles. Indices are S_P vertex or triangle indices.
+Every array is a copy or a fresh array: a later step does not change a snapshot.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paper_ros.geometry.pattern2d import locate
+from paper_ros.sheet.report import StepReport
+
+FLAT, CURVED = 0, 1           # region kinds (PaperMesh.KIND_FLAT, KIND_CURVED)
+
+
+@dataclass(frozen=True)
+class TearTrack:
+    """One tear: its coarse path and its fibre-detailed path, in the pattern (m)
+    and placed on the surface (each point at its pattern point's place in S_P)."""
+    id: int
+    active: bool
+    pattern: np.ndarray            # (k, 2)
+    detail: np.ndarray             # (m, 2)
+    points: np.ndarray             # (k, 3)
+    detail_points: np.ndarray      # (m, 3)
+
+
+@dataclass(frozen=True)
+class SheetFrame:
+    frame: int
+    X: np.ndarray                  # (n, 3) positions (m, world)
+    V: np.ndarray                  # (n, 3) velocities (m/s)
+    P: np.ndarray                  # (n, 2) pattern positions (m)
+    F: np.ndarray                  # (T, 3) triangles, ccw in the pattern
+    region_ids: np.ndarray         # (T,) S_G region of each triangle
+    region_kinds: np.ndarray       # (T,) uint8 FLAT or CURVED
+    singular: np.ndarray           # (s,) singular vertices (cone apices)
+    junctions: np.ndarray          # (j,) junction vertices of S_G
+    rulings: np.ndarray            # (r, 2) rulings, then creases, as vertex pairs
+    piece_ids: np.ndarray          # (T,) connected piece of each triangle (all 0 before a tear splits)
+    boundary_loops: list           # [(b,) int64] S_P boundary loops
+    tears: list                    # [TearTrack]
+    table_contacts: np.ndarray     # (c,) vertices touching the table
+    self_contacts: np.ndarray      # (c,) vertices touching the sheet itself
+    grip_vertices: np.ndarray      # (g,) the vertex each gripping handle holds, in grip order
+    anchored: np.ndarray           # (a,) sorted: every vertex a handle holds (grip vertex and controls)
+    c_mean: float                  # Table 2.4's mean compression
+    n_comp: float                  # Table 2.4's share of edges compressed over 1 %
+    table_height: float            # m
+    geometric: bool                # the geometric layer is on (regions, rulings, junctions are S_G's)
+    tearing: bool                  # tearing is on (piece ids and tears are meaningful)
+    report: StepReport = field(repr=False)
+
+    @property
+    def tear_advances(self) -> list:
+        """The tearing core's advances of this frame (tearing.Advance)."""
+        return self.report.tear_advances
+
+
+def snapshot(sheet, report: StepReport) -> SheetFrame:
+    """The sheet after ``report = sheet.step()`` as a SheetFrame."""
+    mesh = sheet.mesh
+    T = len(mesh.F)
+    if sheet.layer is not None:
+        rid, kind = sheet.layer.triangle_regions()
+        sg = sheet.layer.sg
+        singular = np.asarray(sg.singular(), np.int64)
+        junctions = np.asarray(sg.junctions(), np.int64)
+        rulings = np.array(sg.rulings() + sorted(sg.creases), np.int64).reshape(-1, 2)
+    else:  # physics alone: one flat region (with the singular points S_G left, after a split)
+        rid, kind = np.zeros(T, np.int64), np.zeros(T, np.uint8)
+        singular = np.asarray(sheet.singular_vertices(), np.int64)
+        junctions = np.zeros(0, np.int64)
+        rulings = np.zeros((0, 2), np.int64)
+    tearing = sheet.tearing is not None
+    grips = list(sheet.grips.values())
+    held = [np.r_[g.vertex, g.controls] for g in grips]
+    return SheetFrame(
+        frame=int(report.frame), X=sheet.X.copy(), V=sheet.V.copy(), P=mesh.P, F=mesh.F,
+        region_ids=np.asarray(rid, np.int64), region_kinds=np.asarray(kind, np.uint8),
+        singular=singular, junctions=junctions, rulings=rulings,
+        piece_ids=np.array(sheet.piece_ids(), np.int64) if tearing else np.zeros(T, np.int64),
+        boundary_loops=[np.asarray(lp, np.int64) for lp in mesh.topo.boundary_loops],
+        tears=tear_tracks(sheet) if tearing else [],
+        table_contacts=np.asarray(report.table_contacts, np.int64),
+        self_contacts=np.asarray(report.self_contacts, np.int64),
+        grip_vertices=np.array([g.vertex for g in grips], np.int64),
+        anchored=np.unique(np.concatenate(held)).astype(np.int64) if held else np.zeros(0, np.int64),
+        c_mean=float(report.c_mean), n_comp=float(report.n_comp), table_height=float(sheet.cfg.table_height),
+        geometric=sheet.layer is not None, tearing=tearing, report=report)
+
+
+def tear_tracks(sheet) -> list[TearTrack]:
+    """Every tear's paths, coarse and detailed, placed on the surface. All points are
+    located at once (locate scans the triangles per call); each point lands where
+    placing its path alone puts it."""
+    mesh = sheet.mesh
+    tears = list(sheet.tearing.tears)
+    paths = []
+    for t in tears:
+        paths += [np.asarray(t.pattern, float).reshape(-1, 2), np.asarray(t.detail, float).reshape(-1, 2)]
+    if not paths:
+        return []
+    every = np.concatenate(paths)
+    placed = np.zeros((0, 3))
+    if len(every):
+        tri, w = locate(every, mesh.P, mesh.F)
+        placed = np.einsum("kj,kjd->kd", w, sheet.X[mesh.F[tri]])
+    ends = np.cumsum([0] + [len(p) for p in paths])
+    return [TearTrack(int(t.id), bool(t.active), paths[2 * k], paths[2 * k + 1],
+                      placed[ends[2 * k]:ends[2 * k + 1]], placed[ends[2 * k + 1]:ends[2 * k + 2]])
+            for k, t in enumerate(tears)]
