@@ -483,8 +483,8 @@ class SparseSystem:
         self.Li = np.empty(self.Lp[-1], np.int64)
         self.Lx = np.empty((self.Lp[-1], 3, 3))
         self.Dinv = np.empty((n_vertices, 3, 3))
-        self._fixed_q = np.zeros(self.n, np.bool_)
-        self._low_rank = None                 # apply_low_rank's (Uq, Z, C) for the current factor
+        self.fixed_q = np.zeros(self.n, np.bool_)
+        self.low_rank = None                 # apply_low_rank's (Uq, Z, C) for the current factor
 
     def element_blocks(self, F: np.ndarray, hinges: np.ndarray) -> np.ndarray:
         """assemble's blk for the mesh this system was built on (element_blocks)."""
@@ -537,8 +537,8 @@ class SparseSystem:
                              f"got {len(vals)} (COO values: values_from_coo)")
         finite = load_factor_values(vals, diag_add, self.diag, blocks if with_blocks else _NONE, with_blocks,
                        fixed, self.rank, self.Bp, self.Bi, self.Ax, fixed_q)
-        self._fixed_q = fixed_q
-        self._low_rank = None                 # apply_low_rank's terms belong to one factor
+        self.fixed_q = fixed_q
+        self.low_rank = None                 # apply_low_rank's terms belong to one factor
         if not finite:
             raise np.linalg.LinAlgError("the Newton system is not finite")
         if not ldl_numeric(self.Bp, self.Bi, self.Ax, self.parent, self.Lp, self.Li, self.Lx, self.Dinv):
@@ -546,7 +546,7 @@ class SparseSystem:
 
     def apply(self, rhs: np.ndarray) -> np.ndarray:
         """The solution for ``rhs`` (original order) with the last factor."""
-        x, finite = factor_apply(self.Lp, self.Li, self.Lx, self.Dinv, np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        x, finite = factor_apply(self.Lp, self.Li, self.Lx, self.Dinv, np.asarray(rhs, float), self.dof_perm, self.fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
         return x
@@ -557,13 +557,13 @@ class SparseSystem:
         3-vectors val[j, a] at vertex idx[j, a], none where −1), by Woodbury. Fixed DOFs stay 0.
         reuse: the terms are those of the last call since this factor (a chord iteration):
         its k back substitutions A⁻¹U are kept, and only rhs's is done (the same result)."""
-        b, finite = gather(np.asarray(rhs, float), self.dof_perm, self._fixed_q)
+        b, finite = gather(np.asarray(rhs, float), self.dof_perm, self.fixed_q)
         if not finite:
             raise np.linalg.LinAlgError("the Newton right-hand side is not finite")
-        if not reuse or self._low_rank is None:
-            Uq = rank_one_rows(self.dof_perm, self._fixed_q, idx, val, k)
-            self._low_rank = (Uq, *woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
-        Uq, Z, C = self._low_rank
+        if not reuse or self.low_rank is None:
+            Uq = rank_one_rows(self.dof_perm, self.fixed_q, idx, val, k)
+            self.low_rank = (Uq, *woodbury_terms(self.Lp, self.Li, self.Lx, self.Dinv, Uq))
+        Uq, Z, C = self.low_rank
         x = woodbury_apply(self.Lp, self.Li, self.Lx, self.Dinv, b, Uq, Z, C)
         return x[self.dof_perm]
 

@@ -92,8 +92,8 @@ def treat_compression(sg: Structure, surf: SurfaceMap, rng: np.random.Generator,
         if not np.any(raw[0] > prm.eps_c):
             break
         ratio, vperp = bending_compression(sg, surf, raw)
-        keys = sg._cached("flat_keys", lambda: [tuple(t) for t in np.sort(sg.flat_tris, axis=1).tolist()])
-        room = sg._cached("flat_inradius", lambda: _inradius(sg.uv, sg.flat_tris)) >= 0.25 * spacing
+        keys = sg.memo("flat_keys", lambda: [tuple(t) for t in np.sort(sg.flat_tris, axis=1).tolist()])
+        room = sg.memo("flat_inradius", lambda: _inradius(sg.uv, sg.flat_tris)) >= 0.25 * spacing
         last = np.array([failed.get(k, 0.0) for k in keys]) if failed else np.zeros(len(keys))
         ok = (ratio > prm.eps_c) & (ratio > 1.5 * last) & room
         if not ok.any():

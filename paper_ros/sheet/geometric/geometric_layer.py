@@ -314,7 +314,7 @@ class GeometricLayer:
     def triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:
         """Per S_P triangle: region id and kind (0 flat, 1 curved). Flat regions
         are numbered first, then curved ones. Cached until S_G or S_P changes."""
-        return self.sg._cached(("triangle_regions", id(self.layout)), self._triangle_regions)
+        return self.sg.memo(("triangle_regions", id(self.layout)), self._triangle_regions)
 
     def _triangle_regions(self) -> tuple[np.ndarray, np.ndarray]:
         L, sg = self.layout, self.sg

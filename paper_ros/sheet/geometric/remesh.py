@@ -43,7 +43,7 @@ class RulingTest:
         self.sg, self.labels, self.region, self.spacing = sg, labels, region, spacing
 
         self.seg = sg.inner_segment_array()
-        self.obstacles = np.asarray(sg._cached("obstacles", sg.interior_obstacles), np.int64).reshape(-1)
+        self.obstacles = np.asarray(sg.memo("obstacles", sg.interior_obstacles), np.int64).reshape(-1)
         self._T = np.ascontiguousarray(sg.flat_tris, np.int64).reshape(-1, 3)
         self.tri_in_region = np.ascontiguousarray(labels == region)
         L = getattr(sg, "slits", None)
@@ -64,7 +64,7 @@ def ruling_test(sg: Structure, region: int, spacing: float) -> RulingTest:
     """RulingTest for flat region ``region`` of S_G as it is (labels: sg.flat_regions()),
     kept until S_G's flat triangles change (Structure.FLAT_CACHE): junction growth asks
     for the same region's test many times a frame."""
-    tests = sg._cached("ruling_tests", dict)
+    tests = sg.memo("ruling_tests", dict)
     key = (region, spacing)
     if key not in tests:
         tests[key] = RulingTest(sg, sg.flat_regions(), region, spacing)

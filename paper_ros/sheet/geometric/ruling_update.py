@@ -213,7 +213,7 @@ def _face_edges(sg: Structure) -> np.ndarray:
     def compute():
         rows = [(k, f[i - 1], f[i]) for k, f in sg.curved_faces() for i in range(len(f))]
         return np.array(rows, np.int64).reshape(-1, 3)
-    return sg._cached("face_edges", compute)
+    return sg.memo("face_edges", compute)
 
 
 @numba.njit(cache=True)

@@ -177,7 +177,9 @@ class Structure:
         self._cache.clear()
         self.version, self._tri_sig, self._faces = version, tri_sig, faces
 
-    def _cached(self, name, fn):
+    def memo(self, name, fn):
+        """fn(), computed once until S_G next changes (what the stages derive from S_G
+        and read several times a frame: obstacles, ruling tests, face edges, …)."""
         if name not in self._cache:
             self._cache[name] = fn()
         return self._cache[name]
@@ -213,7 +215,7 @@ class Structure:
         def compute():
             ids = np.nonzero(self.flags & BOUNDARY)[0]
             return ids[np.argsort(self.s[ids], kind="stable")]
-        return self._cached("boundary_ids", compute)
+        return self.memo("boundary_ids", compute)
 
     def boundary_chain(self, p: int, q: int, avoid: tuple = ()) -> list:
         """S_G boundary vertices strictly between p and q along the outline, on
@@ -320,7 +322,7 @@ class Structure:
     def curved_faces(self) -> list:
         """[(region index, polygon), ...] over all curved regions (region_faces of each;
         the faces not in the memo made in one numba call)."""
-        return self._cached("faces", self._all_faces)
+        return self.memo("faces", self._all_faces)
 
     def _all_faces(self) -> list:
         memo = self._face_memo()
@@ -348,7 +350,7 @@ class Structure:
 
     def curved_face_index(self) -> tuple[np.ndarray, np.ndarray]:
         """curved_faces() as face_index's arrays: (vertex ids back to back, end offsets)."""
-        return self._cached("face_index", lambda: face_index(self.curved_faces()))
+        return self.memo("face_index", lambda: face_index(self.curved_faces()))
 
     def rulings(self) -> list:
         return [r for c in self.curved for r in c.rulings]
@@ -362,18 +364,18 @@ class Structure:
         def compute():
             ids = self.boundary_ids().tolist()
             return [(ids[i], ids[(i + 1) % len(ids)]) for i in range(len(ids))]
-        return self._cached("boundary_edges", compute)
+        return self.memo("boundary_edges", compute)
 
     def segment_array(self) -> np.ndarray:
         """np.array(sorted(self.segments())) as (k, 2) int64, in one numba call (cached)."""
         def compute():
             cut = np.array(list(self.creases | self.sharp), np.int64).reshape(-1, 2)
             return segment_rows(self.boundary_ids(), *self.curved_face_index(), cut)
-        return self._cached("segment_array", compute)
+        return self.memo("segment_array", compute)
 
     def inner_segment_array(self) -> np.ndarray:
         """segment_array() without the boundary edges (cached)."""
-        return self._cached("inner_segments", lambda: off_boundary_rows(self.segment_array(), self.boundary_ids(),
+        return self.memo("inner_segments", lambda: off_boundary_rows(self.segment_array(), self.boundary_ids(),
                                                                     max(self.n, 1)))
 
     def segments(self) -> set:
@@ -384,7 +386,7 @@ class Structure:
                 for i in range(len(f)):
                     seg.add(edge_key(f[i - 1], f[i]))
             return seg | self.creases | self.sharp
-        return set(self._cached("segments", compute))
+        return set(self.memo("segments", compute))
 
     # ------------------------------------------------------------ flat part
     def retriangulate(self) -> None:
@@ -439,7 +441,7 @@ class Structure:
                     half[(a, b)] = t
             rows = [(a, b, t, half[(b, a)]) for (a, b), t in half.items() if a < b and (b, a) in half]
             return np.array(rows, np.int64).reshape(-1, 4)
-        return self._cached("flat_edges", compute)
+        return self.memo("flat_edges", compute)
 
     def flat_edge_dihedrals(self) -> tuple[np.ndarray, np.ndarray]:
         """Interior edges of the flat triangulation as (E, 4) [a, b, t0, t1] and
@@ -452,7 +454,7 @@ class Structure:
 
     def flat_regions(self) -> np.ndarray:
         """(m,) region label per flat triangle: components across non-sharp, non-crease edges (cached)."""
-        return self._cached("flat_regions", self._flat_regions)
+        return self.memo("flat_regions", self._flat_regions)
 
     def _flat_regions(self) -> np.ndarray:
         """Union-find of the flat triangles across their shared edges but the sharp

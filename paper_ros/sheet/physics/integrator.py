@@ -187,8 +187,8 @@ class ImplicitEuler:
         s = self.system
         status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused = newton_loop(
             X, Xt, w, diag, fixed3, phi, *self._kernel_args(),
-            (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s._fixed_q))
-        s._low_rank = None                        # the loop's Woodbury terms stayed in it
+            (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s.fixed_q))
+        s.low_rank = None                        # the loop's Woodbury terms stayed in it
         self.factorizations += factors
         self.refused_factorizations += refused
         if status == SOLVE_FAILED:

@@ -126,7 +126,7 @@ class TwoHandTear:
     curve: np.ndarray = None
     min_step: float = 0.001      # m: the advance accumulates until it is this long, then the mesh is cut
     _angles: np.ndarray = None
-    _tip_vertex: int = -1
+    tip_vertex: int = -1
     _pending: np.ndarray = None
 
     def __post_init__(self):
@@ -140,7 +140,7 @@ class TwoHandTear:
         m = MeshState.of(self.P, self.F, self.X, self.V)
         # the start point becomes a boundary vertex of the mesh
         v = self._boundary_vertex_at(m, self.tip, split_edge)
-        self.P, self.F, self._tip_vertex = m.P, m.F, v
+        self.P, self.F, self.tip_vertex = m.P, m.F, v
         self.X, self.V = m.X, m.V
 
     def _start(self) -> np.ndarray:
@@ -188,13 +188,13 @@ class TwoHandTear:
         if np.linalg.norm(t) >= self.min_step:
             self._pending = None
             m = MeshState.of(self.P, self.F, self.X, self.V)
-            chain, _ = insert_path(m, self._tip_vertex, self.tip + t)
+            chain, _ = insert_path(m, self.tip_vertex, self.tip + t)
             if len(chain) >= 2:
                 cut(m, chain)
                 new = m.P[chain[-1]].copy()
                 self.detail += list(detail_path(self.texture, self.tip, new, 0.5, 0.001)[1:])
                 torn = float(np.linalg.norm(new - self.tip))
-                self.tip, self._tip_vertex = new, chain[-1]
+                self.tip, self.tip_vertex = new, chain[-1]
                 self.path.append(new.copy())
                 self.P, self.F, self.X, self.V = m.P, m.F, m.X, m.V
         self._place(hand_poses)

@@ -80,7 +80,7 @@ class TwoHandSheet:
             self.V[len(self.X):] = 0.0
             self.X = X
             if torn > 0:
-                advances.append(Advance(0, X[self.model._tip_vertex].copy(), torn / dt, torn))
+                advances.append(Advance(0, X[self.model.tip_vertex].copy(), torn / dt, torn))
             m = self.model
             self.tearing.tears = [SimpleNamespace(id=0, pattern=list(m.path), detail=list(m.detail),
                                                   active=True, length=float(np.linalg.norm(
