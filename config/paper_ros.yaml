@@ -44,6 +44,7 @@ paper_simulation:
     lockstep: false            # one step per handle message (harness, replays)
     rate: 0.0                  # steps per second in timer mode; 0 = 1/frame_dt
     frame_id: world
+    markers_rate: 0.0          # MarkerArrays per simulated second (0: every frame); none while nobody subscribes
     workspace_bound: 2.0       # m: handle positions farther from the origin are rejected
     max_handle_speed: 20.0     # m/s: faster handle jumps are rejected
     diagnostics_period: 1.0    # s between /diagnostics reports (and at once on a fault)

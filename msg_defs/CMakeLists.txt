@@ -40,8 +40,6 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Handles.msg"
   "msg/TearPath.msg"
   "msg/PaperMesh.msg"
-  "msg/Resonator.msg"
-  "msg/SoundEvent.msg"
   "msg/SoundEvents.msg"
   "msg/AudioChunk.msg"
   DEPENDENCIES std_msgs geometry_msgs

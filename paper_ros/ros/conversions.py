@@ -1,13 +1,16 @@
-"""paper_msgs ↔ core data (paper_ros.sheet.handles)."""
+"""paper_msgs ↔ core data: handles (paper_ros.sheet.handles) and sound events
+(paper_ros.sound.events), the latter as struct-of-arrays messages: a few
+buffer copies each way, no message object per event or resonator."""
 from __future__ import annotations
+
+import array
 
 import numpy as np
 from geometry_msgs.msg import Pose
-from paper_msgs.msg import Handle, Handles
+from paper_msgs.msg import Handle, Handles, SoundEvents
 
 from paper_ros.sheet.handles import HandleState
 from paper_ros.sound.events import CONTACT_SELF, TEAR, Event
-from paper_ros.sound.resonators import Resonator
 
 
 def handle_to_msg(h: HandleState) -> Handle:
@@ -42,28 +45,40 @@ def handles_from_msg(msg: Handles) -> list[HandleState]:
 
 
 # ---------------------------------------------------------------- sound events
-def sound_events_to_msg(events: list, frame: int, frame_dt: float, stamp, frame_id: str = "world"):
-    """Core events (paper_ros.sound.events.Event with resonators) → SoundEvents."""
-    from geometry_msgs.msg import Point, Vector3
-    from paper_msgs.msg import Resonator as ResonatorMsg
-    from paper_msgs.msg import SoundEvent, SoundEvents
+def _typed(code: str, values, dtype) -> array.array:
+    """``values`` as the array.array a typed message field holds (one buffer copy)."""
+    out = array.array(code)
+    out.frombytes(np.ascontiguousarray(values, dtype).tobytes())
+    return out
 
+
+def sound_events_to_msg(events: list, frame: int, frame_dt: float, stamp, frame_id: str = "world") -> SoundEvents:
+    """Core events (paper_ros.sound.events.Event with resonators) → SoundEvents."""
     msg = SoundEvents()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.frame = int(frame)
     msg.frame_dt = float(frame_dt)
-    for e in events:
-        m = SoundEvent(kind=int(e.kind), amplitude=float(e.amplitude), contact=int(e.contact),
-                       tear_speed=float(e.tear_speed))
-        m.position = Point(x=float(e.position[0]), y=float(e.position[1]), z=float(e.position[2]))
-        for r in e.resonators:
-            rm = ResonatorMsg(region_id=int(r.region_id), l_r=float(r.l_r), l_c=float(r.l_c), size=float(r.size),
-                              constrained=bool(r.constrained))
-            rm.center = Point(x=float(r.center[0]), y=float(r.center[1]), z=float(r.center[2]))
-            rm.normal = Vector3(x=float(r.normal[0]), y=float(r.normal[1]), z=float(r.normal[2]))
-            m.resonators.append(rm)
-        msg.events.append(m)
+    if not events:
+        msg.resonator_offsets = _typed("I", [0], np.uint32)
+        return msg
+    msg.kinds = _typed("B", [e.kind for e in events], np.uint8)
+    msg.amplitudes = _typed("d", [e.amplitude for e in events], float)
+    msg.positions = _typed("d", np.concatenate([np.asarray(e.position, float).reshape(3) for e in events]), float)
+    msg.contacts = _typed("B", [e.contact for e in events], np.uint8)
+    msg.tear_speeds = _typed("d", [e.tear_speed for e in events], float)
+    counts = [e.resonator_count for e in events]
+    msg.resonator_offsets = _typed("I", np.cumsum([0] + counts), np.uint32)
+    rows = np.concatenate([e.resonator_rows() for e in events]).reshape(-1, 9)
+    msg.region_ids = _typed("I", np.concatenate([e.region_ids if e.rows is not None
+                                                 else np.array([r.region_id for r in e.resonators], np.int64)
+                                                 for e in events]), np.uint32)
+    msg.centers = _typed("d", rows[:, :3].ravel(), float)
+    msg.normals = _typed("d", rows[:, 3:6].ravel(), float)
+    msg.sizes = _typed("d", rows[:, 6], float)
+    msg.l_r = _typed("d", rows[:, 7], float)
+    msg.l_c = _typed("d", rows[:, 8], float)
+    msg.constrained = (rows[:, 8] <= 0.0).tolist()
     return msg
 
 
@@ -81,39 +96,68 @@ class SoundMessageError(ValueError):
         self.cause = cause
 
 
-def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> list:
-    """SoundEvents → core events, checked: kinds known, amplitudes, sizes and
-    speeds finite and >= 0, normals non-zero, counts bounded. Raises SoundMessageError."""
+def _field(msg, name: str, dtype, length: int) -> np.ndarray:
+    """A typed field as an array of ``length`` entries (SoundMessageError 'shape' if not)."""
+    a = np.asarray(getattr(msg, name), dtype)
+    if a.shape != (length,):
+        raise SoundMessageError(f"field {name} has {a.size} entries, expected {length}", "shape")
+    return a
 
+
+def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> list:
+    """SoundEvents → core events (each with its resonators as rows), checked: array
+    lengths consistent, kinds known, amplitudes, sizes and speeds finite and >= 0,
+    normals non-zero, counts bounded. Raises SoundMessageError."""
     if not (np.isfinite(msg.frame_dt) and 0 < msg.frame_dt <= 1.0):
         raise SoundMessageError(f"frame_dt {msg.frame_dt!r} s is not in (0, 1]", "frame_dt")
-    if len(msg.events) > max_events:
-        raise SoundMessageError(f"{len(msg.events)} events in one frame (at most {max_events})", "count")
-    out = []
-    for i, m in enumerate(msg.events):
-        if m.kind > TEAR:
-            raise SoundMessageError(f"event {i}: unknown kind {m.kind}", "kind")
-        if m.contact > CONTACT_SELF:
-            raise SoundMessageError(f"event {i}: unknown contact {m.contact}", "contact")
-        pos = np.array([m.position.x, m.position.y, m.position.z])
-        if not (np.isfinite(m.amplitude) and m.amplitude >= 0 and np.isfinite(m.tear_speed)
-                and 0 <= m.tear_speed <= MAX_TEAR_SPEED and np.all(np.isfinite(pos))):
-            raise SoundMessageError(f"event {i}: amplitude, tear speed and position must be finite, amplitude >= 0, "
-                                    f"0 <= tear speed <= {MAX_TEAR_SPEED:g} m/s (got {m.amplitude!r}, {m.tear_speed!r})",
-                                    "event value")
-        if len(m.resonators) > max_resonators:
-            raise SoundMessageError(f"event {i}: {len(m.resonators)} resonators (at most {max_resonators})", "count")
-        res = []
-        for j, r in enumerate(m.resonators):
-            c = np.array([r.center.x, r.center.y, r.center.z])
-            n = np.array([r.normal.x, r.normal.y, r.normal.z])
-            vals = np.r_[c, n, r.l_r, r.l_c, r.size]
-            if not np.all(np.isfinite(vals)) or min(r.l_r, r.l_c, r.size) < 0 or np.linalg.norm(n) < 1e-9 \
-                    or r.size > 10.0:
-                raise SoundMessageError(f"event {i} resonator {j}: needs finite centre, a non-zero normal and "
-                                        f"0 <= l_r, l_c, size (size <= 10 m)", "resonator value")
-            res.append(Resonator(int(r.region_id), float(r.l_r), float(r.l_c), c, n / np.linalg.norm(n),
-                                 float(r.size), np.zeros(0, np.int64)))
-        out.append(Event(int(m.kind), float(m.amplitude), pos, np.zeros(0, np.int64), int(m.contact),
-                         float(m.tear_speed), res))
-    return out
+    E = len(msg.kinds)
+    if E > max_events:
+        raise SoundMessageError(f"{E} events in one frame (at most {max_events})", "count")
+    kinds = _field(msg, "kinds", np.uint8, E)
+    amps = _field(msg, "amplitudes", float, E)
+    pos = _field(msg, "positions", float, 3 * E).reshape(E, 3)
+    contacts = _field(msg, "contacts", np.uint8, E)
+    speeds = _field(msg, "tear_speeds", float, E)
+    offs = np.asarray(msg.resonator_offsets, np.int64)
+    if E == 0 and len(offs) == 0:
+        offs = np.zeros(1, np.int64)
+    if offs.shape != (E + 1,) or offs[0] != 0 or np.any(np.diff(offs) < 0):
+        raise SoundMessageError(f"resonator_offsets must be E + 1 = {E + 1} non-decreasing entries from 0", "shape")
+    R = int(offs[-1])
+    if E and int(np.max(np.diff(offs))) > max_resonators:
+        i = int(np.argmax(np.diff(offs)))
+        raise SoundMessageError(f"event {i}: {int(offs[i + 1] - offs[i])} resonators (at most {max_resonators})",
+                                "count")
+    region = _field(msg, "region_ids", np.int64, R)
+    centers = _field(msg, "centers", float, 3 * R).reshape(R, 3)
+    normals = _field(msg, "normals", float, 3 * R).reshape(R, 3)
+    sizes, l_r, l_c = (_field(msg, f, float, R) for f in ("sizes", "l_r", "l_c"))
+    _field(msg, "constrained", bool, R)
+    bad = np.nonzero(kinds > TEAR)[0]
+    if len(bad):
+        raise SoundMessageError(f"event {bad[0]}: unknown kind {kinds[bad[0]]}", "kind")
+    bad = np.nonzero(contacts > CONTACT_SELF)[0]
+    if len(bad):
+        raise SoundMessageError(f"event {bad[0]}: unknown contact {contacts[bad[0]]}", "contact")
+    ok = np.isfinite(amps) & (amps >= 0) & np.isfinite(speeds) & (speeds >= 0) & (speeds <= MAX_TEAR_SPEED) \
+        & np.all(np.isfinite(pos), axis=1)
+    if not ok.all():
+        i = int(np.argmin(ok))
+        raise SoundMessageError(f"event {i}: amplitude, tear speed and position must be finite, amplitude >= 0, "
+                                f"0 <= tear speed <= {MAX_TEAR_SPEED:g} m/s (got {amps[i]!r}, {speeds[i]!r})",
+                                "event value")
+    rows = np.empty((R, 9))
+    rows[:, :3], rows[:, 6], rows[:, 7], rows[:, 8] = centers, sizes, l_r, l_c
+    with np.errstate(invalid="ignore", over="ignore"):
+        norm = np.linalg.norm(normals, axis=1)
+        ok = np.all(np.isfinite(rows[:, [0, 1, 2, 6, 7, 8]]), axis=1) & np.all(np.isfinite(normals), axis=1) \
+            & (np.minimum(np.minimum(l_r, l_c), sizes) >= 0) & (norm >= 1e-9) & (sizes <= 10.0)
+    if not ok.all():
+        j = int(np.argmin(ok))
+        i = int(np.searchsorted(offs, j, side="right") - 1)
+        raise SoundMessageError(f"event {i} resonator {j - int(offs[i])}: needs finite centre, a non-zero normal and "
+                                f"0 <= l_r, l_c, size (size <= 10 m)", "resonator value")
+    rows[:, 3:6] = normals / norm[:, None]
+    none = np.zeros(0, np.int64)
+    return [Event(int(kinds[i]), float(amps[i]), pos[i].copy(), none, int(contacts[i]), float(speeds[i]), [],
+                  rows[offs[i]:offs[i + 1]], region[offs[i]:offs[i + 1]]) for i in range(E)]

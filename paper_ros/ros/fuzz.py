@@ -9,8 +9,7 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Vector3
-from paper_msgs.msg import Handle, Handles, Resonator, SoundEvent, SoundEvents
+from paper_msgs.msg import Handle, Handles, SoundEvents
 
 from paper_ros.ros.nodes.base import PaperNode
 from paper_ros.ros.topics import STATE_QOS
@@ -46,22 +45,34 @@ def handles_batch(seed: int, n: int = 150) -> list:
 
 
 def sound_batch(seed: int, n: int = 150) -> list:
-    """n SoundEvents messages, mostly malformed, from the catalogue (seeded)."""
+    """n SoundEvents messages, mostly malformed, from the catalogue (seeded): bad values
+    (non-finite, negative, huge), unknown kinds and contacts, and arrays whose lengths
+    or resonator offsets do not agree."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(n):
         m = SoundEvents(frame=int(rng.choice([k, k, k, 2 ** 40, 0, k - 5 if k > 5 else k])),
                         frame_dt=float(rng.choice([1 / 60, 1 / 60, 1 / 60, 0.0, -1.0, 2.0, math.nan, 1e-6])))
-        for _ in range(int(rng.integers(0, 6))):
-            e = SoundEvent(kind=int(rng.choice([0, 1, 2, 3, 255])), amplitude=num(rng),
-                           contact=int(rng.choice([0, 1, 2, 7])), tear_speed=num(rng))
-            e.position = Point(x=num(rng), y=num(rng), z=num(rng))
-            for _ in range(int(rng.integers(0, 4))):
-                e.resonators.append(Resonator(region_id=int(rng.integers(0, 2 ** 32)), l_r=num(rng), l_c=num(rng),
-                                              size=num(rng), constrained=bool(rng.integers(2)),
-                                              center=Point(x=num(rng), y=num(rng), z=num(rng)),
-                                              normal=Vector3(x=num(rng), y=num(rng), z=num(rng))))
-            m.events.append(e)
+        E = int(rng.integers(0, 6))
+        counts = rng.integers(0, 4, E)
+        R = int(counts.sum())
+        m.kinds = [int(rng.choice([0, 1, 2, 3, 255])) for _ in range(E)]
+        m.amplitudes = [num(rng) for _ in range(E)]
+        m.positions = [num(rng) for _ in range(3 * E)]
+        m.contacts = [int(rng.choice([0, 1, 2, 7])) for _ in range(E)]
+        m.tear_speeds = [num(rng) for _ in range(E)]
+        m.resonator_offsets = np.cumsum(np.r_[0, counts]).astype(np.uint32).tolist()
+        m.region_ids = rng.integers(0, 2 ** 32, R).astype(np.uint32).tolist()
+        for name, width in (("l_r", 1), ("l_c", 1), ("sizes", 1), ("centers", 3), ("normals", 3)):
+            setattr(m, name, [num(rng) for _ in range(width * R)])
+        m.constrained = [bool(b) for b in rng.integers(0, 2, R)]
+        shape = int(rng.integers(0, 8))           # one in eight: arrays that do not agree
+        if shape == 0 and E:
+            m.positions = m.positions[:-1]
+        elif shape == 1:
+            m.resonator_offsets = list(reversed(m.resonator_offsets)) if E else [3]
+        elif shape == 2 and R:
+            m.sizes = m.sizes[1:]
         out.append(m)
     return out
 

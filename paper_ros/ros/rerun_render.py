@@ -134,19 +134,15 @@ KIND_NAMES = ("crumple", "friction", "tear")
 
 def log_sound_events(msg: SoundEvents, rec: rr.RecordingStream) -> None:
     """Events per kind as scalars; every resonator as a point sized by a, coloured constrained/free."""
-    counts = [0, 0, 0]
-    centres, radii, colors = [], [], []
-    for e in msg.events:
-        if e.kind < 3:
-            counts[e.kind] += 1
-        for r in e.resonators:
-            centres.append([r.center.x, r.center.y, r.center.z])
-            radii.append(max(0.1 * r.size, 5e-4))
-            colors.append([90, 90, 90] if r.constrained else [230, 140, 30])
+    kinds = np.asarray(msg.kinds, np.uint8)
+    counts = np.bincount(kinds[kinds < 3], minlength=3)
     for name, n in zip(KIND_NAMES, counts):
         rec.log(f"sound/events/{name}", rr.Scalars(float(n)))
-    rec.log("world/resonators", rr.Points3D(np.array(centres).reshape(-1, 3), radii=radii or None,
-                                            colors=np.array(colors, np.uint8).reshape(-1, 3)))
+    centres = np.asarray(msg.centers, float).reshape(-1, 3)
+    radii = np.maximum(0.1 * np.asarray(msg.sizes, float), 5e-4)
+    colors = np.where(np.asarray(msg.constrained, bool)[:, None], [90, 90, 90], [230, 140, 30]).astype(np.uint8)
+    rec.log("world/resonators", rr.Points3D(centres, radii=radii if len(radii) else None,
+                                            colors=colors.reshape(-1, 3)))
 
 
 def log_audio(samples: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream, envelope_ms: float = 5.0) -> None:

@@ -192,7 +192,7 @@ class AudioEngine:
         if not packed:
             return None
         amps = np.array([min(gain * e.amplitude, cap) for e in events])
-        counts = [len(e.resonators) for e in events]
+        counts = [e.resonator_count for e in events]
         return (np.frombuffer(packed, float).reshape(-1, 9),
                 amps if min(counts) == max(counts) == 1 else np.repeat(amps, counts))
 

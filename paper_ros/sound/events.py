@@ -36,10 +36,19 @@ class Event:
     contact: int = CONTACT_NONE
     tear_speed: float = 0.0            # m/s
     resonators: list = field(default_factory=list)
+    rows: np.ndarray | None = None     # (N, 9) the resonators as rows (centre, normal, size, l_r, l_c) when
+                                       # they came as arrays (a SoundEvents message): then no Resonator objects
+    region_ids: np.ndarray | None = None   # (N,) with ``rows``: the S_G region of each resonator
+
+    @property
+    def resonator_count(self) -> int:
+        return len(self.rows) if self.rows is not None else len(self.resonators)
 
     def resonator_bytes(self) -> bytes:
-        """The resonators' packed rows (Resonator.packed) joined, made on first use and
-        kept: an event is a value (a list grown since is re-read)."""
+        """The resonators' packed rows (Resonator.packed, or ``rows``) joined, made on first
+        use and kept: an event is a value (a list grown since is re-read)."""
+        if self.rows is not None:
+            return np.ascontiguousarray(self.rows, float).tobytes()
         cached = self.__dict__.get("_packed")
         if cached is None or cached[0] != len(self.resonators):
             cached = (len(self.resonators), b"".join([r.packed for r in self.resonators]))
@@ -48,6 +57,8 @@ class Event:
 
     def resonator_rows(self) -> np.ndarray:
         """The resonators as rows (N, 9) of centre, normal, size, l_r, l_c."""
+        if self.rows is not None:
+            return self.rows
         return np.frombuffer(self.resonator_bytes(), float).reshape(-1, 9)
 
 

@@ -7,24 +7,25 @@ import math
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Vector3
-from paper_msgs.msg import AudioChunk, Resonator, SoundEvent, SoundEvents
+from paper_msgs.msg import AudioChunk, SoundEvents
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from paper_ros.ros.harness import Harness
+from paper_ros.ros.conversions import sound_events_to_msg
 from paper_ros.ros.nodes.audio_node import AudioNode
 from paper_ros.ros.nodes.base import PaperNode
 from paper_ros.ros.topics import AUDIO, SOUND_EVENTS, STATE_QOS
+from paper_ros.sound.events import CRUMPLE, Event
+from paper_ros.sound.resonators import Resonator
 from paper_ros.ros.sessions import batch_domain
 
 DT = 1.0 / 60
 
 
-def crumple(amplitude=0.004, size=0.05, kind=SoundEvent.KIND_CRUMPLE):
-    e = SoundEvent(kind=kind, amplitude=amplitude, position=Point(x=0.05, y=0.05, z=0.02))
-    e.resonators.append(Resonator(region_id=1, l_r=0.1, l_c=0.2, size=size, center=Point(x=0.05, y=0.05, z=0.02),
-                                  normal=Vector3(x=0.0, y=-1.0, z=0.0)))
-    return e
+def crumple(amplitude=0.004, size=0.05, kind=CRUMPLE):
+    """A core crumpling event with one resonator (the messages are made by sound_events_to_msg)."""
+    r = Resonator(1, 0.1, 0.2, np.array([0.05, 0.05, 0.02]), np.array([0.0, -1.0, 0.0]), size, np.zeros(0, np.int64))
+    return Event(kind, amplitude, np.array([0.05, 0.05, 0.02]), np.zeros(0, np.int64), resonators=[r])
 
 
 class FramePublisher(PaperNode):
@@ -42,8 +43,8 @@ class FramePublisher(PaperNode):
         ns = round(self.k * DT * 1e9)
         msg.header.stamp = Time(sec=ns // 10 ** 9, nanosec=ns % 10 ** 9)
         ev = self.frames[self.k]
-        msg.events = ev(msg) if callable(ev) else ev
-        self.pub.publish(msg)
+        events = ev(msg) if callable(ev) else ev            # a callable may spoil the message itself
+        self.pub.publish(sound_events_to_msg(events, self.k, msg.frame_dt, msg.header.stamp))
         self.k += 1
         return True
 
@@ -126,10 +127,10 @@ def test_an_event_with_a_hundred_resonators_is_taken_and_an_absurd_one_refused()
     def event(n):
         e = crumple()
         e.resonators = [e.resonators[0]] * n
-        return SoundEvents(frame=0, frame_dt=DT, events=[e])
+        return sound_events_to_msg([e], 0, DT, Time())
 
     (ev,) = sound_events_from_msg(event(100))
-    assert len(ev.resonators) == 100
+    assert ev.resonator_count == 100
     with pytest.raises(SoundMessageError, match="resonators") as err:
         sound_events_from_msg(event(MAX_RESONATORS + 1))
     assert err.value.cause == "count"
@@ -195,7 +196,7 @@ def test_simulation_to_bag_to_offline_synthesis_round_trip(tmp_path):
     ev = [deserialize_message(m.data, SoundEvents) for m in reader.messages([SOUND_EVENTS])]
     au = [deserialize_message(m.data, AudioChunk) for m in reader.messages([AUDIO])]
     assert len(ev) == run["frames"] and [e.frame for e in ev] == list(range(run["frames"]))
-    assert sum(len(e.events) for e in ev) == run["sound_events"] > 0
+    assert sum(len(e.kinds) for e in ev) == run["sound_events"] > 0
     assert [a.sequence for a in au] == list(range(len(au))) and len(au) == run["audio"]["chunks"]
     live = np.concatenate([np.asarray(a.float32_data, np.float32) for a in au])
     offline = render_frames(((e.frame, e.frame_dt, sound_events_from_msg(e)) for e in ev), SoundConfig())[:, 0]

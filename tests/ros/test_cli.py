@@ -87,13 +87,13 @@ def test_demo_writes_its_outputs(tmp_path):
     tears = int(re.search(r"(\d+) tear\(s\)", r.stdout).group(1))
     pieces = int(re.search(r"(\d+) piece\(s\)", r.stdout).group(1))
     assert singular >= 1 and tears >= 1 and pieces >= 2, r.stdout
-    from paper_msgs.msg import SoundEvent, SoundEvents
+    from paper_msgs.msg import SoundEvents
     from rclpy.serialization import deserialize_message
 
     kinds = set()
     for m in bag.messages(["/paper/sound_events"]):
-        kinds |= {e.kind for e in deserialize_message(m.data, SoundEvents).events}
-    assert {SoundEvent.KIND_CRUMPLE, SoundEvent.KIND_TEAR} <= kinds, kinds
+        kinds |= set(deserialize_message(m.data, SoundEvents).kinds)
+    assert {SoundEvents.KIND_CRUMPLE, SoundEvents.KIND_TEAR} <= kinds, kinds
     v = subprocess.run([bin_path("rerun"), "rrd", "verify", str(tmp_path / "out" / "demo.rrd")],
                        capture_output=True, text=True)
     assert v.returncode == 0, v.stderr

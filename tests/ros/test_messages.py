@@ -4,9 +4,7 @@ from __future__ import annotations
 import array
 
 import pytest
-from geometry_msgs.msg import Point, Vector3
-from paper_msgs.msg import (AudioChunk, Handle, Handles, PaperMesh, Resonator, SoundEvent, SoundEvents,
-                            TearPath)
+from paper_msgs.msg import AudioChunk, Handle, Handles, PaperMesh, SoundEvents, TearPath
 from rclpy.node import Node
 
 from paper_ros.ros.topics import AUDIO_QOS, STATE_QOS
@@ -40,15 +38,14 @@ def _mesh():
 
 
 def _events():
-    m = SoundEvents(frame=9, frame_dt=1 / 60)
-    r = Resonator(region_id=3, l_r=0.05, l_c=0.1, center=Point(x=0.05, y=0.05, z=0.01),
-                  normal=Vector3(z=1.0), size=0.07, constrained=False)
-    m.events = [
-        SoundEvent(kind=SoundEvent.KIND_CRUMPLE, amplitude=2.5, position=Point(x=0.01), resonators=[r]),
-        SoundEvent(kind=SoundEvent.KIND_FRICTION, amplitude=0.1, contact=SoundEvent.CONTACT_TABLE),
-        SoundEvent(kind=SoundEvent.KIND_TEAR, amplitude=0.002, tear_speed=0.12),
-    ]
-    return m
+    """A crumple with one resonator, a friction event on the table, a tear."""
+    return SoundEvents(
+        frame=9, frame_dt=1 / 60,
+        kinds=[SoundEvents.KIND_CRUMPLE, SoundEvents.KIND_FRICTION, SoundEvents.KIND_TEAR],
+        amplitudes=[2.5, 0.1, 0.002], positions=[0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        contacts=[SoundEvents.CONTACT_NONE, SoundEvents.CONTACT_TABLE, SoundEvents.CONTACT_NONE],
+        tear_speeds=[0.0, 0.0, 0.12], resonator_offsets=[0, 1, 1, 1], region_ids=[3], l_r=[0.05], l_c=[0.1],
+        centers=[0.05, 0.05, 0.01], normals=[0.0, 0.0, 1.0], sizes=[0.07], constrained=[False])
 
 
 def _audio():

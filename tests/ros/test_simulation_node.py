@@ -82,6 +82,24 @@ def test_handles_in_mesh_out_and_bad_input_rejected(harness):
     assert c.markers[-1].markers[0].type == c.markers[-1].markers[0].TRIANGLE_LIST
 
 
+def test_markers_are_made_only_for_a_subscriber_and_at_their_rate(harness):
+    """No MarkerArray while nobody subscribes (the mesh goes out all the same); with a
+    subscriber and markers_rate 10 Hz at 60 Hz frames, every sixth frame has one."""
+    quiet = harness.add(SimulationNode, lockstep=True, self_collision=False)
+    c = Collector(harness)
+    c.node.destroy_subscription(next(s for s in c.node.subscriptions if s.topic_name == MARKERS))
+    c.queue = [handles_msg(k / 60, [("a", (0, 0), (0, 0, 0.001 * k))]) for k in range(12)]
+    assert harness.lockstep(c, [(quiet, HANDLES), (c, MESH, quiet)]) == 12
+    assert len(c.mesh) == 12 and quiet.markers_published == 0
+
+    harness.remove(quiet)
+    sparse = harness.add(SimulationNode, lockstep=True, self_collision=False, markers_rate=10.0)
+    c2 = Collector(harness)
+    c2.queue = [handles_msg(k / 60, [("a", (0, 0), (0, 0, 0.001 * k))]) for k in range(13)]
+    assert harness.lockstep(c2, [(sparse, HANDLES), (c2, MESH, sparse), (c2, MARKERS, sparse)]) == 13
+    assert len(c2.mesh) == 13 and len(c2.markers) == sparse.markers_published == 3       # frames 0, 6, 12
+
+
 def test_scenario_session_resimulates_identically(tmp_path, scenarios_dir):
     bag, again = tmp_path / "s.mcap", tmp_path / "again.mcap"
     run = simulate_scenario(scenarios_dir / "regrip.yaml", bag)

@@ -10,7 +10,9 @@ superseded ones are counted (``skipped``: the gaps in Handles.sequence plus
 messages replaced before a step), and the age of the
 applied message when its mesh goes out (now − its header stamp, meaningful
 for wall-clock stamps) is kept for the last 1000 frames (``handle_age_ms``,
-p50/p99 in the diagnostics). Every field of SheetConfig is a ROS parameter of the
+p50/p99 in the diagnostics). The MarkerArray (for RViz and Foxglove; /paper/mesh
+carries the same and more) is built only while someone subscribes, at most
+``markers_rate`` times per simulated second (0: every frame). Every field of SheetConfig is a ROS parameter of the
 same name (SI units); see paper_ros/sheet/config.py for meanings and
 defaults. The sheet: ``width`` × ``height`` (m) rectangle, or a scenario
 file's sheet (``scenario``).
@@ -85,6 +87,8 @@ class SimulationNode(PaperNode):
         self.lockstep = self.param("lockstep", False, "one step per handle message")
         rate = float(self.param("rate", 0.0, "steps per second in timer mode (0: 1/frame_dt)"))
         self.frame_id = self.param("frame_id", "world", "world frame")
+        markers_rate = float(self.param("markers_rate", 0.0, "MarkerArrays per simulated second (0: every frame); "
+                                        "none while nobody subscribes"))
         self.workspace = float(self.param("workspace_bound", 2.0, "largest |position| accepted (m)"))
         self.max_speed = float(self.param("max_handle_speed", 20.0, "largest handle speed accepted (m/s)"))
         diag_period = float(self.param("diagnostics_period", 1.0, "seconds between /diagnostics reports"))
@@ -92,6 +96,10 @@ class SimulationNode(PaperNode):
             raise ValueError(f"simulation node: diagnostics_period must be > 0, got {diag_period}")
         outline = sc.sheet.outline if sc else outline_mod.rectangle(width, height)
         self.cfg = SheetConfig.from_dict(values)
+        if not markers_rate >= 0:
+            raise ValueError(f"simulation node: markers_rate must be >= 0, got {markers_rate}")
+        self.markers_every = max(1, round(1.0 / (markers_rate * self.cfg.frame_dt))) if markers_rate > 0 else 1
+        self.markers_published = 0
         sound = {k: self.param(k, getattr(SoundConfig, k), "sound event detection (Sec. 4.3.2)")
                  for k in DETECTION_FIELDS}
         self.sound_cfg = SoundConfig.from_dict(sound)
@@ -157,7 +165,9 @@ class SimulationNode(PaperNode):
     def published_count(self, topic: str) -> int:
         if topic == SOUND_EVENTS:
             return self.published if self.sound else 0
-        return self.published if topic in (MESH, MARKERS) else 0
+        if topic == MARKERS:
+            return self.markers_published
+        return self.published if topic == MESH else 0
 
     def _reject(self, reason: str, detail: str) -> None:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1
@@ -248,7 +258,9 @@ class SimulationNode(PaperNode):
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
         frame = self.frames.frame(report)
         self.mesh_pub.publish(mesh_message(frame.sheet, stamp, self.frame_id))
-        self.marker_pub.publish(markers_message(frame.sheet, stamp, self.frame_id))
+        if report.frame % self.markers_every == 0 and self.marker_pub.get_subscription_count() > 0:
+            self.marker_pub.publish(markers_message(frame.sheet, stamp, self.frame_id))
+            self.markers_published += 1
         self._maybe_checkpoint()
         if frame.sound_error:
             self.get_logger().error(f"frame {report.frame}: sound events skipped: {frame.sound_error}",

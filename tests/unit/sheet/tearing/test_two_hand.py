@@ -102,7 +102,9 @@ def test_two_hand_tear_is_deterministic():
 def test_two_hand_scenario_through_the_nodes(tmp_path):
     """The mode behind the simulation node: handles in, a torn mesh and tear sound events out."""
     from rclpy.serialization import deserialize_message
-    from paper_msgs.msg import PaperMesh, SoundEvent, SoundEvents
+    from paper_msgs.msg import PaperMesh, SoundEvents
+
+    from paper_ros.ros.conversions import sound_events_from_msg
 
     from paper_ros.io.bag import BagReader
     from paper_ros.ros.topics import HANDLES, MESH, SOUND_EVENTS
@@ -117,6 +119,7 @@ def test_two_hand_scenario_through_the_nodes(tmp_path):
     assert len(last.tears) == 1 and len(last.tears[0].pattern_points) >= 8
     X = np.asarray(last.vertices).reshape(-1, 3)
     assert X[:, 2].max() > 0.01                                    # the cone between the thumbs
-    events = [e for m in BagReader(bag).messages([SOUND_EVENTS]) for e in deserialize_message(m.data, SoundEvents).events]
-    tears = [e for e in events if e.kind == SoundEvent.KIND_TEAR]
+    events = [e for m in BagReader(bag).messages([SOUND_EVENTS])
+              for e in sound_events_from_msg(deserialize_message(m.data, SoundEvents))]
+    tears = [e for e in events if e.kind == SoundEvents.KIND_TEAR]
     assert tears and all(e.tear_speed > 0 for e in tears)
