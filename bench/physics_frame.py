@@ -26,6 +26,7 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 from paper_ros.run.core_run import run_scenario  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
 from paper_ros.run.timeline import Timeline  # noqa: E402
+from paper_ros.sheet.physics.frame_step import integrate  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
 DEFAULT = ["twisted_strip:100", "cylinder_second_bend:120", "first_sharp_feature:100", "free_play:200"]
@@ -38,11 +39,13 @@ def frame_ms(name: str, frame: int, repeat: int, rounds: int) -> dict:
     sheet.set_handles(Timeline(sc).at(frame / sc.rate))
     held = sheet.held()
     X0, V0 = sheet.X.copy(), sheet.V.copy()
+    stretch_k = sheet.material.stretch_stiffness * sheet.cfg.stretch_scale
     best, out = float("inf"), None
     for _ in range(rounds):
         t = time.perf_counter()
         for _ in range(repeat):
-            out = sheet._integrate(X0, V0, sheet.cfg.frame_dt, sheet.cfg.substeps, held)
+            out = integrate(sheet.solver, sheet.mesh, sheet.cfg, stretch_k, X0, V0, sheet.cfg.frame_dt,
+                            sheet.cfg.substeps, held)
         best = min(best, (time.perf_counter() - t) / repeat * 1e3)
     return {"scenario": name, "frame": frame, "physics_ms": round(best, 3), "newton_iterations": int(out[3]),
             "ok": bool(out[0])}

@@ -34,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.run.core_run import run_scenario  # noqa: E402
+from paper_ros.sheet.physics.frame_step import solver_params  # noqa: E402
 from paper_ros.sheet.physics.integrator import ImplicitEuler  # noqa: E402
 from paper_ros.sheet.geometric.physical_builder import build_physical, transfer  # noqa: E402
 from paper_ros.sheet.physics.physical_mesh import PhysicalMesh  # noqa: E402
@@ -58,7 +59,7 @@ def kept_frames(name: str) -> tuple[list, object]:
 def one_round(frames: list, sheet) -> dict:
     """Mean ms per frame of each rebuild part over the kept frames."""
     cfg, mat = sheet.cfg, sheet.material
-    params = sheet._solver_params()
+    params = solver_params(sheet.cfg, sheet.material)
     sgs = [copy.deepcopy(f[0]) for f in frames]
     for sg in sgs:
         sg.curved_faces()                       # known after the frame's retriangulation

@@ -26,6 +26,8 @@ TARGETS = {
     ("physics_step", "median_ms"): ("<=", 0.5, "design.md: physics stage alone"),
     ("dense_baseline", "speed_ratio"): (">=", 100.0, "design.md: Table 2.2"),
 }
+# figures kept in the JSON but left out of the tables (prefixes), where a table would be unreadable
+HIDE = {"sheet_step": ("stages_mean.", "seed"), "audio": ("realtime_factor_runs",)}
 ORDER = ["sheet_step", "physics_step", "dense_baseline", "audio", "rebuild", "physics_frame", "timeline",
          "bag_io", "contact_hessian", "ros_latency"]
 
@@ -71,7 +73,7 @@ def section(name: str, doc: dict) -> list[str]:
     if rows:
         keys: list[str] = []
         for r in rows:
-            keys += [k for k in r if k not in keys]
+            keys += [k for k in r if k not in keys and not k.startswith(HIDE.get(name, ()))]
         has_target = any((name, k) in TARGETS for k in keys)
         head = keys + (["targets"] if has_target else [])
         lines.append("| " + " | ".join(head) + " |")
