@@ -22,11 +22,13 @@ bank (see its doc for the file names it understands).
 from __future__ import annotations
 
 import re
+from math import gcd
 from pathlib import Path
 
 import numpy as np
 import yaml
 from scipy.io import wavfile
+from scipy.signal import resample_poly
 
 from paper_ros.sound.bank import CONSTRAINED, SoundBank
 
@@ -188,9 +190,14 @@ _NAME = re.compile(r"^(?P<kind>crumple|flap|clac|friction)(?:_lr(?P<lr>[\d.p]+)_
                    re.IGNORECASE)
 
 
+SILENT_DBFS = -60.0   # a recording whose peak is below this (dB of full scale) holds no sound to use
+
+
 def build_bank(source: str | Path, output: str | Path, sample_rate: int = 44100, spectrum_size: int = 2048,
                material: str = "", progress=None) -> SoundBank:
-    """A bank from a folder of recordings (mono or stereo WAV, any rate: resampled).
+    """A bank from a folder of recordings: WAV, mono or stereo (mixed down), 8/16/24/32-bit
+    PCM or float, at the bank's rate or above (resampled); a lower rate lost what no
+    resampling restores and is refused, and so is a silent recording.
 
     File names say what each recording is (l_r, l_c in cm, 'p' or '.' for a
     decimal point; anything after a further '_' is free):
@@ -205,8 +212,6 @@ def build_bank(source: str | Path, output: str | Path, sample_rate: int = 44100,
     Crumpling clips are trimmed of leading and trailing silence (−60 dB).
     Raises BankError naming files it cannot use; writes ``output``.
     """
-    from scipy.signal import resample_poly
-
     src = Path(source)
     files = sorted(p for p in src.iterdir() if p.suffix.lower() == ".wav") if src.is_dir() else []
     if not files:
@@ -227,9 +232,15 @@ def build_bank(source: str | Path, output: str | Path, sample_rate: int = 44100,
             rate, x = wavfile.read(p)
         except (ValueError, OSError) as exc:
             raise BankError(f"bank build: {p} is not a readable WAV file: {exc}") from None
+        if rate < sample_rate:
+            raise BankError(f"bank build: {p.name} is recorded at {rate} Hz, below the bank's {sample_rate} Hz: "
+                            f"what a lower rate lost cannot be resampled back; record at {sample_rate} Hz or more")
         x = _to_int16(x if x.ndim == 1 else x.mean(axis=1).astype(x.dtype)).astype(np.float64) / 32767.0
+        peak = float(np.max(np.abs(x))) if len(x) else 0.0
+        if peak < 10.0 ** (SILENT_DBFS / 20.0):
+            level = f"{20.0 * np.log10(peak):.0f} dBFS" if peak > 0 else "all zeros"
+            raise BankError(f"bank build: {p.name} is silent (peak {level}, below {SILENT_DBFS:.0f} dBFS)")
         if rate != sample_rate:
-            from math import gcd
             g = gcd(rate, sample_rate)
             x = resample_poly(x, sample_rate // g, rate // g)
         if kind == "friction":
