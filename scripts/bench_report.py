@@ -25,10 +25,13 @@ TARGETS = {
     ("sheet_step", "c_mean_pct"): ("<=", 0.5, "design.md: isometry"),
     ("physics_step", "median_ms"): ("<=", 0.5, "design.md: physics stage alone"),
     ("dense_baseline", "speed_ratio"): (">=", 100.0, "design.md: Table 2.2"),
+    ("realtime", "realtime_factor"): (">=", 2.0, "design.md: the main job faster than the hands"),
+    ("realtime", "mesh_hz"): (">=", 59.0, "design.md: a live session keeps up"),
+    ("realtime", "latency_p99_ms"): ("<=", 33.0, "design.md: handle → mesh"),
 }
 # figures kept in the JSON but left out of the tables (prefixes), where a table would be unreadable
 HIDE = {"sheet_step": ("stages_mean.", "seed"), "audio": ("realtime_factor_runs",)}
-ORDER = ["sheet_step", "physics_step", "dense_baseline", "audio", "rebuild", "physics_frame", "timeline",
+ORDER = ["realtime", "sheet_step", "physics_step", "dense_baseline", "audio", "rebuild", "physics_frame", "timeline",
          "bag_io", "contact_hessian", "ros_latency"]
 
 

@@ -75,3 +75,23 @@ def test_missing_scenario_parameter_is_an_error(harness):
 
     with pytest.raises(ValueError, match="scenario"):
         harness.add(ScriptNode)
+
+
+def test_clock_stamps_start_when_the_first_frame_goes_out_and_a_loop_keeps_them_increasing(harness, scenarios_dir):
+    """stamp_origin 'clock': a script that waited before its first frame (for subscribers)
+    stamps from when it starts playing, so the stamps tell when each pose was meant to
+    go out; a looping scenario's stamps go on increasing past its end."""
+    import time
+
+    sc = load_scenario(scenarios_dir / "regrip.yaml")
+    script = harness.add(ScriptNode, scenario=str(scenarios_dir / "regrip.yaml"), lockstep=True, loop=True,
+                         stamp_origin="clock")
+    sink = Sink(harness, HANDLES, Handles)
+    time.sleep(0.5)                                          # the wait before the first frame
+    before = script.get_clock().now().nanoseconds
+    harness.lockstep(script, [(sink, HANDLES)], frames=sc.frame_count + 5)
+    stamps = [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec for m in sink.msgs]
+    assert len(stamps) == sc.frame_count + 5
+    assert 0 <= stamps[0] - before < 0.2e9                   # not half a second in the past
+    assert all(b > a for a, b in zip(stamps, stamps[1:]))    # across the loop too
+    assert abs((stamps[sc.frame_count] - stamps[0]) * 1e-9 - sc.frame_count / sc.rate) < 1e-6

@@ -4,8 +4,10 @@ Parameters: ``scenario`` (path of a scenario YAML, required), ``rate`` (Hz,
 0 = the scenario's), ``lockstep`` (publish only when ``step()`` is called,
 for the harness), ``loop`` (start over at the end), ``wait_for_subscribers``
 (hold the first frame until that many subscribers matched), ``stamp_origin``
-('zero': stamps are scenario time, reproducible; 'clock': node clock at start
-plus scenario time), ``frame_id``.
+('zero': stamps are scenario time, reproducible; 'clock': the node clock when
+the first frame goes out, after any wait for subscribers, plus scenario time),
+``frame_id``. A looping scenario's stamps go on increasing from one pass to
+the next (a stamp that went back would be refused as stale).
 """
 from __future__ import annotations
 
@@ -37,7 +39,8 @@ class ScriptNode(PaperNode):
         self.timeline = Timeline(self.scenario)
         self.rate = float(rate) or self.scenario.rate
         self.n_frames = int(self.scenario.duration * self.rate + 1e-9) + 1
-        self._origin_ns = 0 if origin == "zero" else self.get_clock().now().nanoseconds
+        self._clock_stamps = origin == "clock"
+        self._origin_ns = 0                    # clock mode: set when the first frame goes out
         self.publisher = self.create_publisher(Handles, HANDLES, STATE_QOS)
         self.frame = 0
         self.published = 0
@@ -59,6 +62,9 @@ class ScriptNode(PaperNode):
                 self.done = True
                 return False
             self.frame = 0
+            self._origin_ns += round(self.n_frames / self.rate * 1e9)     # the next pass, later
+        if self.published == 0 and self._clock_stamps:
+            self._origin_ns = self.get_clock().now().nanoseconds
         t = self.frame / self.rate
         ns = self._origin_ns + round(t * 1e9)
         stamp = Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
