@@ -15,8 +15,6 @@ import numpy as np
 from paper_ros.geometry.pattern2d import locate
 from paper_ros.sheet.report import StepReport
 
-FLAT, CURVED = 0, 1           # region kinds (PaperMesh.KIND_FLAT, KIND_CURVED)
-
 
 @dataclass(frozen=True)
 class TearTrack:
@@ -38,7 +36,7 @@ class SheetFrame:
     P: np.ndarray                  # (n, 2) pattern positions (m)
     F: np.ndarray                  # (T, 3) triangles, ccw in the pattern
     region_ids: np.ndarray         # (T,) S_G region of each triangle
-    region_kinds: np.ndarray       # (T,) uint8 FLAT or CURVED
+    region_kinds: np.ndarray       # (T,) uint8: 0 flat, 1 curved (PaperMesh.KIND_FLAT, KIND_CURVED)
     singular: np.ndarray           # (s,) singular vertices (cone apices)
     junctions: np.ndarray          # (j,) junction vertices of S_G
     rulings: np.ndarray            # (r, 2) rulings, then creases, as vertex pairs

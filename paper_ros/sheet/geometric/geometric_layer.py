@@ -211,8 +211,6 @@ class GeometricLayer:
         sg = self.sg
         if not len(sg.slits) and sg.loop.convex:
             return edit()
-        import copy
-
         snap = copy.deepcopy(sg)
         try:
             out = edit()
