@@ -56,8 +56,8 @@ paper_simulation:
     theta_high: 0.01
     l_paper: 0.1
     eps_blaschke_frac: 0.005
-    eps_c: 0.001
-    sigma: 0.001
+    eps_c: -1.0                # < 0: the paper's (printer 0.001, paper_ros/material.py)
+    sigma: -1.0                # m; < 0: the paper's (printer 0.001, writing 0.01)
     theta_rest: 0.39269908169872414
     damage: 10.0
     # Geometric layer S_G (Ch. 2); false: physics alone on a fixed mesh
@@ -127,12 +127,13 @@ paper_audio:
     spectrum_size: 2048        # M of the friction iFFT; hop M/2
     channels: 1                # 1 mono, 2 stereo
     sample_format: F32LE       # or S16LE
-    bank: ""                   # sound-bank directory; empty: the synthesized default bank
+    bank: ""                   # sound-bank directory; empty: the synthesized default bank of `paper`
+    paper: printer             # paper preset of that default bank: set it to the simulation's paper
     crumple_gain: 1.0
     friction_gain: 1.0
     tear_gain: 1.0
     master_gain: 0.5
-    max_voices: 64             # crumpling units at once; the quietest new ones are dropped
+    max_voices: 1024           # crumpling units at once; the quietest new ones are dropped
     max_unit_gain: 8.0         # a unit's gain from its event amplitude saturates here
     limiter: true              # peak limiter on the mix (threshold 0.9, 50 ms release)
     tear_alpha: 100.0          # alpha of the r^alpha tear crackle

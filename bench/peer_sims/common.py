@@ -13,7 +13,7 @@ from paper_ros.io.scenario import Scenario
 from paper_ros.sheet.physics.bending import dihedrals
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.grip import Grip, grip_at, grip_targets
-from paper_ros.sheet.material import material
+from paper_ros.material import material
 from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
 from paper_ros.run.timeline import Timeline
 

@@ -8,7 +8,7 @@ Format (all lengths in metres, times in seconds, angles in radians)::
     sheet:
       size: [0.10, 0.10]           # rectangle [0, w] x [0, h] ...
       # outline: [[u, v], ...]     # ... or any simple polygon (not both)
-      paper: printer               # a preset of paper_ros.sheet.material
+      paper: printer               # a preset of paper_ros.material
       params: {sigma: 0.01}        # optional sheet core parameters (SheetConfig fields)
       creases:                     # optional pre-set creases (Fig. 2.26 row 4)
         - {from: [0.05, 0.0], to: [0.05, 0.1], angle: 0.6}
@@ -42,8 +42,8 @@ import numpy as np
 import yaml
 
 from paper_ros.geometry import outline as outline_mod
+from paper_ros.material import PRESETS
 from paper_ros.sheet.config import SheetConfig
-from paper_ros.sheet.material import PRESETS
 
 INTERPOLATIONS = ("step", "linear", "cubic")
 

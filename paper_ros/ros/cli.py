@@ -11,7 +11,7 @@
     paper-ros node NAME [--ros-args ...]      (NAME: script, teleop, recorder, replay, simulation, viewer, audio)
     paper-ros simulate SCENARIO -o OUT.mcap [--topics T ...] [--wav OUT.wav]
     paper-ros bank build RECORDINGS_DIR -o BANK_DIR     (a sound bank from your recordings)
-    paper-ros bank synth -o BANK_DIR                    (write the synthesized default bank)
+    paper-ros bank synth -o BANK_DIR [--paper P]        (write a paper's synthesized default bank)
     paper-ros bank check BANK_DIR
     paper-ros demo [--out DIR] [--scenario SCENARIO]
 
@@ -109,6 +109,7 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("-o", "--output", required=True, metavar="BANK_DIR")
     b.add_argument("--sample-rate", type=int, default=44100)
     b.add_argument("--spectrum-size", type=int, default=2048)
+    b.add_argument("--paper", default="printer", help="paper preset whose bank to write (paper_ros/material.py)")
     b = bank.add_parser("check", help="load and validate a bank directory, print its contents")
     b.add_argument("bank")
 
@@ -262,7 +263,8 @@ def cmd_simulate(args) -> int:
     if "audio" in run:
         a = run["audio"]
         print(f"audio: {a['seconds']:.2f} s in {a['chunks']} chunks, {a['units']} sound units "
-              f"({a['dropped_units']} dropped), latency {a['latency_chunks_max']:.2f} chunks max"
+              f"({a['dropped_units']} dropped, {a['merged_units']} merged), "
+              f"latency {a['latency_chunks_max']:.2f} chunks max"
               + (f" -> {a['wav']}" if a["wav"] else ""))
     return 0
 
@@ -283,7 +285,11 @@ def cmd_bank(args) -> int:
         elif args.bank_command == "synth":
             from paper_ros.sound.default_bank import default_bank
 
-            bank = default_bank(args.sample_rate, args.spectrum_size)
+            try:
+                bank = default_bank(args.sample_rate, args.spectrum_size, args.paper)
+            except KeyError as exc:
+                print(f"paper-ros bank synth: error: {exc.args[0]}", file=sys.stderr)
+                return 2
             save_bank(bank, args.output)
         else:
             bank = load_bank(args.bank)

@@ -58,7 +58,8 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
 
     topics: what to record (default handles, mesh and markers; also
     /paper/sound_events and /paper/audio). audio: parameters of an audio node
-    (e.g. ``{"wav_path": "out/x.wav"}``); one runs when given or when
+    (e.g. ``{"wav_path": "out/x.wav"}``; its ``paper`` is the sheet's unless
+    given); one runs when given or when
     /paper/audio is recorded, with reliable QoS so the bag loses nothing."""
     import numpy as np
 
@@ -72,7 +73,7 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True, **sim_params)
         snd = None
         if audio is not None or AUDIO in topics:
-            snd = h.add(AudioNode, reliable=True, **(audio or {}))
+            snd = h.add(AudioNode, reliable=True, **{"paper": sim.cfg.paper, **(audio or {})})   # the sheet's bank
         rec = h.add(RecorderNode, output=str(output), topics=topics, log_time="header")
         times = []
         consumers = [(sim, HANDLES)]
@@ -166,8 +167,8 @@ def demo(out: Path, scenario: str = "crumple_tear", tear_scenario: str | None = 
           f"step {summary['step_ms_median']:.2f} ms median, {summary['step_ms_p95']:.2f} ms p95")
     a = run["audio"]
     print(f"  sound                          : {run['sound_events']} events, {a['units']} units "
-          f"({a['dropped_units']} dropped) → {a['seconds']:.2f} s of audio in {a['chunks']} chunks, "
-          f"first samples within {a['latency_chunks_max']:.2f} chunks; {wav}")
+          f"({a['dropped_units']} dropped, {a['merged_units']} repeats of a resonator in its frame merged) "
+          f"→ {a['seconds']:.2f} s of audio in {a['chunks']} chunks, first samples within {a['latency_chunks_max']:.2f} chunks; {wav}")
     print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh and /paper/sound_events byte-identical: "
           f"{'yes' if identical else 'NO'} ({t2 - t1:.2f} s)")
     print(f"  render                         : {rrd} ({t3 - t2:.2f} s)")

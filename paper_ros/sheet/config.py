@@ -16,8 +16,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from paper_ros.material import PRESETS
 from paper_ros.runtime.params import typed_from_dict
-from paper_ros.sheet.material import PRESETS
+
+PAPER_VALUE = -1.0    # a σ or ε_c set to this (the default) takes the paper preset's value
 
 
 @dataclass
@@ -31,8 +33,8 @@ class SheetConfig:
     theta_high: float = 0.01          # rad, junction hysteresis high (theta0)
     l_paper: float = 0.10             # m, largest length on the sheet
     eps_blaschke_frac: float = 0.005  # ε_Blaschke as a fraction of l_paper
-    eps_c: float = 0.001              # limit compression (0.1 %)
-    sigma: float = 0.001              # m, spread of new singular points (0.1 cm)
+    eps_c: float = PAPER_VALUE        # limit compression (Table 2.6: 0.1 %); < 0: the paper's (material.py)
+    sigma: float = PAPER_VALUE        # m, spread of new singular points (0.1 cm); < 0: the paper's
     theta_rest: float = math.pi / 8   # Θ_rest, Eq. 2.1
     damage: float = 10.0              # D, Eq. 2.2
     # Geometric layer S_G (Ch. 2); off: physics alone on a fixed mesh
@@ -96,14 +98,30 @@ class SheetConfig:
     # Randomness
     seed: int = 0
 
+    def __post_init__(self) -> None:
+        self.take_paper_values()
+
+    def take_paper_values(self) -> None:
+        """σ and ε_c left at PAPER_VALUE take the paper preset's (material.py)."""
+        m = PRESETS.get(self.paper)
+        if m is not None:
+            if self.sigma < 0:
+                self.sigma = m.sigma
+            if self.eps_c < 0:
+                self.eps_c = m.eps_c
+
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "SheetConfig":
-        """Build from a mapping; unknown keys, wrong types and bad ranges raise ValueError naming the key."""
-        cfg = typed_from_dict(cls, values, "sheet")
+        """Build from a mapping; unknown keys, wrong types and bad ranges raise ValueError naming the key.
+        σ and ε_c not in it (or < 0) are those of its ``paper``."""
+        cfg = typed_from_dict(cls, {"sigma": PAPER_VALUE, "eps_c": PAPER_VALUE, **values}, "sheet")
+        cfg.take_paper_values()
         cfg.validate()
         return cfg
 
     def validate(self) -> None:
+        if self.paper not in PRESETS:
+            raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
 
         positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
                     "bend_scale", "contact_thickness", "contact_stiffness", "theta0", "max_mean_strain")
@@ -121,8 +139,6 @@ class SheetConfig:
                 or self.max_substep_halvings < 0):
             raise ValueError("sheet parameters substeps, newton_iterations and newton_chord_every must be >= 1, "
                              "max_substep_halvings >= 0")
-        if self.paper not in PRESETS:
-            raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
         for k in ("tear_c", "tear_speed", "tear_max_step", "fiber_pixel", "fiber_scale", "fiber_band"):
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")

@@ -24,6 +24,7 @@ import numpy as np
 
 from paper_ros.geometry import outline as outline_mod
 from paper_ros.geometry.pattern2d import locate
+from paper_ros.material import material
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.contact.pairs import touching, touching_now
 from paper_ros.sheet.geometric.geometric_layer import GeometricLayer
@@ -31,7 +32,6 @@ from paper_ros.sheet.geometric.physical_builder import transfer
 from paper_ros.sheet.grip import Grip, grip_at, grip_layout, held_offsets
 from paper_ros.sheet.handles import HandleError, HandleState, check_handles
 from paper_ros.sheet.invariants import check_invariants
-from paper_ros.sheet.material import material
 from paper_ros.sheet.physics.frame_step import guarded_frame, solver_params
 from paper_ros.sheet.physics.integrator import ImplicitEuler
 from paper_ros.sheet.physics.mesh import build_mesh

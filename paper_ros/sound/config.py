@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+from paper_ros.material import PRESETS
 from paper_ros.runtime.params import typed_from_dict
 
 #: Fields the simulation node uses (event detection, Sec. 4.3.2).
@@ -28,12 +29,14 @@ class SoundConfig:
     spectrum_size: int = 2048          # M, friction iFFT frame; hop M/2
     channels: int = 1                  # 1 mono, 2 stereo (two ears ear_distance apart)
     sample_format: str = "F32LE"       # or S16LE
-    bank: str = ""                     # sound-bank directory; empty: the synthesized default bank
+    bank: str = ""                     # sound-bank directory; empty: the synthesized default bank of ``paper``
+    paper: str = "printer"             # paper preset (paper_ros.material) of the default bank: the sheet's
     crumple_gain: float = 1.0
     friction_gain: float = 1.0
     tear_gain: float = 1.0
     master_gain: float = 0.5
-    max_voices: int = 64               # crumple units sounding at once; the quietest are dropped
+    max_voices: int = 1024             # crumple units sounding at once (and friction resonators a frame);
+                                       # over it the quietest are dropped (the demo peaks at 145)
     max_unit_gain: float = 8.0         # a unit's gain from its event amplitude saturates here
     limiter: bool = True               # peak limiter on the mix (threshold 0.9, 50 ms release)
     tear_alpha: float = 100.0          # α of the r^α crackle (Sec. 4.4.1)
@@ -78,6 +81,8 @@ class SoundConfig:
         for k in ("listener", "listener_right"):
             if len(getattr(self, k)) != 3:
                 raise ValueError(f"sound parameter {k!r} must be 3 numbers, got {getattr(self, k)!r}")
+        if self.paper not in PRESETS:
+            raise ValueError(f"sound parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
         if len(self.walls) % 6:
             raise ValueError("sound parameter 'walls' must hold 6 numbers per wall (point, normal)")
 

@@ -20,8 +20,16 @@ frame are rendered; ``available()`` says how far the events are known. Every
 sample is a function of the events and the seed only: rendering in blocks
 of any size gives the same stream.
 
-Voice limit: at most ``max_voices`` crumpling units sound at once. A frame's
-new units are ranked by their loudest path gain at the listener and admitted
+Units: a frame's events become one unit per resonator. Several events of a
+frame that set the same resonator vibrating are one resonance, so their
+resonators are merged (``merge_resonators``, ``stats['merged_units']``): a
+crumpling clip plays once at the sum of their amplitudes, friction keeps the
+sum of their powers.
+
+Voice limit: at most ``max_voices`` crumpling units sound at once. Mixing a
+unit costs its clip's length once, when it starts, whatever else sounds, so
+the default limit sits far above what a session needs; it bounds the work of
+a runaway stream. When it binds, a frame's new units are ranked by their loudest path gain at the listener and admitted
 loudest first while voices are free; the others are dropped
 (``stats['dropped_units']``). A sounding unit is never cut (no click): it is
 mixed, whole and spatialized, into the output buffer when it starts.
@@ -84,7 +92,7 @@ class AudioEngine:
 
         self.cfg = cfg
         self.fs, self.M = cfg.sample_rate, cfg.spectrum_size
-        self.bank = bank if bank is not None else default_bank(cfg.sample_rate, cfg.spectrum_size)
+        self.bank = bank if bank is not None else default_bank(cfg.sample_rate, cfg.spectrum_size, cfg.paper)
         if self.bank.sample_rate != self.fs or self.bank.spectrum_size != self.M:
             raise ValueError(f"sound bank is {self.bank.sample_rate} Hz / M={self.bank.spectrum_size}, "
                              f"the engine {self.fs} Hz / M={self.M}")
@@ -128,7 +136,7 @@ class AudioEngine:
         self._origin: int | None = None
         self._last_frame: int | None = None
         self._offset = 0             # samples added to a frame's start after a restart of the frame count
-        self.stats = {"frames": 0, "events": 0, "units": 0, "dropped_units": 0, "late_events": 0,
+        self.stats = {"frames": 0, "events": 0, "units": 0, "merged_units": 0, "dropped_units": 0, "late_events": 0,
                       "frame_restarts": 0, "frame_jumps": 0, "limited_samples": 0}
         self._env = np.zeros(1)
         self._release = float(np.exp(-1.0 / (LIMIT_RELEASE * self.fs)))
@@ -177,30 +185,46 @@ class AudioEngine:
         self.known = max(self.known, end)
         return start
 
-    def _gather(self, events: list, gain: float):
-        """(rows (N, 9): centre, normal, size, l_r, l_c; gains (N,): gain·amplitude, capped)
-        of the events' resonators, or None when they have none."""
-        cap = self.cfg.max_unit_gain
+    @staticmethod
+    def _gather(events: list) -> tuple[np.ndarray, np.ndarray] | None:
+        """(rows (N, 9): centre, normal, size, l_r, l_c; amplitudes (N,): each resonator's
+        event amplitude) of the events' resonators, or None when they have none."""
         if len(events) == 1:
             rows = events[0].resonator_rows()
-            if not len(rows):
-                return None
-            gains = np.empty(len(rows))
-            gains.fill(min(gain * events[0].amplitude, cap))
-            return rows, gains
+            return (rows, np.full(len(rows), float(events[0].amplitude))) if len(rows) else None
         packed = b"".join([e.resonator_bytes() for e in events])
         if not packed:
             return None
-        amps = np.array([min(gain * e.amplitude, cap) for e in events])
+        amps = np.array([e.amplitude for e in events], float)
         counts = [e.resonator_count for e in events]
         return (np.frombuffer(packed, float).reshape(-1, 9),
                 amps if min(counts) == max(counts) == 1 else np.repeat(amps, counts))
 
-    def _add_crumples(self, start: int, events: list) -> None:
-        gathered = self._gather(events, self.cfg.crumple_gain / CRUMPLE_REF)
+    def _units(self, events: list, gain: float, power: bool) -> tuple[np.ndarray, np.ndarray] | None:
+        """A frame's units: its events' resonators (_gather) with one row per resonator
+        (merge_resonators) and gains capped at max_unit_gain. A resonator that several
+        events of the frame set vibrating is one resonance: a crumpling unit plays once,
+        at the sum of their amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its
+        event's); friction keeps the sum of their powers (Eq. 4.12 sums power)."""
+        gathered = self._gather(events)
         if gathered is None:
+            return None
+        rows, amps = gathered
+        cap = self.cfg.max_unit_gain
+        if power:
+            rows, w, merged = merge_resonators(rows, np.minimum(gain * amps, cap) ** 2)
+            gains = np.sqrt(w)
+        else:
+            rows, a, merged = merge_resonators(rows, amps)
+            gains = np.minimum(gain * a, cap)
+        self.stats["merged_units"] += merged
+        return rows, gains
+
+    def _add_crumples(self, start: int, events: list) -> None:
+        units = self._units(events, self.cfg.crumple_gain / CRUMPLE_REF, power=False)
+        if units is None:
             return
-        rows, gains = gathered
+        rows, gains = units
         u01 = self._uniforms(len(rows))
         need = self._longest_clip + 64          # room for most units; crumple_frame says when not
         while need:
@@ -238,14 +262,14 @@ class AudioEngine:
 
     def _set_friction(self, start: int, events: list) -> None:
         """Keep the frame's friction rows; their spectrum is made when a grain reads it."""
-        gathered = self._gather(events, self.cfg.friction_gain / FRICTION_REF)
+        units = self._units(events, self.cfg.friction_gain / FRICTION_REF, power=True)
         entry = None
-        if gathered is not None:
-            n = len(gathered[0])
+        if units is not None:
+            n = len(units[0])
             kept = min(n, self.cfg.max_voices)
             self.stats["dropped_units"] += n - kept
             self.stats["units"] += kept
-            entry = _Friction(start, *gathered)
+            entry = _Friction(start, *units)
         if self._friction_starts and self._friction_starts[-1] == start:
             self.friction[-1] = entry
         else:
@@ -333,6 +357,22 @@ class AudioEngine:
             if t.end > b:
                 keep.append(t)
         self.tears = keep
+
+
+def merge_resonators(rows: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Rows (N, 9) made unique, in order of first appearance, with the ``values`` of
+    equal rows summed; and how many rows were merged away."""
+    if len(rows) < 2:
+        return rows, values, 0
+    keys = np.ascontiguousarray(rows).view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    if len(first) == len(rows):
+        return rows, values, 0
+    order = np.argsort(first, kind="stable")           # unique rows by first appearance
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    summed = np.bincount(rank[inverse.ravel()], weights=values, minlength=len(order))
+    return rows[first[order]], summed, len(rows) - len(order)
 
 
 def render_frames(frames, cfg: SoundConfig, bank: SoundBank | None = None, block: int = 1024,

@@ -13,8 +13,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from paper_ros.material import material
 from paper_ros.sheet.handles import HandleError, HandleState
-from paper_ros.sheet.material import material
 from paper_ros.sheet.physics.mesh import build_mesh
 from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
 from paper_ros.sheet.report import StepReport, length_measures

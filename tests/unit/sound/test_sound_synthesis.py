@@ -189,7 +189,7 @@ def test_limiter_holds_the_mix_under_its_threshold_and_unit_gains_saturate():
     assert np.array_equal(quiet, render_frames(session_frames(40), SoundConfig(crumple_gain=0.2, friction_gain=0.2,
                                                                             limiter=False)))
     eng = AudioEngine(SoundConfig(max_unit_gain=8.0))
-    rows, gains = eng._gather([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002)
+    rows, gains = eng._units([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002, power=False)
     assert gains[0] == 8.0                                  # 500 × the reference amplitude plays at ×8
     assert rows[0, 7:].tolist() == [0.1, 0.2]               # l_r, l_c
 
@@ -211,16 +211,35 @@ def test_stereo_ears_hear_a_source_on_the_right_louder_on_the_right():
     assert ears([0, 0, 0.3], [1, 0, 0], 2, 0.18)[1, 0] == pytest.approx(0.09)
 
 
-def test_a_burst_of_1000_events_keeps_the_voice_limit_and_the_stream():
+def test_a_burst_of_1000_resonators_keeps_the_voice_limit_and_the_stream():
     cfg = SoundConfig(max_voices=32)
     eng = AudioEngine(cfg)
-    burst = [event(CRUMPLE, 0.001 * (1 + i % 7), [resonator(0.1, 0.2)]) for i in range(1000)]
+    burst = [event(CRUMPLE, 0.001 * (1 + i % 7), [resonator(0.1, 0.2, center=(0.001 * i, 0.0, 0.01))])
+             for i in range(1000)]
     eng.add_frame(0, DT, burst)
     eng.add_frame(1, DT, [])
     y = eng.render(eng.available())
     assert np.all(np.isfinite(y))
     assert eng.stats["units"] == 32 and eng.stats["dropped_units"] == 1000 - 32
     assert len(y) == round(2 * DT * FS)
+
+
+def test_events_of_a_frame_on_one_resonator_are_one_unit_at_their_summed_amplitude():
+    r, other = resonator(0.1, 0.2), resonator(0.1, 0.2, center=(0.02, 0.0, 0.01))
+    amps = [0.0004, 0.0002, 0.0001]
+    merged = AudioEngine(SoundConfig())
+    merged.add_frame(0, DT, [event(CRUMPLE, a, [r]) for a in amps] + [event(CRUMPLE, 0.0003, [other])])
+    assert merged.stats["units"] == 2 and merged.stats["merged_units"] == 2 and merged.stats["dropped_units"] == 0
+    rows, gains = merged._units([event(CRUMPLE, a, [r]) for a in amps] + [event(CRUMPLE, 0.0003, [other])],
+                                1.0 / 0.002, power=False)
+    assert len(rows) == 2 and gains == pytest.approx([sum(amps) / 0.002, 0.0003 / 0.002])
+    # the sum of the powers for friction: √(Σ g²) is the merged gain
+    rows, gains = merged._units([event(FRICTION, a, [r]) for a in amps], 1.0 / 0.05, power=True)
+    assert len(rows) == 1 and gains[0] == pytest.approx(np.sqrt(sum((a / 0.05) ** 2 for a in amps)))
+    # one clip at the summed amplitude sounds as loud as the three would together on one variant
+    one = render_frames([(0, DT, [event(CRUMPLE, sum(amps), [r])])], SoundConfig(limiter=False))
+    three = render_frames([(0, DT, [event(CRUMPLE, a, [r]) for a in amps])], SoundConfig(limiter=False))
+    assert np.array_equal(one, three)
 
 
 def test_late_frames_sound_from_now_and_restarts_carry_on():

@@ -8,7 +8,7 @@ import pytest
 
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.physics.integrator import ImplicitEuler
-from paper_ros.sheet.material import material
+from paper_ros.material import material
 from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
 from paper_ros.sheet.contact.proximity import find_crossings, find_edge_contacts
 from paper_ros.sheet.contact.proximity import _segment_parameters
@@ -109,7 +109,7 @@ def test_a_strip_falling_across_a_held_sheet_edge_on_rests_on_it():
     none of the strip's faces: only edges pair. Without them it falls through."""
     mesh = _two_layers()
     cfg = SheetConfig(table=False, self_collision=True)
-    from paper_ros.sheet.material import material
+    from paper_ros.material import material
     from paper_ros.sheet.physics.frame_step import solver_params
     prm = solver_params(cfg, material(cfg.paper))
     X = np.zeros((9, 3))
