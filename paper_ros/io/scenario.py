@@ -15,6 +15,8 @@ Format (all lengths in metres, times in seconds, angles in radians)::
     rate: 60                       # Hz of the handle stream
     duration: 3.0                  # optional, default: last key time
     interpolation: linear          # step | linear | cubic (monotone, no overshoot)
+    sound: {walls: [0, 0.15, 0, 0, -1, 0]}   # optional audio-node parameters of the
+                                   # session (SoundConfig synthesis fields: a wall, the listener…)
     handles:
       - id: left                   # stable, unique
         pattern_point: [0.0, 0.0]  # the sheet point it holds; inside the outline
@@ -44,6 +46,7 @@ import yaml
 from paper_ros.geometry import outline as outline_mod
 from paper_ros.material import PRESETS
 from paper_ros.sheet.config import SheetConfig
+from paper_ros.sound.config import SoundConfig, synthesis_fields
 
 INTERPOLATIONS = ("step", "linear", "cubic")
 
@@ -99,6 +102,7 @@ class Scenario:
     duration: float
     handles: list[HandleSpec]
     source: str = "<memory>"
+    sound: dict = field(default_factory=dict)     # audio-node parameters (SoundConfig synthesis fields)
 
     @property
     def frame_count(self) -> int:
@@ -106,7 +110,7 @@ class Scenario:
         return int(math.floor(self.duration * self.rate + 1e-9)) + 1
 
 
-_TOP_KEYS = {"name", "description", "seed", "sheet", "rate", "duration", "interpolation", "handles"}
+_TOP_KEYS = {"name", "description", "seed", "sheet", "rate", "duration", "interpolation", "handles", "sound"}
 PATTERN_REACH = 10.0     # m: outline, pattern and crease points (sheet.size is at most 10 m too)
 MAX_SECONDS = 1.0e6      # s: keyframe times and duration (11.6 days of frames)
 _SHEET_KEYS = {"size", "outline", "paper", "params", "creases"}
@@ -207,7 +211,18 @@ def parse_scenario(data: Any, source: str = "<memory>", default_name: str = "sce
     last = max(max(k.t for k in h.keyframes) for h in handles)
     last = max([last] + [e.t for h in handles for e in h.events])
     duration = c.number(top.get("duration", last), "duration", lo=0.0, hi=MAX_SECONDS)
-    return Scenario(name, description, int(seed), sheet, rate, duration, handles, source)
+    return Scenario(name, description, int(seed), sheet, rate, duration, handles, source,
+                    _parse_sound(c, top.get("sound", {})))
+
+
+def _parse_sound(c: _Checker, raw: Any) -> dict:
+    """The session's audio-node parameters: SoundConfig fields the audio node reads."""
+    sound = c.mapping(raw, "sound", set(synthesis_fields()))
+    try:
+        SoundConfig.from_dict(dict(sound))
+    except ValueError as exc:
+        c.fail("sound", f"valid sound parameters ({exc})")
+    return {k: (list(v) if isinstance(v, (list, tuple)) else v) for k, v in sound.items()}
 
 
 def _parse_sheet(c: _Checker, raw: Any) -> SheetSpec:

@@ -58,8 +58,8 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
 
     topics: what to record (default handles, mesh and markers; also
     /paper/sound_events and /paper/audio). audio: parameters of an audio node
-    (e.g. ``{"wav_path": "out/x.wav"}``; its ``paper`` is the sheet's unless
-    given); one runs when given or when
+    (e.g. ``{"wav_path": "out/x.wav"}``, over the scenario's ``sound:`` ones;
+    its ``paper`` is the sheet's unless given); one runs when given or when
     /paper/audio is recorded, with reliable QoS so the bag loses nothing."""
     import numpy as np
 
@@ -73,7 +73,8 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
         sim = h.add(SimulationNode, scenario=str(scenario), lockstep=True, **sim_params)
         snd = None
         if audio is not None or AUDIO in topics:
-            snd = h.add(AudioNode, reliable=True, **{"paper": sim.cfg.paper, **(audio or {})})   # the sheet's bank
+            # the sheet's bank, the scenario's sound parameters (a wall, …), then the caller's
+            snd = h.add(AudioNode, reliable=True, **{"paper": sim.cfg.paper, **script.scenario.sound, **(audio or {})})
         rec = h.add(RecorderNode, output=str(output), topics=topics, log_time="header")
         times = []
         consumers = [(sim, HANDLES)]

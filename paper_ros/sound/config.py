@@ -92,3 +92,8 @@ class SoundConfig:
 
 def field_names() -> list[str]:
     return [f.name for f in fields(SoundConfig)]
+
+
+def synthesis_fields() -> list[str]:
+    """The fields the audio node reads (all but the detection ones)."""
+    return [n for n in field_names() if n not in DETECTION_FIELDS]

@@ -19,7 +19,7 @@ from paper_ros.ros.sessions import resimulate, same_messages
 
 SCENARIOS = ["first_sharp_feature", "cylinder_bend", "cylinder_second_bend", "singular_unload", "twisted_strip",
              "newspaper", "free_play", "progressive_crumple", "tear_equidistant", "tear_unequal", "tear_junction",
-             "two_hand_tear"]
+             "two_hand_tear", "slide_and_pinch", "near_wall", "shake"]
 TOLERANCE_M = 1e-3
 
 
