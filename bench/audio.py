@@ -1,10 +1,11 @@
 """Benchmark: audio synthesis speed, event latency, bank memory, event detection cost; JSON on the last line.
 
 * ``realtime_factor``: seconds of audio produced per second of compute, with
-  ``resonators`` = 1, 10, 50 crumpling units sounding at once (re-triggered
-  as they end) and friction on every frame from the same number of
-  resonators (spectra summed, iFFT, overlap-add), mono and stereo. Target
-  ≥ 200× at 50 (thesis ≈ 6×: 1 s of sound in ~200 ms of iFFT, Sec. 4.3.5.4).
+  ``resonators`` = 1, 10, 50, 500 crumpling units sounding at once
+  (re-triggered as they end) and friction on every frame from the same number
+  of resonators (spectra summed, iFFT, overlap-add), mono and stereo.
+  Targets: ≥ 250× at 50 and ≥ 20× at 500, mono; stereo within 1.5× of mono
+  (thesis ≈ 6×: 1 s of sound in ~200 ms of iFFT, Sec. 4.3.5.4).
 * ``latency_chunks``: for every frame with events, the stream time from the
   frame's arrival to the publication of the chunk holding its first sample,
   in chunks (target ≤ 1), as the audio node publishes.
@@ -49,7 +50,7 @@ def resonators(n: int, rng) -> list:
 
 
 def synth(n_live: int, channels: int, seconds: float) -> dict:
-    cfg = SoundConfig(channels=channels, max_voices=max(64, n_live))
+    cfg = SoundConfig(channels=channels, max_voices=max(SoundConfig().max_voices, n_live))
     eng = AudioEngine(cfg)
     rng = np.random.default_rng(1)
     pool = resonators(n_live, rng)
@@ -127,7 +128,10 @@ def main() -> None:
     build_s = time.perf_counter() - t
     for ch in (1, 2):                         # warm up (numba specialisations, FFTW plans, caches)
         synth(5, ch, 1.0)
-    results = [repeated(n, ch, args.seconds, args.repeats) for n in (1, 10, 50) for ch in (1, 2)]
+    results = [repeated(n, ch, args.seconds, args.repeats) for n in (1, 10, 50, 500) for ch in (1, 2)]
+    for n in (1, 10, 50, 500):
+        mono, stereo = (next(r for r in results if r["resonators"] == n and r["channels"] == c) for c in (1, 2))
+        stereo["stereo_cost_vs_mono"] = mono["realtime_factor"] / stereo["realtime_factor"]
     results.append({"scenario": "default_bank", "bank_mb": bank.memory_bytes() / 1e6, "build_seconds": build_s,
                     "clips": sum(len(v) for v in bank.crumple.values()), "spectra": len(bank.friction)})
     if not args.skip_detection:

@@ -3,7 +3,9 @@
 #   1. a Python 3.11 venv,
 #   2. the pinned requirements (ROS 2 Kilted pip wheels among them),
 #   3. the paper_msgs interface package, built with CMake into the venv,
-#   4. paper_ros itself, installed editable.
+#   4. paper_ros itself, installed editable,
+#   5. Debian's chromium and tesseract-ocr (the recording seen in the rerun web
+#      viewer, tests/ros/test_view.py), when missing and this runs as root.
 # Each step is skipped when its inputs have not changed since it last ran
 # (stamps in .venv/.stamps/), so a second run takes a second or two.
 set -euo pipefail
@@ -65,4 +67,15 @@ fi
 for exe in "$VENV"/lib/paper_ros/paper-ros*; do
     [ -e "$exe" ] && ln -sf "../lib/paper_ros/$(basename "$exe")" "$VENV/bin/$(basename "$exe")"
 done
+if ! command -v chromium >/dev/null || ! command -v tesseract >/dev/null; then
+    if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
+        say "installing Debian's chromium and tesseract-ocr (the web-viewer test; first time: a minute or two)"
+        export DEBIAN_FRONTEND=noninteractive
+        { apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium tesseract-ocr; } \
+            >"$VENV/apt.log" 2>&1 || { tail -20 "$VENV/apt.log" >&2; echo "setup: apt-get install failed" >&2; exit 1; }
+    else
+        say "note: chromium and tesseract-ocr are not installed (apt-get install chromium tesseract-ocr as root);"
+        say "      tests/ros/test_view.py is skipped without them (and fails under CI)"
+    fi
+fi
 say "ready: $VENV"

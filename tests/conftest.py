@@ -61,7 +61,8 @@ def bin_path(name: str) -> str:
     return str(VENV_BIN / name)
 
 
-SLOW_FIRST = ("test_jit_cache.py", "test_cli.py", "test_colcon.py")   # minutes each: a clean compile, the demo, colcon
+SLOW_FIRST = ("test_jit_cache.py", "test_cli.py", "test_colcon.py", "test_view.py")   # minutes each: a clean
+# compile, the demo, colcon, the web viewer under headless Chromium
 
 
 def pytest_collection_modifyitems(items):

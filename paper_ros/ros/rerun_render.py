@@ -1,17 +1,23 @@
 """A recorded bag → a rerun recording (.rrd), offline.
 
 Each topic's messages are logged on the ``sim_time`` timeline (message
-header stamps when present, else the recording time). What is drawn grows
-with the simulation: for now the finger handles (3D points, tangent-plane
-normals, grip state) and a per-frame handle count; the sheet (PaperMesh) as
-a Mesh3D coloured by region kind, its table and self contacts, and the 2D
-pattern view of every thesis figure (triangle edges, outline); the geometric
-structure (regions, rulings, singular and junction points, Fig. 2.1) in 3D
-and in the pattern; the isometry measures and singular-point count as scalars;
-the sound events (counts per kind, resonators as discs in 3D) and the audio:
-its waveform envelope on the timeline, a spectrogram image (Fig. 4.4) and
-the WAV as an audio asset. A bag with sound events but no /paper/audio is
-given its audio here, synthesized offline with the default sound settings.
+header stamps when present, else the recording time): the finger handles
+(3D points, tangent-plane normals, grip state) and a per-frame handle count;
+the sheet (PaperMesh) as paper, a white shaded Mesh3D; the analysis overlays
+(regions coloured by kind, rulings, singular and junction points, table and
+self contacts, resonators as discs, Fig. 2.1 and 4.9) as entities of their
+own; the 2D pattern view of every thesis figure (triangle edges, outline,
+regions, tears); the isometry measures and singular-point count as scalars;
+the sound events per kind and the audio: its waveform envelope on the
+timeline, a spectrogram (Fig. 4.4), and the WAV as an audio asset logged
+where the sound starts on sim_time, so the Audio view plays it with the
+timeline. A bag with sound events but no /paper/audio is given its audio
+here, synthesized offline with the default sound settings.
+
+The recording carries its default view (``default_blueprint``): the sheet in
+3D with the camera framed on it and the overlays switched off (a user
+switches them on in the blueprint panel), the pattern, the audio, the
+spectrogram and the scalars.
 """
 from __future__ import annotations
 
@@ -20,6 +26,7 @@ from typing import Callable
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 from paper_msgs.msg import AudioChunk, Handles, PaperMesh, SoundEvents
 from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
@@ -34,6 +41,20 @@ from paper_ros.sound.engine import render_frames
 
 FLAT = np.array([140, 204, 115], np.uint8)     # thesis figures: flat regions green
 CURVED = np.array([178, 115, 204], np.uint8)   # curved regions purple
+PAPER = np.array([246, 244, 238], np.uint8)    # the sheet as a person sees it
+DESK = [58, 62, 68]                            # the 3D view's background: paper reads on a dark desk
+# Analysis overlays: in the recording, off in the default view.
+OVERLAYS = ("world/regions", "world/rulings", "world/singular", "world/junctions", "world/table_contacts",
+            "world/self_contacts", "world/resonators", "world/handles/normals")
+
+
+def vertex_normals(X: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals (n, 3) of the mesh (X, F), for shading."""
+    n = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
+    acc = np.zeros_like(X)
+    for k in range(3):
+        np.add.at(acc, F[:, k], n)
+    return acc / np.maximum(np.linalg.norm(acc, axis=1), 1e-300)[:, None]
 
 
 def log_handles(msg: Handles, rec: rr.RecordingStream) -> None:
@@ -65,7 +86,11 @@ def log_mesh(msg: PaperMesh, rec: rr.RecordingStream) -> None:
     if len(kinds):
         curved[F[kinds == PaperMesh.KIND_CURVED].ravel()] = True
     colors = np.where(curved[:, None], CURVED, FLAT)
-    rec.log("world/sheet", rr.Mesh3D(vertex_positions=X, triangle_indices=F, vertex_colors=colors))
+    normals = vertex_normals(X, F) if len(F) else None
+    rec.log("world/sheet", rr.Mesh3D(vertex_positions=X, triangle_indices=F, vertex_normals=normals,
+                                     albedo_factor=PAPER, face_rendering="DoubleSided"))
+    rec.log("world/regions", rr.Mesh3D(vertex_positions=X, triangle_indices=F, vertex_normals=normals,
+                                       vertex_colors=colors, face_rendering="DoubleSided"))
     for name, idx in (("table_contacts", msg.table_contacts), ("self_contacts", msg.self_contacts)):
         idx = np.asarray(idx, np.int64)
         rec.log(f"world/{name}", rr.Points3D(X[idx] if len(idx) else np.zeros((0, 3)), radii=0.0008,
@@ -109,13 +134,26 @@ def log_tears(msg: PaperMesh, rec: rr.RecordingStream) -> None:
     det3 = [np.asarray(t.detail_points, float).reshape(-1, 3) for t in msg.tears]
     det2 = [np.asarray(t.detail_pattern_points, float).reshape(-1, 2) for t in msg.tears]
     coarse = [np.asarray(t.pattern_points, float).reshape(-1, 2) for t in msg.tears]
-    rec.log("world/tears", rr.LineStrips3D([d for d in det3 if len(d) > 1], radii=0.0004, colors=[200, 40, 20]))
+    strips = [s for d3, d2 in zip(det3, det2) for s in lip_runs(d3, d2)]
+    rec.log("world/tears", rr.LineStrips3D(strips, radii=0.0004, colors=[200, 40, 20]))
     rec.log("pattern/tears", rr.LineStrips2D([d for d in det2 if len(d) > 1], radii=0.0002, colors=[200, 40, 20]))
     tips = np.array([c[-1] for c, t in zip(coarse, msg.tears) if len(c) and t.active]).reshape(-1, 2)
     rec.log("pattern/tear_tips", rr.Points2D(tips, radii=0.0012, colors=[255, 120, 0]))
     torn = sum(float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()) for c in coarse if len(c) > 1)
     rec.log("stats/torn_length_m", rr.Scalars(torn))
     rec.log("stats/pieces", rr.Scalars(float(len(set(msg.piece_ids))) if len(msg.piece_ids) else 1.0))
+
+
+def lip_runs(points: np.ndarray, pattern: np.ndarray, stretch: float = 3.0) -> list[np.ndarray]:
+    """A tear's detailed path in 3D cut into runs that stay on one lip: a point on the
+    cut lands on either side, and once the lips part, a step between them spans the
+    opening (in 3D ``stretch`` × longer than in the pattern, and over 1 mm)."""
+    if len(points) < 2:
+        return []
+    step3 = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    step2 = np.linalg.norm(np.diff(pattern, axis=0), axis=1) if len(pattern) == len(points) else step3
+    cut = np.flatnonzero((step3 > stretch * step2) & (step3 > 1e-3)) + 1
+    return [r for r in np.split(points, cut) if len(r) > 1]
 
 
 def log_tear_masks(msg: PaperMesh, rec: rr.RecordingStream, pixel: float = 2.5e-4, band: float = 0.001) -> None:
@@ -166,7 +204,8 @@ def log_audio(samples: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream, 
     log_spectrogram_timeline(mono, fs, t0, rec)
     buf = io.BytesIO()
     wavfile.write(buf, fs, np.round(np.clip(samples, -1, 1) * 32767).astype(np.int16))
-    rec.log("audio/clip", rr.AssetAudio(contents=buf.getvalue(), media_type="audio/wav"), static=True)
+    rec.set_time("sim_time", duration=t0)           # the Audio view plays it from here, with the timeline
+    rec.log("audio/clip", rr.AssetAudio(contents=buf.getvalue(), media_type="audio/wav"))
 
 
 def log_spectrogram_timeline(mono: np.ndarray, fs: int, t0: float, rec: rr.RecordingStream,
@@ -203,6 +242,8 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
     rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     drawn: dict[str, int] = {}
     chunks, frames, fs, t_audio, last_mesh = [], [], 44100, None, None
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)      # the sheet's extent over the session
+    size = 0.0                                              # and its largest extent in one frame
     for i, m in enumerate(reader.messages()):
         if m.topic == AUDIO:
             a = deserialize_message(m.data, AudioChunk)
@@ -224,6 +265,10 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
             rec.set_time("frame", sequence=int(sequence(msg)))
             log(msg, rec)
             drawn[m.topic] = drawn.get(m.topic, 0) + 1
+            if m.topic == MESH and len(msg.vertices):
+                X = np.asarray(msg.vertices, float).reshape(-1, 3)
+                lo, hi = np.minimum(lo, X.min(axis=0)), np.maximum(hi, X.max(axis=0))
+                size = max(size, float(np.linalg.norm(X.max(axis=0) - X.min(axis=0))))
         if progress is not None:
             progress(i + 1)
     if last_mesh is not None:
@@ -237,9 +282,40 @@ def render_bag(bag: str | Path, out: str | Path, progress: Callable[[int], None]
         t0 = frames[0].header.stamp.sec + frames[0].header.stamp.nanosec * 1e-9
         log_audio(samples, fs, t0, rec)
         drawn["synthesized_audio_s"] = len(samples) / fs
+    rec.send_blueprint(default_view(lo, hi, size, sound=bool(chunks or frames)))
     rec.flush()
     rec.disconnect()  # writes the .rrd footer
     return {"drawn": drawn, "errors": [str(e) for e in reader.errors]}
+
+
+def framing(lo: np.ndarray, hi: np.ndarray, size: float) -> rrb.EyeControls3D:
+    """An orbital camera on the sheet: looking at the centre of its extent over the
+    session (lo, hi) from the front and above (the listener's side), at the distance
+    where a sheet ``size`` across (its largest extent in one frame) fills most of a
+    60° view, and following the sheet as it moves."""
+    if not np.all(np.isfinite(lo)):
+        lo, hi, size = np.zeros(3), np.array([0.1, 0.1, 0.0]), 0.14
+    centre = 0.5 * (lo + hi)
+    radius = max(0.5 * size, 0.02)
+    direction = np.array([0.0, -0.75, 0.66])
+    eye = centre + 1.8 * radius * direction / np.linalg.norm(direction)
+    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=eye, look_target=centre, eye_up=[0.0, 0.0, 1.0],
+                             tracking_entity="world/sheet")
+
+
+def default_view(lo: np.ndarray, hi: np.ndarray, size: float, sound: bool = True) -> rrb.Blueprint:
+    """The view a recording opens with: the paper in 3D, framed; the pattern; the audio,
+    its spectrogram and the scalars; the analysis overlays off (OVERLAYS)."""
+    sheet = rrb.Spatial3DView(name="Sheet", origin="world", eye_controls=framing(lo, hi, size), background=DESK,
+                              overrides={path: rrb.EntityBehavior(visible=False) for path in OVERLAYS})
+    # (the tear masks are images in pixels: in the pattern's view they would dwarf the metres)
+    side = [rrb.Spatial2DView(name="Pattern", origin="pattern", contents=["+ $origin/**", "- /pattern/tear_masks/**"])]
+    if sound:
+        side += [rrb.AudioView(name="Audio", origin="audio/clip"),
+                 rrb.Spatial2DView(name="Spectrogram", origin="audio/spectrogram_live")]
+    side += [rrb.TimeSeriesView(name="Sound events", origin="sound/events"),
+             rrb.TimeSeriesView(name="Measures", origin="stats")]
+    return rrb.Blueprint(rrb.Horizontal(sheet, rrb.Vertical(*side), column_shares=[3, 2]), collapse_panels=True)
 
 
 def _synthesize(frames: list) -> tuple[np.ndarray, int]:
