@@ -22,7 +22,7 @@ of any size gives the same stream.
 
 Units: a frame's events become one unit per resonator. Several events of a
 frame that set the same resonator vibrating are one resonance, so their
-resonators are merged (``merge_resonators``, ``stats['merged_units']``): a
+resonators are merged (frame_kernels.frame_units, ``stats['merged_units']``): a
 crumpling clip plays once at the sum of their amplitudes, friction keeps the
 sum of their powers.
 
@@ -55,7 +55,7 @@ from paper_ros.sound.colored_noise import PHASORS, ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.default_bank import default_bank
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.frame_kernels import add_grain, count_after, crumple_frame, friction_grain, take_block
+from paper_ros.sound.frame_kernels import add_grain, count_after, crumple_frame, frame_units, friction_grain, take_block
 from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
@@ -202,21 +202,15 @@ class AudioEngine:
 
     def _units(self, events: list, gain: float, power: bool) -> tuple[np.ndarray, np.ndarray] | None:
         """A frame's units: its events' resonators (_gather) with one row per resonator
-        (merge_resonators) and gains capped at max_unit_gain. A resonator that several
+        (frame_kernels.frame_units) and gains capped at max_unit_gain. A resonator that several
         events of the frame set vibrating is one resonance: a crumpling unit plays once,
         at the sum of their amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its
         event's); friction keeps the sum of their powers (Eq. 4.12 sums power)."""
         gathered = self._gather(events)
         if gathered is None:
             return None
-        rows, amps = gathered
-        cap = self.cfg.max_unit_gain
-        if power:
-            rows, w, merged = merge_resonators(rows, np.minimum(gain * amps, cap) ** 2)
-            gains = np.sqrt(w)
-        else:
-            rows, a, merged = merge_resonators(rows, amps)
-            gains = np.minimum(gain * a, cap)
+        rows, gains, merged = frame_units(np.ascontiguousarray(gathered[0], np.float64), gathered[1], gain,
+                                          self.cfg.max_unit_gain, power)
         self.stats["merged_units"] += merged
         return rows, gains
 
@@ -357,22 +351,6 @@ class AudioEngine:
             if t.end > b:
                 keep.append(t)
         self.tears = keep
-
-
-def merge_resonators(rows: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-    """Rows (N, 9) made unique, in order of first appearance, with the ``values`` of
-    equal rows summed; and how many rows were merged away."""
-    if len(rows) < 2:
-        return rows, values, 0
-    keys = np.ascontiguousarray(rows).view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    if len(first) == len(rows):
-        return rows, values, 0
-    order = np.argsort(first, kind="stable")           # unique rows by first appearance
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    summed = np.bincount(rank[inverse.ravel()], weights=values, minlength=len(order))
-    return rows[first[order]], summed, len(rows) - len(order)
 
 
 def render_frames(frames, cfg: SoundConfig, bank: SoundBank | None = None, block: int = 1024,

@@ -10,7 +10,9 @@ frames and 43 blocks a second, cost more than the arithmetic:
   (gain²), the power summed (Eq. 4.12);
 * ``add_grain``: a windowed friction grain overlap-added into the buffer;
 * ``take_block``: a block out of the buffer (units + grains), master gain,
-  peak limiter, the buffer's columns cleared.
+  peak limiter, the buffer's columns cleared;
+* ``frame_units``: a frame's resonator rows made one per resonator (equal rows
+  merged, ``same_rows``) and their gains.
 """
 from __future__ import annotations
 
@@ -150,3 +152,79 @@ def take_block(buf, c0, n, C, gain, env, threshold, release, limiter):
     _sum_rows(y, buf, c0, C, np.float32(gain))
     limited = limit(y, env, threshold, release) if limiter else 0
     return y, limited
+
+
+@numba.njit(cache=True)
+def _row_hash(rows, i):
+    """splitmix64 over the bits of row i."""
+    h = np.uint64(0x9E3779B97F4A7C15)
+    bits = rows[i].view(np.uint64)
+    for k in range(bits.shape[0]):
+        z = h ^ bits[k]
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        h = z ^ (z >> np.uint64(31))
+    return h
+
+
+@numba.njit(cache=True)
+def same_rows(rows):
+    """(first, group): the index of each distinct row's first appearance, in order,
+    and each row's group (0 … len(first) − 1, its distinct row's rank). Rows are equal
+    when their bits are; equal hashes are checked row by row."""
+    N = rows.shape[0]
+    h = np.empty(N, np.uint64)
+    for i in range(N):
+        h[i] = _row_hash(rows, i)
+    order = np.argsort(h, kind="mergesort")         # equal hashes together, in row order
+    leader = np.arange(N)                           # the first equal row of each row
+    a = 0
+    while a < N:
+        b = a + 1
+        while b < N and h[order[b]] == h[order[a]]:
+            b += 1
+        for p in range(a + 1, b):                   # a run of equal hashes: compare rows
+            i = order[p]
+            for q in range(a, p):
+                j = order[q]
+                if leader[j] == j and np.all(rows[i] == rows[j]):
+                    leader[i] = j
+                    break
+        a = b
+    group = np.empty(N, np.int64)
+    first = np.empty(N, np.int64)
+    n = 0
+    for i in range(N):                              # ranks in order of first appearance
+        if leader[i] == i:
+            group[i] = n
+            first[n] = i
+            n += 1
+        else:
+            group[i] = group[leader[i]]
+    return first[:n], group
+
+
+@numba.njit(cache=True)
+def frame_units(rows, amps, gain, cap, power):
+    """(rows, gains, merged) of a frame's units from its resonator rows (N, 9) and their
+    events' amplitudes (N,): equal rows merged in order of first appearance; a unit's
+    gain is min(gain·Σ amplitude, cap), or with ``power`` √Σ min(gain·amplitude, cap)²
+    (friction sums power); ``merged`` rows were folded into an earlier equal one."""
+    N = rows.shape[0]
+    if N < 2:
+        first = np.arange(N)
+        group = np.arange(N)
+    else:
+        first, group = same_rows(rows)
+    U = first.shape[0]
+    acc = np.zeros(U)
+    for i in range(N):
+        if power:
+            g = min(gain * amps[i], cap)
+            acc[group[i]] += g * g
+        else:
+            acc[group[i]] += amps[i]
+    gains = np.empty(U)
+    for u in range(U):
+        gains[u] = np.sqrt(acc[u]) if power else min(gain * acc[u], cap)
+    return (rows if U == N else rows[first]), gains, N - U
