@@ -38,6 +38,7 @@ from paper_ros.sheet.tearing.fibers import tear_masks
 from paper_ros.sound.analysis import spectrogram_image
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.engine import render_frames
+from paper_ros.sound.events import vertex_normals
 
 FLAT = np.array([140, 204, 115], np.uint8)     # thesis figures: flat regions green
 CURVED = np.array([178, 115, 204], np.uint8)   # curved regions purple
@@ -46,15 +47,6 @@ DESK = [58, 62, 68]                            # the 3D view's background: paper
 # Analysis overlays: in the recording, off in the default view.
 OVERLAYS = ("world/regions", "world/rulings", "world/singular", "world/junctions", "world/table_contacts",
             "world/self_contacts", "world/resonators", "world/handles/normals")
-
-
-def vertex_normals(X: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """Area-weighted unit vertex normals (n, 3) of the mesh (X, F), for shading."""
-    n = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
-    acc = np.zeros_like(X)
-    for k in range(3):
-        np.add.at(acc, F[:, k], n)
-    return acc / np.maximum(np.linalg.norm(acc, axis=1), 1e-300)[:, None]
 
 
 def log_handles(msg: Handles, rec: rr.RecordingStream) -> None:

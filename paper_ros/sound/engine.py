@@ -189,9 +189,6 @@ class AudioEngine:
     def _gather(events: list) -> tuple[np.ndarray, np.ndarray] | None:
         """(rows (N, 9): centre, normal, size, l_r, l_c; amplitudes (N,): each resonator's
         event amplitude) of the events' resonators, or None when they have none."""
-        if len(events) == 1:
-            rows = events[0].resonator_rows()
-            return (rows, np.full(len(rows), float(events[0].amplitude))) if len(rows) else None
         packed = b"".join([e.resonator_bytes() for e in events])
         if not packed:
             return None
@@ -206,6 +203,11 @@ class AudioEngine:
         events of the frame set vibrating is one resonance: a crumpling unit plays once,
         at the sum of their amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its
         event's); friction keeps the sum of their powers (Eq. 4.12 sums power)."""
+        if len(events) == 1:               # one event's resonators are distinct parts (RegionGraph.collect)
+            rows = events[0].resonator_rows()
+            if not len(rows):
+                return None
+            return rows, np.full(len(rows), min(gain * events[0].amplitude, self.cfg.max_unit_gain))
         gathered = self._gather(events)
         if gathered is None:
             return None
