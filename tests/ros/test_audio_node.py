@@ -22,9 +22,10 @@ from paper_ros.ros.sessions import batch_domain
 DT = 1.0 / 60
 
 
-def crumple(amplitude=0.004, size=0.05, kind=CRUMPLE):
-    """A core crumpling event with one resonator (the messages are made by sound_events_to_msg)."""
-    r = Resonator(1, 0.1, 0.2, np.array([0.05, 0.05, 0.02]), np.array([0.0, -1.0, 0.0]), size, np.zeros(0, np.int64))
+def crumple(amplitude=0.004, size=0.05, kind=CRUMPLE, x=0.05):
+    """A core crumpling event with one resonator at (x, 0.05, 0.02) (the messages are made by
+    sound_events_to_msg)."""
+    r = Resonator(1, 0.1, 0.2, np.array([x, 0.05, 0.02]), np.array([0.0, -1.0, 0.0]), size, np.zeros(0, np.int64))
     return Event(kind, amplitude, np.array([0.05, 0.05, 0.02]), np.zeros(0, np.int64), resonators=[r])
 
 
@@ -84,7 +85,8 @@ def assert_gap_free(chunks, n_frames, chunk=1024, fs=44100):
 
 def test_stream_is_gap_free_under_a_burst_of_1000_events_in_one_frame():
     frames = [[] for _ in range(60)]
-    frames[10] = [crumple(0.001 * (1 + i % 5)) for i in range(1000)]
+    # 1000 resonators (events on one resonator would be one unit: engine.py merges them)
+    frames[10] = [crumple(0.001 * (1 + i % 5), x=0.05 + 1e-5 * i) for i in range(1000)]
     frames[45] = [crumple()]                 # once the burst's voices have rung out: admitted
     audio, chunks = run_frames(frames, max_voices=32)
     assert_gap_free(chunks, 60)
