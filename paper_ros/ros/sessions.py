@@ -93,6 +93,7 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
                 h.spin_until(lambda: rec.message_count(AUDIO) >= snd.chunks, 10, "recorder to take the last chunks")
             lat = snd.latency_chunks
             out["audio"] = {"chunks": snd.chunks, "seconds": snd.engine.rendered / snd.cfg.sample_rate,
+                            "bank": snd.engine.bank.material,
                             "latency_chunks_max": max(lat) if lat else 0.0, **snd.engine.stats,
                             "wav": str(snd.wav.path) if snd.wav is not None else None,
                             "clipped": snd.wav.clipped if snd.wav is not None else 0}

@@ -164,3 +164,12 @@ def test_shake_resonators_are_the_regions_and_sized_by_their_area(shake):
     sizes = np.concatenate([e.rows[:, 6] for _, _, ev in shake["events"] for e in ev])
     assert sizes.max() > 2 * np.median(sizes)                   # large flapping regions and small ones
     assert shake["run"]["audio"]["dropped_units"] == 0
+
+
+def test_a_session_sounds_with_the_bank_of_its_sheets_paper(tmp_path):
+    run = simulate_scenario(SCENARIOS / "cylinder_bend.yaml", tmp_path / "news.mcap", topics=[HANDLES], audio={},
+                            paper="newspaper")
+    assert run["audio"]["bank"].startswith("newspaper paper")
+    run = simulate_scenario(SCENARIOS / "cylinder_bend.yaml", tmp_path / "given.mcap", topics=[HANDLES],
+                            audio={"paper": "tracing"}, paper="newspaper")
+    assert run["audio"]["bank"].startswith("tracing paper")                # the caller's word wins
