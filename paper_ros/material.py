@@ -89,3 +89,9 @@ def material(name: str) -> Material:
         return PRESETS[name]
     except KeyError:
         raise KeyError(f"unknown paper {name!r}; known: {', '.join(sorted(PRESETS))}") from None
+
+
+def check_paper(name: str, what: str) -> None:
+    """ValueError naming the ``what`` parameter 'paper' when ``name`` is not a preset."""
+    if name not in PRESETS:
+        raise ValueError(f"{what} parameter 'paper': unknown {name!r}; known: {', '.join(sorted(PRESETS))}")

@@ -74,7 +74,8 @@ def simulate_scenario(scenario: str | Path, output: str | Path, topics: list[str
         snd = None
         if audio is not None or AUDIO in topics:
             # the sheet's bank, the scenario's sound parameters (a wall, …), then the caller's
-            snd = h.add(AudioNode, reliable=True, **{"paper": sim.cfg.paper, **script.scenario.sound, **(audio or {})})
+            params = {"paper": sim.cfg.paper, **script.scenario.sound, **(audio or {})}
+            snd = h.add(AudioNode, reliable=True, **params)
         rec = h.add(RecorderNode, output=str(output), topics=topics, log_time="header")
         times = []
         consumers = [(sim, HANDLES)]
@@ -170,7 +171,8 @@ def demo(out: Path, scenario: str = "crumple_tear", tear_scenario: str | None = 
     a = run["audio"]
     print(f"  sound                          : {run['sound_events']} events, {a['units']} units "
           f"({a['dropped_units']} dropped, {a['merged_units']} repeats of a resonator in its frame merged) "
-          f"→ {a['seconds']:.2f} s of audio in {a['chunks']} chunks, first samples within {a['latency_chunks_max']:.2f} chunks; {wav}")
+          f"→ {a['seconds']:.2f} s of audio in {a['chunks']} chunks, "
+          f"first samples within {a['latency_chunks_max']:.2f} chunks; {wav}")
     print(f"  bag handles → simulation again : {n_resim} frames, /paper/mesh and /paper/sound_events byte-identical: "
           f"{'yes' if identical else 'NO'} ({t2 - t1:.2f} s)")
     print(f"  render                         : {rrd} ({t3 - t2:.2f} s)")

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from paper_ros.material import PRESETS
+from paper_ros.material import PRESETS, check_paper
 from paper_ros.runtime.params import typed_from_dict
 
 PAPER_VALUE = -1.0    # a σ or ε_c set to this (the default) takes the paper preset's value
@@ -120,8 +120,7 @@ class SheetConfig:
         return cfg
 
     def validate(self) -> None:
-        if self.paper not in PRESETS:
-            raise ValueError(f"sheet parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
+        check_paper(self.paper, "sheet")
 
         positive = ("rho_bound", "rho_int", "l_paper", "frame_dt", "newton_tolerance", "stretch_scale",
                     "bend_scale", "contact_thickness", "contact_stiffness", "theta0", "max_mean_strain")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
-from paper_ros.material import PRESETS
+from paper_ros.material import check_paper
 from paper_ros.runtime.params import typed_from_dict
 
 #: Fields the simulation node uses (event detection, Sec. 4.3.2).
@@ -81,8 +81,7 @@ class SoundConfig:
         for k in ("listener", "listener_right"):
             if len(getattr(self, k)) != 3:
                 raise ValueError(f"sound parameter {k!r} must be 3 numbers, got {getattr(self, k)!r}")
-        if self.paper not in PRESETS:
-            raise ValueError(f"sound parameter 'paper': unknown {self.paper!r}; known: {', '.join(sorted(PRESETS))}")
+        check_paper(self.paper, "sound")
         if len(self.walls) % 6:
             raise ValueError("sound parameter 'walls' must hold 6 numbers per wall (point, normal)")
 

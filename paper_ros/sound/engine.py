@@ -29,8 +29,9 @@ sum of their powers.
 Voice limit: at most ``max_voices`` crumpling units sound at once. Mixing a
 unit costs its clip's length once, when it starts, whatever else sounds, so
 the default limit sits far above what a session needs; it bounds the work of
-a runaway stream. When it binds, a frame's new units are ranked by their loudest path gain at the listener and admitted
-loudest first while voices are free; the others are dropped
+a runaway stream. When it binds, a frame's new units are ranked by their
+loudest path gain at the listener and admitted loudest first while voices
+are free; the others are dropped
 (``stats['dropped_units']``). A sounding unit is never cut (no click): it is
 mixed, whole and spatialized, into the output buffer when it starts.
 Friction keeps the ``max_voices`` loudest resonators of a frame the same way.
@@ -136,8 +137,8 @@ class AudioEngine:
         self._origin: int | None = None
         self._last_frame: int | None = None
         self._offset = 0             # samples added to a frame's start after a restart of the frame count
-        self.stats = {"frames": 0, "events": 0, "units": 0, "merged_units": 0, "dropped_units": 0, "late_events": 0,
-                      "frame_restarts": 0, "frame_jumps": 0, "limited_samples": 0}
+        self.stats = {"frames": 0, "events": 0, "units": 0, "merged_units": 0, "dropped_units": 0,
+                      "late_events": 0, "frame_restarts": 0, "frame_jumps": 0, "limited_samples": 0}
         self._env = np.zeros(1)
         self._release = float(np.exp(-1.0 / (LIMIT_RELEASE * self.fs)))
 
@@ -199,8 +200,8 @@ class AudioEngine:
 
     def _units(self, events: list, gain: float, power: bool) -> tuple[np.ndarray, np.ndarray] | None:
         """A frame's units: its events' resonators (_gather) with one row per resonator
-        (frame_kernels.frame_units) and gains capped at max_unit_gain. A resonator that several
-        events of the frame set vibrating is one resonance: a crumpling unit plays once,
+        (frame_kernels.frame_units) and gains capped at max_unit_gain. A resonator that
+        several events of the frame set vibrating is one resonance: a crumpling unit plays once,
         at the sum of their amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its
         event's); friction keeps the sum of their powers (Eq. 4.12 sums power)."""
         if len(events) == 1:               # one event's resonators are distinct parts (RegionGraph.collect)
