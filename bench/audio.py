@@ -32,6 +32,7 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 from paper_ros.sound.config import SoundConfig  # noqa: E402
 from paper_ros.sound.default_bank import default_bank  # noqa: E402
 from paper_ros.sound.engine import AudioEngine  # noqa: E402
+from paper_ros.sound.event_arrays import EventArrays  # noqa: E402
 from paper_ros.sound.events import CRUMPLE, FRICTION, Event  # noqa: E402
 from paper_ros.sound.resonators import Resonator  # noqa: E402
 
@@ -56,18 +57,20 @@ def synth(n_live: int, channels: int, seconds: float) -> dict:
     pool = resonators(n_live, rng)
     # The engine's work starts at add_frame: the events are built once (they are values the
     # engine never changes) and a unit that ended is re-triggered with the same event.
+    # The engine reads a frame as the audio node hands it over, as arrays (a SoundEvents
+    # message's layout): one per number of new units, made before the clock starts.
     crumples = [Event(CRUMPLE, 0.002, r.center, np.zeros(0, int), resonators=[r]) for r in pool]
     friction = Event(FRICTION, 0.05, pool[0].center, np.zeros(0, int), resonators=pool)
+    frame_of = [EventArrays.from_events(crumples[:k] + [friction]) for k in range(n_live + 1)]
     chunk = cfg.chunk_size
     pending, latency, live = [], [], []
     frames = int(seconds / DT)
     t0 = time.perf_counter()
     for k in range(frames):
         sounding = eng.sounding(eng.known)          # frames follow each other: this one starts where events end
-        new = crumples[: max(n_live - sounding, 0)]
-        events = new + [friction]
-        start = eng.add_frame(k, DT, events)
-        live.append(sounding + len(new))
+        new = max(n_live - sounding, 0)
+        start = eng.add_frame(k, DT, frame_of[new])
+        live.append(sounding + new)
         if new:
             pending.append((start, eng.known))
         while eng.available() >= chunk:

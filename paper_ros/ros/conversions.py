@@ -10,7 +10,8 @@ from geometry_msgs.msg import Pose
 from paper_msgs.msg import Handle, Handles, SoundEvents
 
 from paper_ros.sheet.handles import HandleState
-from paper_ros.sound.events import CONTACT_SELF, TEAR, Event
+from paper_ros.sound.event_arrays import EventArrays
+from paper_ros.sound.events import CONTACT_SELF, TEAR
 
 
 def handle_to_msg(h: HandleState) -> Handle:
@@ -105,7 +106,13 @@ def _field(msg, name: str, dtype, length: int) -> np.ndarray:
 
 
 def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> list:
-    """SoundEvents → core events (each with its resonators as rows), checked: array
+    """SoundEvents → core events (each with its resonators as rows), checked as
+    ``sound_arrays_from_msg`` checks them. Raises SoundMessageError."""
+    return sound_arrays_from_msg(msg, max_events, max_resonators).events()
+
+
+def sound_arrays_from_msg(msg, max_events: int = 10000, max_resonators: int = MAX_RESONATORS) -> EventArrays:
+    """SoundEvents → the frame's arrays (what the audio engine reads), checked: array
     lengths consistent, kinds known, amplitudes, sizes and speeds finite and >= 0,
     normals non-zero, counts bounded. Raises SoundMessageError."""
     if not (np.isfinite(msg.frame_dt) and 0 < msg.frame_dt <= 1.0):
@@ -158,6 +165,4 @@ def sound_events_from_msg(msg, max_events: int = 10000, max_resonators: int = MA
         raise SoundMessageError(f"event {i} resonator {j - int(offs[i])}: needs finite centre, a non-zero normal and "
                                 f"0 <= l_r, l_c, size (size <= 10 m)", "resonator value")
     rows[:, 3:6] = normals / norm[:, None]
-    none = np.zeros(0, np.int64)
-    return [Event(int(kinds[i]), float(amps[i]), pos[i].copy(), none, int(contacts[i]), float(speeds[i]), [],
-                  rows[offs[i]:offs[i + 1]], region[offs[i]:offs[i + 1]]) for i in range(E)]
+    return EventArrays(kinds, amps, pos, contacts, speeds, offs, rows, region)

@@ -32,7 +32,7 @@ from rclpy.serialization import deserialize_message
 from scipy.spatial.transform import Rotation
 
 from paper_ros.io.bag import BagReader
-from paper_ros.ros.conversions import SoundMessageError, sound_events_from_msg
+from paper_ros.ros.conversions import SoundMessageError, sound_arrays_from_msg
 from paper_ros.ros.topics import AUDIO, HANDLES, MESH, SOUND_EVENTS
 from paper_ros.sheet.tearing.fibers import tear_masks
 from paper_ros.sound.analysis import spectrogram_image
@@ -316,7 +316,7 @@ def _synthesize(frames: list) -> tuple[np.ndarray, int]:
     def good():
         for f in frames:
             try:
-                yield f.frame, f.frame_dt, sound_events_from_msg(f)
+                yield f.frame, f.frame_dt, sound_arrays_from_msg(f)
             except SoundMessageError:
                 continue
     cfg = SoundConfig()

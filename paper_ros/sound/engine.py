@@ -22,7 +22,7 @@ of any size gives the same stream.
 
 Units: a frame's events become one unit per resonator. Several events of a
 frame that set the same resonator vibrating are one resonance, so their
-resonators are merged (frame_kernels.frame_units, ``stats['merged_units']``): a
+resonators are merged (frame_kernels.kind_units, ``stats['merged_units']``): a
 crumpling clip plays once at the sum of their amplitudes, friction keeps the
 sum of their powers.
 
@@ -40,8 +40,10 @@ Layout (for speed; frame_kernels.py does each step in one numba call): one
 float32 buffer, rows 0…C−1 the crumpling units (mixed when they start),
 rows C…2C−1 the friction grains (overlap-added when a block first reaches
 them; a frame's friction spectrum is made only if a grain reads it). A
-block is the sum of the two, taken and cleared. Resonators arrive as packed
-rows (Resonator.packed), joined into one array per frame.
+block is the sum of the two, taken and cleared. A frame's events arrive as
+arrays (event_arrays.EventArrays: a SoundEvents message's layout; a list of
+Event is packed into it), and frame_kernels.frame_step takes the whole frame
+in one call.
 """
 from __future__ import annotations
 
@@ -55,8 +57,9 @@ from paper_ros.sound.bank import SoundBank
 from paper_ros.sound.colored_noise import PHASORS, ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.default_bank import default_bank
+from paper_ros.sound.event_arrays import EventArrays
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
-from paper_ros.sound.frame_kernels import add_grain, count_after, crumple_frame, frame_units, friction_grain, take_block
+from paper_ros.sound.frame_kernels import add_grain, count_after, frame_step, friction_grain, kind_units, take_block
 from paper_ros.sound.spatial import ears, planes_of
 from paper_ros.sound.tear_sound import CrackleSource
 
@@ -81,7 +84,7 @@ class _Tear:
 
 @dataclass
 class _Friction:
-    """One frame's friction: its resonators' rows and gains (AudioEngine._gather); the spectrum is made when a grain needs it."""
+    """One frame's friction units: rows and gains (AudioEngine.units_of); the spectrum is made when a grain needs it."""
     start: int
     rows: np.ndarray
     gains: np.ndarray
@@ -146,7 +149,7 @@ class AudioEngine:
     def frame_start(self, frame: int, frame_dt: float) -> int:
         return self._offset + int(round((frame - self._origin) * frame_dt * self.fs))
 
-    def add_frame(self, frame: int, frame_dt: float, events: list) -> int:
+    def add_frame(self, frame: int, frame_dt: float, events: list | EventArrays) -> int:
         """The events of simulation frame ``frame`` (lasting ``frame_dt`` s).
         Returns the stream sample where they start (after any late or jump shift)."""
         if not (math.isfinite(frame_dt) and 0 < frame_dt <= 1.0):
@@ -166,81 +169,69 @@ class AudioEngine:
             self._origin, self._offset = frame, max(self.known, self.rendered)
             start = self.frame_start(frame, frame_dt)
         end = self.frame_start(frame + 1, frame_dt)
+        n_events = len(events)
         if start < self.rendered:            # late: sound from now on, never rewrite the past
-            self.stats["late_events"] += len(events)
+            self.stats["late_events"] += n_events
             shift = self.rendered - start
             start, end = start + shift, end + shift
         self.stats["frames"] += 1
-        self.stats["events"] += len(events)
-        crumples, friction, tears = [], [], []
-        for e in events:
-            if e.kind == CRUMPLE:
-                crumples.append(e)
-            elif e.kind == FRICTION:
-                friction.append(e)
-            elif e.kind == TEAR:
-                tears.append(e)
-        self._add_crumples(start, crumples)
+        self.stats["events"] += n_events
+        friction = None
+        if n_events:
+            friction = self._mix_frame(start, end, events if isinstance(events, EventArrays)
+                                       else EventArrays.from_events(events))
         self._set_friction(start, friction)
-        self._add_tears(start, end, tears)
         self.known = max(self.known, end)
         return start
 
-    @staticmethod
-    def _gather(events: list) -> tuple[np.ndarray, np.ndarray] | None:
-        """(rows (N, 9): centre, normal, size, l_r, l_c; amplitudes (N,): each resonator's
-        event amplitude) of the events' resonators, or None when they have none."""
-        packed = b"".join([e.resonator_bytes() for e in events])
-        if not packed:
-            return None
-        amps = np.array([e.amplitude for e in events], float)
-        counts = [e.resonator_count for e in events]
-        return (np.frombuffer(packed, float).reshape(-1, 9),
-                amps if min(counts) == max(counts) == 1 else np.repeat(amps, counts))
-
-    def _units(self, events: list, gain: float, power: bool) -> tuple[np.ndarray, np.ndarray] | None:
-        """A frame's units: its events' resonators (_gather) with one row per resonator
-        (frame_kernels.frame_units) and gains capped at max_unit_gain. A resonator that
-        several events of the frame set vibrating is one resonance: a crumpling unit plays once,
-        at the sum of their amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its
-        event's); friction keeps the sum of their powers (Eq. 4.12 sums power)."""
-        if len(events) == 1:               # one event's resonators are distinct parts (RegionGraph.collect)
-            rows = events[0].resonator_rows()
-            if not len(rows):
-                return None
-            return rows, np.full(len(rows), min(gain * events[0].amplitude, self.cfg.max_unit_gain))
-        gathered = self._gather(events)
-        if gathered is None:
-            return None
-        rows, gains, merged = frame_units(np.ascontiguousarray(gathered[0], np.float64), gathered[1], gain,
-                                          self.cfg.max_unit_gain, power)
-        self.stats["merged_units"] += merged
-        return rows, gains
-
-    def _add_crumples(self, start: int, events: list) -> None:
-        units = self._units(events, self.cfg.crumple_gain / CRUMPLE_REF, power=False)
-        if units is None:
-            return
-        rows, gains = units
-        u01 = self._uniforms(len(rows))
-        need = self._longest_clip + 64          # room for most units; crumple_frame says when not
+    def _mix_frame(self, start: int, end: int, ev: EventArrays) -> _Friction | None:
+        """A frame's events in one numba call (frame_kernels.frame_step): crumpling units
+        merged, admitted and mixed; friction units merged (returned for the grains);
+        then its tears, if any."""
+        c = self.cfg
+        u01 = self._uniforms(len(ev.rows))
+        need = self._longest_clip + 64          # room for most units; frame_step says when not
         while need:
             col = self._reserve(start, need)
-            c = self.cfg
-            self._ends, admitted, need = crumple_frame(
-                rows, gains, self.listeners, self._plane_pts, self._plane_nrm, c.reference_size, c.reference_distance,
-                c.speed_of_sound, float(self.fs), c.max_voices, self._ends, start, self._cells_c, self._first,
-                self._n_clips, self._clip_off, self._clip_len, u01, self._pool, self._buf[:self.channels], col)
-        self.stats["dropped_units"] += len(rows) - admitted
-        self.stats["units"] += admitted
+            (self._ends, units, admitted, need, merged_c, f_rows, f_gains, merged_f, tears) = frame_step(
+                ev.kinds, ev.amplitudes, ev.offsets, ev.rows, c.crumple_gain / CRUMPLE_REF,
+                c.friction_gain / FRICTION_REF, c.max_unit_gain, self.listeners, self._plane_pts, self._plane_nrm,
+                c.reference_size, c.reference_distance, c.speed_of_sound, float(self.fs), c.max_voices, self._ends,
+                start, self._cells_c, self._first, self._n_clips, self._clip_off, self._clip_len, u01, self._pool,
+                self._buf[:self.channels], col)
+        self._u01_next += units                 # the draws the crumpling units took
+        n = len(f_rows)
+        kept = min(n, c.max_voices)
+        s = self.stats
+        s["units"] += admitted + kept
+        s["dropped_units"] += units - admitted + n - kept
+        s["merged_units"] += merged_c + merged_f
+        if tears:
+            self._add_tears(start, end, ev)
+        return _Friction(start, f_rows, f_gains) if n else None
+
+    def units_of(self, events: list | EventArrays, kind: int) -> tuple[np.ndarray, np.ndarray]:
+        """The units (rows (U, 9), gains (U,)) a frame's events of ``kind`` (CRUMPLE or
+        FRICTION) make, as the engine mixes them: one per resonator the frame sets
+        vibrating (frame_kernels.kind_units). A resonator that several events set
+        vibrating is one resonance: a crumpling unit plays once at the sum of their
+        amplitudes (Sec. 4.3.3: a clip's magnitude is linear in its event's); friction
+        keeps the sum of their powers (Eq. 4.12 sums power). Gains are capped at
+        max_unit_gain."""
+        ev = events if isinstance(events, EventArrays) else EventArrays.from_events(events)
+        c = self.cfg
+        gain = c.crumple_gain / CRUMPLE_REF if kind == CRUMPLE else c.friction_gain / FRICTION_REF
+        rows, gains, _ = kind_units(ev.kinds, ev.amplitudes, ev.offsets, ev.rows, kind, gain, c.max_unit_gain,
+                                    kind == FRICTION)
+        return rows, gains
 
     def _uniforms(self, n: int) -> np.ndarray:
-        """The next n uniform draws of the engine's generator (drawn UNIFORM_BLOCK at a time)."""
+        """The next n uniform draws of the engine's generator (drawn UNIFORM_BLOCK at a
+        time), not yet consumed: the caller advances ``_u01_next`` by what it used."""
         if self._u01_next + n > len(self._u01):
             self._u01 = np.concatenate((self._u01[self._u01_next:], self.rng.random(max(UNIFORM_BLOCK, n))))
             self._u01_next = 0
-        self._u01_next += n
-        return self._u01[self._u01_next - n: self._u01_next]
+        return self._u01[self._u01_next: self._u01_next + n]
 
     def _reserve(self, start: int, n: int) -> int:
         """Column of sample ``start`` in the buffer, grown or compacted so n columns fit."""
@@ -257,28 +248,20 @@ class AudioEngine:
             self._buf = np.concatenate([self._buf, np.zeros((2 * self.channels, extra), np.float32)], axis=1)
         return start - self._buf_start
 
-    def _set_friction(self, start: int, events: list) -> None:
-        """Keep the frame's friction rows; their spectrum is made when a grain reads it."""
-        units = self._units(events, self.cfg.friction_gain / FRICTION_REF, power=True)
-        entry = None
-        if units is not None:
-            n = len(units[0])
-            kept = min(n, self.cfg.max_voices)
-            self.stats["dropped_units"] += n - kept
-            self.stats["units"] += kept
-            entry = _Friction(start, *units)
+    def _set_friction(self, start: int, entry: _Friction | None) -> None:
+        """Keep the frame's friction units (None: silent); their spectrum is made when a grain reads it."""
         if self._friction_starts and self._friction_starts[-1] == start:
             self.friction[-1] = entry
         else:
             self.friction.append(entry)
             self._friction_starts.append(start)
 
-    def _add_tears(self, start: int, end: int, events: list) -> None:
-        for e in events:
-            pitch = min(max(float(e.tear_speed), 0.0) / self.cfg.tear_ref_speed, MAX_PITCH)
+    def _add_tears(self, start: int, end: int, ev: EventArrays) -> None:
+        for i in np.flatnonzero(ev.kinds == TEAR):
+            pitch = min(max(float(ev.tear_speeds[i]), 0.0) / self.cfg.tear_ref_speed, MAX_PITCH)
             if pitch <= 0:
                 continue
-            R = np.maximum(np.linalg.norm(self.listeners - np.asarray(e.position, float), axis=1), 1e-3)
+            R = np.maximum(np.linalg.norm(self.listeners - ev.positions[i], axis=1), 1e-3)
             gains = TEAR_LEVEL * self.cfg.tear_gain * pitch * self.cfg.reference_distance / R
             self.tears.append(_Tear(start, end, gains, pitch, self.tear_phase))
             self.tear_phase += pitch * (end - start)

@@ -12,13 +12,19 @@ frames and 43 blocks a second, cost more than the arithmetic:
 * ``take_block``: a block out of the buffer (units + grains), master gain,
   peak limiter, the buffer's columns cleared;
 * ``frame_units``: a frame's resonator rows made one per resonator (equal rows
-  merged, ``same_rows``) and their gains.
+  merged, ``same_rows``) and their gains;
+* ``kind_units``: the same for the events of one kind of a frame given as
+  arrays (event_arrays.EventArrays);
+* ``frame_step``: a whole frame of events: its crumpling units merged,
+  admitted and mixed, its friction units merged (what the engine keeps for
+  the grains), its tears counted.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
 
+from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR
 from paper_ros.sound.kernels import (
     dipole_paths,
     friction_magnitude,
@@ -56,7 +62,7 @@ def _levels(g, weights, power):
 @numba.njit(cache=True)
 def crumple_frame(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs, max_voices, ends, start,
                   keys, first, n_clips, clip_off, clip_len, u01, pool, buf, col):
-    """Admit and mix a frame's crumpling units (rows and gains: engine._gather) starting at
+    """Admit and mix a frame's crumpling units (rows and gains: kind_units) starting at
     stream sample ``start``, column ``col`` of ``buf`` (C, n) float32. ``ends``: end
     samples of the units admitted before; a voice is free when its unit ended by
     ``start``. ``u01`` (N,) uniform draws pick the variants; ``keys`` is the bank's
@@ -90,7 +96,7 @@ def crumple_frame(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_di
 @numba.njit(cache=True)
 def friction_grain(rows, gains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, max_voices, keys, spectra, df,
                    spectrum, scale, key, phasors):
-    """Amplitude spectrum (C, F) of one frame's friction (rows and gains: engine._gather):
+    """Amplitude spectrum (C, F) of one frame's friction (rows and gains: kind_units):
     paths, the ``max_voices`` loudest resonators kept, bank cells, weights gain²,
     then kernels.friction_magnitude; made only for frames a grain reads. The
     grain's random-phase spectrum (kernels.noise_spectrum with ``scale``, ``key``,
@@ -228,3 +234,55 @@ def frame_units(rows, amps, gain, cap, power):
     for u in range(U):
         gains[u] = np.sqrt(acc[u]) if power else min(gain * acc[u], cap)
     return (rows if U == N else rows[first]), gains, N - U
+
+
+@numba.njit(cache=True)
+def kind_units(kinds, amps, offs, rows, kind, gain, cap, power):
+    """frame_units over the resonators of the frame's events of ``kind`` (E events,
+    event i's rows offs[i] … offs[i+1] − 1 of ``rows`` (R, 9)), in event order.
+    One event's resonators are distinct parts (RegionGraph.collect): they are
+    not merged, and each plays at min(gain·amplitude, cap)."""
+    n_events, R = 0, 0
+    for i in range(kinds.shape[0]):
+        if kinds[i] == kind:
+            n_events += 1
+            R += offs[i + 1] - offs[i]
+    sel = np.empty((R, rows.shape[1]))
+    a = np.empty(R)
+    r = 0
+    for i in range(kinds.shape[0]):
+        if kinds[i] == kind:
+            for j in range(offs[i], offs[i + 1]):
+                sel[r] = rows[j]
+                a[r] = amps[i]
+                r += 1
+    if n_events == 1:
+        g = np.empty(R)
+        for j in range(R):
+            g[j] = min(gain * a[j], cap)
+        return sel, g, 0
+    return frame_units(sel, a, gain, cap, power)
+
+
+@numba.njit(cache=True)
+def frame_step(kinds, amps, offs, rows, crumple_gain, friction_gain, cap, listeners, plane_pts, plane_nrm, ref_size,
+               ref_dist, c, fs, max_voices, ends, start, keys, first, n_clips, clip_off, clip_len, u01, pool, buf, col):
+    """One frame of events (arrays, as kind_units reads them) in one call: the
+    crumpling units (kind_units, gains crumple_gain·amplitude) admitted and mixed
+    by crumple_frame from ``start`` at column ``col`` of ``buf``, drawing their
+    variants from u01[:units] (u01 holds at least R draws); the friction units
+    (kind_units with power, gains friction_gain·speed). Returns (ends, units,
+    admitted, needed, crumple merged, friction rows, friction gains, friction
+    merged, tears); when ``needed`` > 0 nothing was mixed (crumple_frame)."""
+    crows, cgains, cmerged = kind_units(kinds, amps, offs, rows, CRUMPLE, crumple_gain, cap, False)
+    units = crows.shape[0]
+    admitted, need = 0, 0
+    if units:
+        ends, admitted, need = crumple_frame(crows, cgains, listeners, plane_pts, plane_nrm, ref_size, ref_dist, c, fs,
+                                             max_voices, ends, start, keys, first, n_clips, clip_off, clip_len,
+                                             u01[:units], pool, buf, col)
+    frows, fgains, fmerged = kind_units(kinds, amps, offs, rows, FRICTION, friction_gain, cap, True)
+    tears = 0
+    for i in range(kinds.shape[0]):
+        tears += kinds[i] == TEAR
+    return ends, units, admitted, need, cmerged, frows, fgains, fmerged, tears

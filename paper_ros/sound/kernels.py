@@ -171,10 +171,9 @@ def _add_comb(out, S, base_amp, amp, x):
     cn, sn = np.cos(x), np.sin(x)
     n = 1
     while n < COMB_BLOCK:                 # (cn, sn) is the rotation by n·x
-        lo_c, lo_s, hi_c, hi_s = c[:n], s[:n], c[n:2 * n], s[n:2 * n]
         for r in range(n):
-            hi_c[r] = lo_c[r] * cn - lo_s[r] * sn
-            hi_s[r] = lo_s[r] * cn + lo_c[r] * sn
+            c[n + r] = c[r] * cn - s[r] * sn
+            s[n + r] = s[r] * cn + c[r] * sn
         cn, sn = cn * cn - sn * sn, 2.0 * sn * cn
         n *= 2
     cr = np.empty(COMB_BLOCK, out.dtype)
@@ -184,14 +183,19 @@ def _add_comb(out, S, base_amp, amp, x):
         sr[r] = amp * s[r]
     k = np.empty(3, out.dtype)            # the block's scalars, in out's precision
     k[0] = base_amp
+    a0 = k[0]
     cb, sb = 1.0, 0.0                     # (cn, sn) is now the rotation by COMB_BLOCK·x
-    for base in range(0, F, COMB_BLOCK):
-        ob = out[base: base + COMB_BLOCK]
-        Sb = S[base: base + COMB_BLOCK]
+    full = F // COMB_BLOCK
+    for blk in range(full + 1):           # indexed, a fixed count in the bulk: it vectorises best so
+        base = blk * COMB_BLOCK
         k[1], k[2] = cb, sb
-        a0, kc, ks = k[0], k[1], k[2]
-        for r in range(ob.shape[0]):
-            ob[r] += Sb[r] * (a0 + kc * cr[r] - ks * sr[r])
+        kc, ks = k[1], k[2]
+        if blk < full:
+            for r in range(COMB_BLOCK):
+                out[base + r] += S[base + r] * (a0 + kc * cr[r] - ks * sr[r])
+        else:
+            for r in range(F - base):
+                out[base + r] += S[base + r] * (a0 + kc * cr[r] - ks * sr[r])
         cb, sb = cb * cn - sb * sn, sb * cn + cb * sn
 
 

@@ -30,7 +30,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from paper_ros.io.playback import open_playback
 from paper_ros.io.sound_bank import load_bank
 from paper_ros.io.wav import WavSink, to_int16
-from paper_ros.ros.conversions import SoundMessageError, sound_events_from_msg
+from paper_ros.ros.conversions import SoundMessageError, sound_arrays_from_msg
 from paper_ros.ros.diagnostics import OK, WARN, StatusPublisher, counters
 from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import AUDIO, AUDIO_QOS, SOUND_EVENTS, STATE_QOS
@@ -121,7 +121,7 @@ class AudioNode(PaperNode):
     def _on_events(self, msg: SoundEvents) -> None:
         self.processed += 1
         try:
-            events = sound_events_from_msg(msg)
+            events = sound_arrays_from_msg(msg)
         except SoundMessageError as exc:
             self.rejected[exc.cause] = self.rejected.get(exc.cause, 0) + 1
             self.log_rejection(exc.cause, f"rejected sound events of frame {msg.frame} ({exc.cause}): {exc}")

@@ -11,6 +11,7 @@ from paper_ros.sound.colored_noise import ColoredNoise
 from paper_ros.sound.config import SoundConfig
 from paper_ros.sound.default_bank import default_bank
 from paper_ros.sound.engine import AudioEngine, render_frames
+from paper_ros.sound.event_arrays import EventArrays
 from paper_ros.sound.events import CRUMPLE, FRICTION, TEAR, Event
 from paper_ros.sound.resonators import Resonator
 from paper_ros.sound.spatial import ears, paths, planes_of, spectrum_factor
@@ -163,6 +164,20 @@ def session_frames(n=150):
     return out
 
 
+def test_a_frame_as_arrays_sounds_as_its_events_and_converts_back():
+    frames = session_frames()
+    as_arrays = [(k, dt, EventArrays.from_events(ev)) for k, dt, ev in frames]
+    cfg = SoundConfig(channels=2)
+    assert np.array_equal(render_frames(frames, cfg), render_frames(as_arrays, cfg))
+    k, dt, ev = next(f for f in frames if len(f[2]) == 3)
+    back = EventArrays.from_events(ev).events()
+    assert [(e.kind, e.amplitude, e.tear_speed) for e in back] == [(e.kind, e.amplitude, e.tear_speed) for e in ev]
+    for a, b in zip(back, ev):
+        assert np.array_equal(a.resonator_rows(), b.resonator_rows())
+        assert np.array_equal(a.position, b.position)
+    assert len(EventArrays.empty()) == 0 and EventArrays.empty().offsets.tolist() == [0]
+
+
 @pytest.mark.parametrize("channels", [1, 2])
 def test_blocks_of_any_size_give_the_same_stream(channels):
     cfg = SoundConfig(channels=channels)
@@ -189,7 +204,7 @@ def test_limiter_holds_the_mix_under_its_threshold_and_unit_gains_saturate():
     assert np.array_equal(quiet, render_frames(session_frames(40), SoundConfig(crumple_gain=0.2, friction_gain=0.2,
                                                                             limiter=False)))
     eng = AudioEngine(SoundConfig(max_unit_gain=8.0))
-    rows, gains = eng._units([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], 1.0 / 0.002, power=False)
+    rows, gains = eng.units_of([event(CRUMPLE, 1.0, [resonator(0.1, 0.2)])], CRUMPLE)
     assert gains[0] == 8.0                                  # 500 × the reference amplitude plays at ×8
     assert rows[0, 7:].tolist() == [0.1, 0.2]               # l_r, l_c
 
@@ -230,11 +245,11 @@ def test_events_of_a_frame_on_one_resonator_are_one_unit_at_their_summed_amplitu
     merged = AudioEngine(SoundConfig())
     merged.add_frame(0, DT, [event(CRUMPLE, a, [r]) for a in amps] + [event(CRUMPLE, 0.0003, [other])])
     assert merged.stats["units"] == 2 and merged.stats["merged_units"] == 2 and merged.stats["dropped_units"] == 0
-    rows, gains = merged._units([event(CRUMPLE, a, [r]) for a in amps] + [event(CRUMPLE, 0.0003, [other])],
-                                1.0 / 0.002, power=False)
+    rows, gains = merged.units_of([event(CRUMPLE, a, [r]) for a in amps] + [event(CRUMPLE, 0.0003, [other])],
+                                  CRUMPLE)
     assert len(rows) == 2 and gains == pytest.approx([sum(amps) / 0.002, 0.0003 / 0.002])
     # the sum of the powers for friction: √(Σ g²) is the merged gain
-    rows, gains = merged._units([event(FRICTION, a, [r]) for a in amps], 1.0 / 0.05, power=True)
+    rows, gains = merged.units_of([event(FRICTION, a, [r]) for a in amps], FRICTION)
     assert len(rows) == 1 and gains[0] == pytest.approx(np.sqrt(sum((a / 0.05) ** 2 for a in amps)))
     # one clip at the summed amplitude sounds as loud as the three would together on one variant
     one = render_frames([(0, DT, [event(CRUMPLE, sum(amps), [r])])], SoundConfig(limiter=False))
