@@ -1,12 +1,15 @@
 """A frame's SheetFrame (paper_ros.sheet.frame) → PaperMesh and MarkerArray (RViz / Foxglove)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from geometry_msgs.msg import Point
 from paper_msgs.msg import PaperMesh, TearPath
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from paper_ros.ros.cdr import CdrWriter
 from paper_ros.sheet.frame import SheetFrame
 
 FLAT_RGBA = (0.55, 0.80, 0.45, 1.0)     # green like the thesis' flat regions
@@ -72,50 +75,97 @@ def _points(X: np.ndarray) -> list:
     return out
 
 
-def markers_message(frame: SheetFrame, stamp, frame_id: str) -> MarkerArray:
-    """The frame's markers: the sheet, its rulings, singular and junction points, tears, handles."""
+@dataclass
+class MarkerSpec:
+    """One list marker of a frame, before it is a message."""
+    ns: str
+    id: int
+    type: int
+    action: int
+    size: float                 # scale x = y = z
+    rgba: tuple
+    points: np.ndarray          # (k, 3)
+
+
+def marker_specs(frame: SheetFrame) -> list[MarkerSpec]:
+    """The frame's markers: the sheet, its rulings, singular and junction points, tears,
+    handles. A list marker with nothing to show is a DELETE (RViz keeps the last ADD otherwise)."""
     X = frame.X
-    out = MarkerArray()
-    tri = Marker(ns="paper/sheet", id=0, type=Marker.TRIANGLE_LIST, action=Marker.ADD)
-    tri.header.stamp, tri.header.frame_id = stamp, frame_id
-    tri.scale.x = tri.scale.y = tri.scale.z = 1.0
-    tri.pose.orientation.w = 1.0
-    tri.color = ColorRGBA(r=FLAT_RGBA[0], g=FLAT_RGBA[1], b=FLAT_RGBA[2], a=1.0)
-    tri.points = _points(X[frame.F.ravel()])
-    out.markers.append(tri)
+
+    def listed(ns, mid, kind, size, rgb, points):
+        return MarkerSpec(ns, mid, kind, Marker.ADD if len(points) else Marker.DELETE, size, (*rgb, 1.0), points)
+
+    out = [MarkerSpec("paper/sheet", 0, Marker.TRIANGLE_LIST, Marker.ADD, 1.0, (*FLAT_RGBA[:3], 1.0),
+                      X[frame.F.ravel()])]
     if frame.geometric:
-        out.markers.append(_marker("paper/rulings", 2, Marker.LINE_LIST, stamp, frame_id, 0.0006, (0.45, 0.15, 0.55),
-                                   X[frame.rulings.reshape(-1)]))
-        out.markers.append(_marker("paper/singular", 3, Marker.SPHERE_LIST, stamp, frame_id, 0.003, (0.9, 0.1, 0.1),
-                                   X[frame.singular]))
-        out.markers.append(_marker("paper/junctions", 4, Marker.SPHERE_LIST, stamp, frame_id, 0.002, (0.95, 0.85, 0.1),
-                                   X[frame.junctions]))
+        out.append(listed("paper/rulings", 2, Marker.LINE_LIST, 0.0006, (0.45, 0.15, 0.55),
+                          X[frame.rulings.reshape(-1)]))
+        out.append(listed("paper/singular", 3, Marker.SPHERE_LIST, 0.003, (0.9, 0.1, 0.1), X[frame.singular]))
+        out.append(listed("paper/junctions", 4, Marker.SPHERE_LIST, 0.002, (0.95, 0.85, 0.1), X[frame.junctions]))
     elif len(frame.singular):
-        out.markers.append(_marker("paper/singular", 3, Marker.SPHERE_LIST, stamp, frame_id, 0.003, (0.9, 0.1, 0.1),
-                                   X[frame.singular]))
+        out.append(listed("paper/singular", 3, Marker.SPHERE_LIST, 0.003, (0.9, 0.1, 0.1), X[frame.singular]))
     if frame.tearing:
         segments = [np.stack([t.detail_points[:-1], t.detail_points[1:]], axis=1).reshape(-1, 3)
                     for t in frame.tears if len(t.detail_points) > 1]      # a LINE_LIST: each segment's two ends
-        out.markers.append(_marker("paper/tears", 5, Marker.LINE_LIST, stamp, frame_id, 0.0005, (0.85, 0.2, 0.1),
-                                   np.concatenate(segments) if segments else np.zeros((0, 3))))
-    hm = Marker(ns="paper/handles", id=1, type=Marker.SPHERE_LIST, action=Marker.ADD)
-    hm.header.stamp, hm.header.frame_id = stamp, frame_id
-    hm.scale.x = hm.scale.y = hm.scale.z = 0.004
-    hm.pose.orientation.w = 1.0
-    hm.color = ColorRGBA(r=0.9, g=0.3, b=0.15, a=1.0)
-    hm.points = _points(X[frame.grip_vertices])
-    if not hm.points:
-        hm.action = Marker.DELETE
-    out.markers.append(hm)
+        out.append(listed("paper/tears", 5, Marker.LINE_LIST, 0.0005, (0.85, 0.2, 0.1),
+                          np.concatenate(segments) if segments else np.zeros((0, 3))))
+    out.append(listed("paper/handles", 1, Marker.SPHERE_LIST, 0.004, (0.9, 0.3, 0.15), X[frame.grip_vertices]))
     return out
 
 
-def _marker(ns, mid, kind, stamp, frame_id, size, rgb, points) -> Marker:
-    """A list marker; DELETE when it has nothing to show (RViz keeps the last ADD otherwise)."""
-    mk = Marker(ns=ns, id=mid, type=kind, action=Marker.ADD if len(points) else Marker.DELETE)
-    mk.header.stamp, mk.header.frame_id = stamp, frame_id
-    mk.scale.x = mk.scale.y = mk.scale.z = size
-    mk.pose.orientation.w = 1.0
-    mk.color = ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0)
-    mk.points = _points(points)
-    return mk
+def markers_message(frame: SheetFrame, stamp, frame_id: str) -> MarkerArray:
+    """The frame's markers (marker_specs) as a MarkerArray."""
+    out = MarkerArray()
+    for sp in marker_specs(frame):
+        mk = Marker(ns=sp.ns, id=sp.id, type=sp.type, action=sp.action)
+        mk.header.stamp, mk.header.frame_id = stamp, frame_id
+        mk.scale.x = mk.scale.y = mk.scale.z = sp.size
+        mk.pose.orientation.w = 1.0
+        mk.color = ColorRGBA(r=sp.rgba[0], g=sp.rgba[1], b=sp.rgba[2], a=sp.rgba[3])
+        mk.points = _points(sp.points)
+        out.markers.append(mk)
+    return out
+
+
+# The fields markers_cdr writes, in order: the installed Marker must have exactly these.
+_MARKER_FIELDS = ["header", "ns", "id", "type", "action", "pose", "scale", "color", "lifetime", "frame_locked",
+                  "points", "colors", "texture_resource", "texture", "uv_coordinates", "text", "mesh_resource",
+                  "mesh_file", "mesh_use_embedded_materials"]
+MARKERS_CDR_KNOWN = list(Marker.get_fields_and_field_types()) == _MARKER_FIELDS
+
+
+def markers_cdr(frame: SheetFrame, stamp, frame_id: str) -> bytes:
+    """The MarkerArray of ``markers_message`` serialized (ros/cdr.py), its points written
+    as one float64 block per marker; where the installed visualization_msgs/Marker
+    differs from the one this writer knows, the message is built and serialized."""
+    if not MARKERS_CDR_KNOWN:
+        from rclpy.serialization import serialize_message
+        return serialize_message(markers_message(frame, stamp, frame_id))
+    specs = marker_specs(frame)
+    w = CdrWriter()
+    w.u32(len(specs))
+    for sp in specs:
+        w.header(stamp.sec, stamp.nanosec, frame_id)
+        w.string(sp.ns)
+        w.i32(sp.id)
+        w.i32(sp.type)
+        w.i32(sp.action)
+        w.f64(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)       # pose: origin, identity orientation
+        w.f64(sp.size, sp.size, sp.size)               # scale
+        w.f32(*sp.rgba)                                # color
+        w.i32(0)                                       # lifetime 0: forever
+        w.u32(0)
+        w.boolean(False)                               # frame_locked
+        w.f64_rows(sp.points)
+        w.u32(0)                                       # colors
+        w.string("")                                   # texture_resource
+        w.header(0, 0, "")                             # texture: header, format, data
+        w.string("")
+        w.u32(0)
+        w.u32(0)                                       # uv_coordinates
+        w.string("")                                   # text
+        w.string("")                                   # mesh_resource
+        w.string("")                                   # mesh_file: filename, data
+        w.u32(0)
+        w.boolean(False)                               # mesh_use_embedded_materials
+    return w.bytes()

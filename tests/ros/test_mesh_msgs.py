@@ -69,3 +69,33 @@ def test_piece_ids_are_the_connected_components_of_the_current_mesh(torn):
     assert sheet.piece_ids() is first                         # the same S_P: not searched again
     assert np.array_equal(first, pieces(sheet.mesh.F, len(sheet.X)))
     assert np.array_equal(snapshot(sheet, report).piece_ids, first)
+
+
+def test_markers_written_as_cdr_are_the_message_the_constructors_make(torn):
+    """The published bytes (ros/cdr.py) read back as the MarkerArray built object by object
+    and serialized by rclpy (the wire holds colours as float32), on a torn sheet with the
+    geometric layer, and on one with nothing held."""
+    import dataclasses
+
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
+
+    def wire(msg):
+        return deserialize_message(serialize_message(msg), MarkerArray)
+
+    assert mesh_msgs.MARKERS_CDR_KNOWN
+    sheet, report = torn
+    stamp = Time(sec=3, nanosec=250_000_000)
+    frame = snapshot(sheet, report)
+    want = wire(mesh_msgs.markers_message(frame, stamp, "paper"))
+    got = deserialize_message(mesh_msgs.markers_cdr(frame, stamp, "paper"), MarkerArray)
+    assert got == want
+    assert {m.ns for m in got.markers} >= {"paper/sheet", "paper/tears", "paper/handles"}
+    assert len(got.markers[0].points) == 3 * len(frame.F)
+    loose, rep = run_scenario(REPO / "config" / "scenarios" / "cylinder_bend.yaml", frames=3)
+    bare = snapshot(loose, rep[-1])
+    bare = dataclasses.replace(bare, grip_vertices=bare.grip_vertices[:0])
+    want = wire(mesh_msgs.markers_message(bare, stamp, "world"))
+    assert deserialize_message(mesh_msgs.markers_cdr(bare, stamp, "world"), MarkerArray) == want
+    assert want.markers[-1].action == want.markers[-1].DELETE
+    assert "paper/rulings" in {m.ns for m in want.markers}

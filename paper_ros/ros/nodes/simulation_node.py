@@ -59,7 +59,7 @@ from paper_ros.io.checkpoint import CheckpointError, load, save
 from paper_ros.io.scenario import load_scenario
 from paper_ros.ros.conversions import handles_from_msg, sound_events_to_msg
 from paper_ros.ros.diagnostics import ERROR, OK, WARN, StatusPublisher, counters
-from paper_ros.ros.mesh_msgs import markers_message, mesh_message
+from paper_ros.ros.mesh_msgs import markers_cdr, mesh_message
 from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
 from paper_ros.run.core_run import make_sheet
@@ -259,7 +259,7 @@ class SimulationNode(PaperNode):
         frame = self.frames.frame(report)
         self.mesh_pub.publish(mesh_message(frame.sheet, stamp, self.frame_id))
         if report.frame % self.markers_every == 0 and self.marker_pub.get_subscription_count() > 0:
-            self.marker_pub.publish(markers_message(frame.sheet, stamp, self.frame_id))
+            self.marker_pub.publish(markers_cdr(frame.sheet, stamp, self.frame_id))
             self.markers_published += 1
         self._maybe_checkpoint()
         if frame.sound_error:
