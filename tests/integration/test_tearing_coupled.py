@@ -392,3 +392,28 @@ def test_a_lips_inward_corner_is_a_candidate_and_a_branch_cuts_cleanly():
     assert sg.tiles() and not lips_crossed(sg)
     from paper_ros.sheet.invariants import check_invariants
     check_invariants(sheet)
+
+
+def test_no_held_vertex_is_a_candidate_where_a_tear_may_start():
+    """Both layers on, tear_unequal: S_G's junction points include the grips' vertices,
+    whose forces hold the grip's reaction (Eq. 3.3's two clusters assume a free point);
+    they are never candidates, the free points at a grip's edge are."""
+    held_junctions, kinds = 0, set()
+
+    def on_frame(k, sheet, report):
+        nonlocal held_junctions
+        held = set()
+        for g in sheet.grips.values():
+            held.add(int(g.vertex))
+            held.update(int(v) for v in g.controls)
+        held_junctions += len(held & {int(v) for v in sheet.layer.sg.junctions()})
+        cands = sheet.tearing.candidates(sheet)
+        kinds.update(kind for _, kind, _ in cands)
+        assert not held & {v for v, _, _ in cands}, f"frame {k}: a held vertex is a candidate"
+        grips = sheet.mesh.P[sorted(held)]
+        for t in sheet.tearing.tears:                               # no tear left from a held point
+            assert np.min(np.linalg.norm(grips - np.asarray(t.pattern[0]), axis=1)) > 1e-6
+
+    run_scenario(SCENARIOS / "tear_unequal.yaml", frames=12, on_frame=on_frame, geometric=True)
+    assert held_junctions > 0, "the scenario no longer has a junction at a grip: the test tests nothing"
+    assert "finger" in kinds

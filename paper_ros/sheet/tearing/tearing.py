@@ -154,7 +154,12 @@ class Tearing:
                         continue
                     if not clear:                 # on the first outline, by a tear's mouth
                         continue
-                finger = v not in held and (prev in held or nxt in held)
+                if v in held:
+                    # Held: the grip's reaction is among the forces on v, so the two clusters
+                    # are not the sheet's pulls on either side of a crack (Eq. 3.3 assumes v
+                    # free); the free points at the grip's edge are the candidates instead.
+                    continue
+                finger = prev in held or nxt in held
                 if not (corner[v] or v in junction or finger):
                     continue                       # no candidate: skip its angle
                 angle, bis = _interior_angle(P[prev], P[v], P[nxt])
