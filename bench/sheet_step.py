@@ -9,10 +9,13 @@ singular_points (at the end), Newton iterations, c_mean_pct and n_comp_pct
 (Table 2.4: mean compression max(0, (l̄ − l)/l̄) over the edges, share of
 edges compressed over 1 %, both averaged over the frames), strain_mean_pct
 (mean |l − l̄|/l̄: stretch counted too); for the tearing scenarios the tearing
-stage, tears, pieces and tear length per second. Target: whole step ≤ 3 ms
-median.
+stage, tears, pieces and tear length per second. ``crossings``: the sheet's
+self-intersections at the end of each frame (triangle pairs sharing no vertex
+that intersect, counted with exact predicates: sheet/contact/crossings.py),
+summed over the frames, and ``crossing_frames``, the frames with any
+(target 0). Target: whole step ≤ 3 ms median.
 
-    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...]
+    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...] [--skip-crossings]
 
 With --seeds, each scenario runs once per seed (one result each, with its
 "seed"): where the sheet buckles the sessions are chaotic, and one seed's
@@ -42,6 +45,8 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
+from paper_ros.sheet.contact.crossings import count_crossings  # noqa: E402
+from paper_ros.sheet.frame import snapshot  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
@@ -54,16 +59,19 @@ STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "t
           "isometry_ms": ("isometry_ms",)}
 
 
-def run(name: str, seed: int | None = None) -> dict:
+def run(name: str, seed: int | None = None, crossings: bool = True) -> dict:
     sc = load_scenario(SCENARIOS / f"{name}.yaml")
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
     sheet = sheet_for(sc)
-    total, stages, tris, iters, failed = [], {k: [] for k in STAGES}, [], [], []
+    total, stages, tris, iters, failed, crossed = [], {k: [] for k in STAGES}, [], [], [], []
 
     def on_frame(k, s, r):
         if not r.ok:            # a rolled-back frame is counted and reported, not fatal
             failed.append((k, r.reason))
+        if crossings:           # after the timed step: the whole surface, every piece
+            f = snapshot(s, r)
+            crossed.append(count_crossings(f.X, f.F))
         tris.append(len(s.mesh.F))
         iters.append(r.newton_iterations)
         for key, parts in STAGES.items():
@@ -95,6 +103,7 @@ def run(name: str, seed: int | None = None) -> dict:
         **_tearing_figures(sheet, reports, sc.rate),
         "c_mean_pct": round(100 * float(c.mean()), 3), "n_comp_pct": round(100 * float(n.mean()), 3),
         "strain_mean_pct": round(100 * float(a.mean()), 3),
+        **({"crossings": int(sum(crossed)), "crossing_frames": int(sum(1 for x in crossed if x))} if crossings else {}),
     }
 
 
@@ -113,18 +122,20 @@ def main() -> None:
     ap.add_argument("--seeds", nargs="*", type=int, default=None,
                     help="run each scenario once per seed (default: the scenario's own seed); the "
                          "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
+    ap.add_argument("--skip-crossings", action="store_true", help="do not count self-intersections (faster)")
     args = ap.parse_args()
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
     probe = {"scenario": PROBE, "before_ms": run(PROBE)["median_ms"]}
-    results = [run(n, s) for n in args.scenarios for s in (args.seeds or [None])]
+    results = [run(n, s, not args.skip_crossings) for n in args.scenarios for s in (args.seeds or [None])]
     probe["after_ms"] = run(PROBE)["median_ms"]
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
               f"p95 {r['p95_ms']:8.3f} ms  {r['stages']}  S {r['singular_points']:2d}  "
               f"c_mean {r['c_mean_pct']} %  n_comp {r['n_comp_pct']} %  |strain| {r['strain_mean_pct']} %  "
               f"remeshed {r['remeshed_frames']}/{r['frames']}"
+              + (f"  crossings {r['crossings']} in {r['crossing_frames']} frames" if "crossings" in r else "")
               + (f"  FAILED {r['failed_frames']} frames" if r['failed_frames'] else ""))
     print(f"phase probe: {PROBE} median {probe['before_ms']:.3f} ms before the runs, {probe['after_ms']:.3f} after")
     print(json.dumps({"bench": "sheet_step", "machine": machine(core), "phase_probe": probe, "results": results}))
