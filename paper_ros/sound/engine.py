@@ -339,6 +339,25 @@ class AudioEngine:
         self.tears = keep
 
 
+def warm_up_engine(cfg: SoundConfig, bank: SoundBank | None = None) -> None:
+    """Load every kernel of the engine (numba's cache) on a throwaway engine: a frame of
+    one crumpling, friction and tear event, one of two events on one resonator (the
+    merge), and the chunks they make; so that a live stream's first events do not wait."""
+    eng = AudioEngine(cfg, bank)
+    row = np.array([[0.05, 0.05, 0.01, 0.0, 0.0, 1.0, 0.03, 0.05, 0.02]])
+    pos = np.full((3, 3), 0.05)
+    one = EventArrays(np.array([CRUMPLE, FRICTION, TEAR], np.uint8), np.array([0.002, 0.05, 0.001]), pos,
+                      np.zeros(3, np.uint8), np.array([0.0, 0.0, 0.05]), np.array([0, 1, 2, 2], np.int64),
+                      np.repeat(row, 2, axis=0), np.zeros(2, np.int64))
+    two = EventArrays(np.array([CRUMPLE, CRUMPLE], np.uint8), np.array([0.001, 0.001]), pos[:2],
+                      np.zeros(2, np.uint8), np.zeros(2), np.array([0, 1, 2], np.int64),
+                      np.repeat(row, 2, axis=0), np.zeros(2, np.int64))
+    eng.add_frame(0, 1.0 / 60, one)
+    eng.add_frame(1, 1.0 / 60, two)
+    while eng.available() >= cfg.chunk_size:
+        eng.render(cfg.chunk_size)
+
+
 def render_frames(frames, cfg: SoundConfig, bank: SoundBank | None = None, block: int = 1024,
                   tail: float = 0.5) -> np.ndarray:
     """Offline: ``frames`` = iterable of (frame, frame_dt, events); all of them

@@ -35,7 +35,7 @@ from paper_ros.ros.diagnostics import OK, WARN, StatusPublisher, counters
 from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import AUDIO, AUDIO_QOS, SOUND_EVENTS, STATE_QOS
 from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
-from paper_ros.sound.engine import AudioEngine
+from paper_ros.sound.engine import AudioEngine, warm_up_engine
 
 
 def _describe(name: str) -> str:
@@ -74,6 +74,8 @@ class AudioNode(PaperNode):
             bank = load_bank(self.cfg.bank, self.cfg.sample_rate)
         self.engine = AudioEngine(self.cfg, bank)
         b = self.engine.bank
+        if not reliable:           # live: the engine's kernels loaded before the first events
+            warm_up_engine(self.cfg, b)
         self.get_logger().info(
             f"sound bank: {'SYNTHESIZED default bank (no recordings)' if b.synthesized else self.cfg.bank} — "
             f"{sum(len(v) for v in b.crumple.values())} clips, {len(b.friction)} spectra, "

@@ -64,6 +64,7 @@ from paper_ros.ros.nodes.base import PaperNode, run_node
 from paper_ros.ros.topics import HANDLES, MARKERS, MESH, SOUND_EVENTS, STATE_QOS
 from paper_ros.run.core_run import make_sheet
 from paper_ros.run.frame import FrameBuilder
+from paper_ros.run.warm_up import warm_up_session
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.sheet import HandleError, Sheet
 from paper_ros.sound.config import DETECTION_FIELDS, SoundConfig
@@ -104,7 +105,10 @@ class SimulationNode(PaperNode):
                  for k in DETECTION_FIELDS}
         self.sound_cfg = SoundConfig.from_dict(sound)
         self.sound = self.sound_cfg.sound
-        Sheet.warm_up()  # JIT before the first frame is due (seconds only on a fresh install)
+        if self.lockstep:
+            Sheet.warm_up()  # JIT before the first frame (seconds only on a fresh install)
+        else:                # live: every kernel a session meets loaded now, not mid-session
+            self.get_logger().info(f"kernels loaded in {warm_up_session():.1f} s")
         self.checkpoint = self.param("checkpoint", "", "save the sheet here (empty: never)")
         self.checkpoint_interval = float(self.param("checkpoint_interval", 1.0, "s between checkpoints (0: every frame)"))
         resume = self.param("resume", "clean", "'clean' (a new sheet) or 'checkpoint' (the saved one)")
