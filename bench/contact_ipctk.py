@@ -41,7 +41,8 @@ from physics_step import machine, pin_to_one_core  # noqa: E402
 import ipctk  # noqa: E402
 
 from paper_ros.run.core_run import run_scenario  # noqa: E402
-from paper_ros.sheet.contact.crossings import count_crossings, _edges  # noqa: E402
+from paper_ros.geometry.topology import edge_triangles  # noqa: E402
+from paper_ros.sheet.contact.crossings import count_crossings  # noqa: E402
 from paper_ros.sheet.contact.pairs import find_pairs  # noqa: E402
 from paper_ros.sheet.contact.proximity import find_crossings  # noqa: E402
 from paper_ros.sheet.frame import snapshot  # noqa: E402
@@ -55,13 +56,13 @@ class _Mesh:
 
     def __init__(self, P, F, X):
         self.P, self.F = P, F
-        self.edges = _edges(F)[0]
+        self.edges = edge_triangles(F, len(P))[0]
         self.rest_length = np.linalg.norm(P[self.edges[:, 0]] - P[self.edges[:, 1]], axis=1)
 
 
 def subdivide(P, F, X0, X1):
     """Every triangle split in four at its edges' midpoints (pattern and both states)."""
-    edges, _ = _edges(F)
+    edges = edge_triangles(F, len(P))[0]
     n = len(P)
     mid = {(int(a), int(b)): n + k for k, (a, b) in enumerate(edges)}
     m = lambda a, b: mid[(min(a, b), max(a, b))]

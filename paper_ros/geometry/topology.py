@@ -193,6 +193,23 @@ def _build_topology_dict(F: np.ndarray, n_vertices: int) -> Topology:
                     [np.array(sorted(s), np.int64) for s in nbrs])
 
 
+def edge_triangles(F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(edges (m, 2) a < b sorted, t0 (m,), t1 (m,)): every undirected edge of the
+    triangles F over n vertices, with the first triangle that holds it (in the order
+    of the half-edges: edges 0→1 of every triangle, then 1→2, then 2→0) and the
+    second, −1 on the boundary."""
+    F = np.asarray(F, np.int64).reshape(-1, 3)
+    he = np.sort(np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1)
+    owner = np.tile(np.arange(len(F)), 3)
+    keys, inv, count = np.unique(he[:, 0] * n + he[:, 1], return_inverse=True, return_counts=True)
+    edges = np.c_[keys // n, keys % n]
+    order = np.argsort(inv, kind="stable")
+    first = np.r_[0, np.cumsum(count)[:-1]].astype(np.int64)
+    t0 = owner[order[first]]
+    t1 = np.where(count == 2, owner[order[np.minimum(first + 1, len(order) - 1)]], -1)
+    return edges, t0, t1
+
+
 @njit(cache=True)
 def interior_edge_triangles(F, n):
     """(ok, rows (E, 4) [a, b, t, t']) of every interior edge a < b of the triangles F:

@@ -54,26 +54,24 @@ def _typed(code: str, values, dtype) -> array.array:
 
 
 def sound_events_to_msg(events: list, frame: int, frame_dt: float, stamp, frame_id: str = "world") -> SoundEvents:
-    """Core events (paper_ros.sound.events.Event with resonators) → SoundEvents."""
+    """Core events (paper_ros.sound.events.Event with resonators) → SoundEvents, through
+    the frame's arrays (EventArrays.from_events)."""
     msg = SoundEvents()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.frame = int(frame)
     msg.frame_dt = float(frame_dt)
+    a = EventArrays.from_events(events)
+    msg.resonator_offsets = _typed("I", a.offsets, np.uint32)
     if not events:
-        msg.resonator_offsets = _typed("I", [0], np.uint32)
         return msg
-    msg.kinds = _typed("B", [e.kind for e in events], np.uint8)
-    msg.amplitudes = _typed("d", [e.amplitude for e in events], float)
-    msg.positions = _typed("d", np.concatenate([np.asarray(e.position, float).reshape(3) for e in events]), float)
-    msg.contacts = _typed("B", [e.contact for e in events], np.uint8)
-    msg.tear_speeds = _typed("d", [e.tear_speed for e in events], float)
-    counts = [e.resonator_count for e in events]
-    msg.resonator_offsets = _typed("I", np.cumsum([0] + counts), np.uint32)
-    rows = np.concatenate([e.resonator_rows() for e in events]).reshape(-1, 9)
-    msg.region_ids = _typed("I", np.concatenate([e.region_ids if e.rows is not None
-                                                 else np.array([r.region_id for r in e.resonators], np.int64)
-                                                 for e in events]), np.uint32)
+    msg.kinds = _typed("B", a.kinds, np.uint8)
+    msg.amplitudes = _typed("d", a.amplitudes, float)
+    msg.positions = _typed("d", a.positions.ravel(), float)
+    msg.contacts = _typed("B", a.contacts, np.uint8)
+    msg.tear_speeds = _typed("d", a.tear_speeds, float)
+    rows = a.rows
+    msg.region_ids = _typed("I", a.region_ids, np.uint32)
     msg.centers = _typed("d", rows[:, :3].ravel(), float)
     msg.normals = _typed("d", rows[:, 3:6].ravel(), float)
     msg.sizes = _typed("d", rows[:, 6], float)

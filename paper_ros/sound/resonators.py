@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_ros.geometry.components import components
+from paper_ros.geometry.topology import edge_triangles
 from paper_ros.sound.events import triangle_normals
 from paper_ros.sound.surface import CURVED, SoundSurface
 
@@ -59,16 +60,7 @@ class RegionGraph:
         X, F = s.X, s.F
         T = len(F)
         self.normals, self.areas = triangle_normals(X, F)
-        # Undirected edges with their one or two triangles.
-        he = np.sort(np.r_[F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]], axis=1)
-        owner = np.tile(np.arange(T), 3)
-        n = len(X)
-        keys, inv, count = np.unique(he[:, 0] * n + he[:, 1], return_inverse=True, return_counts=True)
-        edges = np.c_[keys // n, keys % n]
-        order = np.argsort(inv, kind="stable")
-        first = np.r_[0, np.cumsum(count)[:-1]]
-        t0 = owner[order[first]]
-        t1 = np.where(count == 2, owner[order[np.minimum(first + 1, len(order) - 1)]], -1)
+        edges, t0, t1 = edge_triangles(F, len(X))      # undirected edges with their one or two triangles
         self.edges, self.t0, self.t1 = edges, t0, t1
         interior = t1 >= 0
         cosang = np.einsum("ij,ij->i", self.normals[t0], self.normals[np.maximum(t1, 0)])

@@ -15,21 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def _edges(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(edges (m, 2), for each edge the triangles that hold it (m, 2), −1 where one)."""
-    half = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]).astype(np.int64)
-    tri = np.tile(np.arange(len(F)), 3)
-    key = np.sort(half, axis=1)
-    edges, inverse = np.unique(key, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    owners = np.full((len(edges), 2), -1, np.int64)
-    order = np.argsort(inverse, kind="stable")
-    first = np.r_[True, inverse[order][1:] != inverse[order][:-1]]
-    owners[inverse[order][first], 0] = tri[order][first]
-    second = ~first
-    owners[inverse[order][second], 1] = tri[order][second]
-    return edges, owners
+from paper_ros.geometry.topology import edge_triangles
 
 
 def intersecting_pairs(X: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -41,7 +27,8 @@ def intersecting_pairs(X: np.ndarray, F: np.ndarray) -> np.ndarray:
     F = np.asarray(F, np.int64).reshape(-1, 3)
     if len(F) < 2:
         return np.zeros((0, 2), np.int64)
-    edges, owners = _edges(F)
+    edges, t0, t1 = edge_triangles(F, len(X))
+    owners = np.c_[t0, t1]
     same = np.unique(X, axis=0, return_inverse=True)[1].reshape(-1)    # one id per point in space
     Fs, Es = same[F], same[edges]
     bp = ipctk.LBVH()
