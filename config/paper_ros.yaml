@@ -93,6 +93,7 @@ paper_simulation:
     contact_stiffness: 2000.0
     self_collision: true
     edge_contact: false        # edge–edge pairs in the self-contact barrier too
+    collision_check: true      # no step takes a vertex through a triangle or an edge through an edge
     # Tearing (Ch. 3); with geometric: true it is coupled with the crumpling layer (Sec. 3.3.3)
     mode: sheet                # sheet, or two_hand: the procedural two-hand tear of Sec. 3.2
     two_hand_c: 0.02           # m/rad, C of Eq. 3.1 in the two-hand mode

@@ -6,7 +6,8 @@ bit (tests/reference/test_newton_loop.py).
 iteration made of separate kernel calls: the PSD or exact Hessian
 (``_newton_step``, the projected fallback when the exact one is not positive
 definite), chord iterations that reuse the factor (``_chord_step``,
-Shamanskii's method), the backtracking Armijo line search, and the retry with
+Shamanskii's method), the backtracking Armijo line search from the
+collision-free fraction of the step (``_free_fraction``), and the retry with
 the true (unfloored) bending gradient when a descent direction finds no
 decrease.
 """
@@ -14,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from paper_ros.sheet.contact.ccd import safe_fraction
 from paper_ros.sheet.physics.integrator import ImplicitEuler, StepResult
-from paper_ros.sheet.physics.newton_loop import (descent_slope, inertia_energy, newton_residual,
+from paper_ros.sheet.physics.newton_loop import (BLOCKED_BELOW, descent_slope, inertia_energy, newton_residual,
                                                  unfloored_bending_gradient)
 
 
@@ -79,13 +81,23 @@ class PythonNewtonEuler(ImplicitEuler):
             return system.apply(rhs)
         return system.apply_low_rank(rhs, self._u_idx, self._u_val, k)
 
+    def _free_fraction(self, X, dx) -> float:
+        """The fraction of the step dx (n, 3) that takes nothing through a layer (1 without
+        collision_check)."""
+        if not self.p.get("collision_check", False):
+            return 1.0
+        return safe_fraction(X, dx, self.mesh.F, self.mesh.edges, self._X0)
+
     def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail, chord_next=False):
-        """Backtracking from the full step to the first Armijo decrease: (alpha, X, phi,
-        elastic energy, its gradient, whether the Hessian was assembled there), or None
-        when none is found down to alpha 1e-8. chord_next: a full step will be followed
-        by a chord iteration (_chord_next), which needs no Hessian there."""
+        """Backtracking from the collision-free fraction of the step to the first Armijo
+        decrease: (alpha, X, phi, elastic energy, its gradient, whether the Hessian was
+        assembled there), or None when none is found down to alpha 1e-8 or the step is
+        blocked. chord_next: a full step will be followed by a chord iteration
+        (_chord_next), which needs no Hessian there."""
         p = self.p
-        alpha = 1.0
+        alpha = self._free_fraction(X, dx)
+        if alpha < BLOCKED_BELOW:
+            return None
         while alpha >= 1e-8:
             Xn = X + alpha * dx
             # The full step is assembled whole (Hessian too) unless it ends the solve: it is
@@ -110,6 +122,7 @@ class PythonNewtonEuler(ImplicitEuler):
 
     def _loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
         p = self.p
+        self._X0 = X0                            # the collision check's reference (_free_fraction)
         fixed = self.held
         it = 0
         converged = True
@@ -146,6 +159,7 @@ class PythonNewtonEuler(ImplicitEuler):
                     e, grad = self._energy(X, True)
                     g, bound = newton_residual(X, Xt, grad, w, self.mesh.mass, fixed)
             if searched is None:
+                stopped = False
                 for true_gradient in (False, True):
                     if true_gradient:
                         # No decrease along a descent direction: the gradient is not the energy's. A
@@ -167,11 +181,14 @@ class PythonNewtonEuler(ImplicitEuler):
                     dx = dx.reshape(-1, 3)
                     if slope >= 0.0:
                         break  # no descent left: converged as far as the PSD model allows
+                    stopped = self._free_fraction(X, dx) < BLOCKED_BELOW
+                    if stopped:
+                        break  # every way down goes through a layer: stay where it is
                     searched = self._line_search(X, dx, dx_max, slope, phi, Xt, w, exact, tail,
                                                  self._chord_next(dx_max, 1))
                     if searched is not None:
                         break
-                if slope >= 0.0:
+                if slope >= 0.0 or stopped:
                     break
                 if searched is None:
                     return StepResult(False, X0, V0, it, phi, "line search found no decrease")

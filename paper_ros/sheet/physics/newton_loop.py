@@ -20,6 +20,11 @@ The tuples the caller packs (ImplicitEuler._kernel_args):
         the fixed vertices, the per-vertex contact blocks, the rank-one contact factors
   sysd  the SparseSystem's arrays (diag, rank, Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv,
         dof_perm, fixed_q), factored in place
+  ccd   (on, edges, X0): with on, every line search starts at the largest fraction of
+        the Newton step that takes no vertex through a triangle and no edge through an
+        edge (contact/ccd.safe_fraction, the mesh's triangles and these edges, the
+        distances kept those of X0, the step's start); a step the check stops short of
+        any progress ends the loop where it is (``blocked``)
 """
 from __future__ import annotations
 
@@ -29,6 +34,7 @@ from numba import njit
 from paper_ros.linalg.factor_order import gather, rank_one_rows
 from paper_ros.linalg.sparse_ldl import factor_apply, ldl_numeric, load_factor_values, woodbury_apply, woodbury_terms
 from paper_ros.sheet.contact.barrier import contact_rank_one, contact_terms
+from paper_ros.sheet.contact.ccd import safe_fraction
 from paper_ros.sheet.physics.assembly import assemble
 
 # newton_loop's status, and why a linear solve was refused (integrator.LOOP_FAILURES)
@@ -210,10 +216,10 @@ def _chord_next(step, age, psd, opts):
 
 @njit(cache=True)
 def _line_search(X, dx, dx_max, slope, phi, Xt, w, psd, u_count, chord_next, mesh, phys, opts, cont, fric,
-                 work):
-    """ImplicitEuler._line_search: (found, alpha, Xn, phin, en, gn, whole, psd, u_count)."""
+                 work, alpha):
+    """ImplicitEuler._line_search from step fraction ``alpha`` (1, or the collision-free
+    fraction): (found, alpha, Xn, phin, en, gn, whole, psd, u_count)."""
     tol, exact, tail = opts[1], opts[2], opts[3]
-    alpha = 1.0
     while alpha >= 1e-8:
         Xn = X + alpha * dx
         last = alpha * dx_max < tol
@@ -227,12 +233,24 @@ def _line_search(X, dx, dx_max, slope, phi, Xt, w, psd, u_count, chord_next, mes
     return False, alpha, X, phi, 0.0, X, False, psd, u_count
 
 
+BLOCKED_BELOW = 1e-6      # a collision-free fraction below this is no step: the loop ends
+
+
 @njit(cache=True)
-def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work, sysd):
+def _free_fraction(X, dx, mesh, ccd):
+    """The fraction of dx (n, 3) the line search may start from (``ccd`` in the module docstring)."""
+    if not ccd[0]:
+        return 1.0
+    return safe_fraction(X, dx, mesh[0], ccd[1], ccd[2])
+
+
+@njit(cache=True)
+def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work, sysd, ccd):
     """The Newton iterations of ImplicitEuler.step from its first guess X (potential phi):
     (status, why a solve was refused, X, iterations, energy, converged, psd, u_count,
-    factorisations, factorisations refused). energy: the elastic energy at X when status
-    is DONE, else the energy where it failed (integrator.LOOP_FAILURES says why)."""
+    factorisations, factorisations refused, blocked). energy: the elastic energy at X when
+    status is DONE, else the energy where it failed (integrator.LOOP_FAILURES says why);
+    blocked: the iterations the collision check shortened, and whether it ended the loop."""
     iterations, tol, exact, tail = opts[0], opts[1], opts[2], opts[3]
     mass, fixed = mesh[7], work[2]
     blocks = work[3]
@@ -254,6 +272,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     it = 0
     capped = True
     factors = refused = 0
+    shortened, stopped = 0, False
     for it in range(1, iterations + 1):
         psd = not (exact or step_max < tail)
         chord = chord and psd
@@ -272,10 +291,13 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
             if lin == LIN_OK:
                 finite, slope, dx_max = descent_slope(g, dx)
                 if finite and slope < 0.0:
-                    nxt = _chord_next(dx_max, age + 1, psd, opts)
-                    searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
-                        X, dx.reshape(-1, 3), dx_max, slope, phi, Xt, w, psd, u_count, nxt, mesh, phys, opts,
-                        cont, fric, work)
+                    free = _free_fraction(X, dx.reshape(-1, 3), mesh, ccd)
+                    if free >= BLOCKED_BELOW:
+                        nxt = _chord_next(dx_max, age + 1, psd, opts)
+                        searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
+                            X, dx.reshape(-1, 3), dx_max, slope, phi, Xt, w, psd, u_count, nxt, mesh, phys,
+                            opts, cont, fric, work, free)
+                        shortened += free < 1.0
             if not searched:                # the stale factor gave no decrease: a fresh step
                 chord = False
                 e, grad, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
@@ -293,7 +315,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                 refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                 if lin != LIN_OK:
                     if psd:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
                     psd = True
                     _, _, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
                     dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
@@ -301,23 +323,28 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                     factors += 1
                     refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                     if lin != LIN_OK:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
                 finite, slope, dx_max = descent_slope(g, dx)
                 if not finite:
-                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused
+                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
                 if slope >= 0.0:
                     break                   # no descent left: converged as far as the PSD model allows
+                free = _free_fraction(X, dx.reshape(-1, 3), mesh, ccd)
+                if free < BLOCKED_BELOW:
+                    stopped = True          # every way down goes through a layer: stay where it is
+                    break
+                shortened += free < 1.0
                 nxt = _chord_next(dx_max, 1, psd, opts)
                 searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
                     X, dx.reshape(-1, 3), dx_max, slope, phi, Xt, w, psd, u_count, nxt, mesh, phys, opts, cont,
-                    fric, work)
+                    fric, work, free)
                 if searched:
                     break
-            if slope >= 0.0:
+            if slope >= 0.0 or stopped:
                 capped = False
                 break
             if not searched:
-                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
+                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors, refused, (shortened, stopped)
         age = age + 1 if chord else 1
         X, phi = Xn, phin
         have_ahead, ahead_e, ahead_g, ahead_whole = True, en, gn, whole
@@ -329,5 +356,6 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     if capped:
         converged = False
     if not np.all(np.isfinite(X)):
-        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
-    return DONE, LIN_OK, X, it, phi - inertia_energy(X, Xt, mass, w), converged, psd, u_count, factors, refused
+        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused, (shortened, stopped)
+    return (DONE, LIN_OK, X, it, phi - inertia_energy(X, Xt, mass, w), converged, psd, u_count, factors, refused,
+            (shortened, stopped))

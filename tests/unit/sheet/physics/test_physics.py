@@ -12,6 +12,7 @@ from scipy.optimize import brentq
 from conftest import REPO
 from paper_ros.sheet.config import SheetConfig
 from paper_ros.sheet.handles import HandleState
+from paper_ros.sheet.contact.crossings import count_crossings
 from paper_ros.sheet.contact.proximity import find_crossings
 from paper_ros.sheet.sheet import HandleError, Sheet
 
@@ -178,12 +179,11 @@ def test_a_failing_step_is_rolled_back():
     assert s.step().ok
 
 
-def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
+def _fold_dragging_the_fingers_through(collision_check: bool) -> Sheet:
     # The same fold, but the fingers keep their tangent planes horizontal while
     # turning the edge over: their control vertices are dragged through the
-    # lower layer. Handles are hard constraints, so they win; the crossing
-    # query (numba) must see what the brute-force check sees.
-    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0))
+    # lower layer.
+    s = Sheet.rectangle(W, 0.04, SheetConfig(geometric=False, rho_int=8000.0, collision_check=collision_check))
     for k in range(150):
         ang = np.pi * min(k / 120, 1.0)
         x = 0.55 * W + 0.45 * W * np.cos(ang)
@@ -191,9 +191,26 @@ def test_fingers_that_force_a_layer_through_win_and_the_crossing_is_detected():
         s.set_handles([H("p", (W, 0.0), (x, 0.0, z)), H("q", (W, 0.04), (x, 0.04, z)),
                        H("a", (0, 0), (0, 0, 0.0003)), H("b", (0, 0.04), (0, 0.04, 0.0003))])
         assert s.step().ok
+    return s
+
+
+def test_fingers_that_force_a_layer_through_win_without_the_check_and_the_crossing_is_detected():
+    # Handles are hard constraints, so without the collision check they win; the
+    # crossing query (numba) must see what the brute-force check sees.
+    s = _fold_dragging_the_fingers_through(False)
     brute = self_intersections(s.X, s.mesh.F, s.mesh.edges)
     fast = find_crossings(s.X, s.mesh.F, s.mesh.edges)
     assert brute > 0 and len(fast) == brute
+
+
+def test_with_the_check_fingers_that_would_force_a_layer_through_are_held_short_and_counted():
+    # 14 crossing triangle pairs without the check at the end of the fold, 4 with it:
+    # the edge pairs pressed together have no barrier and close a tenth of their gap a
+    # step (docs/limits.md)
+    without = count_crossings(*(lambda s: (s.X, s.mesh.F))(_fold_dragging_the_fingers_through(False)))
+    s = _fold_dragging_the_fingers_through(True)
+    assert s.solver.held_moves > 0
+    assert count_crossings(s.X, s.mesh.F) <= without / 3
 
 
 def test_release_and_regrip():
@@ -368,7 +385,8 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
 def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
     """The per-vertex blocks alone stiffen a touching pair against moving together (a
     torn flap carrying its contact along converged linearly); with the rank-one terms
-    the pulled, torn sheet of tear_unequal needs a fifth fewer iterations."""
+    the pulled, torn sheet of tear_unequal needs a fifth fewer iterations. (Without the
+    collision check, whose shortened and ended steps would be counted with them.)"""
     from paper_ros.run.core_run import run_scenario
     from paper_ros.sheet.physics.integrator import ImplicitEuler
 
@@ -376,7 +394,7 @@ def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
     its = {}
     for whole in (False, True):
         monkeypatch.setattr(ImplicitEuler, "RANK_ONE_CONTACT", whole)
-        _, reports = run_scenario(scenario, frames=60)
+        _, reports = run_scenario(scenario, frames=60, collision_check=False)
         assert all(r.ok for r in reports)
         its[whole] = sum(r.newton_iterations for r in reports)
     assert its[True] <= 0.9 * its[False], its
