@@ -24,6 +24,7 @@ class StepReport:
     geometry: object = None  # GeometryReport of the S_G step (None with the geometric layer off)
     tear_advances: list = field(default_factory=list)   # tearing.Advance of each tip that moved
     strain_mean: float = 0.0 # mean |l − l̄|/l̄ over the edges: stretch counted too (stricter than c_mean)
+    held_moves: int = 0      # implicit steps whose handles stopped short of a crossing (collision_check)
 
 
 @dataclass
@@ -37,6 +38,7 @@ class PhysicsResult:
     converged: bool
     self_contacts: np.ndarray
     stages_ms: dict
+    held_moves: int = 0
 
 
 def length_measures(strain: np.ndarray) -> tuple[float, float, float]:

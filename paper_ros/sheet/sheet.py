@@ -255,9 +255,11 @@ class Sheet:
         """Stage 1 with the handles at ``held``'s targets (physics/frame_step.py); the
         state is kept only if it succeeded. Then the self-contacts for the friction sound."""
         t0 = time.perf_counter()
+        holds = self.solver.held_moves
         ok, X, V, n_sub, iters, energy, reason, converged = guarded_frame(
             self.solver, self.mesh, self.cfg, self.material.stretch_stiffness * self.cfg.stretch_scale,
             self.X, self.V, dt, held)
+        holds = self.solver.held_moves - holds
         t1 = time.perf_counter()
         self_contacts = np.zeros(0, np.int64)
         if ok:
@@ -266,7 +268,7 @@ class Sheet:
                 self_contacts = touching(self.X, self.solver.contacts, self.cfg.contact_thickness)
         t2 = time.perf_counter()
         return PhysicsResult(ok, n_sub, iters, energy, reason, converged, self_contacts,
-                             {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3})
+                             {"physics_ms": (t1 - t0) * 1e3, "collisions_ms": (t2 - t1) * 1e3}, holds)
 
     def after_physics(self, dt: float, ph: PhysicsResult) -> StepReport:
         """The stages after the physics: tearing, then the geometric layer; the frame's report."""
@@ -304,7 +306,7 @@ class Sheet:
                             self_contacts,
                             {**ph.stages_ms, **({"tearing_ms": tear_ms} if self.tearing is not None else {}),
                              **(geo.stages_ms if geo else {})}, reason, ok and ph.converged,
-                            strain_mean=strain_mean)
+                            strain_mean=strain_mean, held_moves=ph.held_moves)
         report.geometry = geo
         report.tear_advances = advances
         self.frame += 1

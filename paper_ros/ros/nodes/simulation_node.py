@@ -33,7 +33,8 @@ reported (ERROR) and the node starts clean. See paper_ros/io/checkpoint.py.
 Health (ros/diagnostics.py): a DiagnosticStatus on /diagnostics every
 ``diagnostics_period`` s and at once when a step is rolled back (ERROR, with
 the solver's reason: a NaN, an energy jump, a failed Newton solve), WARN
-while handle messages are being rejected; values are the frame, the
+while handle messages are being rejected or the handles are held short of
+taking the sheet through itself (collision_check); values are the frame, the
 counters (rejections by cause, skipped messages, rolled-back steps) and the
 sheet's size.
 
@@ -153,8 +154,9 @@ class SimulationNode(PaperNode):
         self._last_pos: dict[str, np.ndarray] = {}
         self.last_report = None
         self.steps_failed = 0     # steps rolled back to the last good state
+        self.held_moves = 0       # steps whose handles stopped short of taking the sheet through itself
         self.last_fault = ""
-        self._marks = (0, 0)      # (steps_failed, rejections) at the last diagnostics report
+        self._marks = (0, 0, 0)   # (steps_failed, rejections, held_moves) at the last diagnostics report
         self.done = False
         self.status = StatusPublisher(self, "paper_ros: simulation", self._status, diag_period)
         self.get_logger().info(f"sheet: {len(self.sheet.X)} vertices, {len(self.sheet.mesh.F)} triangles, "
@@ -252,6 +254,10 @@ class SimulationNode(PaperNode):
     def _step(self) -> None:
         report = self.sheet.step()
         self.last_report = report
+        if report.held_moves:
+            self.held_moves += report.held_moves
+            self.get_logger().warning(f"frame {report.frame}: the handles would take the sheet through "
+                                      "itself; held short of it", throttle_duration_sec=1.0)
         if not report.ok:
             self.steps_failed += 1
             self.last_fault = f"frame {report.frame}: {report.reason}"
@@ -293,7 +299,8 @@ class SimulationNode(PaperNode):
     def _status(self):
         rejected = sum(self.rejected.values())
         failed_new, rejected_new = self.steps_failed - self._marks[0], rejected - self._marks[1]
-        self._marks = (self.steps_failed, rejected)
+        held_new = self.held_moves - self._marks[2]
+        self._marks = (self.steps_failed, rejected, self.held_moves)
         if self.resume_error:
             level, text = ERROR, f"could not resume, started clean: {self.resume_error}"
             self.resume_error = ""
@@ -301,10 +308,13 @@ class SimulationNode(PaperNode):
             level, text = ERROR, f"{failed_new} step(s) rolled back to the last good state; last: {self.last_fault}"
         elif rejected_new:
             level, text = WARN, f"{rejected_new} handle message(s) rejected"
+        elif held_new:
+            level, text = WARN, f"{held_new} step(s) held the handles short of taking the sheet through itself"
         else:
             level, text = OK, "stepping"
         r, sheet = self.last_report, self.sheet
         values = {"frame": r.frame if r else -1, "steps_failed": self.steps_failed, "last_fault": self.last_fault,
+                  "held_moves": self.held_moves,
                   "handle_messages": self.received, "skipped": self.skipped, "published": self.published,
                   "vertices": len(sheet.X), "triangles": len(sheet.mesh.F),
                   "newton_iterations": r.newton_iterations if r else 0, **counters("rejected", self.rejected)}

@@ -26,10 +26,7 @@ def solver_params(cfg, material) -> dict:
             "iterations": c.newton_iterations, "tolerance": c.newton_tolerance,
             "exact_hessian": c.exact_hessian, "exact_tail": c.exact_tail,
             "chord_every": c.newton_chord_every, "chord_below": c.newton_chord_below,
-            # not on a sheet that tears: a slit's lips start touching, and the check's one step
-            # fraction for the whole sheet, held back by the pairs along them, froze the pieces
-            # (docs/limits.md)
-            "collision_check": c.collision_check and c.self_collision and not c.tearing,
+            "collision_check": c.collision_check and c.self_collision,
             # stacked layers touch through many edge pairs: the whole contact Hessian keeps
             # their Newton quiet (a fold at rest took 10–12 iterations with the blocks, 0–1)
             **({"rank_one_max": 64} if c.edge_contact else {})}

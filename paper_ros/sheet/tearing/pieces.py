@@ -288,7 +288,7 @@ def step_parts(sheet, dt: float) -> StepReport:
                        [f"part {k}: {r.reason}" for k, r in enumerate(reps) if r.reason])
     report = StepReport(sheet.frame, ph.ok, ph.substeps, ph.iterations, ph.energy, c_mean, n_comp,
                         cat([r.table_contacts + o for r, o in zip(reps, off)]), self_contacts, stages,
-                        reason, ph.ok and ph.converged, strain_mean=strain_mean)
+                        reason, ph.ok and ph.converged, strain_mean=strain_mean, held_moves=ph.held_moves)
     report.geometry = geo
     report.tear_advances = [a for r in reps for a in r.tear_advances]
     sheet.frame += 1

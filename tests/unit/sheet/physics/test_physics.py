@@ -276,9 +276,10 @@ def test_the_exact_hessian_in_newtons_tail_ends_the_slow_linear_tail():
     # (edge contact off: the frame of this creep was found without it; with it the capped
     # frames' tails are the contact pairs' as well, which the exact stretching Hessian
     # does not change)
-    # (chord iterations off: they are the other remedy for that tail, tested below)
+    # (chord iterations off: they are the other remedy for that tail, tested below; the
+    # collision check off: it shortens steps of its own, and these frames were found without it)
     sheet, _ = run_scenario(sc, frames=150, exact_tail=0.0, grip_radius=0.015, edge_contact=False,
-                            newton_chord_every=1)
+                            newton_chord_every=1, collision_check=False)
     for k in range(150, 250):
         s0 = copy.deepcopy(sheet)
         _, (r0,) = run_scenario(sc, sheet=s0, start=k, frames=k + 1)
