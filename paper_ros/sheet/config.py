@@ -77,7 +77,8 @@ class SheetConfig:
     self_collision: bool = True
     edge_contact: bool = False        # edge–edge pairs in the self-contact barrier too
     collision_check: bool = True      # no step takes a vertex through a triangle or an edge through an edge
-                                      # (continuous check of every Newton step and of the handles' moves)
+                                      # (continuous check of every Newton step and of the handles' moves;
+                                      # not applied while tearing is on)
     # Tearing (Ch. 3, Sec. 3.3); with the geometric layer on it is coupled with crumpling
     mode: str = "sheet"               # "sheet": the simulated sheet; "two_hand": the procedural tear of Sec. 3.2
     two_hand_c: float = 0.02          # m/rad, C of Eq. 3.1 in the two-hand mode

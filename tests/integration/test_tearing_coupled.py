@@ -206,11 +206,9 @@ def _record(name: str, **overrides):
                  "torn": sum(t.length for t in tr.tears), "parts": None}
         if sheet.parts is not None:
             entry["parts"] = [{"geometric": p.layer is not None, "handles": sorted(p.grips),
-                               # (a tear run into the gripped point leaves it in the gap: < tear_gap off;
-                               # a step that held the handles short of a crossing leaves them behind)
+                               # (a tear run into the gripped point leaves it in the gap: < tear_gap off)
                                "held": all(contains(p.outline, p.handles[h].pattern_point, p.cfg.tear_gap) and
-                                           (np.linalg.norm(p.X[g.vertex] - p.handles[h].position) < 1e-3
-                                            or r.held_moves > 0)
+                                           np.linalg.norm(p.X[g.vertex] - p.handles[h].position) < 1e-3
                                            for h, g in p.grips.items()),
                                "singular": len(p.singular_vertices()),
                                "curved": len(p.layer.sg.curved) if p.layer is not None else 0,

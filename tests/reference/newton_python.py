@@ -86,7 +86,7 @@ class PythonNewtonEuler(ImplicitEuler):
         collision_check)."""
         if not self.p.get("collision_check", False):
             return 1.0
-        return safe_fraction(X, dx, self.mesh.F, self.mesh.edges, self._X0, self._pattern3(), self._pattern_min())
+        return safe_fraction(X, dx, self.mesh.F, self.mesh.edges, self._X0)
 
     def _line_search(self, X, dx, dx_max, slope, phi, Xt, w, exact, tail, chord_next=False):
         """Backtracking from the collision-free fraction of the step to the first Armijo

@@ -994,7 +994,7 @@ def test_s_p_rebuild_and_state_transfer_in_numba_are_the_python_formulation():
 
     run_scenario(REPO / "config" / "scenarios" / "tear_junction.yaml", frames=139,
                  on_frame=on_frame)
-    assert seen["frames"] > 90 and seen["faces"] > 100 and seen["new"] > 100, seen      # (it splits at ~98)
+    assert seen["frames"] > 100 and seen["faces"] > 100 and seen["new"] > 100, seen
 
 
 def test_sharp_edges_enclosed_by_curved_faces_are_the_python_rule():

@@ -18,13 +18,10 @@ distance can fall per unit of α, so advancing by (d − d_keep)/l from a point
 where the distance is d cannot reach d_keep; the distance is then measured
 again and the advance repeated. The relative displacements make a rigid
 motion of a stencil free (a sheet sliding over the table in its plane).
-A pair touching in the reference state (closer than ``D_MIN``: doubled
-vertices in one place) is not checked: no distance kept can hold it apart.
-Nor is a pair under ``FLOOR`` whose stencil is closer than ``pattern_min`` on
-the pattern P3: a slit's two lips butting in the sheet's plane, which the
-check would otherwise hold together (its one fraction for the whole sheet
-froze a torn sheet's pieces), as the barrier leaves them unpaired
-(barrier.EDGE_PATTERN_MIN).
+A pair touching in the reference state (closer than ``D_MIN``: a fresh slit's
+two lips, doubled vertices in one place) is not checked: no distance kept can
+hold it apart. Every other pair is, however close: a threshold it could
+creep under would let it through.
 
 Broad phase: the swept boxes (start and end position, no inflation) sorted
 by their lowest x, as proximity.find_crossings does.
@@ -84,16 +81,20 @@ def _speed_bound(D, q, kind):
 
 
 @njit(cache=True)
-def pair_fraction(X, D, R, P3, pattern_min, q, kind, alpha_max, Y, idx):
+def pair_fraction(X, D, R, q, kind, alpha_max, Y, idx):
     """The α ≤ alpha_max to which the pair ``q`` (vertex–triangle (a, b, c, p), kind 0, or
     edge–edge (a, b, c, d), kind 1) may move along D keeping keep(d_R) of its distance
     (Y (4, 3), idx = 0…3: work space for the stencil's moved corners)."""
-    dr = _distance(R, q, kind)
-    if dr < D_MIN or (dr < FLOOR and _distance(P3, q, kind) < pattern_min):
+    l = _speed_bound(D, q, kind)
+    if l == 0.0:
         return alpha_max
     d0 = _distance(X, q, kind)
+    if l * alpha_max <= 0.1 * d0:       # keep is at most 0.9·d0: clear without the reference
+        return alpha_max
+    dr = _distance(R, q, kind)
+    if dr < D_MIN:
+        return alpha_max
     keep = min(max(KEEP * dr, min(FLOOR, 0.9 * dr)), 0.9 * d0)
-    l = _speed_bound(D, q, kind)
     if l * alpha_max <= d0 - keep:
         return alpha_max
     t, d = 0.0, d0
@@ -135,7 +136,7 @@ def _swept_boxes(X, D, rows):
 
 
 @njit(cache=True)
-def _vertex_face_fraction(X, D, R, P3, pattern_min, F, moving, alpha):
+def _vertex_face_fraction(X, D, R, F, moving, alpha):
     """safe_fraction's vertex–triangle pairs: vertices and faces swept against each other
     in order of their lowest x (a face can start at most ``width`` before a vertex it meets)."""
     V, vid, _ = _swept_boxes(X, D, np.arange(X.shape[0]).reshape(-1, 1))
@@ -161,12 +162,12 @@ def _vertex_face_fraction(X, D, R, P3, pattern_min, F, moving, alpha):
             if not (moving[p] or moving[a] or moving[b] or moving[c]):
                 continue
             q[0], q[1], q[2], q[3] = a, b, c, p
-            alpha = min(alpha, pair_fraction(X, D, R, P3, pattern_min, q, 0, alpha, Y, idx))
+            alpha = min(alpha, pair_fraction(X, D, R, q, 0, alpha, Y, idx))
     return alpha
 
 
 @njit(cache=True)
-def _edge_edge_fraction(X, D, R, P3, pattern_min, edges, moving, alpha):
+def _edge_edge_fraction(X, D, R, edges, moving, alpha):
     """safe_fraction's edge–edge pairs: each edge against those after it in order of lowest x."""
     B, eid, _ = _swept_boxes(X, D, edges)
     m = B.shape[0]
@@ -188,18 +189,18 @@ def _edge_edge_fraction(X, D, R, P3, pattern_min, edges, moving, alpha):
             if not (moving[ia] or moving[ib] or moving[ic] or moving[id_]):
                 continue
             q[0], q[1], q[2], q[3] = ia, ib, ic, id_
-            alpha = min(alpha, pair_fraction(X, D, R, P3, pattern_min, q, 1, alpha, Y, idx))
+            alpha = min(alpha, pair_fraction(X, D, R, q, 1, alpha, Y, idx))
     return alpha
 
 
 @njit(cache=True)
-def safe_fraction(X, D, F, edges, R, P3, pattern_min):
+def safe_fraction(X, D, F, edges, R):
     """The largest α ≤ 1 for which X → X + αD keeps every vertex–triangle and
-    edge–edge pair apart (module docstring; R the reference state of the allowances,
-    P3 (n, 3) the pattern at z = 0); 1 when nothing moves toward anything."""
+    edge–edge pair apart (module docstring; R the reference state of the allowances);
+    1 when nothing moves toward anything."""
     n = X.shape[0]
     moving = np.zeros(n, np.bool_)
     for i in range(n):
         moving[i] = D[i, 0] != 0.0 or D[i, 1] != 0.0 or D[i, 2] != 0.0
-    alpha = _vertex_face_fraction(X, D, R, P3, pattern_min, F, moving, 1.0)
-    return _edge_edge_fraction(X, D, R, P3, pattern_min, edges, moving, alpha)
+    alpha = _vertex_face_fraction(X, D, R, F, moving, 1.0)
+    return _edge_edge_fraction(X, D, R, edges, moving, alpha)

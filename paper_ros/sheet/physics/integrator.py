@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from paper_ros.linalg.sparse_ldl import SparseSystem
-from paper_ros.sheet.contact.barrier import EDGE_PATTERN_MIN, Contacts, pair_distances
+from paper_ros.sheet.contact.barrier import Contacts, pair_distances
 from paper_ros.sheet.contact.ccd import safe_fraction
 from paper_ros.sheet.physics.newton_loop import (
     LIN_NOT_FINITE,
@@ -154,29 +154,19 @@ class ImplicitEuler:
             X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
         return X
 
-    def _pattern3(self) -> np.ndarray:
-        """The pattern positions at z = 0 (n, 3): where the collision check finds a tear's lips."""
-        P3 = np.zeros((len(self.mesh.P), 3))
-        P3[:, :2] = self.mesh.P
-        return P3
-
-    def _pattern_min(self) -> float:
-        """Pairs this close on the pattern and touching are a slit's lips (contact/ccd.py)."""
-        return EDGE_PATTERN_MIN * float(self.p["dhat"])
-
     def _collision_free_start(self, X0, X, fixed):
         """With collision_check: the first guess X reached from X0 without a crossing.
         The handles move first, alone: where they would take the sheet through itself,
         they stop short (``held_moves``); then the free vertices, as far along their
         guess as stays free of crossings. Returns the start."""
-        F, E, P3, pmin = self.mesh.F, self.mesh.edges, self._pattern3(), self._pattern_min()
+        F, E = self.mesh.F, self.mesh.edges
         Xh = np.where(fixed[:, None], X, X0)
-        a = safe_fraction(X0, Xh - X0, F, E, X0, P3, pmin)
+        a = safe_fraction(X0, Xh - X0, F, E, X0)
         if a < 1.0:
             self.held_moves += 1
             Xh = X0 + a * (Xh - X0)
             X = np.where(fixed[:, None], Xh, X)
-        b = safe_fraction(Xh, X - Xh, F, E, X0, P3, pmin)
+        b = safe_fraction(Xh, X - Xh, F, E, X0)
         return X if b >= 1.0 else Xh + b * (X - Xh)
 
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
@@ -219,8 +209,7 @@ class ImplicitEuler:
     def _loop(self, X0, V0, X, Xt, w, diag, fixed3, phi, h) -> StepResult:
         """Newton iterations from X to the step's end, in one numba call (newton_loop.newton_loop)."""
         s = self.system
-        ccd = (bool(self.p.get("collision_check", False)), np.ascontiguousarray(self.mesh.edges, np.int64), X0,
-               self._pattern3(), self._pattern_min())
+        ccd = (bool(self.p.get("collision_check", False)), np.ascontiguousarray(self.mesh.edges, np.int64), X0)
         status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused, ccd_use = newton_loop(
             X, Xt, w, diag, fixed3, phi, *self._kernel_args(),
             (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s.fixed_q), ccd)

@@ -20,12 +20,11 @@ The tuples the caller packs (ImplicitEuler._kernel_args):
         the fixed vertices, the per-vertex contact blocks, the rank-one contact factors
   sysd  the SparseSystem's arrays (diag, rank, Bp, Bi, Ax, parent, Lp, Li, Lx, Dinv,
         dof_perm, fixed_q), factored in place
-  ccd   (on, edges, X0, P3, pattern_min): with on, every line search starts at the
-        largest fraction of the Newton step that takes no vertex through a triangle and
-        no edge through an edge (contact/ccd.safe_fraction: the mesh's triangles and
-        these edges, the distances kept those of X0, the step's start, the pattern P3);
-        a step the check stops short of any progress ends the loop where it is
-        (``blocked``)
+  ccd   (on, edges, X0): with on, every line search starts at the largest fraction of
+        the Newton step that takes no vertex through a triangle and no edge through an
+        edge (contact/ccd.safe_fraction, the mesh's triangles and these edges, the
+        distances kept those of X0, the step's start); a step the check stops short of
+        any progress ends the loop where it is (``blocked``)
 """
 from __future__ import annotations
 
@@ -242,7 +241,7 @@ def _free_fraction(X, dx, mesh, ccd):
     """The fraction of dx (n, 3) the line search may start from (``ccd`` in the module docstring)."""
     if not ccd[0]:
         return 1.0
-    return safe_fraction(X, dx, mesh[0], ccd[1], ccd[2], ccd[3], ccd[4])
+    return safe_fraction(X, dx, mesh[0], ccd[1], ccd[2])
 
 
 @njit(cache=True)

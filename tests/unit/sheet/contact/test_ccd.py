@@ -18,16 +18,11 @@ from paper_ros.material import PRESETS
 TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
 
 
-def free(X, D, F, E):
-    """safe_fraction from X, its own reference, with no pattern neighbours exempt."""
-    return safe_fraction(X, D, F, E, X, np.zeros((len(X), 3)), 0.0)
-
-
 def test_a_point_driven_through_a_triangle_stops_short_keeping_its_share_of_the_gap():
     X = np.r_[TRIANGLE, [[0.2, 0.2, 1.0]]]
     D = np.zeros_like(X)
     D[3, 2] = -2.0                                 # through the triangle at α = 0.5
-    a = free(X, D, np.array([[0, 1, 2]]), np.array([[0, 1], [1, 2], [2, 0]]))
+    a = safe_fraction(X, D, np.array([[0, 1, 2]]), np.array([[0, 1], [1, 2], [2, 0]]), X)
     gap = X[3, 2] + a * D[3, 2]
     assert 0.0 < a < 0.5
     assert KEEP * 1.0 * 0.99 <= gap <= KEEP * 1.0 * 1.1    # what it may close, and not much less
@@ -38,13 +33,13 @@ def test_an_edge_driven_through_an_edge_stops_short_and_a_rigid_motion_is_free()
     E = np.array([[0, 1], [2, 3]])
     D = np.zeros_like(X)
     D[:2, 2] = -2.0
-    a = free(X, D, np.zeros((0, 3), np.int64), E)
+    a = safe_fraction(X, D, np.zeros((0, 3), np.int64), E, X)
     assert 0.0 < a < 0.5 and 1.0 + a * D[0, 2] >= KEEP * 0.99
     rigid = np.tile([0.5, 0.3, -0.7], (4, 1))       # everything together: nothing comes closer
-    assert free(X, rigid, np.zeros((0, 3), np.int64), E) == 1.0
+    assert safe_fraction(X, rigid, np.zeros((0, 3), np.int64), E, X) == 1.0
     apart = np.zeros_like(X)
     apart[:2, 2] = 0.5                             # moving away
-    assert free(X, apart, np.zeros((0, 3), np.int64), E) == 1.0
+    assert safe_fraction(X, apart, np.zeros((0, 3), np.int64), E, X) == 1.0
 
 
 def test_a_pair_closer_than_the_floor_closes_by_a_tenth_of_its_reference_gap_at_most():
@@ -52,24 +47,8 @@ def test_a_pair_closer_than_the_floor_closes_by_a_tenth_of_its_reference_gap_at_
     X = np.r_[TRIANGLE, [[0.2, 0.2, d]]]
     D = np.zeros_like(X)
     D[3, 2] = -2 * d
-    a = free(X, D, np.array([[0, 1, 2]]), np.array([[0, 1], [1, 2], [2, 0]]))
+    a = safe_fraction(X, D, np.array([[0, 1, 2]]), np.array([[0, 1], [1, 2], [2, 0]]), X)
     assert 0.9 * d * 0.99 <= X[3, 2] + a * D[3, 2] < d
-
-
-def test_touching_neighbours_on_the_pattern_slide_freely_and_other_touching_layers_do_not():
-    # a small triangle lying a micrometre over a large one, sliding over it (the check
-    # alone, without a barrier, creeps: it keeps 0.9 of the gap a round of advancement)
-    X = np.array([[0, 0, 0], [0.1, 0, 0], [0, 0.1, 1e-5],
-                  [0.02, 0.02, 3e-6], [0.03, 0.02, 3e-6], [0.02, 0.03, 4e-6]], float)
-    F = np.array([[0, 1, 2], [3, 4, 5]])
-    E = np.array([[0, 1], [1, 2], [2, 0], [3, 4], [4, 5], [5, 3]])
-    D = np.zeros_like(X)
-    D[3:, 0] = 1e-3
-    pattern = X.copy()
-    pattern[:, 2] = 0.0
-    assert safe_fraction(X, D, F, E, X, pattern, 2e-3) == 1.0       # neighbours on the pattern: lips
-    pattern[3:, 0] += 0.5                      # the same touching layers, far apart on the pattern
-    assert safe_fraction(X, D, F, E, X, pattern, 2e-3) < 0.1
 
 
 def _two_triangle_solver():

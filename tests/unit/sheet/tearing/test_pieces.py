@@ -77,9 +77,8 @@ def test_a_tear_through_the_ligament_gives_two_pieces_each_with_its_own_sg(torn_
     assert len(sheet.X) == sum(len(p.X) for p in sheet.parts) == len(sheet.mesh.P)
     rid, kind = sheet.layer.triangle_regions()
     assert len(rid) == len(sheet.mesh.F) == len(kind)
-    if not log[-1]["report"].held_moves:     # (a step held short of a crossing leaves the handles behind)
-        for hid, g in sheet.grips.items():
-            assert np.linalg.norm(sheet.X[g.vertex] - sheet.handles[hid].position) < 1e-3
+    for hid, g in sheet.grips.items():
+        assert np.linalg.norm(sheet.X[g.vertex] - sheet.handles[hid].position) < 1e-3
 
 
 def test_each_piece_crumples_after_the_split(torn_in_two):
