@@ -110,6 +110,14 @@ def pair_fraction(X, D, R, q, kind, alpha_max, Y, idx):
     return t
 
 
+@njit(cache=True, inline="always")
+def _pair_if_moving(X, D, R, moving, q, kind, alpha, Y, idx):
+    """α after the pair q (pair_fraction), unchanged when none of its vertices moves."""
+    if not (moving[q[0]] or moving[q[1]] or moving[q[2]] or moving[q[3]]):
+        return alpha
+    return min(alpha, pair_fraction(X, D, R, q, kind, alpha, Y, idx))
+
+
 @njit(cache=True)
 def _swept_boxes(X, D, rows):
     """Boxes of the primitives whose vertices are rows (m, r) over the motion X → X + D,
@@ -159,10 +167,8 @@ def _vertex_face_fraction(X, D, R, F, moving, alpha):
             a, b, c = F[f, 0], F[f, 1], F[f, 2]
             if p == a or p == b or p == c:
                 continue
-            if not (moving[p] or moving[a] or moving[b] or moving[c]):
-                continue
             q[0], q[1], q[2], q[3] = a, b, c, p
-            alpha = min(alpha, pair_fraction(X, D, R, q, 0, alpha, Y, idx))
+            alpha = _pair_if_moving(X, D, R, moving, q, 0, alpha, Y, idx)
     return alpha
 
 
@@ -186,10 +192,8 @@ def _edge_edge_fraction(X, D, R, edges, moving, alpha):
             ic, id_ = edges[f, 0], edges[f, 1]
             if ic == ia or ic == ib or id_ == ia or id_ == ib:
                 continue
-            if not (moving[ia] or moving[ib] or moving[ic] or moving[id_]):
-                continue
             q[0], q[1], q[2], q[3] = ia, ib, ic, id_
-            alpha = min(alpha, pair_fraction(X, D, R, q, 1, alpha, Y, idx))
+            alpha = _pair_if_moving(X, D, R, moving, q, 1, alpha, Y, idx)
     return alpha
 
 
