@@ -18,10 +18,11 @@ distance can fall per unit of α, so advancing by (d − d_keep)/l from a point
 where the distance is d cannot reach d_keep; the distance is then measured
 again and the advance repeated. The relative displacements make a rigid
 motion of a stencil free (a sheet sliding over the table in its plane).
-A pair touching in the reference state (closer than ``D_MIN``: a fresh slit's
-two lips, doubled vertices in one place) is not checked: no distance kept can
-hold it apart. Every other pair is, however close: a threshold it could
-creep under would let it through.
+A pair touching in the reference state (closer than ``D_MIN``: doubled
+vertices in one place) is not checked: no distance kept can hold it apart. A
+pair pressed together with no barrier between them (an edge pair without
+``edge_contact``) creeps down to it in time and may then cross
+(docs/limits.md).
 
 Broad phase: the swept boxes (start and end position, no inflation) sorted
 by their lowest x, as proximity.find_crossings does.

@@ -89,8 +89,6 @@ class ImplicitEuler:
         self._psd = True                         # the stretching Hessian _energy assembles: projected or exact
         self.factorizations = 0                  # Newton systems factored so far (both loops count them)
         self.held_moves = 0                      # steps whose handles' moves were cut short (collision_check)
-        self.shortened_steps = 0                 # Newton steps the collision check shortened
-        self.blocked_steps = 0                   # implicit steps it ended early (every way down crossed a layer)
         self.refused_factorizations = 0          # ... of which refused (not finite, not positive definite)
         # Touching self-contact pairs' rank-one Hessians u uᵀ (self_contact.py), added to the
         # factored solve by Woodbury: vertices (k, 4) and values (k, 4, 3), the first _u_count.
@@ -154,19 +152,22 @@ class ImplicitEuler:
             X[:, 2] = np.where(fixed, X[:, 2], np.maximum(X[:, 2], floor))
         return X
 
-    def _collision_free_start(self, X0, X, fixed):
-        """With collision_check: the first guess X reached from X0 without a crossing.
-        The handles move first, alone: where they would take the sheet through itself,
-        they stop short (``held_moves``); then the free vertices, as far along their
-        guess as stays free of crossings. Returns the start."""
-        F, E = self.mesh.F, self.mesh.edges
+    def _stop_handles(self, X0, X, fixed):
+        """With collision_check, the handles of the first guess X move first, alone: where
+        that would take the sheet through itself they stop short (``held_moves``).
+        Returns X with the handles where they stopped."""
         Xh = np.where(fixed[:, None], X, X0)
-        a = safe_fraction(X0, Xh - X0, F, E, X0)
-        if a < 1.0:
-            self.held_moves += 1
-            Xh = X0 + a * (Xh - X0)
-            X = np.where(fixed[:, None], Xh, X)
-        b = safe_fraction(Xh, X - Xh, F, E, X0)
+        a = safe_fraction(X0, Xh - X0, self.mesh.F, self.mesh.edges, X0)
+        if a >= 1.0:
+            return X
+        self.held_moves += 1
+        return np.where(fixed[:, None], X0 + a * (Xh - X0), X)
+
+    def _free_start(self, X0, X, fixed):
+        """Then the free vertices of X, from X0, as far along their guess as stays free of
+        crossings (the handles already where X has them)."""
+        Xh = np.where(fixed[:, None], X, X0)
+        b = safe_fraction(Xh, X - Xh, self.mesh.F, self.mesh.edges, X0)
         return X if b >= 1.0 else Xh + b * (X - Xh)
 
     def step(self, X0: np.ndarray, V0: np.ndarray, fixed: np.ndarray, targets: np.ndarray, h: float,
@@ -181,8 +182,9 @@ class ImplicitEuler:
         self._setup_friction(X0, fixed, h)
         Xt = X0 + h * V0 / (1.0 + c * h)
         X = self._first_guess(X0, Xt, fixed, targets)
-        if p.get("collision_check", False):
-            X = self._collision_free_start(X0, X, fixed)
+        check = p.get("collision_check", False)
+        if check:
+            X = self._free_start(X0, self._stop_handles(X0, X, fixed), fixed)
             targets = np.where(fixed[:, None], X, targets)      # where the handles stopped
         fixed3 = np.repeat(fixed, 3)
         diag = w * self.mass3
@@ -194,8 +196,8 @@ class ImplicitEuler:
             # those pairs. (a pair's barrier is finite exactly where its signed distance is > 0)
             for beta in (0.5, 0.25, 0.125, 0.0625, 0.0):
                 X = self._first_guess(X0, X0 + beta * (Xt - X0), fixed, targets)
-                if p.get("collision_check", False):
-                    X = self._collision_free_start(X0, X, fixed)
+                if check:
+                    X = self._free_start(X0, X, fixed)
                 phi = self.potential(X, Xt, w)
                 if np.isfinite(phi):
                     break
@@ -210,13 +212,11 @@ class ImplicitEuler:
         """Newton iterations from X to the step's end, in one numba call (newton_loop.newton_loop)."""
         s = self.system
         ccd = (bool(self.p.get("collision_check", False)), np.ascontiguousarray(self.mesh.edges, np.int64), X0)
-        status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused, ccd_use = newton_loop(
+        status, lin, X, it, energy, converged, self._psd, self._u_count, factors, refused = newton_loop(
             X, Xt, w, diag, fixed3, phi, *self._kernel_args(),
             (s.diag, s.rank, s.Bp, s.Bi, s.Ax, s.parent, s.Lp, s.Li, s.Lx, s.Dinv, s.dof_perm, s.fixed_q), ccd)
         s.low_rank = None                        # the loop's Woodbury terms stayed in it
         self.factorizations += factors
-        self.shortened_steps += ccd_use[0]
-        self.blocked_steps += ccd_use[1]
         self.refused_factorizations += refused
         if status == SOLVE_FAILED:
             return StepResult(False, X0, V0, it, energy, f"linear solve failed: {LINEAR_REFUSALS[lin]}")

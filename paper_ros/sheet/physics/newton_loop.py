@@ -248,9 +248,8 @@ def _free_fraction(X, dx, mesh, ccd):
 def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work, sysd, ccd):
     """The Newton iterations of ImplicitEuler.step from its first guess X (potential phi):
     (status, why a solve was refused, X, iterations, energy, converged, psd, u_count,
-    factorisations, factorisations refused, blocked). energy: the elastic energy at X when
-    status is DONE, else the energy where it failed (integrator.LOOP_FAILURES says why);
-    blocked: the iterations the collision check shortened, and whether it ended the loop."""
+    factorisations, factorisations refused). energy: the elastic energy at X when status
+    is DONE, else the energy where it failed (integrator.LOOP_FAILURES says why)."""
     iterations, tol, exact, tail = opts[0], opts[1], opts[2], opts[3]
     mass, fixed = mesh[7], work[2]
     blocks = work[3]
@@ -272,7 +271,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     it = 0
     capped = True
     factors = refused = 0
-    shortened, stopped = 0, False
+    stopped = False
     for it in range(1, iterations + 1):
         psd = not (exact or step_max < tail)
         chord = chord and psd
@@ -297,7 +296,6 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                         searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
                             X, dx.reshape(-1, 3), dx_max, slope, phi, Xt, w, psd, u_count, nxt, mesh, phys,
                             opts, cont, fric, work, free)
-                        shortened += free < 1.0
             if not searched:                # the stale factor gave no decrease: a fresh step
                 chord = False
                 e, grad, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
@@ -315,7 +313,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                 refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                 if lin != LIN_OK:
                     if psd:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                     psd = True
                     _, _, u_count = energy_and_gradient(X, True, psd, u_count, mesh, phys, opts, cont, fric, work)
                     dx, lin, lr, lr_valid = _newton_solve(g, diag, blocks, with_blocks, fixed3, u_count, lr, work,
@@ -323,17 +321,16 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                     factors += 1
                     refused += lin == LIN_NOT_FINITE or lin == LIN_NOT_PD
                     if lin != LIN_OK:
-                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
+                        return SOLVE_FAILED, lin, X, it, e, False, psd, u_count, factors, refused
                 finite, slope, dx_max = descent_slope(g, dx)
                 if not finite:
-                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused, (shortened, stopped)
+                    return NONFINITE_STEP, LIN_OK, X, it, e, False, psd, u_count, factors, refused
                 if slope >= 0.0:
                     break                   # no descent left: converged as far as the PSD model allows
                 free = _free_fraction(X, dx.reshape(-1, 3), mesh, ccd)
                 if free < BLOCKED_BELOW:
                     stopped = True          # every way down goes through a layer: stay where it is
                     break
-                shortened += free < 1.0
                 nxt = _chord_next(dx_max, 1, psd, opts)
                 searched, alpha, Xn, phin, en, gn, whole, psd, u_count = _line_search(
                     X, dx.reshape(-1, 3), dx_max, slope, phi, Xt, w, psd, u_count, nxt, mesh, phys, opts, cont,
@@ -344,7 +341,7 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
                 capped = False
                 break
             if not searched:
-                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors, refused, (shortened, stopped)
+                return NO_DECREASE, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
         age = age + 1 if chord else 1
         X, phi = Xn, phin
         have_ahead, ahead_e, ahead_g, ahead_whole = True, en, gn, whole
@@ -356,6 +353,5 @@ def newton_loop(X, Xt, w, diag, fixed3, phi, mesh, phys, opts, cont, fric, work,
     if capped:
         converged = False
     if not np.all(np.isfinite(X)):
-        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused, (shortened, stopped)
-    return (DONE, LIN_OK, X, it, phi - inertia_energy(X, Xt, mass, w), converged, psd, u_count, factors, refused,
-            (shortened, stopped))
+        return NONFINITE_X, LIN_OK, X, it, phi, False, psd, u_count, factors, refused
+    return DONE, LIN_OK, X, it, phi - inertia_energy(X, Xt, mass, w), converged, psd, u_count, factors, refused
