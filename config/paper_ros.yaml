@@ -99,6 +99,7 @@ paper_simulation:
     two_hand_c: 0.02           # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: false
     tear_c: 4.0                # N, C of E_f = C * T_fibers * d_p
+    tear_ref_length: 0.009     # m: E_r is read at this ring size, whatever S_P's triangles there (0: as they are)
     tear_damage: 0.5           # D: d_p at a tear's tip
     tear_speed: 0.004          # m/N, V: the tip advances V * E_r per frame ...
     tear_max_step: 0.004       # m ... at most this much

@@ -2,8 +2,9 @@
 # of a 10 cm sheet, bend it into a cylinder (the hands come 3 cm closer and
 # tilt up); then each hand turns about its far finger so the near border is
 # flattened and pulled 5 % past its length while the far border stays bent. The tear starts
-# at a junction point of the near border, between the curved region and a
-# part a hand keeps flat (crumpling and tearing coupled: geometric layer on).
+# on the near half, where a part a hand keeps flat meets the bend: a junction
+# point or the edge of a finger's flat patch (crumpling and tearing coupled:
+# geometric layer on).
 name: tear_junction
 description: a bent sheet flattened along one border until it tears at a junction
 seed: 0

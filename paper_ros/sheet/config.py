@@ -84,6 +84,8 @@ class SheetConfig:
     two_hand_c: float = 0.02          # m/rad, C of Eq. 3.1 in the two-hand mode
     tearing: bool = False
     tear_c: float = 4.0               # N, C: the paper's general resistance, E_f = C·T_fibers·d_p
+    tear_ref_length: float = 0.009    # m, E_r is read at this ring size (tear_forces: nodal forces grow with
+                                      # the triangles; 0: as the mesh gives them)
     tear_damage: float = 0.5          # D ∈ [0, 1], d_p at a tear's tip: how much easier a tear goes on
     tear_speed: float = 0.004         # m/N, V: the tip advances V·E_r per frame ...
     tear_max_step: float = 0.004      # m ... at most this much
@@ -130,7 +132,7 @@ class SheetConfig:
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("grip_radius", "exact_tail", "newton_chord_below", "tear_force_radius", "damping", "friction",
+        for k in ("grip_radius", "exact_tail", "newton_chord_below", "tear_force_radius", "tear_ref_length", "damping", "friction",
                   "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse",
                   "align_tolerance", "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:

@@ -31,6 +31,17 @@ sheet pulls at the tip, what E_f = C·T·D was set against); only θ comes from
 the disc. With the tip's own θ, a straight tear pulled symmetrically has two
 exactly opposite forces and E_r ≈ 0 however hard it is pulled (tear_equidistant
 stalled from frame 80 to 165, at up to 6.4 % strain, with the disc's direction alone).
+
+The ring's size. A triangle's force on a vertex is its stress times half the
+edge opposite it (A·|∇N| = that edge / 2), so the same tension gives forces
+in proportion to the size of the vertex's ring. The thesis' S_P is roughly
+uniform, so one C fits every candidate; ours is not: S_P is coarse over S_G's
+flat regions (rings of 3–6 cm at junctions and grip edges) and refined at a
+notch (2–3 mm). Read as they come, the coarse rings passed the test under a
+tension the notch did not (tears started at junctions while the sheet was
+only crumpled). So E_r is read at one ring size, ``tear_ref_length``: each
+force × tear_ref_length / the mean length of the candidate's edges. C was set
+on the physical layer's default mesh, whose notch ring is ~9 mm (the default).
 """
 from __future__ import annotations
 
@@ -251,28 +262,45 @@ def cluster(forces, b0, n, iterations=10):
 
 
 def tear_tests(mesh, X: np.ndarray, verts: np.ndarray, t_pattern: np.ndarray, mu: float, lam: float,
-               E_f: np.ndarray, radius: float = 0.0, far: np.ndarray | None = None) -> list[TearTest]:
+               E_f: np.ndarray, radius: float = 0.0, far: np.ndarray | None = None,
+               ref_length: float = 0.0) -> list[TearTest]:
     """The criterion at each vertex of ``verts``; t_pattern (k, 2): the expected tear
     directions in the pattern (each the first split plane), E_f (k,) the fracture
     energies. Where ``far`` (k,) is set and radius > 0, θ and the direction are those of
     the pulls within ``radius`` (pull_forces, pull_test) instead of the vertex's own
-    triangles' (their forces' sizes stay E_r's). One numba call for all of them
-    (_tear_tests)."""
+    triangles' (their forces' sizes stay E_r's). With ``ref_length`` > 0, E_r is read
+    at that ring size (module doc). One numba call for all of them (_tear_tests)."""
     verts = np.ascontiguousarray(verts, np.int64).reshape(-1)
     t_pattern = np.ascontiguousarray(t_pattern, float).reshape(-1, 2)
     far = np.zeros(len(verts), np.bool_) if far is None else np.ascontiguousarray(far, np.bool_).reshape(-1)
     tris, starts = mesh.incidence()
     E_r, direction, Fl, Fr, its = _tear_tests(np.ascontiguousarray(X, float), mesh.P, mesh.F, mesh.G, mesh.area,
-                                               mu, lam, tris, starts, verts, t_pattern, float(radius), far)
+                                               mu, lam, tris, starts, verts, t_pattern, float(radius), far,
+                                               float(ref_length))
     return [TearTest(int(v), float(E_r[k]), float(E_f[k]), direction[k], Fl[k], Fr[k], int(its[k]))
             for k, v in enumerate(verts)]
 
 
 @numba.njit(cache=True)
-def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radius, far):
+def ring_length(P, F, vt, v):
+    """Mean pattern length of the edges of v's triangles ``vt`` that end at v (the ring's size)."""
+    s, n = 0.0, 0
+    for t in vt:
+        for a in range(3):
+            if F[t, a] == v:
+                continue
+            dx, dy = P[F[t, a], 0] - P[v, 0], P[F[t, a], 1] - P[v, 1]
+            s += np.sqrt(dx * dx + dy * dy)
+            n += 1
+    return s / max(n, 1)
+
+
+@numba.njit(cache=True)
+def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radius, far, ref_length):
     """tear_tests' arithmetic per candidate v: the tension forces of v's triangles,
     the bisector split about the area-weighted normal at v, started from t_pattern
-    mapped to 3D by v's first triangle (Ds Dm⁻¹), then Eq. 3.4 in the pattern.
+    mapped to 3D by v's first triangle (Ds Dm⁻¹), then Eq. 3.4 in the pattern,
+    read at the ring size ``ref_length`` when it is > 0 (module doc).
     Returns (E_r, direction, F_left, F_right, iterations)."""
     k = verts.shape[0]
     E_r = np.zeros(k)
@@ -304,6 +332,9 @@ def _tear_tests(X, P, F, G, area, mu, lam, tris, starts, verts, t_pattern, radiu
         left, right, _, it = cluster(forces, b0, n)
         its[c] = it
         fl, fr = side_sums(pf, left)
+        if ref_length > 0.0:                                      # the forces at the ring size ref_length
+            size = ref_length / ring_length(P, F, vt, v)
+            fl, fr = fl * size, fr * size
         FL[c], FR[c] = fl, fr
         nl, nr = np.sqrt(fl @ fl), np.sqrt(fr @ fr)
         if nl == 0.0 or nr == 0.0:

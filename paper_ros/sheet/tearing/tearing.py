@@ -233,7 +233,8 @@ class Tearing:
         go = []
         tips = np.array([kind == TIP for _, kind, _ in cands])
         for (v, kind, bis), test in zip(cands, tear_tests(sheet.mesh, sheet.X, verts, [b for _, _, b in cands],
-                                                          mu, lam, E_f, c.tear_force_radius, tips)):
+                                                          mu, lam, E_f, c.tear_force_radius, tips,
+                                                          c.tear_ref_length)):
             test.kind = kind
             self.tested.append(test)
             # Into the sheet; a new tear within 60° of the bisector (one that grazes the

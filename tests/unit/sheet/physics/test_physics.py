@@ -385,17 +385,18 @@ def test_the_contact_hessian_enters_the_newton_solve_whole():
 
 def test_the_whole_contact_hessian_takes_fewer_newton_iterations(monkeypatch):
     """The per-vertex blocks alone stiffen a touching pair against moving together (a
-    torn flap carrying its contact along converged linearly); with the rank-one terms
-    the pulled, torn sheet of tear_unequal needs a fifth fewer iterations. (Without the
-    collision check, whose shortened and ended steps would be counted with them.)"""
+    layer carrying its contact along converges linearly); with the rank-one terms
+    free_play, whose layers touch and slide as it is folded (388 pair-frames), needs a
+    quarter fewer iterations. (Without the collision check, whose shortened and ended
+    steps would be counted with them.)"""
     from paper_ros.run.core_run import run_scenario
     from paper_ros.sheet.physics.integrator import ImplicitEuler
 
-    scenario = REPO / "config" / "scenarios" / "tear_unequal.yaml"
+    scenario = REPO / "config" / "scenarios" / "free_play.yaml"
     its = {}
     for whole in (False, True):
         monkeypatch.setattr(ImplicitEuler, "RANK_ONE_CONTACT", whole)
-        _, reports = run_scenario(scenario, frames=60, collision_check=False)
+        _, reports = run_scenario(scenario, collision_check=False)
         assert all(r.ok for r in reports)
         its[whole] = sum(r.newton_iterations for r in reports)
     assert its[True] <= 0.9 * its[False], its

@@ -389,3 +389,28 @@ def test_a_tear_the_load_has_left_does_not_hold_a_new_one_back():
     t.frame = 2 + IDLE_FRAMES
     assert t._propagating() == 0 and admitted() == [7]       # idle: the new one may start
     assert old.active and old.tip == 3                       # ... and the old one is still a tear
+
+
+def _edge_vertex_under_tension(n: int, ref_length: float) -> float:
+    """E_r at the middle of the top edge of an n×n grid on a 10 cm sheet stretched 1 % along x."""
+    from paper_ros.sheet.physics.physical_mesh import PhysicalMesh
+    from paper_ros.sheet.tearing.tear_forces import tear_tests
+
+    P, F = grid(np.linspace(0, 0.1, n), np.linspace(0, 0.1, n))
+    mesh = PhysicalMesh.build(P, F, 0.08, 1e-4)
+    X = np.c_[P * [1.01, 1.0], np.zeros(len(P))]
+    v = int(np.argmin(np.abs(P[:, 0] - 0.05) + np.abs(P[:, 1] - 0.1)))
+    test, = tear_tests(mesh, X, np.array([v]), np.array([[0.0, -1.0]]), 1e4, 0.0, np.array([1.0]),
+                       ref_length=ref_length)
+    return test.E_r
+
+
+def test_the_release_rate_of_a_tension_does_not_depend_on_the_triangles_size():
+    """Nodal forces grow with the triangles (f = A·F·S·∇N ∝ the ring's size): the same
+    1 % tension gives a 4× larger E_r on a grid 4× coarser. Read at one ring size
+    (tear_ref_length), the two agree, so a coarse S_P triangle at a grip or a junction
+    does not pass the Griffith test where a fine one under the same tension would not."""
+    coarse, fine = _edge_vertex_under_tension(5, 0.0), _edge_vertex_under_tension(17, 0.0)
+    assert coarse / fine == pytest.approx(4.0, rel=0.05)
+    coarse, fine = _edge_vertex_under_tension(5, 0.009), _edge_vertex_under_tension(17, 0.009)
+    assert coarse == pytest.approx(fine, rel=0.05) and coarse > 0.0
