@@ -15,7 +15,11 @@ that intersect, counted with exact predicates: sheet/contact/crossings.py),
 summed over the frames, and ``crossing_frames``, the frames with any
 (target 0). Target: whole step ≤ 3 ms median.
 
-    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...] [--skip-crossings]
+    .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...] [--skip-crossings] [--tearing]
+
+With --tearing, every scenario runs with ``tearing: true``, and the tearing
+figures (tears, pieces, ``first_tear``: the frame and candidate kind of the
+first start) say which crumpling sessions tear although nothing pulls them.
 
 With --seeds, each scenario runs once per seed (one result each, with its
 "seed"): where the sheet buckles the sessions are chaotic, and one seed's
@@ -59,11 +63,11 @@ STAGES = {"physics_ms": ("physics_ms",), "collisions_ms": ("collisions_ms",), "t
           "isometry_ms": ("isometry_ms",)}
 
 
-def run(name: str, seed: int | None = None, crossings: bool = True) -> dict:
+def run(name: str, seed: int | None = None, crossings: bool = True, **overrides) -> dict:
     sc = load_scenario(SCENARIOS / f"{name}.yaml")
     if seed is not None:
         sc = dataclasses.replace(sc, seed=seed)
-    sheet = sheet_for(sc)
+    sheet = sheet_for(sc, **overrides)
     total, stages, tris, iters, failed, crossed = [], {k: [] for k in STAGES}, [], [], [], []
 
     def on_frame(k, s, r):
@@ -112,7 +116,10 @@ def _tearing_figures(sheet, reports, rate: float) -> dict:
     if sheet.tearing is None:
         return {}
     torn = sum(a.length for r in reports for a in r.tear_advances)
+    first = next((f"frame {k} {a.test.kind}" for k, r in enumerate(reports) for a in r.tear_advances
+                  if a.test is not None and a.test.kind != "tip"), None)
     return {"tears": len(sheet.tearing.tears), "pieces": int(len(set(sheet.piece_ids().tolist()))),
+            "first_tear": first,
             "torn_m": round(torn, 4), "tear_m_per_s": round(torn / (len(reports) / rate), 4)}
 
 
@@ -123,12 +130,14 @@ def main() -> None:
                     help="run each scenario once per seed (default: the scenario's own seed); the "
                          "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
     ap.add_argument("--skip-crossings", action="store_true", help="do not count self-intersections (faster)")
+    ap.add_argument("--tearing", action="store_true", help="every scenario with tearing on (does it tear unpulled?)")
     args = ap.parse_args()
+    overrides = {"tearing": True} if args.tearing else {}
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
     probe = {"scenario": PROBE, "before_ms": run(PROBE)["median_ms"]}
-    results = [run(n, s, not args.skip_crossings) for n in args.scenarios for s in (args.seeds or [None])]
+    results = [run(n, s, not args.skip_crossings, **overrides) for n in args.scenarios for s in (args.seeds or [None])]
     probe["after_ms"] = run(PROBE)["median_ms"]
     for r in results:
         print(f"{r['scenario']:>22} seed {r['seed']}: {r['triangles']:6.1f} tris  median {r['median_ms']:7.3f} ms  "
