@@ -16,6 +16,11 @@ summed over the frames, and ``crossing_frames``, the frames with any
 (target 0). Target: whole step ≤ 3 ms median.
 
     .venv/bin/python bench/sheet_step.py [--scenarios NAME ...] [--seeds S ...] [--skip-crossings] [--tearing]
+                                         [--param KEY=VALUE ...]
+
+``--param`` sets a sheet parameter on every scenario (the value read as YAML:
+``--param tear_ref_length=0`` measures the tear test with the ring-size
+scaling off).
 
 With --tearing, every scenario runs with ``tearing: true``, and the tearing
 figures (tears, pieces, ``first_tear``: the frame and candidate kind of the
@@ -41,6 +46,8 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
 import numpy as np
 
@@ -51,6 +58,7 @@ from paper_ros.run.core_run import run_scenario, sheet_for  # noqa: E402
 from paper_ros.io.scenario import load_scenario  # noqa: E402
 from paper_ros.sheet.contact.crossings import count_crossings  # noqa: E402
 from paper_ros.sheet.frame import snapshot  # noqa: E402
+from paper_ros.sheet.config import SheetConfig  # noqa: E402
 from paper_ros.sheet.sheet import Sheet  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "config" / "scenarios"
@@ -131,8 +139,19 @@ def main() -> None:
                          "sessions are chaotic where the sheet buckles, so one seed's figures are one trajectory's")
     ap.add_argument("--skip-crossings", action="store_true", help="do not count self-intersections (faster)")
     ap.add_argument("--tearing", action="store_true", help="every scenario with tearing on (does it tear unpulled?)")
+    ap.add_argument("--param", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="sheet parameters set on every scenario (values read as YAML)")
     args = ap.parse_args()
     overrides = {"tearing": True} if args.tearing else {}
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"--param takes KEY=VALUE, got {item!r}")
+        overrides[key] = yaml.safe_load(value)
+    try:
+        SheetConfig.from_dict(overrides)
+    except (TypeError, ValueError) as e:
+        ap.error(str(e))
     core = pin_to_one_core()
     Sheet.warm_up()
     run_scenario(SCENARIOS / "cylinder_bend.yaml", frames=30)     # warm the geometric layer's paths too
