@@ -46,9 +46,8 @@ import sys
 import time
 from pathlib import Path
 
-import yaml
-
 import paper_ros  # noqa: F401  (first: it pins the numerics before numpy loads, numerics.py)
+import yaml
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -132,8 +132,8 @@ class SheetConfig:
         for k in positive:
             if not getattr(self, k) > 0:
                 raise ValueError(f"sheet parameter {k!r} must be > 0, got {getattr(self, k)!r}")
-        for k in ("grip_radius", "exact_tail", "newton_chord_below", "tear_force_radius", "tear_ref_length", "damping", "friction",
-                  "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse",
+        for k in ("grip_radius", "exact_tail", "newton_chord_below", "tear_force_radius", "tear_ref_length",
+                  "damping", "friction", "sigma", "damage", "theta_rest", "eps_c", "theta_low", "theta_high", "rho_coarse",
                   "align_tolerance", "isometry_weight", "ruling_compression"):
             if getattr(self, k) < 0:
                 raise ValueError(f"sheet parameter {k!r} must be >= 0, got {getattr(self, k)!r}")

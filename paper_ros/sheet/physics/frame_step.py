@@ -29,7 +29,7 @@ def solver_params(cfg, material) -> dict:
             # not on a sheet that tears: a slit's lips start touching, and the check's one step
             # fraction for the whole sheet, held back by pairs along them, froze the pieces; with
             # the lips left out, the steps it ended early left the sheet stretched where the
-            # Griffith test reads it (tear_junction: 28 tears, 8 pieces, instead of 4 and 1)
+            # Griffith test reads it, and it tore many times more (docs/limits.md)
             "collision_check": c.collision_check and c.self_collision and not c.tearing,
             # stacked layers touch through many edge pairs: the whole contact Hessian keeps
             # their Newton quiet (a fold at rest took 10–12 iterations with the blocks, 0–1)
