@@ -14,6 +14,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from paper_ros.geometry.pattern2d import cross2, segments_cross
+
+SAME_POINT = 1e-6     # m: a detailed path coming back this close to a point is back at it
+LOOP_WINDOW = 64      # points: a step's detail is checked for loops against this much of the path before it
+
 
 @numba.njit(cache=True)
 def _fade(t):
@@ -142,6 +147,42 @@ def detail_path(tex: FibreTexture, s0, s1, blend: float, band: float) -> np.ndar
     return pts
 
 
+def unlooped(poly: np.ndarray, since: int = 0) -> np.ndarray:
+    """The polyline with its loops cut out: a point the path comes back to keeps its
+    first visit only, and where segment i crosses a later segment j the points
+    between go and the crossing point joins i to j (a torn path does not cross
+    itself; the fibre walk of one step may go back over the previous step's pixels
+    by the tip they share). Loops are looked for from point ``since`` on."""
+    poly = np.asarray(poly, float).reshape(-1, 2)
+    i = since
+    while i < len(poly) - 2:                          # a point the path comes back to: the loop goes
+        back = np.flatnonzero(np.linalg.norm(poly[i + 2:] - poly[i], axis=1) < SAME_POINT)
+        if len(back):
+            poly = np.vstack([poly[:i + 1], poly[i + 3 + int(back[-1]):]])
+        i += 1
+    i = since
+    while i < len(poly) - 3:
+        A, B = poly[i + 2:-1], poly[i + 3:]
+        hit = np.flatnonzero(segments_cross(poly[i], poly[i + 1], A, B))
+        if not len(hit):
+            i += 1
+            continue
+        j = i + 2 + int(hit[-1])                      # the last crossing: the largest loop
+        p, r = poly[i], poly[i + 1] - poly[i]
+        q, u = poly[j], poly[j + 1] - poly[j]
+        x = p + r * (cross2(q - p, u) / cross2(r, u))
+        poly = np.vstack([poly[:i + 1], x[None], poly[j + 1:]])
+        i += 1
+    return poly
+
+
+def extend_detail(detail: list, step: np.ndarray) -> list:
+    """A tear's detailed path (list of points, s_0 … s_t) with the next step's path
+    (its first point s_t) appended, without the loop the two may make by s_t."""
+    since = max(len(detail) - LOOP_WINDOW, 0)
+    return list(unlooped(np.vstack([np.asarray(detail, float).reshape(-1, 2), np.asarray(step, float)[1:]]), since))
+
+
 def tear_masks(detail: np.ndarray, lo, hi, pixel: float, band: float) -> tuple[np.ndarray, np.ndarray]:
     """Alpha masks T_left, T_right (Sec. 3.3.4, Fig. 3.24) of one tear over the
     pattern box [lo, hi] at ``pixel`` m: 255 where the paper shows, 0 where it
@@ -160,6 +201,7 @@ def tear_masks(detail: np.ndarray, lo, hi, pixel: float, band: float) -> tuple[n
     a, b = d[:-1], d[1:]
     ab = b - a
     L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    u = ab / np.sqrt(L2)[:, None]
     best = np.full(len(q), np.inf)
     side = np.zeros(len(q))
     for k in range(len(a)):            # nearest segment of the path, and the side of it
@@ -168,7 +210,14 @@ def tear_masks(detail: np.ndarray, lo, hi, pixel: float, band: float) -> tuple[n
         dist = np.einsum("ij,ij->i", e, e)
         closer = dist < best
         best[closer] = dist[closer]
-        side[closer] = ab[k, 0] * e[closer, 1] - ab[k, 1] * e[closer, 0]
+        # nearest to a corner of the path: the side of the corner's mean direction
+        # (the segment's own line puts points by a sharp turn on the wrong side)
+        tan = np.broadcast_to(u[k], (len(q), 2)).copy()
+        if k > 0:
+            tan[t <= 0.0] = u[k - 1] + u[k]
+        if k < len(a) - 1:
+            tan[t >= 1.0] = u[k] + u[k + 1]
+        side[closer] = cross2(tan[closer], e[closer])
     near = (np.sqrt(best) < band).reshape(shape)
     side = side.reshape(shape)
     left[near & (side < 0)] = 0

@@ -36,7 +36,7 @@ import numpy as np
 from paper_ros.geometry.pattern2d import far_from, point_segment_distance
 from paper_ros.sheet.geometric.tear_remesh import ON_LOOP, vertex_at
 from paper_ros.sheet.physics.frame_step import solver_params
-from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
+from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path, extend_detail
 from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path, is_boundary_edge
 from paper_ros.sheet.tearing.retear import retear_sheet
 from paper_ros.sheet.tearing.tear_forces import TearTest, tear_tests
@@ -298,7 +298,7 @@ class Tearing:
                     self.corner_points.append(start)
             tear.pattern.append(end)
             tear.moved = self.frame
-            tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
+            tear.detail = extend_detail(tear.detail, detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band))
             tear.tip = -1 if reached else chain[-1]
             tear.active = not reached
             tear.outline_path = []
@@ -356,7 +356,7 @@ class Tearing:
             tear.outline_path = paths[slot[v]]
             tear.pattern = list(tear.outline_path)   # the coarse path is the cut's (s_t the ε_a rule drops)
             tear.moved = self.frame
-            tear.detail += list(detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band)[1:])
+            tear.detail = extend_detail(tear.detail, detail_path(self.texture, start, end, c.fiber_blend, c.fiber_band))
             length = float(np.linalg.norm(end - start))
             advances.append(Advance(tear.id, x3, length / dt, length, -1, test))
         self._resolve_tips(sheet)

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from paper_ros.geometry.topology import build_topology
-from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path
+from paper_ros.sheet.tearing.fibers import FibreTexture, detail_path, extend_detail
 from paper_ros.sheet.tearing.mesh_cut import MeshState, cut, insert_path, split_edge
 
 
@@ -192,7 +192,7 @@ class TwoHandTear:
             if len(chain) >= 2:
                 cut(m, chain)
                 new = m.P[chain[-1]].copy()
-                self.detail += list(detail_path(self.texture, self.tip, new, 0.5, 0.001)[1:])
+                self.detail = extend_detail(self.detail, detail_path(self.texture, self.tip, new, 0.5, 0.001))
                 torn = float(np.linalg.norm(new - self.tip))
                 self.tip, self.tip_vertex = new, chain[-1]
                 self.path.append(new.copy())
