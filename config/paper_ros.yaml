@@ -113,6 +113,7 @@ paper_simulation:
     fiber_blend: 0.5           # p of Eq. 3.2
     fiber_contrast: 0.5        # T_fibers spans [1 - contrast, 1] in E_f
     fiber_band: 0.001          # m, width of the stress field G_t
+    fiber_lip_tolerance: 0.00015  # m, drawn lips follow the detailed path within this (0: S_P's coarse cut)
     seed: 0
     # Sound events (paper_ros/sound/config.py, Sec. 4.3.2)
     sound: true                # publish /paper/sound_events every frame

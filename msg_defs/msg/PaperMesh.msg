@@ -6,8 +6,12 @@ std_msgs/Header header
 # Simulation frame index (0 for the first published frame).
 uint64 frame
 
-# Physical mesh S_P: 3D positions [x, y, z]*N (metres, world frame) and the
-# matching pattern positions [u, v]*N (metres, flat sheet).
+# The sheet as drawn: 3D positions [x, y, z]*N (metres, world frame) and the
+# matching pattern positions [u, v]*N (metres, flat sheet). These are the
+# physical mesh S_P's vertices; once a tear is there, its lips lie on the
+# tear's detailed path (Sec. 3.3.4): S_P's lip vertices moved onto it and the
+# path's points after S_P's vertices, the band of triangles along each lip
+# triangulated again. Vertex indices below are S_P's.
 float64[] vertices
 float64[] pattern_vertices
 

@@ -22,17 +22,18 @@ def mesh_message(frame: SheetFrame, stamp, frame_id: str) -> PaperMesh:
     m.header.stamp = stamp
     m.header.frame_id = frame_id
     m.frame = int(frame.frame)
-    m.vertices = frame.X.ravel().tolist()
-    m.pattern_vertices = frame.P.ravel().tolist()
-    m.triangles = frame.F.astype(np.uint32).ravel().tolist()
-    m.region_ids = frame.region_ids.astype(np.uint32).tolist()
-    m.region_kinds = frame.region_kinds.astype(np.uint8).tolist()
+    d = frame.drawn()
+    m.vertices = d.X.ravel().tolist()
+    m.pattern_vertices = d.P.ravel().tolist()
+    m.triangles = d.F.astype(np.uint32).ravel().tolist()
+    m.region_ids = d.region_ids.astype(np.uint32).tolist()
+    m.region_kinds = d.region_kinds.astype(np.uint8).tolist()
     m.singular_vertices = frame.singular.astype(np.uint32).tolist()
     m.junction_vertices = frame.junctions.astype(np.uint32).tolist()
     m.rulings = frame.rulings.astype(np.uint32).reshape(-1).tolist()
-    m.piece_ids = frame.piece_ids.astype(np.uint32).tolist()
+    m.piece_ids = d.piece_ids.astype(np.uint32).tolist()
     m.tears = tear_messages(frame)
-    loops = frame.boundary_loops
+    loops = d.boundary_loops
     m.boundary_offsets = np.cumsum([0] + [len(lp) for lp in loops]).astype(np.uint32).tolist()
     m.boundary_vertices = (np.concatenate(loops) if loops else np.zeros(0)).astype(np.uint32).tolist()
     m.table_contacts = frame.table_contacts.astype(np.uint32).tolist()
@@ -91,12 +92,13 @@ def marker_specs(frame: SheetFrame) -> list[MarkerSpec]:
     """The frame's markers: the sheet, its rulings, singular and junction points, tears,
     handles. A list marker with nothing to show is a DELETE (RViz keeps the last ADD otherwise)."""
     X = frame.X
+    drawn = frame.drawn()
 
     def listed(ns, mid, kind, size, rgb, points):
         return MarkerSpec(ns, mid, kind, Marker.ADD if len(points) else Marker.DELETE, size, (*rgb, 1.0), points)
 
     out = [MarkerSpec("paper/sheet", 0, Marker.TRIANGLE_LIST, Marker.ADD, 1.0, (*FLAT_RGBA[:3], 1.0),
-                      X[frame.F.ravel()])]
+                      drawn.X[drawn.F.ravel()])]
     if frame.geometric:
         out.append(listed("paper/rulings", 2, Marker.LINE_LIST, 0.0006, (0.45, 0.15, 0.55),
                           X[frame.rulings.reshape(-1)]))

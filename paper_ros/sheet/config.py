@@ -100,6 +100,8 @@ class SheetConfig:
     fiber_blend: float = 0.5          # p of Eq. 3.2: stress field against fibres
     fiber_contrast: float = 0.5       # T_fibers spans [1 − contrast, 1] in E_f (1: the full [0, 1])
     fiber_band: float = 0.001         # m, width of the Gaussian stress field G_t
+    fiber_lip_tolerance: float = 1.5e-4   # m, the drawn mesh's torn lips follow the detailed path within this
+                                          # (torn_lips.py; 0: they are S_P's own, the coarse steps)
     # Randomness
     seed: int = 0
 
@@ -157,6 +159,9 @@ class SheetConfig:
             raise ValueError(f"sheet parameter 'mode' must be 'sheet' or 'two_hand', got {self.mode!r}")
         if not self.two_hand_c > 0:
             raise ValueError("sheet parameter 'two_hand_c' must be > 0")
+        if not 0.0 <= self.fiber_lip_tolerance <= 1e-3:
+            raise ValueError("sheet parameter 'fiber_lip_tolerance' must be in [0, 0.001] m, "
+                             f"got {self.fiber_lip_tolerance!r}")
         if not 0.0 < self.tear_gap <= 1e-3:
             raise ValueError(f"sheet parameter 'tear_gap' must be in (0, 0.001] m, got {self.tear_gap!r}")
         if self.theta_low > self.theta_high:

@@ -8,12 +8,15 @@ Every array is a copy or a fresh array: a later step does not change a snapshot.
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from paper_ros.geometry.pattern2d import locate
+from paper_ros.geometry.topology import build_topology
 from paper_ros.sheet.report import StepReport
+from paper_ros.sheet.tearing.torn_lips import LIP_REACH, LipMesh, lip_layout
 
 
 @dataclass(frozen=True)
@@ -53,11 +56,35 @@ class SheetFrame:
     geometric: bool                # the geometric layer is on (regions, rulings, junctions are S_G's)
     tearing: bool                  # tearing is on (piece ids and tears are meaningful)
     report: StepReport = field(repr=False)
+    lips: LipMesh | None = field(default=None, repr=False)   # S_P with torn lips on the detailed paths
 
     @property
     def tear_advances(self) -> list:
         """The tearing core's advances of this frame (tearing.Advance)."""
         return self.report.tear_advances
+
+    def drawn(self) -> "DrawnMesh":
+        """The mesh to draw and publish: S_P, with its torn lips on the detailed paths
+        when there are any (torn_lips.py). Vertex indices < len(X) are S_P's."""
+        if self.lips is None:
+            return DrawnMesh(self.X, self.P, self.F, self.region_ids, self.region_kinds, self.piece_ids,
+                             self.boundary_loops)
+        L = self.lips
+        loops = [np.asarray(lp, np.int64) for lp in build_topology(L.F, len(L.P)).boundary_loops]
+        return DrawnMesh(L.X, L.P, L.F, self.region_ids[L.source], self.region_kinds[L.source],
+                         self.piece_ids[L.source], loops)
+
+
+@dataclass(frozen=True)
+class DrawnMesh:
+    """A frame's mesh as drawn (SheetFrame.drawn): per-triangle arrays follow its F."""
+    X: np.ndarray
+    P: np.ndarray
+    F: np.ndarray
+    region_ids: np.ndarray
+    region_kinds: np.ndarray
+    piece_ids: np.ndarray
+    boundary_loops: list
 
 
 def snapshot(sheet, report: StepReport) -> SheetFrame:
@@ -76,6 +103,7 @@ def snapshot(sheet, report: StepReport) -> SheetFrame:
         junctions = np.zeros(0, np.int64)
         rulings = np.zeros((0, 2), np.int64)
     tearing = sheet.tearing is not None
+    tracks = tear_tracks(sheet) if tearing else []
     grips = list(sheet.grips.values())
     held = [np.r_[g.vertex, g.controls] for g in grips]
     return SheetFrame(
@@ -84,13 +112,36 @@ def snapshot(sheet, report: StepReport) -> SheetFrame:
         singular=singular, junctions=junctions, rulings=rulings,
         piece_ids=np.array(sheet.piece_ids(), np.int64) if tearing else np.zeros(T, np.int64),
         boundary_loops=[np.asarray(lp, np.int64) for lp in mesh.topo.boundary_loops],
-        tears=tear_tracks(sheet) if tearing else [],
+        tears=tracks,
         table_contacts=np.asarray(report.table_contacts, np.int64),
         self_contacts=np.asarray(report.self_contacts, np.int64),
         grip_vertices=np.array([g.vertex for g in grips], np.int64),
         anchored=np.unique(np.concatenate(held)).astype(np.int64) if held else np.zeros(0, np.int64),
         c_mean=float(report.c_mean), n_comp=float(report.n_comp), table_height=float(sheet.cfg.table_height),
-        geometric=sheet.layer is not None, tearing=tearing, report=report)
+        geometric=sheet.layer is not None, tearing=tearing, report=report,
+        lips=torn_lips(sheet, tracks))
+
+
+def torn_lips(sheet, tracks: list) -> LipMesh | None:
+    """S_P with the lips of the tears ``tracks`` on their detailed paths (None: no tear,
+    or ``fiber_lip_tolerance`` 0). The pattern side is kept on the sheet
+    (``drawn_lips``) until S_P or a tear changes; a frame only places it."""
+    cfg = sheet.cfg
+    if not tracks or cfg.fiber_lip_tolerance <= 0:
+        return None
+    mesh = sheet.mesh
+    key = hashlib.blake2b(digest_size=16)
+    for a in [mesh.P, mesh.F] + [x for t in tracks for x in (t.pattern, t.detail)]:
+        key.update(np.ascontiguousarray(a).tobytes())
+        key.update(b"|")
+    cached = getattr(sheet, "drawn_lips", None)
+    if cached is None or cached[0] != key.digest():
+        layout = lip_layout(mesh.P, mesh.F, [(t.pattern, t.detail) for t in tracks], cfg.fiber_lip_tolerance,
+                            max(LIP_REACH, 2.6 * cfg.tear_gap),
+                            getattr(sheet, "first_outline", getattr(sheet, "outline", None)))
+        cached = (key.digest(), layout)
+        sheet.drawn_lips = cached
+    return None if cached[1] is None else cached[1].mesh(sheet.X)
 
 
 def tear_tracks(sheet) -> list[TearTrack]:

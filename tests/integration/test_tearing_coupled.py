@@ -262,6 +262,21 @@ def test_coupled_tears_keep_sg_consistent_and_the_creases(junction_tear):
             assert min(np.linalg.norm(np.asarray(f["singular"]) - s, axis=1)) < 1e-9
 
 
+def test_coupled_lips_follow_the_detailed_path(junction_tear):
+    """Sec. 3.3.4 with S_G on: the drawn mesh's lips (S_G's notch, S_P's lips along it)
+    lie on the detailed path, not gap/2 beside the coarse one."""
+    from paper_ros.sheet.frame import snapshot
+    from tests.tear_paths import lip_deviation
+
+    sheet, reports, _ = junction_tear
+    frame = snapshot(sheet, reports[-1])
+    assert frame.lips is not None and frame.tears
+    drawn = frame.drawn()
+    details = [t.detail for t in frame.tears]
+    assert max(lip_deviation(drawn.P, drawn.F, details, sheet.first_outline)) <= 5e-4
+    assert max(lip_deviation(frame.P, frame.F, details, sheet.first_outline)) > 1e-4   # S_P's own lips do not
+
+
 @pytest.fixture(scope="module")
 def crumple_tear():
     return _record("crumple_tear")

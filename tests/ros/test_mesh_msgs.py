@@ -91,7 +91,9 @@ def test_markers_written_as_cdr_are_the_message_the_constructors_make(torn):
     got = deserialize_message(mesh_msgs.markers_cdr(frame, stamp, "paper"), MarkerArray)
     assert got == want
     assert {m.ns for m in got.markers} >= {"paper/sheet", "paper/tears", "paper/handles"}
-    assert len(got.markers[0].points) == 3 * len(frame.F)
+    drawn = frame.drawn()                                   # the sheet as drawn: its lips on the tears' paths
+    assert frame.lips is not None and len(drawn.F) > len(frame.F)
+    assert len(got.markers[0].points) == 3 * len(drawn.F)
     loose, rep = run_scenario(REPO / "config" / "scenarios" / "cylinder_bend.yaml", frames=3)
     bare = snapshot(loose, rep[-1])
     bare = dataclasses.replace(bare, grip_vertices=bare.grip_vertices[:0])

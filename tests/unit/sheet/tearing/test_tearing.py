@@ -14,7 +14,8 @@ from paper_ros.geometry.pattern2d import segments_cross
 from paper_ros.sheet.tearing.tear_forces import cluster
 from paper_ros.geometry.topology import build_topology
 from tests.sound_shapes import grid
-from tests.tear_paths import starts_off_the_candidates
+from paper_ros.sheet.tearing.torn_lips import nearest_on_polyline
+from tests.tear_paths import lip_deviation, starts_off_the_candidates
 
 SCENARIOS = REPO / "config" / "scenarios"
 NOTCH = np.array([0.05, 0.097])
@@ -311,6 +312,56 @@ def test_tearing_is_deterministic(equidistant):
                for a, b in zip(sheet.tearing.tears, again.tearing.tears))
 
 
+def test_the_torn_lips_follow_the_detailed_path_as_the_masks_split_it(unequal):
+    """Sec. 3.3.4 as geometry: the drawn (and published) mesh's lips lie on the detailed
+    path, and each piece holds the fibres its mask gives it: where T_left is cut away
+    the right piece is, and the other way round."""
+    from paper_ros.geometry.pattern2d import locate_each
+    from paper_ros.sheet.frame import snapshot
+    from paper_ros.sheet.tearing.fibers import tear_masks
+
+    sheet, reports = unequal
+    frame = snapshot(sheet, reports[-1])
+    drawn = frame.drawn()
+    details = [t.detail for t in frame.tears]
+    to_outline, to_path = lip_deviation(drawn.P, drawn.F, details, sheet.first_outline)
+    assert to_outline <= 5e-4 and to_path <= 5e-4, (to_outline, to_path)
+    straight = lip_deviation(frame.P, frame.F, details, sheet.first_outline)    # S_P's own lips: the coarse cut
+    assert max(straight) > 5e-4, straight
+    # The masks: a pixel of the band one lip's mask removes lies in the other piece.
+    D = details[0]
+    lo, hi, pixel = sheet.first_outline.min(axis=0), sheet.first_outline.max(axis=0), 2.5e-4
+    left, right = tear_masks(D, lo, hi, pixel, 0.001)
+    iu, iv = np.nonzero((left == 0) | (right == 0))
+    q = lo + pixel * np.c_[iu, iv]
+    far = nearest_on_polyline(D, q)[0] > 2.5e-4                 # off the path by more than the lips' tolerance
+    q, cut_left = q[far], (left[iu, iv] == 0)[far]
+    tri, w = locate_each(q, drawn.P, drawn.F.astype(np.int64))
+    inside = w.min(axis=1) >= -1e-9
+    assert inside.mean() > 0.95
+    piece = drawn.piece_ids[tri]
+    assert len(set(piece[inside & cut_left])) == 1 and len(set(piece[inside & ~cut_left])) == 1
+    assert set(piece[inside & cut_left]) != set(piece[inside & ~cut_left])
+
+
+def test_a_detailed_path_that_comes_back_over_itself_loses_the_loop():
+    """Where one step's walk crosses the previous step's pixels (by the tip they share),
+    the loop goes: the path stays simple and keeps both ends."""
+    from paper_ros.geometry.pattern2d import segments_cross
+    from paper_ros.sheet.tearing.fibers import extend_detail
+
+    before = [np.array([0.0, 0.0]), np.array([1e-3, 0.0]), np.array([2e-3, 0.0])]
+    step = np.array([[2e-3, 0.0], [2e-3, 5e-4], [1.5e-3, 5e-4], [1.5e-3, -5e-4], [1.5e-3, -2e-3]])
+    path = np.array(extend_detail(before, step))
+    assert np.array_equal(path[0], before[0]) and np.array_equal(path[-1], step[-1])
+    assert len(path) < len(before) + len(step) - 1
+    for i in range(len(path) - 1):
+        later = np.arange(i + 2, len(path) - 1)
+        assert not segments_cross(path[i], path[i + 1], path[later], path[later + 1]).any()
+    back = extend_detail(before, np.array([[2e-3, 0.0], [2e-3, 1e-3], [1e-3, 0.0], [1e-3, -1e-3]]))
+    assert np.allclose(back, [[0.0, 0.0], [1e-3, 0.0], [1e-3, -1e-3]])   # a point visited twice: its first visit
+
+
 def test_the_tear_gap_is_checked():
     from paper_ros.sheet.config import SheetConfig
 
@@ -318,6 +369,9 @@ def test_the_tear_gap_is_checked():
     for bad in (0.0, -1e-4, 0.002):
         with pytest.raises(ValueError, match="tear_gap"):
             SheetConfig.from_dict({"tearing": True, "tear_gap": bad})
+    for bad in (-1e-4, 0.002):
+        with pytest.raises(ValueError, match="fiber_lip_tolerance"):
+            SheetConfig.from_dict({"tearing": True, "fiber_lip_tolerance": bad})
 
 
 def test_tension_of_a_triangle_stretched_along_one_axis_only():
