@@ -20,7 +20,7 @@ BENCH = Path(__file__).resolve().parent
 RESULTS = BENCH / "results"
 # what ``all`` runs: the benches that need no extra packages (peers.py needs .[peers])
 ALL = ["sheet_step", "physics_step", "physics_frame", "rebuild", "dense_baseline", "audio", "timeline",
-       "bag_io", "contact_hessian", "contact_ipctk", "ros_latency", "realtime"]
+       "bag_io", "contact_hessian", "contact_ipctk", "ros_latency", "realtime", "torn_lips"]
 
 
 def run(name: str, extra: list[str]) -> bool:

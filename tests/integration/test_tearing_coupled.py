@@ -264,7 +264,8 @@ def test_coupled_tears_keep_sg_consistent_and_the_creases(junction_tear):
 
 def test_coupled_lips_follow_the_detailed_path(junction_tear):
     """Sec. 3.3.4 with S_G on: the drawn mesh's lips (S_G's notch, S_P's lips along it)
-    lie on the detailed path, not gap/2 beside the coarse one."""
+    lie on the detailed path (within 0.25 mm), not gap/2 beside the coarse one (0.48 mm
+    off the path here)."""
     from paper_ros.sheet.frame import snapshot
     from tests.tear_paths import lip_deviation
 
@@ -273,8 +274,8 @@ def test_coupled_lips_follow_the_detailed_path(junction_tear):
     assert frame.lips is not None and frame.tears
     drawn = frame.drawn()
     details = [t.detail for t in frame.tears]
-    assert max(lip_deviation(drawn.P, drawn.F, details, sheet.first_outline)) <= 5e-4
-    assert max(lip_deviation(frame.P, frame.F, details, sheet.first_outline)) > 1e-4   # S_P's own lips do not
+    assert max(lip_deviation(drawn.P, drawn.F, details, sheet.first_outline)) <= 2.5e-4
+    assert max(lip_deviation(frame.P, frame.F, details, sheet.first_outline)) > 2.5e-4   # S_P's own lips do not
 
 
 @pytest.fixture(scope="module")

@@ -119,14 +119,15 @@ def test_two_hand_scenario_through_the_nodes(tmp_path):
     assert len(last.tears) == 1 and len(last.tears[0].pattern_points) >= 8
     X = np.asarray(last.vertices).reshape(-1, 3)
     assert X[:, 2].max() > 0.01                                    # the cone between the thumbs
-    # The published mesh's lips lie on the tear's detailed path (Sec. 3.3.4).
+    # The published mesh's lips lie on the tear's detailed path (Sec. 3.3.4): within
+    # 0.25 mm, which the mesh's own cut (0.45 mm off the path here) misses.
     from paper_ros.io.scenario import load_scenario
     from tests.tear_paths import lip_deviation
 
     P, F = np.asarray(last.pattern_vertices).reshape(-1, 2), np.asarray(last.triangles).reshape(-1, 3)
     details = [np.asarray(t.detail_pattern_points).reshape(-1, 2) for t in last.tears]
     outline = load_scenario(scenario_path("two_hand_tear")).sheet.outline
-    assert max(lip_deviation(P, F, details, outline)) <= 5e-4
+    assert max(lip_deviation(P, F, details, outline)) <= 2.5e-4
     events = [e for m in BagReader(bag).messages([SOUND_EVENTS])
               for e in sound_events_from_msg(deserialize_message(m.data, SoundEvents))]
     tears = [e for e in events if e.kind == SoundEvents.KIND_TEAR]
