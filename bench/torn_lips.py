@@ -31,8 +31,7 @@ sys.path.insert(0, str(ROOT))
 from physics_step import machine, pin_to_one_core  # noqa: E402
 
 from paper_ros.run.core_run import run_scenario  # noqa: E402
-from paper_ros.sheet.frame import snapshot, tear_tracks  # noqa: E402
-from paper_ros.sheet.tearing.torn_lips import LIP_REACH, lip_layout  # noqa: E402
+from paper_ros.sheet.frame import lips_layout_of, snapshot, tear_tracks  # noqa: E402
 from tests.tear_paths import lip_deviation  # noqa: E402
 
 SCENARIOS = ("tear_equidistant", "tear_unequal", "tear_junction", "crumple_tear", "two_hand_tear")
@@ -45,11 +44,8 @@ def measure(name: str) -> dict:
         if sheet.tearing is None or not sheet.tearing.tears:
             return
         tracks = tear_tracks(sheet)
-        cfg = sheet.cfg
         t = time.perf_counter()
-        layout = lip_layout(sheet.mesh.P, sheet.mesh.F, [(x.pattern, x.detail) for x in tracks],
-                            cfg.fiber_lip_tolerance, max(LIP_REACH, 2.6 * cfg.tear_gap),
-                            getattr(sheet, "first_outline", getattr(sheet, "outline", None)))
+        layout = lips_layout_of(sheet, tracks)
         layout_ms.append((time.perf_counter() - t) * 1e3)
         if layout is not None:
             t = time.perf_counter()

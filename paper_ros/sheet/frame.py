@@ -16,7 +16,7 @@ import numpy as np
 from paper_ros.geometry.pattern2d import locate
 from paper_ros.geometry.topology import build_topology
 from paper_ros.sheet.report import StepReport
-from paper_ros.sheet.tearing.torn_lips import LIP_REACH, LipMesh, lip_layout
+from paper_ros.sheet.tearing.torn_lips import LIP_REACH, LipLayout, LipMesh, lip_layout
 
 
 @dataclass(frozen=True)
@@ -126,8 +126,7 @@ def torn_lips(sheet, tracks: list) -> LipMesh | None:
     """S_P with the lips of the tears ``tracks`` on their detailed paths (None: no tear,
     or ``fiber_lip_tolerance`` 0). The pattern side is kept on the sheet
     (``drawn_lips``) until S_P or a tear changes; a frame only places it."""
-    cfg = sheet.cfg
-    if not tracks or cfg.fiber_lip_tolerance <= 0:
+    if not tracks or sheet.cfg.fiber_lip_tolerance <= 0:
         return None
     mesh = sheet.mesh
     key = hashlib.blake2b(digest_size=16)
@@ -136,12 +135,17 @@ def torn_lips(sheet, tracks: list) -> LipMesh | None:
         key.update(b"|")
     cached = getattr(sheet, "drawn_lips", None)
     if cached is None or cached[0] != key.digest():
-        layout = lip_layout(mesh.P, mesh.F, [(t.pattern, t.detail) for t in tracks], cfg.fiber_lip_tolerance,
-                            max(LIP_REACH, 2.6 * cfg.tear_gap),
-                            getattr(sheet, "first_outline", getattr(sheet, "outline", None)))
-        cached = (key.digest(), layout)
+        cached = (key.digest(), lips_layout_of(sheet, tracks))
         sheet.drawn_lips = cached
     return None if cached[1] is None else cached[1].mesh(sheet.X)
+
+
+def lips_layout_of(sheet, tracks: list) -> LipLayout | None:
+    """torn_lips' pattern side, made anew: lips lie on the coarse path within the cut's
+    snap (torn_lips.LIP_REACH) or the notch's mitred half-width (2.5 × tear_gap)."""
+    cfg = sheet.cfg
+    return lip_layout(sheet.mesh.P, sheet.mesh.F, [(t.pattern, t.detail) for t in tracks], cfg.fiber_lip_tolerance,
+                      max(LIP_REACH, 2.6 * cfg.tear_gap), getattr(sheet, "first_outline", getattr(sheet, "outline", None)))
 
 
 def tear_tracks(sheet) -> list[TearTrack]:

@@ -4,7 +4,7 @@ S_P is cut along a tear's coarse path: straight steps (the physical layer)
 or the notch's lips gap/2 beside them (with S_G). The thesis draws the torn
 edge from the detailed path (Eq. 3.2), the masks T_left and T_right giving
 the fibres left of that path to the left lip and those right of it to the
-right one (fibers.tear_masks). ``lip_mesh`` makes that split geometry: each
+right one (fibers.tear_masks). ``lip_layout`` makes that split geometry: each
 lip of S_P is replaced by the detailed path, simplified at ``tol``
 (Douglas–Peucker), so that each piece ends on the path where its mask does.
 
@@ -33,6 +33,7 @@ import numpy as np
 import triangle
 
 from paper_ros.geometry.pattern2d import OutlineLoop, cross2, crosses_one
+from paper_ros.geometry.topology import build_topology
 
 DETAIL_REACH = 2.5e-3   # m: a lip vertex farther than this from the detailed path is not its lip
 LIP_REACH = 1.5e-3      # m: how far S_P's lip may lie from the coarse path (a cut passes through a vertex
@@ -125,35 +126,19 @@ def nearest_on_polyline(poly: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, 
     return d[k, j], q[k, j], cum[j] + t[k, j] * L[j]
 
 
-def _boundary_half_edges(F: np.ndarray) -> np.ndarray:
-    """(h, 4) rows (a, b, c, t): triangle t = (a, b, c) ccw whose edge a→b is on the boundary."""
-    T = len(F)
-    half = np.concatenate([np.c_[F[:, i], F[:, (i + 1) % 3], F[:, (i + 2) % 3], np.arange(T)] for i in range(3)])
-    n = int(F.max()) + 1 if T else 0
-    key = np.minimum(half[:, 0], half[:, 1]) * n + np.maximum(half[:, 0], half[:, 1])
-    _, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
-    return half[counts[inv] == 1]
-
-
-def _areas(P: np.ndarray, F: np.ndarray) -> np.ndarray:
-    return 0.5 * cross2(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
-
-
-def lip_mesh(P: np.ndarray, F: np.ndarray, X: np.ndarray, tears: list, tol: float, near: float,
-             outline: np.ndarray | None = None) -> LipMesh | None:
-    """S_P (P, F, X) with the lips of ``tears`` [(coarse (k, 2), detail (m, 2))] on their
-    detailed paths simplified at ``tol``; a lip is a run of boundary edges within
-    ``near`` of its tear's coarse path, not on the sheet's first ``outline``.
-    None when no lip changes."""
-    layout = lip_layout(P, F, tears, tol, near, outline)
-    return None if layout is None else layout.mesh(np.asarray(X, float))
+def _boundary_edges(F: np.ndarray, n: int) -> np.ndarray:
+    """(h, 2) boundary edges a→b of the triangles F (ccw), over n vertices."""
+    return np.asarray(build_topology(F, n).boundary_edges, np.int64).reshape(-1, 2)
 
 
 def lip_layout(P: np.ndarray, F: np.ndarray, tears: list, tol: float, near: float,
                outline: np.ndarray | None = None) -> LipLayout | None:
-    """lip_mesh's pattern side, for any positions (LipLayout.mesh)."""
+    """S_P (P, F) with the lips of ``tears`` [(coarse (k, 2), detail (m, 2))] on their
+    detailed paths simplified at ``tol``, in the pattern (LipLayout.mesh places it);
+    a lip is a run of boundary edges within ``near`` of its tear's coarse path, not
+    on the sheet's first ``outline``. None when no lip changes."""
     P, F = np.asarray(P, float), np.asarray(F, np.int64)
-    half = _boundary_half_edges(F)
+    half = _boundary_edges(F, len(P))
     if outline is not None and len(half):            # the first outline's own edges are no lips
         on = OutlineLoop(np.asarray(outline, float)).distances(P) <= 1e-9
         half = half[~(on[half[:, 0]] & on[half[:, 1]])]
@@ -197,9 +182,8 @@ class _Drawn:
 
     def place(self, verts, q: np.ndarray, T: np.ndarray) -> None:
         """Drawn vertices ``verts`` at pattern points q (k, 2), placed by the triangles of T hosting them."""
-        w = _barycentric(self.P, T, q)
-        h = np.argmax(w.min(axis=2), axis=1)
-        for v, row, wk in zip(verts, T[h], w[np.arange(len(q)), h]):
+        h, w = _host(self.P, T, q)
+        for v, row, wk in zip(verts, T[h], w):
             self.placement[int(v)] = (row, wk)
 
     def result(self) -> LipLayout | None:
@@ -311,7 +295,7 @@ def _retriangulate(out: _Drawn, band: np.ndarray, inner: dict, pos: dict) -> boo
     outline and the lip vertices at ``pos``. False (nothing changed) when the band's
     outline is not one loop, the new lip runs across it, or a triangle has no area."""
     P, F = out.P, out.F
-    loop = _outline_loop(F[band])
+    loop = _outline_loop(F[band], len(P))
     if loop is None:
         return False
     ring = _simple(loop, inner, pos, out.Pm, len(P) + len(out.Q))
@@ -342,7 +326,7 @@ def _retriangulate(out: _Drawn, band: np.ndarray, inner: dict, pos: dict) -> boo
     new = np.flatnonzero(ids >= len(P))
     movers = np.array([u for u in ids if u < len(P) and u in pos and np.any(pos[u] != P[u])], np.int64)
     mids = np.einsum("kjd->kd", V[T]) / 3.0
-    src = band[_host(P, F[band], mids)]
+    src = band[_host(P, F[band], mids)[0]]
     out.place(ids[new], V[new], F[band])
     out.Q += list(V[new])
     if len(movers):
@@ -411,14 +395,14 @@ def _simple(loop: list, inner: dict, pos: dict, P: np.ndarray, first: int):
             inner[e] = inner[e][:0]
 
 
-def _outline_loop(T: np.ndarray) -> list | None:
-    """The boundary of the triangles T (ccw) as one vertex loop in ccw order, or None
-    when it is not one simple loop."""
-    half = _boundary_half_edges(T)
+def _outline_loop(T: np.ndarray, n: int) -> list | None:
+    """The boundary of the triangles T (ccw, over n vertices) as one vertex loop in ccw
+    order, or None when it is not one simple loop."""
+    half = _boundary_edges(T, n)
     if not len(half):
         return None
     nxt = {}
-    for a, b, _, _ in half.tolist():
+    for a, b in half.tolist():
         if a in nxt:
             return None                               # two boundary edges leave a: a pinch
         nxt[a] = b
@@ -442,7 +426,9 @@ def _barycentric(P: np.ndarray, T: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.stack([1.0 - wb - wc, wb, wc], axis=2)
 
 
-def _host(P: np.ndarray, T: np.ndarray, q: np.ndarray) -> np.ndarray:
+def _host(P: np.ndarray, T: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Index into T of the triangle each point of q lies in, or is nearest to in
-    barycentric terms (the largest smallest weight)."""
-    return np.argmax(_barycentric(P, T, q).min(axis=2), axis=1)
+    barycentric terms (the largest smallest weight), and the point's weights there (k, 3)."""
+    w = _barycentric(P, T, q)
+    h = np.argmax(w.min(axis=2), axis=1)
+    return h, w[np.arange(len(q)), h]
